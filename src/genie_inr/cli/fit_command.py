@@ -1,0 +1,69 @@
+"""``genie-inr fit``: fit SIREN heads to shapes and save a checkpoint."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.cli.arguments import add_json_option, resolve_device
+from genie_inr.io import check_output_path, write_json
+from genie_inr.shapes import make_shape
+from genie_inr.training import PRESETS, fit_sdf, preset_config
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "fit",
+        help="fit a neural SDF to a shape",
+        description="Fit a SIREN SDF to SHAPE (a mesh file or a name), one extra head per --heads shape.",
+    )
+    p.add_argument("shape", metavar="SHAPE", help="mesh file (OBJ/PLY/STL/OFF) or shape name (sphere, torus, ...)")
+    p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
+    p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default: quick)")
+    p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
+    p.add_argument("--steps", type=int, help="override the preset's number of steps")
+    p.add_argument("--batch-size", type=int, help="override the preset's batch size")
+    p.add_argument("--lr", type=float, help="override the preset's learning rate")
+    p.add_argument("--eikonal", type=float, metavar="WEIGHT", help="eikonal term weight (default 0: off)")
+    p.add_argument("--seed", type=int, help="seed for points, initialization and batches (default 0)")
+    p.add_argument("--device", default="auto", help="torch device: auto (cuda if available), cpu, cuda, cuda:1")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    out = check_output_path(args.output)
+    if args.json:
+        check_output_path(args.json)
+    device = resolve_device(args.device)
+    config = preset_config(
+        args.preset,
+        steps=args.steps,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        eikonal_weight=args.eikonal,
+        seed=args.seed,
+    )
+    base = make_shape(args.shape)
+    shapes = [base] + [make_shape(s, base.normalization) for s in args.heads]
+    result = fit_sdf(shapes, config, device=device, progress=not args.no_progress)
+    training = {
+        "preset": args.preset,
+        "config": config.to_dict(),
+        "shapes": [s.name for s in shapes],
+        "final_loss": result.final_loss,
+        "seconds": result.seconds,
+        "sampling_seconds": result.sampling_seconds,
+        "device": str(device),
+        "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    names = [s.name for s in shapes]
+    save_checkpoint(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
+    print(
+        f"fit {len(shapes)} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
+        f"on {device}, final loss {result.final_loss:.3e}\nwrote {out}"
+    )
+    if args.json:
+        write_json(args.json, {"output": str(out), **training})

@@ -1,0 +1,60 @@
+"""The ``genie-inr`` command: subcommands, and bad input turned into one-line errors."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from collections.abc import Sequence
+
+from genie_inr.cli import demo_command, fit_command, mesh_command, metrics_command, render_command
+from genie_inr.errors import GenieInputError
+
+_COMMANDS = (fit_command, mesh_command, metrics_command, render_command, demo_command)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser with every subcommand."""
+    from genie_inr import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="genie-inr",
+        description="Fit, mesh, measure, render and edit neural signed distance fields.",
+    )
+    parser.add_argument("--version", action="version", version=f"genie-inr {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in _COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; return the exit code (0 success, 2 bad input, 1 unexpected failure).
+
+    Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
+    try:
+        args.run(args)
+    except GenieInputError as exc:
+        print(f"genie-inr: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("genie-inr: interrupted; no output was written for the unfinished step", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if os.environ.get("GENIE_INR_DEBUG"):
+            raise
+        print(
+            f"genie-inr: failed: {type(exc).__name__}: {exc} (set GENIE_INR_DEBUG=1 for a traceback)", file=sys.stderr
+        )
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,68 @@
+"""``genie-inr mesh``: extract a head's zero level set as a mesh."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.cli.arguments import add_json_option, resolution
+from genie_inr.errors import GenieInputError
+from genie_inr.io import check_output_path, write_json
+from genie_inr.mesh import extract_mesh
+from genie_inr.shapes import save_mesh
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "mesh",
+        help="extract a mesh from a model",
+        description="Marching cubes of one head's zero level set on a regular grid over [-1, 1]^3.",
+    )
+    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.ply", help="mesh to write (.ply or .obj)")
+    p.add_argument("--resolution", type=resolution, default=256, help="grid nodes per axis (default 256, at least 8)")
+    p.add_argument("--head", type=int, default=0, help="head index (default 0)")
+    p.add_argument(
+        "--frame",
+        choices=("original", "normalized"),
+        default="original",
+        help="write vertices in the shape's original frame (default) or the normalized [-1, 1]^3 frame",
+    )
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    out = check_output_path(args.output)
+    if out.suffix.lower() not in (".ply", ".obj"):
+        raise GenieInputError(f"mesh output must end in .ply or .obj, got {out.name}")
+    if args.json:
+        check_output_path(args.json)
+    ckpt = load_checkpoint(args.model)
+    heads = ckpt.model.num_heads
+    if not 0 <= args.head < heads:
+        raise GenieInputError(f"head {args.head} out of range: {args.model} has {heads} heads (0..{heads - 1})")
+    t0 = time.perf_counter()
+    V, F = extract_mesh(ckpt.model, args.resolution, args.head)
+    seconds = time.perf_counter() - t0
+    if args.frame == "original":
+        V = ckpt.normalization.to_original(V)
+    save_mesh(out, V, F)
+    print(
+        f"meshed head {args.head} ({ckpt.head_names[args.head]}) at {args.resolution}^3 in {seconds:.1f} s: "
+        f"{len(V)} vertices, {len(F)} faces, {args.frame} frame\nwrote {out}"
+    )
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "output": str(out),
+                "head": args.head,
+                "resolution": args.resolution,
+                "frame": args.frame,
+                "vertices": len(V),
+                "faces": len(F),
+                "seconds": seconds,
+            },
+        )

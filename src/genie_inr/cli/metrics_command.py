@@ -1,0 +1,44 @@
+"""``genie-inr metrics``: Chamfer and Hausdorff distances of a mesh against a reference."""
+
+from __future__ import annotations
+
+import argparse
+
+from genie_inr.cli.arguments import add_json_option
+from genie_inr.io import check_output_path, write_json
+from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
+from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "metrics",
+        help="Chamfer/Hausdorff distance between two meshes",
+        description=(
+            "Point-to-surface Chamfer (CD = mean d(a,B) + mean d(b,A), unsquared; also squared) and "
+            "Hausdorff (HD = max of both one-sided maxima) distances. A is the reference: both meshes "
+            "are measured in A's normalized frame (A's bounding-box centre at the origin, longest side 1.8)."
+        ),
+    )
+    p.add_argument("reference", metavar="A", help="reference mesh file, or a shape name (e.g. bunny-closed)")
+    p.add_argument("other", metavar="B", help="mesh file or shape name to measure")
+    p.add_argument(
+        "--samples", type=int, default=DEFAULT_SAMPLES, help=f"points per surface (default {DEFAULT_SAMPLES})"
+    )
+    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    if args.json:
+        check_output_path(args.json)
+    VA, FA = shape_mesh_in_original_frame(make_shape(args.reference))
+    VB, FB = shape_mesh_in_original_frame(make_shape(args.other))
+    d = compare_meshes(VA, FA, VB, FB, n=args.samples, seed=args.seed)
+    print(
+        f"chamfer {d.chamfer:.6f}  chamfer_squared {d.chamfer_squared:.3e}  hausdorff {d.hausdorff:.6f}  "
+        f"({d.num_samples} points per surface, in {args.reference}'s normalized frame)"
+    )
+    if args.json:
+        write_json(args.json, {"reference": args.reference, "other": args.other, **d.to_dict()})

@@ -1,0 +1,34 @@
+"""``genie-inr render``: meshes to a PNG, side by side."""
+
+from __future__ import annotations
+
+import argparse
+
+from genie_inr.errors import GenieInputError
+from genie_inr.io import check_output_path
+from genie_inr.render import render_meshes
+from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "render",
+        help="render meshes to a PNG",
+        description="Render one or more meshes (files or shape names) side by side into a PNG, headless.",
+    )
+    p.add_argument("meshes", nargs="+", metavar="MESH", help="mesh files or shape names, left to right")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="picture to write")
+    p.add_argument("--titles", nargs="+", metavar="TITLE", help="one title per mesh")
+    p.add_argument("--caption", help="a line of text under the pictures")
+    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
+    p.add_argument("--size", type=int, default=800, help="pixels per panel side (default 800)")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    out = check_output_path(args.output)
+    if args.titles is not None and len(args.titles) != len(args.meshes):
+        raise GenieInputError(f"{len(args.titles)} titles for {len(args.meshes)} meshes")
+    meshes = [shape_mesh_in_original_frame(make_shape(m)) for m in args.meshes]
+    render_meshes(meshes, out, titles=args.titles, caption=args.caption, panel_size=args.size, up=args.up)
+    print(f"rendered {len(meshes)} mesh(es)\nwrote {out}")

@@ -1,0 +1,57 @@
+"""Atomic output files: write to a temporary sibling, then rename over the target."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from genie_inr.errors import GenieInputError
+
+
+def _default_file_mode() -> int:
+    # mkstemp creates files readable by the owner only; outputs get the usual umask mode.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def check_output_path(path: str | os.PathLike[str]) -> Path:
+    """Return ``path`` as a Path after checking that its folder exists and is writable.
+
+    Call this before any expensive work, so a bad output path fails at once.
+    """
+    out = Path(path)
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise GenieInputError(f"output folder does not exist: {folder}")
+    if not os.access(folder, os.W_OK):
+        raise GenieInputError(f"output folder is not writable: {folder}")
+    if out.is_dir():
+        raise GenieInputError(f"output path is a folder, not a file: {out}")
+    return out
+
+
+@contextlib.contextmanager
+def atomic_output_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success rename it onto ``path``.
+
+    If the body raises, the temporary file is removed and ``path`` is left as it was.
+    The temporary name keeps the target's suffix so that writers that pick a format by
+    extension (trimesh, matplotlib) still work.
+    """
+    out = check_output_path(path)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=f".tmp{out.suffix}", dir=out.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as handle:
+            os.fsync(handle.fileno())
+        os.chmod(tmp, _default_file_mode())
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

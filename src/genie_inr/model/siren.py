@@ -1,0 +1,137 @@
+"""The authors' SIREN: sine layers with a skip connection and K linear heads.
+
+Forward pass, exactly as in the GENIE release::
+
+    h = x
+    for i, layer in enumerate(layers):          # 8 sine layers by default
+        if i in skip_in:                        # skip_in = (4,) by default
+            h = cat([h, x]) / sqrt(2)
+        h = sin(w0_i * (W_i h + b_i))           # w0_i = 30 for every layer by default
+    f = final.weight @ h + final.bias           # K heads, linear in the features h
+
+``features(x)`` returns the penultimate h (D = hidden_dim columns); everything downstream
+(Gram, modes, edits) relies on the output being linear in it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import torch
+from torch import nn
+
+from genie_inr.errors import GenieInputError
+
+
+@dataclass(frozen=True)
+class SirenConfig:
+    """Architecture of a :class:`Siren`."""
+
+    in_dim: int = 3
+    """Input dimension (3 for shapes)."""
+    hidden_dim: int = 128
+    """Width D of every hidden layer, and so of the features."""
+    hidden_layers: int = 8
+    """Number of sine layers."""
+    out_dim: int = 1
+    """Number of linear heads K."""
+    w0: float = 30.0
+    """Frequency of the first sine layer."""
+    w0_hidden: float = 30.0
+    """Frequency of the other sine layers."""
+    skip_in: tuple[int, ...] = (4,)
+    """Zero-based sine-layer indices whose input is cat([h, x]) / sqrt(2)."""
+
+    def __post_init__(self) -> None:
+        if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
+            raise ValueError("SIREN dimensions must be positive")
+        if any(i <= 0 or i >= self.hidden_layers for i in self.skip_in):
+            raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skip_in}")
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready description."""
+        d = asdict(self)
+        d["skip_in"] = list(self.skip_in)
+        return {"name": "siren", **d}
+
+    @staticmethod
+    def from_dict(data: dict[str, object]) -> SirenConfig:
+        """Inverse of :meth:`to_dict`."""
+        d = {k: v for k, v in data.items() if k != "name"}
+        d["skip_in"] = tuple(d.get("skip_in", (4,)))  # type: ignore[arg-type]
+        return SirenConfig(**d)  # type: ignore[arg-type]
+
+
+class SineLayer(nn.Module):
+    """``sin(w0 * (W x + b))`` with the SIREN initialization."""
+
+    def __init__(self, in_features: int, out_features: int, w0: float, is_first: bool) -> None:
+        super().__init__()
+        self.w0 = w0
+        self.linear = nn.Linear(in_features, out_features)
+        with torch.no_grad():
+            bound = 1.0 / in_features if is_first else math.sqrt(6.0 / in_features) / w0
+            self.linear.weight.uniform_(-bound, bound)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.sin(self.w0 * self.linear(x))
+
+
+class Siren(nn.Module):
+    """Multi-head SIREN signed distance field.
+
+    Parameters
+    ----------
+    config : SirenConfig
+        The architecture; defaults are the authors' 8 x 128, w0 = 30, skip before layer 4.
+
+    Examples
+    --------
+    >>> model = Siren(SirenConfig(out_dim=2))
+    >>> model(torch.zeros(5, 3)).shape, model.features(torch.zeros(5, 3)).shape
+    (torch.Size([5, 2]), torch.Size([5, 128]))
+    """
+
+    def __init__(self, config: SirenConfig | None = None) -> None:
+        super().__init__()
+        self.config = config or SirenConfig()
+        c = self.config
+        layers = []
+        for i in range(c.hidden_layers):
+            if i == 0:
+                fan_in = c.in_dim
+            else:
+                fan_in = c.hidden_dim + (c.in_dim if i in c.skip_in else 0)
+            layers.append(SineLayer(fan_in, c.hidden_dim, c.w0 if i == 0 else c.w0_hidden, is_first=i == 0))
+        self.layers = nn.ModuleList(layers)
+        self.final = nn.Linear(c.hidden_dim, c.out_dim)
+        with torch.no_grad():
+            bound = math.sqrt(6.0 / c.hidden_dim) / c.w0_hidden
+            self.final.weight.uniform_(-bound, bound)
+
+    @property
+    def num_heads(self) -> int:
+        """Number of linear heads K."""
+        return self.config.out_dim
+
+    def features(self, x: torch.Tensor) -> torch.Tensor:
+        """Return the penultimate features h(x), shape (n, D)."""
+        h = x
+        for i, layer in enumerate(self.layers):
+            if i in self.config.skip_in:
+                h = torch.cat([h, x], dim=-1) / math.sqrt(2.0)
+            h = layer(h)
+        return h
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Return the SDF of every head at x (n, 3), shape (n, K)."""
+        return self.final(self.features(x))
+
+    def head_weights(self, head: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """Return head ``head``'s last-layer weight (D,) and bias (scalar)."""
+        if not 0 <= head < self.num_heads:
+            raise GenieInputError(
+                f"head {head} out of range: the model has {self.num_heads} heads (0..{self.num_heads - 1})"
+            )
+        return self.final.weight[head], self.final.bias[head]

@@ -1,0 +1,157 @@
+"""Headless pictures of meshes: shaded, light background, shape filling the frame.
+
+The renderer is pyvista (VTK) off screen through EGL, which needs no display and no GPU
+(Mesa's software EGL works). Where VTK cannot open an off-screen window, matplotlib's
+Agg backend draws the same layout without OpenGL, more slowly.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from genie_inr.errors import GenieInputError
+from genie_inr.io import atomic_output_path
+from genie_inr.shapes import check_mesh
+
+log = logging.getLogger(__name__)
+
+MeshArrays = tuple[NDArray[np.float64], NDArray[np.int64]]
+
+BACKGROUND = "#f4f4f2"
+MESH_COLOR = "#8fb3d9"
+TEXT_COLOR = "#222222"
+_UP_VECTORS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+# Camera direction (from the target towards the eye) for each up axis: front, a little
+# from the right and above, the usual three-quarter view.
+_VIEW_DIRECTIONS = {"y": (0.55, 0.35, 1.0), "z": (0.55, -1.0, 0.45), "x": (0.35, 1.0, 0.55)}
+
+
+def render_meshes(
+    meshes: Sequence[MeshArrays],
+    path: str | os.PathLike[str],
+    titles: Sequence[str] | None = None,
+    caption: str | None = None,
+    panel_size: int = 800,
+    up: str = "y",
+    backend: str = "auto",
+) -> Path:
+    """Render meshes side by side (one panel each, left to right) into a PNG.
+
+    Parameters
+    ----------
+    meshes : sequence of (V (n, 3), F (m, 3)).
+    path : output PNG path; written atomically.
+    titles : one title per panel, or None.
+    caption : a line of text under the panels (attribution, say), or None.
+    panel_size : width and height of each panel in pixels.
+    up : the axis drawn pointing up: "x", "y" or "z".
+    backend : "pyvista", "matplotlib", or "auto" (pyvista, falling back to matplotlib).
+
+    Returns
+    -------
+    The path of the written PNG.
+    """
+    if not meshes:
+        raise GenieInputError("nothing to render: no meshes given")
+    if titles is not None and len(titles) != len(meshes):
+        raise GenieInputError(f"{len(titles)} titles for {len(meshes)} meshes")
+    if up not in _UP_VECTORS:
+        raise GenieInputError(f"up axis must be x, y or z, got '{up}'")
+    for i, (V, F) in enumerate(meshes):
+        check_mesh(V, F, f"mesh {i}")
+    out = Path(path)
+    if out.suffix.lower() != ".png":
+        raise GenieInputError(f"picture path must end in .png, got {out.name}")
+    with atomic_output_path(out) as tmp:
+        if backend in ("auto", "pyvista"):
+            try:
+                _render_pyvista(meshes, tmp, titles, caption, panel_size, up)
+                return out
+            except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
+                if backend == "pyvista":
+                    raise
+                log.warning("pyvista rendering failed (%s); falling back to matplotlib", exc)
+        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up)
+    return out
+
+
+def _camera(V: NDArray[np.float64], up: str) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    centre = (lo + hi) / 2.0
+    radius = float(np.linalg.norm(hi - lo)) / 2.0
+    direction = np.asarray(_VIEW_DIRECTIONS[up])
+    return centre, direction / np.linalg.norm(direction), max(radius, 1e-9)
+
+
+def _render_pyvista(
+    meshes: Sequence[MeshArrays], path: Path, titles: Sequence[str] | None, caption: str | None, size: int, up: str
+) -> None:
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    import pyvista as pv
+
+    pv.OFF_SCREEN = True
+    n = len(meshes)
+    plotter = pv.Plotter(off_screen=True, shape=(1, n), window_size=[size * n, size], border=False)
+    try:
+        for i, (V, F) in enumerate(meshes):
+            plotter.subplot(0, i)
+            plotter.set_background(BACKGROUND)  # type: ignore[arg-type]  # pyvista stub quirk
+            faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
+            surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
+            plotter.add_mesh(surface, color=MESH_COLOR, smooth_shading=True, specular=0.3, specular_power=20)
+            centre, direction, radius = _camera(np.asarray(V), up)
+            distance = radius / np.tan(np.radians(15.0)) * 1.05  # 30 degree view angle
+            plotter.camera_position = [tuple(centre + direction * distance), tuple(centre), _UP_VECTORS[up]]
+            plotter.camera.view_angle = 30.0
+            plotter.reset_camera_clipping_range()
+            if titles is not None:
+                plotter.add_text(titles[i], position="upper_edge", font_size=14, color=TEXT_COLOR)
+            if caption and i == 0:
+                plotter.add_text(caption, position="lower_left", font_size=9, color=TEXT_COLOR)
+        plotter.screenshot(str(path))
+    finally:
+        plotter.close()
+
+
+def _render_matplotlib(
+    meshes: Sequence[MeshArrays], path: Path, titles: Sequence[str] | None, caption: str | None, size: int, up: str
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    n = len(meshes)
+    dpi = 100
+    fig = plt.figure(figsize=(size * n / dpi, size / dpi), dpi=dpi, facecolor=BACKGROUND)
+    light = np.array([0.3, 0.5, 1.0]) / np.linalg.norm([0.3, 0.5, 1.0])
+    for i, (V, F) in enumerate(meshes):
+        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        ax.set_facecolor(BACKGROUND)
+        V = np.asarray(V)
+        tri = V[np.asarray(F)]
+        normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+        shade = 0.35 + 0.65 * np.clip(np.abs(normals @ light), 0.0, 1.0)
+        base = np.array(matplotlib.colors.to_rgb(MESH_COLOR))
+        ax.add_collection3d(Poly3DCollection(tri, facecolors=shade[:, None] * base, edgecolors="none"))
+        centre, _, radius = _camera(V, up)
+        for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
+            setter(c - radius * 0.6, c + radius * 0.6)
+        ax.set_box_aspect((1, 1, 1), zoom=1.3)
+        ax.view_init(elev=20, azim=-60, vertical_axis=up)
+        ax.set_axis_off()
+        if titles is not None:
+            ax.set_title(titles[i], color=TEXT_COLOR)
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.92 if titles else 1.0, wspace=0.0)
+    if caption:
+        fig.text(0.01, 0.01, caption, fontsize=8, color=TEXT_COLOR)
+    fig.savefig(path, facecolor=BACKGROUND, format="png")
+    plt.close(fig)

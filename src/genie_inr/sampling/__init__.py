@@ -1,0 +1,25 @@
+"""Sampling distributions over the normalized domain: surface, band, volumetric, mixtures."""
+
+from genie_inr.sampling.distributions import (
+    Band,
+    Distribution,
+    Mixture,
+    Surface,
+    Volumetric,
+    parse_distribution,
+    sample_points,
+    sample_points_with_sdf,
+    surface_points_with_normals,
+)
+
+__all__ = [
+    "Band",
+    "Distribution",
+    "Mixture",
+    "Surface",
+    "Volumetric",
+    "parse_distribution",
+    "sample_points",
+    "sample_points_with_sdf",
+    "surface_points_with_normals",
+]

@@ -1,0 +1,209 @@
+"""Named, seeded sampling distributions mu over the normalized domain [-1, 1]^3.
+
+- ``Surface()``: uniform (area-weighted) points on the shape's surface mesh.
+- ``Band(width, profile)``: surface points pushed along their face normal by an offset t.
+  ``profile="gaussian"`` (default) draws t ~ N(0, width^2): width is the standard deviation.
+  ``profile="uniform"`` draws t ~ U(-width, width), so every point lies within ``width`` of the
+  surface: |sdf(x)| <= width. Thin bands (width ~ 0.002-0.02) concentrate on the zero level set;
+  thick bands (~ 0.1-0.3) reach well into the volume. Points pushed outside [-1, 1]^3 are
+  clipped onto the box.
+- ``Volumetric()``: uniform in the box [-1, 1]^3.
+- ``Mixture(parts)``: a weighted mix; each part draws a fixed share of the points
+  (``round`` of weight x N, the remainder to the first part), from its own child seed.
+
+The same (shape, distribution, n, seed) always gives the same points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from genie_inr.errors import GenieInputError
+from genie_inr.shapes import Shape
+
+DOMAIN_LOW, DOMAIN_HIGH = -1.0, 1.0
+
+
+def _generator(seed: int | np.random.SeedSequence) -> np.random.Generator:
+    return np.random.default_rng(seed)
+
+
+def surface_points_with_normals(
+    V: NDArray[np.float64], F: NDArray[np.int64], n: int, seed: int | np.random.SeedSequence
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return n points (n, 3) uniform on the mesh surface and their unit face normals (n, 3)."""
+    rng = _generator(seed)
+    tri = V[F]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    double_area = np.linalg.norm(cross, axis=1)
+    total = double_area.sum()
+    if not total > 0.0:
+        raise GenieInputError("mesh has zero surface area")
+    face = rng.choice(len(F), size=n, p=double_area / total)
+    u, v = rng.random(n), rng.random(n)
+    flip = u + v > 1.0
+    u[flip], v[flip] = 1.0 - u[flip], 1.0 - v[flip]
+    t = tri[face]
+    P = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+    normals = cross[face] / np.maximum(double_area[face], 1e-300)[:, None]
+    return P, normals
+
+
+@dataclass(frozen=True)
+class Surface:
+    """Uniform points on the surface."""
+
+    def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
+        """Return n points (n, 3)."""
+        P, _ = surface_points_with_normals(shape.V, shape.F, n, seed)
+        return P
+
+    def describe(self) -> str:
+        """Return the distribution in the syntax :func:`parse_distribution` reads."""
+        return "surface"
+
+
+@dataclass(frozen=True)
+class Band:
+    """Points offset from the surface along the normal (see module docstring)."""
+
+    width: float
+    profile: str = "gaussian"
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.width) and self.width > 0.0):
+            raise GenieInputError(f"band width must be a positive number, got {self.width}")
+        if self.profile not in ("gaussian", "uniform"):
+            raise GenieInputError(f"band profile must be 'gaussian' or 'uniform', got '{self.profile}'")
+
+    def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
+        """Return n points (n, 3)."""
+        ss = np.random.SeedSequence(seed) if isinstance(seed, int) else seed
+        surf_seed, offset_seed = ss.spawn(2)
+        P, N = surface_points_with_normals(shape.V, shape.F, n, surf_seed)
+        rng = _generator(offset_seed)
+        if self.profile == "gaussian":
+            t = rng.normal(0.0, self.width, size=n)
+        else:
+            t = rng.uniform(-self.width, self.width, size=n)
+        return np.clip(P + t[:, None] * N, DOMAIN_LOW, DOMAIN_HIGH)
+
+    def describe(self) -> str:
+        """Return the distribution in the syntax :func:`parse_distribution` reads."""
+        return f"band:{self.width:g}" + ("" if self.profile == "gaussian" else ":uniform")
+
+
+@dataclass(frozen=True)
+class Volumetric:
+    """Uniform points in the box [-1, 1]^3."""
+
+    def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
+        """Return n points (n, 3)."""
+        return _generator(seed).uniform(DOMAIN_LOW, DOMAIN_HIGH, size=(n, 3))
+
+    def describe(self) -> str:
+        """Return the distribution in the syntax :func:`parse_distribution` reads."""
+        return "volumetric"
+
+
+@dataclass(frozen=True)
+class Mixture:
+    """A weighted mixture of distributions; weights need not sum to 1."""
+
+    parts: tuple[tuple[float, Distribution], ...]
+
+    def __post_init__(self) -> None:
+        if not self.parts:
+            raise GenieInputError("a mixture needs at least one part")
+        if any(not (np.isfinite(w) and w > 0.0) for w, _ in self.parts):
+            raise GenieInputError("mixture weights must be positive numbers")
+
+    def counts(self, n: int) -> list[int]:
+        """Return the number of points each part draws, summing to n."""
+        w = np.array([w for w, _ in self.parts], dtype=np.float64)
+        c = np.round(w / w.sum() * n).astype(int)
+        c[0] += n - int(c.sum())
+        if c[0] < 0:
+            raise GenieInputError(f"cannot split {n} points over {len(self.parts)} mixture parts")
+        return [int(x) for x in c]
+
+    def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
+        """Return n points (n, 3), the parts' points stacked in order."""
+        ss = np.random.SeedSequence(seed) if isinstance(seed, int) else seed
+        seeds = ss.spawn(len(self.parts))
+        chunks = [d.sample(shape, k, s) for (_, d), k, s in zip(self.parts, self.counts(n), seeds, strict=True)]
+        return np.concatenate(chunks, axis=0)
+
+    def describe(self) -> str:
+        """Return the distribution in the syntax :func:`parse_distribution` reads."""
+        return "+".join(f"{w:g}*{d.describe()}" for w, d in self.parts)
+
+
+Distribution = Surface | Band | Volumetric | Mixture
+
+
+def parse_distribution(text: str) -> Distribution:
+    """Parse a distribution from text.
+
+    Syntax: ``surface``, ``volumetric``, ``band:WIDTH`` or ``band:WIDTH:uniform``, and
+    mixtures ``W*DIST+W*DIST`` such as ``0.5*band:0.02+0.5*volumetric``. The names
+    ``thin-band`` (band:0.01) and ``thick-band`` (band:0.1) are shorthands.
+
+    Examples
+    --------
+    >>> parse_distribution("0.3*surface+0.7*band:0.05")
+    Mixture(parts=((0.3, Surface()), (0.7, Band(width=0.05, profile='gaussian'))))
+    """
+    text = text.strip()
+    if "+" in text or "*" in text:
+        parts: list[tuple[float, Distribution]] = []
+        for term in text.split("+"):
+            weight, sep, rest = term.partition("*")
+            if not sep:
+                raise GenieInputError(f"mixture term '{term}' must read WEIGHT*DISTRIBUTION")
+            try:
+                w = float(weight)
+            except ValueError as exc:
+                raise GenieInputError(f"mixture weight '{weight}' is not a number") from exc
+            parts.append((w, parse_distribution(rest)))
+        return Mixture(tuple(parts))
+    if text == "surface":
+        return Surface()
+    if text == "volumetric":
+        return Volumetric()
+    if text == "thin-band":
+        return Band(0.01)
+    if text == "thick-band":
+        return Band(0.1)
+    if text.startswith("band:"):
+        fields = text.split(":")
+        try:
+            width = float(fields[1])
+        except ValueError as exc:
+            raise GenieInputError(f"band width '{fields[1]}' is not a number") from exc
+        profile = fields[2] if len(fields) > 2 else "gaussian"
+        return Band(width, profile)
+    raise GenieInputError(
+        f"unknown sampling distribution '{text}': use surface, volumetric, band:WIDTH[:uniform], "
+        "thin-band, thick-band, or a mixture W*DIST+W*DIST"
+    )
+
+
+def sample_points(
+    shape: Shape, distribution: Distribution, n: int, seed: int | np.random.SeedSequence = 0
+) -> NDArray[np.float64]:
+    """Return n points (n, 3) drawn from ``distribution`` around ``shape``, in the normalized frame."""
+    if n <= 0:
+        raise GenieInputError(f"number of sample points must be positive, got {n}")
+    return distribution.sample(shape, int(n), seed)
+
+
+def sample_points_with_sdf(
+    shape: Shape, distribution: Distribution, n: int, seed: int = 0
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return n points (n, 3) and the ground-truth SDF (n,) of ``shape`` at them."""
+    X = sample_points(shape, distribution, n, seed)
+    return X, shape.signed_distance(X)

@@ -1,0 +1,35 @@
+"""Shapes: mesh files, normalization, analytic primitives and ground-truth SDFs."""
+
+from genie_inr.shapes.catalog import (
+    SHAPE_NAMES,
+    double_torus_mesh,
+    make_shape,
+    shape_from_mesh_file,
+    shape_mesh_in_original_frame,
+)
+from genie_inr.shapes.mesh_io import check_mesh, load_mesh, save_mesh
+from genie_inr.shapes.mesh_sdf import mesh_signed_distance, mesh_unsigned_distance, mesh_winding_number
+from genie_inr.shapes.normalization import NORMALIZED_EXTENT, Normalization
+from genie_inr.shapes.primitives import box_sdf, capped_cylinder_sdf, sphere_sdf, torus_sdf
+from genie_inr.shapes.shape import Shape
+
+__all__ = [
+    "NORMALIZED_EXTENT",
+    "SHAPE_NAMES",
+    "Normalization",
+    "Shape",
+    "box_sdf",
+    "capped_cylinder_sdf",
+    "check_mesh",
+    "double_torus_mesh",
+    "load_mesh",
+    "make_shape",
+    "mesh_signed_distance",
+    "mesh_unsigned_distance",
+    "mesh_winding_number",
+    "save_mesh",
+    "shape_from_mesh_file",
+    "shape_mesh_in_original_frame",
+    "sphere_sdf",
+    "torus_sdf",
+]

@@ -1,0 +1,83 @@
+"""Training configuration and the named presets ``test``, ``quick`` and ``paper``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+from genie_inr.errors import GenieInputError
+from genie_inr.model import SirenConfig
+
+
+@dataclass(frozen=True)
+class FitConfig:
+    """How to fit SDF heads to shapes."""
+
+    steps: int = 2000
+    """Number of Adam steps (one batch each)."""
+    batch_size: int = 8192
+    """Points per step, shared by all heads."""
+    num_points: int = 300_000
+    """Size of the fixed training set, drawn once before training and split over the shapes."""
+    sampling: str = "0.2*surface+0.3*band:0.01+0.3*band:0.05+0.2*volumetric"
+    """Training distribution around each shape (syntax of ``parse_distribution``)."""
+    lr: float = 1e-4
+    """Initial Adam learning rate."""
+    lr_schedule: str = "cosine"
+    """``cosine`` (decay to ``lr * lr_final_factor``) or ``constant``."""
+    lr_final_factor: float = 0.05
+    """Final learning rate as a fraction of ``lr``, for the cosine schedule."""
+    eikonal_weight: float = 0.0
+    """Weight of the eikonal term mean (|grad f| - 1)^2 per head; 0 turns it off."""
+    seed: int = 0
+    """Seed for the training points, the initialization and the batch order."""
+    architecture: SirenConfig = field(default_factory=SirenConfig)
+    """The network (its ``out_dim`` is set from the number of heads)."""
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.batch_size < 1 or self.num_points < 1:
+            raise GenieInputError("steps, batch size and number of points must be positive")
+        if self.lr_schedule not in ("cosine", "constant"):
+            raise GenieInputError(f"unknown learning-rate schedule '{self.lr_schedule}'")
+
+    def learning_rate(self, step: int) -> float:
+        """Return the learning rate at ``step`` (0-based)."""
+        if self.lr_schedule == "constant" or self.steps == 1:
+            return self.lr
+        low = self.lr * self.lr_final_factor
+        return low + 0.5 * (self.lr - low) * (1.0 + math.cos(math.pi * step / (self.steps - 1)))
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready description."""
+        d = asdict(self)
+        d["architecture"] = self.architecture.to_dict()
+        return d
+
+
+# A small, lower-frequency network: about 1 s on a CPU, with no floaters on the primitives
+# (sphere and torus: CD ~0.003, HD ~0.008 at a 48^3 mesh).
+_TEST_ARCH = SirenConfig(hidden_dim=64, hidden_layers=4, skip_in=(2,), w0=15.0, w0_hidden=15.0)
+
+PRESETS: dict[str, FitConfig] = {
+    # Seconds on a CPU: for tests and smoke runs.
+    "test": FitConfig(steps=300, batch_size=2048, num_points=20_000, lr=5e-4, architecture=_TEST_ARCH),
+    # Minutes on 2 CPU cores: the authors' 8 x 128 network.
+    "quick": FitConfig(),
+    # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
+    # (two batches per epoch, so 40,000 steps).
+    "paper": FitConfig(
+        steps=20_000 * math.ceil(60_000 / 40_960),
+        batch_size=40_960,
+        num_points=60_000,
+        sampling="volumetric",
+        lr=1e-4,
+    ),
+}
+
+
+def preset_config(name: str, **overrides: object) -> FitConfig:
+    """Return the named preset with the given fields replaced (None values are ignored)."""
+    if name not in PRESETS:
+        raise GenieInputError(f"unknown preset '{name}': use one of {', '.join(PRESETS)}")
+    changes = {k: v for k, v in overrides.items() if v is not None}
+    return replace(PRESETS[name], **changes)  # type: ignore[arg-type]

@@ -1,0 +1,126 @@
+"""Fitting SIREN heads to signed distance samples (MSE, Adam, seeded)."""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from genie_inr.errors import GenieInputError
+from genie_inr.model import Siren
+from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.shapes import Shape
+from genie_inr.training.config import FitConfig
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class FitResult:
+    """A trained model and how training went."""
+
+    model: Siren
+    """The trained network, one head per shape."""
+    losses: list[float]
+    """Training loss (summed per-head MSE, plus the eikonal term) at each step."""
+    seconds: float
+    """Wall time of the optimization loop, without sampling."""
+    sampling_seconds: float
+    """Wall time spent drawing training points and their ground-truth SDFs."""
+
+    @property
+    def final_loss(self) -> float:
+        """Mean loss over the last 1% of steps (at least one)."""
+        tail = max(1, len(self.losses) // 100)
+        return float(np.mean(self.losses[-tail:]))
+
+
+def training_samples(shapes: Sequence[Shape], config: FitConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Return the training set: points X (N, 3) and targets Y (N, K), one column per shape.
+
+    The points are drawn from ``config.sampling`` around each shape in turn (N / K each), so
+    every head sees points near its own surface, and every head is supervised on all points.
+    """
+    dist = parse_distribution(config.sampling)
+    seeds = np.random.SeedSequence(config.seed).spawn(len(shapes))
+    share = np.full(len(shapes), config.num_points // len(shapes))
+    share[0] += config.num_points - int(share.sum())
+    X = np.concatenate([sample_points(s, dist, int(k), seed) for s, k, seed in zip(shapes, share, seeds, strict=True)])
+    Y = np.stack([s.signed_distance(X) for s in shapes], axis=1)
+    return X, Y
+
+
+def fit_sdf(
+    shapes: Sequence[Shape],
+    config: FitConfig,
+    device: str | torch.device = "cpu",
+    progress: bool = True,
+) -> FitResult:
+    """Fit one SIREN head per shape on a shared trunk, minimizing the summed per-head MSE.
+
+    Parameters
+    ----------
+    shapes : the target shapes, all in one normalized frame; head k fits shapes[k].
+    config : training configuration; its architecture's ``out_dim`` is set to len(shapes).
+    device : torch device for training.
+    progress : show a tqdm progress bar with the loss.
+
+    Returns
+    -------
+    FitResult with the trained model (left on ``device``) and the loss history.
+    """
+    if not shapes:
+        raise GenieInputError("fit needs at least one shape")
+    device = torch.device(device)
+    t0 = time.perf_counter()
+    X, Y = training_samples(shapes, config)
+    sampling_seconds = time.perf_counter() - t0
+
+    arch = replace(config.architecture, out_dim=len(shapes))
+    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
+        torch.manual_seed(config.seed)
+        model = Siren(arch).to(device)
+    Xt = torch.from_numpy(X.astype(np.float32)).to(device)
+    Yt = torch.from_numpy(Y.astype(np.float32)).to(device)
+    generator = torch.Generator(device="cpu").manual_seed(config.seed)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+
+    losses: list[float] = []
+    t1 = time.perf_counter()
+    bar = tqdm(range(config.steps), desc="fit", disable=not progress, dynamic_ncols=True, mininterval=0.5)
+    for step in bar:
+        for group in optimizer.param_groups:
+            group["lr"] = config.learning_rate(step)
+        idx = torch.randint(len(Xt), (min(config.batch_size, len(Xt)),), generator=generator).to(device)
+        xb, yb = Xt[idx], Yt[idx]
+        loss = _loss(model, xb, yb, config.eikonal_weight)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        value = float(loss.detach())
+        if not np.isfinite(value):
+            raise RuntimeError(f"training diverged at step {step} (loss {value}); lower the learning rate")
+        losses.append(value)
+        if step % 50 == 0:
+            bar.set_postfix(loss=f"{value:.3e}")
+    seconds = time.perf_counter() - t1
+    model.eval()
+    log.info("fit: %d steps in %.1f s, final loss %.3e", config.steps, seconds, losses[-1])
+    return FitResult(model=model, losses=losses, seconds=seconds, sampling_seconds=sampling_seconds)
+
+
+def _loss(model: Siren, xb: torch.Tensor, yb: torch.Tensor, eikonal_weight: float) -> torch.Tensor:
+    if eikonal_weight <= 0.0:
+        return ((model(xb) - yb) ** 2).mean(dim=0).sum()
+    xb = xb.detach().requires_grad_(True)
+    pred = model(xb)
+    loss = ((pred - yb) ** 2).mean(dim=0).sum()
+    for k in range(pred.shape[1]):
+        (grad,) = torch.autograd.grad(pred[:, k].sum(), xb, create_graph=True)
+        loss = loss + eikonal_weight * ((grad.norm(dim=1) - 1.0) ** 2).mean()
+    return loss

@@ -1,0 +1,141 @@
+"""The command line: the main pipeline, and every kind of bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+import trimesh
+
+from genie_inr.cli import main
+
+
+@pytest.fixture(scope="module")
+def sphere_model(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cli")
+    model = folder / "sphere.safetensors"
+    assert (
+        main(
+            ["fit", "sphere", "-o", str(model), "--preset", "test", "--no-progress", "--json", str(folder / "fit.json")]
+        )
+        == 0
+    )
+    return model
+
+
+def test_fit_mesh_metrics_pipeline_on_a_sphere(sphere_model, tmp_path, capsys):
+    fit = json.loads((sphere_model.parent / "fit.json").read_text())
+    assert fit["final_loss"] < 1e-2 and fit["seconds"] > 0
+    mesh = tmp_path / "sphere.ply"
+    assert main(["mesh", str(sphere_model), "-o", str(mesh), "--resolution", "48"]) == 0
+    report = tmp_path / "metrics.json"
+    assert main(["metrics", "sphere", str(mesh), "--samples", "20000", "--json", str(report)]) == 0
+    m = json.loads(report.read_text())
+    assert set(m) >= {"chamfer", "chamfer_squared", "hausdorff"}
+    assert m["chamfer"] < 0.1
+    out = capsys.readouterr().out
+    assert "chamfer" in out and "wrote" in out
+
+
+def test_mesh_frames(sphere_model, tmp_path):
+    # The sphere's frame is the identity, so both frames agree; a scaled mesh file's would not.
+    assert (
+        main(["mesh", str(sphere_model), "-o", str(tmp_path / "a.obj"), "--resolution", "24", "--frame", "normalized"])
+        == 0
+    )
+    assert trimesh.load(tmp_path / "a.obj").bounds.max() <= 1.0
+
+
+def test_fit_in_the_original_frame_of_a_mesh_file(tmp_path):
+    big = trimesh.creation.icosphere(subdivisions=3, radius=50.0)
+    big.apply_translation([100.0, 0.0, 0.0])
+    src = tmp_path / "big.stl"
+    big.export(src)
+    model = tmp_path / "big.safetensors"
+    assert main(["fit", str(src), "-o", str(model), "--preset", "test", "--no-progress"]) == 0
+    assert main(["mesh", str(model), "-o", str(tmp_path / "big.ply"), "--resolution", "32"]) == 0
+    lo, hi = trimesh.load(tmp_path / "big.ply").bounds
+    assert (lo + hi) / 2 == pytest.approx([100.0, 0.0, 0.0], abs=5.0)
+    assert (hi - lo).max() == pytest.approx(100.0, rel=0.1)
+
+
+def test_render_and_demo(tmp_path, capsys):
+    assert main(["render", "sphere", "torus", "-o", str(tmp_path / "p.png"), "--size", "160"]) == 0
+    assert (tmp_path / "p.png").stat().st_size > 1000
+    assert main(["demo", "--out", str(tmp_path / "demo"), "--resolution", "64"]) == 0
+    out = capsys.readouterr().out
+    assert "picture:" in out
+    names = sorted(p.name for p in (tmp_path / "demo").iterdir())
+    assert names == ["bunny.ply", "bunny.png", "metrics.json"]
+    assert json.loads((tmp_path / "demo" / "metrics.json").read_text())["chamfer"] < 0.02
+
+
+def run_bad(argv, capsys):
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code != 0
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def test_bad_inputs_give_one_line_errors_and_no_output(sphere_model, tmp_path, capsys):
+    out = tmp_path / "out.ply"
+    empty = tmp_path / "empty.obj"
+    empty.write_text("")
+    nan = tmp_path / "nan.obj"
+    nan.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    junk = tmp_path / "junk.safetensors"
+    junk.write_bytes(b"not a checkpoint")
+    cases = [
+        (
+            ["fit", str(tmp_path / "missing.obj"), "-o", str(tmp_path / "m.safetensors"), "--preset", "test"],
+            "not found",
+        ),
+        (["fit", "teapot", "-o", str(tmp_path / "m.safetensors"), "--preset", "test"], "unknown shape"),
+        (["fit", str(empty), "-o", str(tmp_path / "m.safetensors"), "--preset", "test"], "empty"),
+        (["fit", str(nan), "-o", str(tmp_path / "m.safetensors"), "--preset", "test"], "NaN"),
+        (["fit", "sphere", "-o", str(tmp_path / "nope" / "m.safetensors"), "--preset", "test"], "does not exist"),
+        (["mesh", str(junk), "-o", str(out)], "not a genie-inr checkpoint"),
+        (["mesh", str(tmp_path / "missing.safetensors"), "-o", str(out)], "not found"),
+        (["mesh", str(sphere_model), "-o", str(out), "--head", "3"], "out of range"),
+        (["mesh", str(sphere_model), "-o", str(tmp_path / "nope" / "x.ply")], "does not exist"),
+        (["metrics", "sphere", str(tmp_path / "missing.ply")], "not found"),
+        (["metrics", "sphere", str(nan)], "NaN"),
+        (["render", str(empty), "-o", str(tmp_path / "x.png")], "empty"),
+        (["render", "sphere", "-o", str(tmp_path / "nope" / "x.png")], "does not exist"),
+    ]
+    for argv, message in cases:
+        line = run_bad(argv, capsys)
+        assert message in line, (argv, line)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty.obj", "junk.safetensors", "nan.obj"]
+
+
+def test_low_resolution_is_refused(sphere_model, tmp_path):
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "genie_inr",
+            "mesh",
+            str(sphere_model),
+            "-o",
+            str(tmp_path / "x.ply"),
+            "--resolution",
+            "4",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 2
+    assert "at least 8" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "x.ply").exists()
+
+
+def test_every_subcommand_has_help():
+    for command in ["fit", "mesh", "metrics", "render", "demo"]:
+        proc = subprocess.run(["genie-inr", command, "--help"], capture_output=True, text=True)
+        assert proc.returncode == 0 and "usage: genie-inr " + command in proc.stdout
