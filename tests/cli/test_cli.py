@@ -64,7 +64,7 @@ def test_fit_in_the_original_frame_of_a_mesh_file(tmp_path):
 def test_render_and_demo(tmp_path, capsys):
     assert main(["render", "sphere", "torus", "-o", str(tmp_path / "p.png"), "--size", "160"]) == 0
     assert (tmp_path / "p.png").stat().st_size > 1000
-    assert main(["demo", "--out", str(tmp_path / "demo"), "--resolution", "64"]) == 0
+    assert main(["demo", "--out", str(tmp_path / "demo"), "--resolution", "64", "--no-edits"]) == 0
     out = capsys.readouterr().out
     assert "picture:" in out
     names = sorted(p.name for p in (tmp_path / "demo").iterdir())

@@ -8,6 +8,8 @@ Metadata keys (all strings, JSON where structured):
 - ``head_names``: list of K names, one per head
 - ``training``: the training configuration and figures, free-form JSON
 - ``package_version``: the genie-inr version that wrote the file
+- ``edits``: list of the closed-form edits applied since training (target, sampling, ridge,
+  diagnostics), oldest first; absent in files written before any edit
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ class Checkpoint:
     head_names: list[str] = field(default_factory=list)
     training: dict[str, Any] = field(default_factory=dict)
     package_version: str = ""
+    edits: list[dict[str, Any]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if not self.head_names:
@@ -68,6 +71,7 @@ def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Pat
         "head_names": json.dumps(checkpoint.head_names),
         "training": json.dumps(checkpoint.training),
         "package_version": checkpoint.package_version or _package_version(),
+        "edits": json.dumps(checkpoint.edits),
     }
     with atomic_output_path(out) as tmp:
         save_file(tensors, str(tmp), metadata=metadata)
@@ -104,7 +108,8 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
         normalization = Normalization.from_dict(json.loads(metadata["normalization"]))
         head_names = list(json.loads(metadata["head_names"]))
         training = dict(json.loads(metadata.get("training", "{}")))
+        edits = list(json.loads(metadata.get("edits", "[]")))
     except (KeyError, TypeError, ValueError, RuntimeError, AssertionError) as exc:
         raise GenieInputError(f"corrupt genie-inr checkpoint {p}: {exc}") from exc
     model.to(device).eval()
-    return Checkpoint(model, normalization, head_names, training, metadata.get("package_version", ""))
+    return Checkpoint(model, normalization, head_names, training, metadata.get("package_version", ""), edits)

@@ -6,6 +6,7 @@ import argparse
 
 import torch
 
+from genie_inr.checkpoint import Checkpoint, load_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import MIN_RESOLUTION
 
@@ -24,6 +25,15 @@ def resolution(text: str) -> int:
 def add_json_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--json PATH``."""
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON to PATH")
+
+
+def load_checkpoint_head(path: str, head: int) -> Checkpoint:
+    """Load the checkpoint at ``path`` and check that ``head`` is one of its heads."""
+    ckpt = load_checkpoint(path)
+    K = ckpt.model.num_heads
+    if not 0 <= head < K:
+        raise GenieInputError(f"head {head} out of range: {path} has {K} heads (0..{K - 1})")
+    return ckpt
 
 
 def resolve_device(name: str) -> torch.device:

@@ -21,14 +21,29 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--resolution", type=resolution, default=DEMO_RESOLUTION, help=f"grid resolution (default {DEMO_RESOLUTION})"
     )
+    p.add_argument("--no-edits", action="store_true", help="only mesh, measure and render; skip the editing part")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
-    r = run_bunny_demo(args.out, args.resolution)
+    r = run_bunny_demo(args.out, args.resolution, edits=not args.no_edits)
     d = r.distances
     print(
         f"bunny model meshed at {args.resolution}^3 in {r.mesh_seconds:.1f} s ({r.num_faces} faces)\n"
-        f"against the closed bunny: chamfer {d.chamfer:.5f}, hausdorff {d.hausdorff:.5f}\n"
-        f"mesh:    {r.mesh_path}\npicture: {r.picture_path}\nmetrics: {r.metrics_path}"
+        f"against the closed bunny: chamfer {d.chamfer:.5f}, hausdorff {d.hausdorff:.5f}"
     )
+    e = r.edits
+    if e is not None:
+        i, s = e.in_span, e.squeeze
+        print(
+            f"in-span edit (3 modes): eta {i.eta:.6f}, relative residual {i.relative_residual:.1e}, "
+            f"CD to target {e.in_span_distances.chamfer:.2e}; solve {i.seconds_solve * 1e3:.1f} ms "
+            f"after {i.seconds_features + i.seconds_gram + i.seconds_factorization:.2f} s of features, Gram, "
+            "factorization\n"
+            f"squeeze edit (out of span): eta {s.eta:.3f} (deformation alone {s.eta_deformation:.3f}), "
+            f"CD {e.squeeze_distances.chamfer:.4f}, HD {e.squeeze_distances.hausdorff:.4f} against the squeezed bunny "
+            f"(unedited: CD {e.unedited_distances.chamfer:.4f}, HD {e.unedited_distances.hausdorff:.4f})"
+        )
+    print(f"mesh:    {r.mesh_path}\npicture: {r.picture_path}\nmetrics: {r.metrics_path}")
+    if e is not None:
+        print(f"modes:   {e.modes_picture}\nedits:   {e.in_span_picture}\n         {e.squeeze_picture}")

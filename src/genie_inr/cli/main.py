@@ -8,10 +8,28 @@ import os
 import sys
 from collections.abc import Sequence
 
-from genie_inr.cli import demo_command, fit_command, mesh_command, metrics_command, render_command
+from genie_inr.cli import (
+    demo_command,
+    edit_command,
+    fit_command,
+    import_command,
+    mesh_command,
+    metrics_command,
+    modes_command,
+    render_command,
+)
 from genie_inr.errors import GenieInputError
 
-_COMMANDS = (fit_command, mesh_command, metrics_command, render_command, demo_command)
+_COMMANDS = (
+    fit_command,
+    mesh_command,
+    metrics_command,
+    render_command,
+    modes_command,
+    edit_command,
+    import_command,
+    demo_command,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,6 +48,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _configure_logging(verbose: bool) -> None:
+    """Send the library's log records to stderr as ``genie-inr: warning: ...`` lines."""
+    logger = logging.getLogger("genie_inr")
+    for handler in list(logger.handlers):
+        if getattr(handler, "genie_inr_cli", False):
+            logger.removeHandler(handler)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.genie_inr_cli = True  # type: ignore[attr-defined]
+    handler.setFormatter(logging.Formatter("genie-inr: %(levelname)s: %(message)s"))
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO if verbose else logging.WARNING)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code (0 success, 2 bad input, 1 unexpected failure).
 
@@ -37,7 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
+    _configure_logging(args.verbose)
     try:
         args.run(args)
     except GenieInputError as exc:

@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli.arguments import add_json_option, resolution
+from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import extract_mesh
@@ -39,10 +38,7 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"mesh output must end in .ply or .obj, got {out.name}")
     if args.json:
         check_output_path(args.json)
-    ckpt = load_checkpoint(args.model)
-    heads = ckpt.model.num_heads
-    if not 0 <= args.head < heads:
-        raise GenieInputError(f"head {args.head} out of range: {args.model} has {heads} heads (0..{heads - 1})")
+    ckpt = load_checkpoint_head(args.model, args.head)
     t0 = time.perf_counter()
     V, F = extract_mesh(ckpt.model, args.resolution, args.head)
     seconds = time.perf_counter() - t0

@@ -9,6 +9,7 @@ from importlib import resources
 from pathlib import Path
 
 from genie_inr.checkpoint import load_checkpoint
+from genie_inr.demo.edit_demo import EditDemoResult, run_edit_demo
 from genie_inr.errors import GenieInputError
 from genie_inr.io import write_json
 from genie_inr.mesh import extract_mesh
@@ -35,13 +36,18 @@ class DemoResult:
     distances: SurfaceDistances
     mesh_seconds: float
     num_faces: int
+    edits: EditDemoResult | None
 
 
-def run_bunny_demo(out_dir: str | os.PathLike[str], resolution: int = DEMO_RESOLUTION) -> DemoResult:
-    """Mesh the bundled bunny model, measure it against the closed bunny, and render both.
+def run_bunny_demo(
+    out_dir: str | os.PathLike[str], resolution: int = DEMO_RESOLUTION, edits: bool = True
+) -> DemoResult:
+    """Mesh the bundled bunny model, measure it against the closed bunny, render both, then edit it.
 
     Writes ``bunny.ply`` (original frame), ``bunny.png`` (reference beside fit) and
-    ``metrics.json`` into ``out_dir``, which is created if missing.
+    ``metrics.json`` into ``out_dir``, which is created if missing. With ``edits``, also
+    ``modes.png``, ``edit-in-span.png`` and ``edit-squeeze.png`` (see :mod:`edit_demo`), and
+    their figures in ``metrics.json``.
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -74,4 +80,25 @@ def run_bunny_demo(out_dir: str | os.PathLike[str], resolution: int = DEMO_RESOL
         caption=BUNNY_CAPTION,
         panel_size=600,
     )
-    return DemoResult(mesh_path, picture_path, metrics_path, distances, mesh_seconds, len(F))
+    edit_result = run_edit_demo(ckpt, out, BUNNY_CAPTION) if edits else None
+    report: dict[str, object] = {
+        "reference": "bunny-closed",
+        "model": "bunny-quick.safetensors",
+        "resolution": resolution,
+        **distances.to_dict(),
+    }
+    if edit_result is not None:
+        report["in_span_edit"] = {
+            **edit_result.in_span.to_dict(),
+            "chamfer_to_target": edit_result.in_span_distances.chamfer,
+            "hausdorff_to_target": edit_result.in_span_distances.hausdorff,
+        }
+        report["squeeze_edit"] = {
+            **edit_result.squeeze.to_dict(),
+            "chamfer_to_target": edit_result.squeeze_distances.chamfer,
+            "hausdorff_to_target": edit_result.squeeze_distances.hausdorff,
+            "unedited_chamfer_to_target": edit_result.unedited_distances.chamfer,
+            "unedited_hausdorff_to_target": edit_result.unedited_distances.hausdorff,
+        }
+    metrics_path = write_json(out / "metrics.json", report)
+    return DemoResult(mesh_path, picture_path, metrics_path, distances, mesh_seconds, len(F), edit_result)

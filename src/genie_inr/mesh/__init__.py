@@ -7,5 +7,17 @@ from genie_inr.mesh.extraction import (
     grid_points,
     marching_cubes_mesh,
 )
+from genie_inr.mesh.grid_features import GridFeatures, grid_features
+from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 
-__all__ = ["MIN_RESOLUTION", "extract_field_mesh", "extract_mesh", "grid_points", "marching_cubes_mesh"]
+__all__ = [
+    "GridFeatures",
+    "grid_features",
+    "MIN_RESOLUTION",
+    "SURFACE_RESOLUTION",
+    "model_surface_shape",
+    "extract_field_mesh",
+    "extract_mesh",
+    "grid_points",
+    "marching_cubes_mesh",
+]

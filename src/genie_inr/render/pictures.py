@@ -111,7 +111,7 @@ def _render_pyvista(
             plotter.camera.view_angle = 30.0
             plotter.reset_camera_clipping_range()
             if titles is not None:
-                plotter.add_text(titles[i], position="upper_edge", font_size=14, color=TEXT_COLOR)
+                plotter.add_text(titles[i], position="upper_edge", font_size=max(7, size // 45), color=TEXT_COLOR)
             if caption and i == 0:
                 plotter.add_text(caption, position="lower_left", font_size=9, color=TEXT_COLOR)
         plotter.screenshot(str(path))

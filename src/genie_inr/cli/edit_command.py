@@ -1,0 +1,171 @@
+"""``genie-inr edit``: the one-shot closed-form last-layer edit toward a target."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling, recorded_base_shape, sampling_shape
+from genie_inr.edit import (
+    DEFAULT_RIDGE,
+    RIDGE_SCALES,
+    SOLVE_METHODS,
+    EditSession,
+    apply_last_layer_update,
+    blend_parameters,
+    check_raw_target,
+    mode_target,
+    parse_blend,
+    parse_mode_coefficients,
+)
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import feature_dim, head_parameters
+from genie_inr.io import check_output_path, write_json
+from genie_inr.modes import check_mode_index
+from genie_inr.sampling import sample_points
+from genie_inr.shapes import make_shape
+
+log = logging.getLogger(__name__)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "edit",
+        help="one-shot closed-form edit of a head",
+        description=(
+            "Edit one head's last layer in closed form, dtheta = (G + gamma I)^-1 H^T y, toward a target given as "
+            "mode amplitudes, a mesh, a blend of heads, or raw y. Reports the editability ratio eta and the residual, "
+            "and writes a new checkpoint; every other head is left bit-identical."
+        ),
+    )
+    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    target = p.add_mutually_exclusive_group(required=True)
+    target.add_argument(
+        "--modes", metavar="K=A,...", help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01"
+    )
+    target.add_argument(
+        "--target", metavar="MESH", help="target mesh (file or shape name) in the model's original frame"
+    )
+    target.add_argument("--blend", metavar="H:W,...", help="blend of heads with any real weights, e.g. 0:0.3,1:0.7")
+    target.add_argument(
+        "--y", metavar="FILE", help="raw y: .npy (N,) on this sampling, or .npz with 'points' (N, 3) and 'y'"
+    )
+    p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
+    add_sampling_options(p, default_n=100_000)
+    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help=f"relative ridge (default {DEFAULT_RIDGE:g})")
+    p.add_argument(
+        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default lambda_max)"
+    )
+    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default eigh)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    t_start = time.perf_counter()
+    out = check_output_path(args.output)
+    if out.suffix != ".safetensors":
+        raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
+    if args.json:
+        check_output_path(args.json)
+    ckpt = load_checkpoint_head(args.model, args.head)
+    model, K = ckpt.model, ckpt.model.num_heads
+    coefficients = parse_mode_coefficients(args.modes) if args.modes else None
+    for k in coefficients or {}:
+        check_mode_index(k, feature_dim(model, args.bias))
+    weights = parse_blend(args.blend) if args.blend else None
+    if weights is not None:
+        blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
+    target_shape = make_shape(args.target, ckpt.normalization) if args.target else None
+    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y else (None, None)
+    if raw_y is not None and raw_points is None and len(raw_y) != args.n:
+        raise GenieInputError(f"y has {len(raw_y)} values, but --n is {args.n}: y must hold one value per sample point")
+
+    distribution = parse_sampling(args)
+    base = recorded_base_shape(ckpt, args.head, args.base)
+    if raw_points is not None:
+        X = raw_points
+    else:
+        X = sample_points(sampling_shape(ckpt, args.head, base, distribution), distribution, args.n, args.seed)
+    t_sampled = time.perf_counter()
+    session = EditSession(model, X, args.bias, args.ridge, args.ridge_scale, args.method)
+
+    y_def = None
+    if coefficients is not None:
+        y = mode_target(session.H, session.modes, coefficients)
+        described = f"modes {args.modes}"
+    elif target_shape is not None:
+        sdf_target = target_shape.signed_distance(X)
+        y = sdf_target - session.head_output(args.head)
+        if base is not None:
+            y_def = sdf_target - base.signed_distance(X)
+        described = f"mesh {args.target}"
+    elif weights is not None:
+        params = np.stack([head_parameters(model, h, True) for h in range(K)])
+        full = np.concatenate([session.H[:, : feature_dim(model, bias=False)], np.ones((len(X), 1))], axis=1)
+        y = full @ (blend_parameters(params, weights) - params[args.head])
+        described = f"blend {args.blend}"
+    else:
+        assert raw_y is not None
+        y = check_raw_target(raw_y, len(X))
+        described = f"raw y from {args.y}"
+    result = session.solve(y, args.head, y_def)
+    d = result.diagnostics
+    edited = apply_last_layer_update(model, args.head, result.delta, args.bias)
+    record = {
+        "head": args.head,
+        "target": described,
+        "sampling": distribution.describe() if raw_points is None else f"points from {args.y}",
+        "n": len(X),
+        "seed": args.seed,
+        "bias": args.bias,
+        "ridge": args.ridge,
+        "ridge_scale": args.ridge_scale,
+        "method": d.method,
+        "diagnostics": d.to_dict(),
+    }
+    save_checkpoint(
+        out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
+    )
+    seconds_total = time.perf_counter() - t_start
+    print(f"edited head {args.head} toward {described} with N = {len(X)} samples ({record['sampling']})")
+    print(
+        f"eta = {d.eta:.4f} (share of the target realizable in one shot), relative residual = {d.relative_residual:.3e}"
+    )
+    if d.eta_deformation is not None:
+        print(f"eta of the deformation alone (target - base shape) = {d.eta_deformation:.4f}")
+    print(
+        f"cond(G + gamma I) = {d.condition_number:.3g}, gamma = {d.gamma:.3g}, |dtheta| = {d.update_norm:.3g} "
+        f"({d.update_relative:.2%} of the head), rms change at samples = {d.rms_change:.3g}"
+    )
+    print(
+        f"time: sampling {t_sampled - t_start:.2f} s, features {d.seconds_features:.3f} s, "
+        f"Gram {d.seconds_gram * 1e3:.1f} ms, factorization {d.seconds_factorization * 1e3:.1f} ms, "
+        f"solve {d.seconds_solve * 1e3:.2f} ms, diagnostics {d.seconds_diagnostics * 1e3:.2f} ms\nwrote {out}"
+    )
+    if args.json:
+        write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})
+
+
+def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:
+    if not path.is_file():
+        raise GenieInputError(f"y file not found: {path}")
+    try:
+        data = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise GenieInputError(f"cannot read y from {path}: use .npy or .npz ({exc})") from exc
+    if isinstance(data, np.ndarray):
+        return None, data
+    if "y" not in data or "points" not in data:
+        raise GenieInputError(f"{path} must hold arrays 'points' (N, 3) and 'y' (N,)")
+    points = np.asarray(data["points"], dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
+        raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array, got shape {points.shape}")
+    return points, np.asarray(data["y"])

@@ -1,0 +1,43 @@
+"""``genie-inr import``: convert an authors' GENIE model (JSON export or state dict) to a checkpoint."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.errors import GenieInputError
+from genie_inr.interop import load_authors_model
+from genie_inr.io import check_output_path
+from genie_inr.shapes import Normalization
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "import",
+        help="import an authors' GENIE model",
+        description=(
+            "Read a model released by the GENIE authors, as their JSON export (meta/layers/final) or as a PyTorch "
+            "state dict (.pth, loaded with weights_only=True), and write it as a genie-inr checkpoint. Their domain "
+            "is [-1, 1]^3, so the checkpoint gets the identity normalization."
+        ),
+    )
+    p.add_argument("file", metavar="FILE", help="authors' model: .json export or .pth/.pt state dict")
+    p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
+    p.add_argument("--head-names", nargs="+", metavar="NAME", help="one name per head (default head0, head1, ...)")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    out = check_output_path(args.output)
+    model = load_authors_model(args.file)
+    names = args.head_names or [f"head{k}" for k in range(model.num_heads)]
+    if len(names) != model.num_heads:
+        raise GenieInputError(f"{len(names)} head names for a model with {model.num_heads} heads")
+    training = {"imported_from": Path(args.file).name, "format": "GENIE authors' release"}
+    save_checkpoint(out, Checkpoint(model, Normalization.identity(), names, training))
+    c = model.config
+    print(
+        f"imported {Path(args.file).name}: SIREN {c.hidden_layers} x {c.hidden_dim}, w0 {c.w0:g}/{c.w0_hidden:g}, "
+        f"skip {list(c.skip_in)}, {model.num_heads} head(s)\nwrote {out}"
+    )

@@ -1,0 +1,114 @@
+"""``genie-inr modes``: the Gram spectrum, deformation modes and explained fractions of a model."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+
+from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
+from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling, recorded_base_shape, sampling_shape
+from genie_inr.gram import feature_dim, head_parameters, sampled_gram
+from genie_inr.io import check_output_path, write_json
+from genie_inr.mesh import grid_features
+from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
+from genie_inr.render import render_meshes
+
+log = logging.getLogger(__name__)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "modes",
+        help="Gram eigenmodes of a model",
+        description=(
+            "Sample N points from a distribution, accumulate the Gram G = H^T H of the penultimate features "
+            "in float64, and report its spectrum and each head's explained fraction ||V_k V_k^T w||^2/||w||^2."
+        ),
+    )
+    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("--k", type=int, default=20, help="number of top modes to report (default 20)")
+    add_sampling_options(p, default_n=120_000)
+    p.add_argument("--normalize", action="store_true", help="divide G by N (eigenvalues become mean squares)")
+    p.add_argument("--render", metavar="OUT.png", help="also draw the base shape deformed along some modes")
+    p.add_argument("--render-modes", default="0,1,2", help="modes to draw with --render (default 0,1,2)")
+    p.add_argument(
+        "--amplitude", type=float, default=0.05, help="mode amplitude in SDF units for --render (default 0.05)"
+    )
+    p.add_argument("--resolution", type=resolution, default=96, help="grid resolution for --render (default 96)")
+    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up in --render (default y)")
+    p.add_argument("--head", type=int, default=0, help="head whose surface is sampled and drawn (default 0)")
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    if args.json:
+        check_output_path(args.json)
+    if args.render:
+        check_output_path(args.render)
+    ckpt = load_checkpoint_head(args.model, args.head)
+    model = ckpt.model
+    K = model.num_heads
+    D = feature_dim(model, args.bias)
+    check_mode_count(args.k, D)
+    render_modes = [int(i) for i in args.render_modes.split(",")] if args.render else []
+    for i in render_modes:
+        check_mode_index(i, D)
+    distribution = parse_sampling(args)
+    if args.n < D:
+        log.warning("N = %d < D = %d: the Gram is rank-deficient; its trailing eigenvalues are zero", args.n, D)
+    shape = sampling_shape(ckpt, args.head, recorded_base_shape(ckpt, args.head, args.base), distribution)
+    t0 = time.perf_counter()
+    gram = sampled_gram(model, shape, distribution, args.n, args.seed, args.bias, args.normalize)
+    t1 = time.perf_counter()
+    modes = deformation_modes(gram)
+    seconds_eigh = time.perf_counter() - t1
+    fractions = [explained_fraction(modes, head_parameters(model, h, args.bias), args.k) for h in range(K)]
+    lam = modes.eigenvalues
+    print(
+        f"Gram of {D} features ({'with' if args.bias else 'without'} bias) over N = {args.n} points of "
+        f"{distribution.describe()} in {t1 - t0:.2f} s; eigendecomposition {seconds_eigh * 1e3:.1f} ms"
+    )
+    print(f"top eigenvalues: {', '.join(f'{v:.4g}' for v in lam[: min(args.k, 8)])}{' ...' if args.k > 8 else ''}")
+    print(
+        f"lambda_1 / lambda_{args.k} = {lam[0] / lam[args.k - 1]:.3g}; cond(G) = {lam[0] / lam[-1]:.3g}"
+        if lam[-1] > 0
+        else f"lambda_1 / lambda_{args.k} = {lam[0] / max(lam[args.k - 1], 1e-300):.3g}; G is singular"
+    )
+    for h, f in enumerate(fractions):
+        print(f"head {h} ({ckpt.head_names[h]}): top-{args.k} modes explain {f:.5f} of its weights")
+    if args.render:
+        _render_modes(args, ckpt.model, modes, render_modes)
+        print(f"wrote {args.render}")
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "model": args.model,
+                "sampling": distribution.describe(),
+                "n": args.n,
+                "seed": args.seed,
+                "bias": args.bias,
+                "normalized": args.normalize,
+                "k": args.k,
+                "dim": D,
+                "eigenvalues": lam[: args.k].tolist(),
+                "all_eigenvalues": lam.tolist(),
+                "explained_fraction": fractions,
+                "head_names": ckpt.head_names,
+                "seconds_gram": t1 - t0,
+                "seconds_eigh": seconds_eigh,
+            },
+        )
+
+
+def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> None:
+    grid = grid_features(model, args.resolution, modes.bias)
+    theta = head_parameters(model, args.head, modes.bias)
+    meshes = [grid.mesh(theta)]
+    titles = [f"head {args.head}"]
+    for k in indices:
+        meshes.append(grid.mesh(theta + args.amplitude / modes.mode_rms(k) * modes.vectors[:, k]))
+        titles.append(f"mode {k} (+{args.amplitude:g})")
+    render_meshes(meshes, args.render, titles=titles, panel_size=400, up=args.up)

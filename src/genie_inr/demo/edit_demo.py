@@ -1,0 +1,135 @@
+"""The editing half of the demo: modes, an in-span edit and an out-of-span squeeze of the bunny."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from genie_inr.checkpoint import Checkpoint
+from genie_inr.edit import EditDiagnostics, EditSession, mode_target
+from genie_inr.gram import head_parameters
+from genie_inr.mesh import grid_features
+from genie_inr.metrics import SurfaceDistances, surface_distances
+from genie_inr.render import render_meshes
+from genie_inr.sampling import Volumetric, parse_distribution, sample_points
+from genie_inr.shapes import Shape, make_shape
+
+#: The in-span target: amplitudes (SDF units, rms over the samples) of three modes.
+IN_SPAN_MODES = {1: 0.01, 3: -0.008, 6: 0.008}
+#: The out-of-span target: the bunny squeezed to 90% of its height (y) about its centre.
+SQUEEZE = (1.0, 0.9, 1.0)
+#: Samples for the squeeze edit: half near the surface, half in the volume.
+SQUEEZE_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+#: Amplitude (SDF units) of each mode in modes.png.
+MODE_PICTURE_AMPLITUDE = 0.02
+EDIT_SAMPLES = 100_000
+EDIT_RESOLUTION = 128
+
+
+@dataclass(frozen=True)
+class EditDemoResult:
+    """What the editing demo wrote and measured."""
+
+    modes_picture: Path
+    in_span_picture: Path
+    squeeze_picture: Path
+    in_span: EditDiagnostics
+    in_span_distances: SurfaceDistances
+    squeeze: EditDiagnostics
+    squeeze_distances: SurfaceDistances
+    unedited_distances: SurfaceDistances
+    seconds_grid: float
+
+
+def squeezed(shape: Shape, factors: tuple[float, float, float]) -> Shape:
+    """Return the shape scaled by ``factors`` about the origin, as a mesh shape."""
+    return Shape(f"{shape.name} squeezed {factors}", shape.V * np.asarray(factors), shape.F, shape.normalization)
+
+
+def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> EditDemoResult:
+    """Compute modes, edit in span and out of span, measure, and render into ``out``."""
+    model = ckpt.model
+    X = sample_points(make_shape("sphere"), Volumetric(), EDIT_SAMPLES, seed)
+    session = EditSession(model, X)
+    theta = head_parameters(model, 0)
+    t0 = time.perf_counter()
+    grid = grid_features(model, EDIT_RESOLUTION)
+    seconds_grid = time.perf_counter() - t0
+    base_mesh = grid.mesh(theta)
+
+    mode_meshes = [base_mesh]
+    for k in range(3):
+        mode_meshes.append(
+            grid.mesh(theta + MODE_PICTURE_AMPLITUDE / session.modes.mode_rms(k) * session.modes.vectors[:, k])
+        )
+    modes_picture = render_meshes(
+        mode_meshes,
+        out / "modes.png",
+        titles=["head 0"] + [f"+{MODE_PICTURE_AMPLITUDE:g} x mode {k}" for k in range(3)],
+        caption=caption,
+        panel_size=400,
+    )
+
+    # In span: the target is itself a combination of modes, so one solve recovers it.
+    y = mode_target(session.H, session.modes, IN_SPAN_MODES)
+    target_theta = theta + _mode_combination(session, IN_SPAN_MODES)
+    in_span = session.solve(y, head=0)
+    target_mesh = grid.mesh(target_theta)
+    edit_mesh = grid.mesh(theta + in_span.delta)
+    in_span_distances = surface_distances(*target_mesh, *edit_mesh)
+    in_span_picture = render_meshes(
+        [base_mesh, target_mesh, edit_mesh],
+        out / "edit-in-span.png",
+        titles=[
+            "original",
+            f"target: modes {', '.join(map(str, IN_SPAN_MODES))}",
+            f"edit: eta {in_span.diagnostics.eta:.4f}",
+        ],
+        caption=caption,
+        panel_size=500,
+    )
+
+    # Out of span: a squeezed bunny, which the features cannot represent exactly.
+    scan = make_shape("bunny")
+    target = squeezed(scan, SQUEEZE)
+    Xs = sample_points(scan, parse_distribution(SQUEEZE_SAMPLING), EDIT_SAMPLES, seed)
+    squeeze_session = EditSession(model, Xs)
+    sdf_target = target.signed_distance(Xs)
+    squeeze = squeeze_session.solve(
+        sdf_target - squeeze_session.head_output(0), head=0, y_deformation=sdf_target - scan.signed_distance(Xs)
+    )
+    squeeze_mesh = grid.mesh(theta + squeeze.delta)
+    closed_target = squeezed(make_shape("bunny-closed"), SQUEEZE)
+    squeeze_distances = surface_distances(closed_target.V, closed_target.F, *squeeze_mesh)
+    unedited_distances = surface_distances(closed_target.V, closed_target.F, *base_mesh)
+    d = squeeze.diagnostics
+    squeeze_picture = render_meshes(
+        [base_mesh, (closed_target.V, closed_target.F), squeeze_mesh],
+        out / "edit-squeeze.png",
+        titles=[
+            f"original, CD {unedited_distances.chamfer:.3f}",
+            "target: 90% height",
+            f"edit: eta {d.eta:.2f}, CD {squeeze_distances.chamfer:.3f}",
+        ],
+        caption=caption,
+        panel_size=500,
+    )
+    return EditDemoResult(
+        modes_picture,
+        in_span_picture,
+        squeeze_picture,
+        in_span.diagnostics,
+        in_span_distances,
+        d,
+        squeeze_distances,
+        unedited_distances,
+        seconds_grid,
+    )
+
+
+def _mode_combination(session: EditSession, coefficients: dict[int, float]) -> np.ndarray:
+    modes = session.modes
+    return sum((a / modes.mode_rms(k) * modes.vectors[:, k] for k, a in coefficients.items()), np.zeros(modes.dim))

@@ -1,0 +1,27 @@
+"""The one-shot closed-form last-layer edit (Eq. 6-8), its targets and diagnostics."""
+
+from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS, RidgeSolver
+from genie_inr.edit.session import EditDiagnostics, EditResult, EditSession, apply_last_layer_update
+from genie_inr.edit.targets import (
+    blend_parameters,
+    check_raw_target,
+    mode_target,
+    parse_blend,
+    parse_mode_coefficients,
+)
+
+__all__ = [
+    "DEFAULT_RIDGE",
+    "RIDGE_SCALES",
+    "SOLVE_METHODS",
+    "EditDiagnostics",
+    "EditResult",
+    "EditSession",
+    "RidgeSolver",
+    "apply_last_layer_update",
+    "blend_parameters",
+    "check_raw_target",
+    "mode_target",
+    "parse_blend",
+    "parse_mode_coefficients",
+]

@@ -1,0 +1,247 @@
+"""One-shot last-layer edits (Eq. 6-8): features, Gram and factorization once, then any number of edits.
+
+For one model trunk and one set of sample points X, an :class:`EditSession` computes the
+features H, the Gram G = H^T H and the factorization of G + gamma I once. Each edit then costs
+H^T y, a back-substitution and H dtheta for the diagnostics.
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+import time
+from dataclasses import asdict, dataclass
+from typing import TypeVar
+
+import numpy as np
+import torch
+from numpy.typing import ArrayLike, NDArray
+from torch import nn
+
+from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RidgeSolver
+from genie_inr.edit.targets import check_raw_target
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import GramOperator, feature_dim, feature_matrix, head_parameters, last_layer
+from genie_inr.modes import DeformationModes, deformation_modes
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class EditDiagnostics:
+    """What an edit achieved, and what it cost."""
+
+    eta: float
+    """Editability ratio ||y_hat||^2 / ||y||^2 with y_hat = H dtheta, the regularized projection (Eq. 8)."""
+    relative_residual: float
+    """||H dtheta - y|| / ||y||."""
+    eta_deformation: float | None
+    """eta of the deformation alone, y_def = sdf_target - sdf_base, when the base shape is known."""
+    condition_number: float
+    """cond(G + gamma I)."""
+    gram_condition_number: float
+    """cond(G); inf when G is singular."""
+    gamma: float
+    """The absolute ridge added to G's diagonal."""
+    update_norm: float
+    """||dtheta||."""
+    update_relative: float
+    """||dtheta|| / ||theta_head||."""
+    rms_change: float
+    """rms over the samples of the SDF change H dtheta."""
+    target_rms: float
+    """rms of y over the samples."""
+    num_points: int
+    """N."""
+    dim: int
+    """D, the number of edited parameters (with the bias column when used)."""
+    method: str
+    """eigh, cholesky or pinv."""
+    seconds_features: float
+    """Time for H (shared by every edit of the session)."""
+    seconds_gram: float
+    """Time for G = H^T H (shared)."""
+    seconds_factorization: float
+    """Time for the eigendecomposition and factorization (shared)."""
+    seconds_solve: float
+    """Time for this edit's update: H^T y and the back-substitution."""
+    seconds_diagnostics: float
+    """Time for eta and the residual (O(D^2), plus one pass over H when the residual is tiny)."""
+
+    @property
+    def seconds_total(self) -> float:
+        """Features + Gram + factorization + solve + diagnostics: the cold cost of a first edit."""
+        return (
+            self.seconds_features
+            + self.seconds_gram
+            + self.seconds_factorization
+            + self.seconds_solve
+            + self.seconds_diagnostics
+        )
+
+    def to_dict(self) -> dict[str, float | int | str | None]:
+        """Return a JSON-ready dict, with ``seconds_total``."""
+        d: dict[str, float | int | str | None] = asdict(self)
+        d["seconds_total"] = self.seconds_total
+        return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in d.items()}
+
+
+@dataclass(frozen=True)
+class EditResult:
+    """The parameter update and its diagnostics."""
+
+    delta: NDArray[np.float64]
+    """(D,) dtheta for [w; b] (or w without the bias column)."""
+    diagnostics: EditDiagnostics
+
+
+class EditSession:
+    """Features, Gram and factorization of one model trunk at fixed sample points.
+
+    Parameters
+    ----------
+    model : a model with ``features(x)`` and a linear ``final`` layer (a :class:`Siren`).
+    X : (N, 3) sample points in the model's normalized frame.
+    bias : include the constant bias column (default), so edits may change the head's bias.
+    ridge, ridge_scale, method : the solve, see :mod:`genie_inr.edit.ridge_solver`.
+    features : optional precomputed H = feature_matrix(model, X, bias) (N, D), reused as is
+        (column-major is fastest); then the session's feature time is 0.
+    """
+
+    def __init__(
+        self,
+        model: nn.Module,
+        X: ArrayLike,
+        bias: bool = True,
+        ridge: float = DEFAULT_RIDGE,
+        ridge_scale: str = "lambda_max",
+        method: str = "eigh",
+        features: NDArray[np.float64] | None = None,
+    ) -> None:
+        self.model = model
+        self.X = np.asarray(X, dtype=np.float64)
+        if self.X.ndim != 2 or self.X.shape[1] != 3 or len(self.X) == 0:
+            raise GenieInputError(f"sample points must have shape (N, 3), got {self.X.shape}")
+        self.bias = bias
+        t0 = time.perf_counter()
+        if features is None:
+            self.H = feature_matrix(model, self.X, bias, order="F")
+        else:
+            expected = (len(self.X), feature_dim(model, bias))
+            if features.shape != expected:
+                raise GenieInputError(f"precomputed features have shape {features.shape}, expected {expected}")
+            self.H = np.asarray(features, dtype=np.float64)
+        t1 = time.perf_counter()
+        G = self.H.T @ self.H
+        t2 = time.perf_counter()
+        N, D = self.H.shape
+        if N < D:
+            if ridge <= 0.0 and method != "pinv":
+                raise GenieInputError(
+                    f"N = {N} sample points < D = {D} features: the Gram is rank-deficient; give a ridge > 0"
+                )
+            log.warning(
+                "N = %d sample points < D = %d features: the Gram is rank-deficient; solving with the ridge", N, D
+            )
+        self.gram = GramOperator(G, N, bias, False, t1 - t0, t2 - t1)
+        self.modes: DeformationModes = deformation_modes(self.gram)
+        self.solver = RidgeSolver(G, self.modes, ridge, ridge_scale, method)
+        self.seconds_factorization = time.perf_counter() - t2
+
+    @property
+    def num_points(self) -> int:
+        """N."""
+        return int(self.H.shape[0])
+
+    def head_output(self, head: int) -> NDArray[np.float64]:
+        """Return head ``head``'s SDF at the samples, H theta_head (float64, (N,))."""
+        return self.H @ head_parameters(self.model, head, self.bias)
+
+    def solve(self, y: ArrayLike, head: int, y_deformation: ArrayLike | None = None) -> EditResult:
+        """Return the one-shot update dtheta = (G + gamma I)^-1 H^T y for head ``head``, with diagnostics."""
+        y = check_raw_target(y, self.num_points)
+        t0 = time.perf_counter()
+        b = self.H.T @ y
+        delta = self.solver.solve(b)
+        t1 = time.perf_counter()
+        eta, residual, yhat_sq = self._eta_and_residual(y, b, delta)
+        seconds_diagnostics = time.perf_counter() - t1
+        eta_def = None
+        if y_deformation is not None:
+            y_def = check_raw_target(y_deformation, self.num_points)
+            b_def = self.H.T @ y_def
+            eta_def, _, _ = self._eta_and_residual(y_def, b_def, self.solver.solve(b_def))
+        theta = head_parameters(self.model, head, self.bias)
+        norm = float(np.linalg.norm(delta))
+        g = self.gram
+        diagnostics = EditDiagnostics(
+            eta=eta,
+            relative_residual=residual,
+            eta_deformation=eta_def,
+            condition_number=self.solver.condition_number,
+            gram_condition_number=self.solver.gram_condition_number,
+            gamma=self.solver.gamma,
+            update_norm=norm,
+            update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),
+            rms_change=float(np.sqrt(yhat_sq / self.num_points)),
+            target_rms=float(np.sqrt(np.mean(y**2))),
+            num_points=self.num_points,
+            dim=int(self.H.shape[1]),
+            method=self.solver.method,
+            seconds_features=g.seconds_features,
+            seconds_gram=g.seconds_gram,
+            seconds_factorization=self.seconds_factorization,
+            seconds_solve=t1 - t0,
+            seconds_diagnostics=seconds_diagnostics,
+        )
+        return EditResult(delta, diagnostics)
+
+    def _eta_and_residual(
+        self, y: NDArray[np.float64], b: NDArray[np.float64], delta: NDArray[np.float64]
+    ) -> tuple[float, float, float]:
+        """Return eta, the relative residual and ||y_hat||^2 for y_hat = H delta, with b = H^T y.
+
+        ||y_hat||^2 = delta^T G delta and ||y_hat - y||^2 = ||y||^2 - 2 delta^T b + ||y_hat||^2 cost
+        O(D^2) instead of a pass over H. When the residual is below 1e-4 of ||y||, that difference
+        loses its digits to cancellation, so it is recomputed from H y_hat directly.
+        """
+        yy = float(y @ y)
+        if yy == 0.0:
+            return 1.0, 0.0, 0.0  # nothing asked for: trivially realized
+        yhat_sq = float(delta @ (self.gram.G @ delta))
+        residual_sq = yy - 2.0 * float(delta @ b) + yhat_sq
+        if residual_sq < 1e-8 * yy:
+            y_hat = self.H @ delta
+            yhat_sq = float(y_hat @ y_hat)
+            residual_sq = float(np.sum((y_hat - y) ** 2))
+        return yhat_sq / yy, float(np.sqrt(max(residual_sq, 0.0) / yy)), yhat_sq
+
+
+ModelT = TypeVar("ModelT", bound=nn.Module)
+
+
+def apply_last_layer_update(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -> ModelT:
+    """Return a copy of ``model`` whose head ``head`` has parameters theta + delta.
+
+    The sum is formed in float64 and rounded once to the layer's dtype. Every other head, and
+    the whole trunk, is copied bit for bit.
+    """
+    d = np.asarray(delta, dtype=np.float64)
+    final = last_layer(model)
+    D = final.in_features
+    if d.shape != (D + (1 if bias else 0),):
+        raise GenieInputError(f"update has {d.size} entries, expected {D + (1 if bias else 0)}")
+    if not 0 <= head < final.out_features:
+        raise GenieInputError(
+            f"head {head} out of range: the model has {final.out_features} heads (0..{final.out_features - 1})"
+        )
+    edited = copy.deepcopy(model)
+    edited_final = last_layer(edited)
+    with torch.no_grad():
+        w = edited_final.weight
+        new_w = w[head].double().cpu().numpy() + d[:D]
+        w[head] = torch.from_numpy(new_w).to(dtype=w.dtype, device=w.device)
+        if bias:
+            b = edited_final.bias
+            b[head] = float(b[head].double().item() + d[D])
+    return edited

@@ -1,0 +1,83 @@
+"""Edit targets, each turned into y: the wanted change of one head's SDF at the sample points.
+
+- modes: y = sum_k a_k (H v_k) / rms(H v_k), so each amplitude a_k is in SDF units (the rms of
+  that mode's change over the samples), not in raw eigenvector units;
+- mesh: y = sdf_target(x) - f(x), the target's SDF in the model's normalized frame minus the
+  head's current SDF;
+- blend: y = sum_j w_j f_j(x) - f(x), any real weights over the model's heads
+  (interpolation, extrapolation);
+- raw: y given directly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from genie_inr.errors import GenieInputError
+from genie_inr.modes import DeformationModes, check_mode_index
+
+
+def parse_mode_coefficients(text: str) -> dict[int, float]:
+    """Parse ``"3=0.02,10=-0.01"`` into {3: 0.02, 10: -0.01} (0-based mode indices)."""
+    return _parse_pairs(text, "=", "--modes expects INDEX=AMPLITUDE[,INDEX=AMPLITUDE...], e.g. 3=0.02,10=-0.01")
+
+
+def parse_blend(text: str) -> dict[int, float]:
+    """Parse ``"0:0.3,1:0.7"`` into {0: 0.3, 1: 0.7} (head index: weight)."""
+    return _parse_pairs(text, ":", "--blend expects HEAD:WEIGHT[,HEAD:WEIGHT...], e.g. 0:0.3,1:0.7")
+
+
+def _parse_pairs(text: str, sep: str, usage: str) -> dict[int, float]:
+    pairs: dict[int, float] = {}
+    for item in text.split(","):
+        key, found, value = item.strip().partition(sep)
+        try:
+            if not found:
+                raise ValueError
+            index, weight = int(key), float(value)
+        except ValueError:
+            raise GenieInputError(f"cannot read '{item.strip()}': {usage}") from None
+        if not np.isfinite(weight):
+            raise GenieInputError(f"'{item.strip()}' is not a finite number: {usage}")
+        if index in pairs:
+            raise GenieInputError(f"index {index} given twice in '{text}'")
+        pairs[index] = weight
+    return pairs
+
+
+def mode_target(H: NDArray[np.float64], modes: DeformationModes, coefficients: dict[int, float]) -> NDArray[np.float64]:
+    """Return y (N,) = sum_k a_k H v_k / rms_k for {k: a_k}; in span by construction."""
+    if not coefficients:
+        raise GenieInputError("no mode coefficients given")
+    theta = np.zeros(modes.dim)
+    for k, a in coefficients.items():
+        check_mode_index(k, modes.dim)
+        rms = modes.mode_rms(k)
+        if rms <= 0.0:
+            raise GenieInputError(f"mode {k} has eigenvalue 0: it does not change the SDF on these samples")
+        theta += a / rms * modes.vectors[:, k]
+    return H @ theta
+
+
+def blend_parameters(head_params: NDArray[np.float64], weights: dict[int, float]) -> NDArray[np.float64]:
+    """Return sum_j w_j theta_j for head parameters (K, D) and weights {head: w}."""
+    K = head_params.shape[0]
+    if not weights:
+        raise GenieInputError("no blend weights given")
+    for j in weights:
+        if not 0 <= j < K:
+            raise GenieInputError(f"blend names head {j}, but the model has {K} heads (0..{K - 1})")
+    return sum((w * head_params[j] for j, w in weights.items()), np.zeros(head_params.shape[1]))
+
+
+def check_raw_target(y: ArrayLike, num_points: int) -> NDArray[np.float64]:
+    """Return y as a float64 (N,) vector, or raise if its length or values are wrong."""
+    arr = np.asarray(y, dtype=np.float64)
+    if arr.ndim != 1 or arr.shape[0] != num_points:
+        raise GenieInputError(
+            f"y has shape {arr.shape}, but there are {num_points} sample points: expected ({num_points},)"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise GenieInputError(f"y holds {int(np.sum(~np.isfinite(arr)))} NaN or Inf values")
+    return arr

@@ -1,0 +1,25 @@
+"""Features and the Gram operator G = H^T H (float64, chunked)."""
+
+from genie_inr.gram.features import (
+    DEFAULT_CHUNK,
+    feature_dim,
+    feature_matrix,
+    head_parameters,
+    last_layer,
+    trunk_fingerprint,
+)
+from genie_inr.gram.operator import GramOperator, accumulate_gram, gram_matrix
+from genie_inr.gram.sampled import sampled_gram
+
+__all__ = [
+    "DEFAULT_CHUNK",
+    "GramOperator",
+    "accumulate_gram",
+    "feature_dim",
+    "feature_matrix",
+    "gram_matrix",
+    "head_parameters",
+    "last_layer",
+    "sampled_gram",
+    "trunk_fingerprint",
+]

@@ -1,0 +1,97 @@
+"""The Gram operator G = H^T H, accumulated in float64 over chunks of points.
+
+Memory is bounded by the chunk size, never by N: features are computed for ``chunk_size``
+points at a time and only the D x D sum is kept. ``normalize=True`` divides by N, giving the
+empirical covariance E[h h^T] of Eq. (4).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from torch import nn
+from tqdm.auto import tqdm
+
+from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix
+
+
+@dataclass(frozen=True)
+class GramOperator:
+    """G = H^T H (or H^T H / N) for one model, sampling and bias choice."""
+
+    G: NDArray[np.float64]
+    """(D, D) symmetric positive semi-definite matrix, float64."""
+    num_points: int
+    """N, the number of sample points summed over."""
+    bias: bool
+    """Whether H had the constant bias column."""
+    normalized: bool
+    """Whether G was divided by N."""
+    seconds_features: float
+    """Wall time spent evaluating features."""
+    seconds_gram: float
+    """Wall time spent accumulating H^T H."""
+
+    @property
+    def dim(self) -> int:
+        """D, the number of feature columns."""
+        return int(self.G.shape[0])
+
+    @property
+    def unnormalized(self) -> NDArray[np.float64]:
+        """Return H^T H whatever the normalization."""
+        return self.G * self.num_points if self.normalized else self.G
+
+
+def gram_matrix(
+    model: nn.Module, X: ArrayLike, bias: bool = True, normalize: bool = False, chunk_size: int = DEFAULT_CHUNK
+) -> GramOperator:
+    """Return the Gram operator of ``model``'s features at points X (N, 3), chunk by chunk.
+
+    Examples
+    --------
+    >>> import torch
+    >>> from genie_inr.model import Siren, SirenConfig
+    >>> m = Siren(SirenConfig(hidden_dim=8, hidden_layers=2, skip_in=()))
+    >>> gram_matrix(m, np.zeros((10, 3))).G.shape
+    (9, 9)
+    """
+    P = np.asarray(X, dtype=np.float64)
+    return accumulate_gram(
+        model, lambda i: P[i * chunk_size : (i + 1) * chunk_size], len(P), bias, normalize, chunk_size, progress=False
+    )
+
+
+def accumulate_gram(
+    model: nn.Module,
+    chunk_points: Callable[[int], NDArray[np.float64]],
+    num_points: int,
+    bias: bool = True,
+    normalize: bool = False,
+    chunk_size: int = DEFAULT_CHUNK,
+    progress: bool = True,
+) -> GramOperator:
+    """Accumulate G over ``ceil(num_points / chunk_size)`` chunks; chunk i's points are ``chunk_points(i)``.
+
+    This is how very large N (10^7 and more) stays within memory: the caller draws each chunk's
+    points on demand (see :func:`genie_inr.gram.sampled_gram`).
+    """
+    D = feature_dim(model, bias)
+    G = np.zeros((D, D), dtype=np.float64)
+    t_features = t_gram = 0.0
+    chunks = -(-num_points // chunk_size)
+    for i in tqdm(range(chunks), desc="gram", disable=not progress or chunks < 8, dynamic_ncols=True):
+        t0 = time.perf_counter()
+        H = feature_matrix(model, chunk_points(i), bias, chunk_size)
+        t1 = time.perf_counter()
+        G += H.T @ H
+        t_features += t1 - t0
+        t_gram += time.perf_counter() - t1
+    G = (G + G.T) / 2.0  # exact symmetry for the eigensolver
+    if normalize:
+        G /= num_points
+    return GramOperator(G, num_points, bias, normalize, t_features, t_gram)

@@ -1,0 +1,38 @@
+"""Gram operators over sampling distributions, with points drawn chunk by chunk."""
+
+from __future__ import annotations
+
+import numpy as np
+from torch import nn
+
+from genie_inr.gram.features import DEFAULT_CHUNK
+from genie_inr.gram.operator import GramOperator, accumulate_gram
+from genie_inr.sampling import Distribution
+from genie_inr.shapes import Shape
+
+
+def sampled_gram(
+    model: nn.Module,
+    shape: Shape,
+    distribution: Distribution,
+    num_points: int,
+    seed: int = 0,
+    bias: bool = True,
+    normalize: bool = False,
+    chunk_size: int = DEFAULT_CHUNK,
+    progress: bool = True,
+) -> GramOperator:
+    """Return G for ``num_points`` points of ``distribution`` around ``shape``, never holding them all.
+
+    Chunk i draws its points from its own child seed of ``seed``, so the result is reproducible
+    for a given (seed, chunk_size) and memory stays O(chunk_size x D) for any N (10^7 runs on a
+    2-core, 24 GB machine).
+    """
+    chunks = -(-num_points // chunk_size)
+    seeds = np.random.SeedSequence(seed).spawn(chunks)
+
+    def chunk_points(i: int) -> np.ndarray:
+        size = min(chunk_size, num_points - i * chunk_size)
+        return distribution.sample(shape, size, seeds[i])
+
+    return accumulate_gram(model, chunk_points, num_points, bias, normalize, chunk_size, progress)
