@@ -9,8 +9,8 @@ from genie_inr.render import render_meshes
 BACKGROUND = np.array([0xF4, 0xF4, 0xF2])
 
 
-def mesh():
-    m = trimesh.creation.icosphere(subdivisions=3, radius=0.9)
+def mesh(radius=0.9):
+    m = trimesh.creation.icosphere(subdivisions=3, radius=radius)
     return np.asarray(m.vertices), np.asarray(m.faces)
 
 
@@ -37,3 +37,12 @@ def test_render_refuses_bad_input(tmp_path):
         render_meshes([mesh()], tmp_path / "x.jpg")
     with pytest.raises(GenieInputError, match="folder does not exist"):
         render_meshes([mesh()], tmp_path / "nope" / "x.png")
+
+
+def test_shared_view_keeps_relative_sizes(tmp_path):
+    pair = [mesh(0.9), mesh(0.45)]
+    shared = np.asarray(Image.open(render_meshes(pair, tmp_path / "s.png", panel_size=200)))
+    big, small = coverage(shared[:, :200]), coverage(shared[:, 200:])
+    assert small == pytest.approx(big / 4, rel=0.15)  # half the radius, a quarter of the area
+    own = np.asarray(Image.open(render_meshes(pair, tmp_path / "o.png", panel_size=200, shared_view=False)))
+    assert coverage(own[:, 200:]) == pytest.approx(coverage(own[:, :200]), rel=0.05)

@@ -22,6 +22,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--caption", help="a line of text under the pictures")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
     p.add_argument("--size", type=int, default=800, help="pixels per panel side (default 800)")
+    p.add_argument(
+        "--separate-views",
+        action="store_true",
+        help="frame each mesh on its own (default: one shared view, to compare)",
+    )
     p.set_defaults(run=run)
 
 
@@ -30,5 +35,13 @@ def run(args: argparse.Namespace) -> None:
     if args.titles is not None and len(args.titles) != len(args.meshes):
         raise GenieInputError(f"{len(args.titles)} titles for {len(args.meshes)} meshes")
     meshes = [shape_mesh_in_original_frame(make_shape(m)) for m in args.meshes]
-    render_meshes(meshes, out, titles=args.titles, caption=args.caption, panel_size=args.size, up=args.up)
+    render_meshes(
+        meshes,
+        out,
+        titles=args.titles,
+        caption=args.caption,
+        panel_size=args.size,
+        up=args.up,
+        shared_view=not args.separate_views,
+    )
     print(f"rendered {len(meshes)} mesh(es)\nwrote {out}")

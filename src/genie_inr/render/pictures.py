@@ -40,6 +40,7 @@ def render_meshes(
     panel_size: int = 800,
     up: str = "y",
     backend: str = "auto",
+    shared_view: bool = True,
 ) -> Path:
     """Render meshes side by side (one panel each, left to right) into a PNG.
 
@@ -52,6 +53,8 @@ def render_meshes(
     panel_size : width and height of each panel in pixels.
     up : the axis drawn pointing up: "x", "y" or "z".
     backend : "pyvista", "matplotlib", or "auto" (pyvista, falling back to matplotlib).
+    shared_view : frame every panel on the union of all meshes' bounding boxes, so sizes and
+        positions compare across panels (before/after); False frames each mesh on its own.
 
     Returns
     -------
@@ -71,14 +74,21 @@ def render_meshes(
     with atomic_output_path(out) as tmp:
         if backend in ("auto", "pyvista"):
             try:
-                _render_pyvista(meshes, tmp, titles, caption, panel_size, up)
+                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
                 if backend == "pyvista":
                     raise
                 log.warning("pyvista rendering failed (%s); falling back to matplotlib", exc)
-        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up)
+        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view)
     return out
+
+
+def _framing(meshes: Sequence[MeshArrays], i: int, shared: bool) -> NDArray[np.float64]:
+    """Return the vertices whose bounding box frames panel i."""
+    if shared:
+        return np.concatenate([np.asarray(V) for V, _ in meshes])
+    return np.asarray(meshes[i][0])
 
 
 def _camera(V: NDArray[np.float64], up: str) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -90,7 +100,13 @@ def _camera(V: NDArray[np.float64], up: str) -> tuple[NDArray[np.float64], NDArr
 
 
 def _render_pyvista(
-    meshes: Sequence[MeshArrays], path: Path, titles: Sequence[str] | None, caption: str | None, size: int, up: str
+    meshes: Sequence[MeshArrays],
+    path: Path,
+    titles: Sequence[str] | None,
+    caption: str | None,
+    size: int,
+    up: str,
+    shared: bool,
 ) -> None:
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
@@ -105,7 +121,7 @@ def _render_pyvista(
             faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
             surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
             plotter.add_mesh(surface, color=MESH_COLOR, smooth_shading=True, specular=0.3, specular_power=20)
-            centre, direction, radius = _camera(np.asarray(V), up)
+            centre, direction, radius = _camera(_framing(meshes, i, shared), up)
             distance = radius / np.tan(np.radians(15.0)) * 1.05  # 30 degree view angle
             plotter.camera_position = [tuple(centre + direction * distance), tuple(centre), _UP_VECTORS[up]]
             plotter.camera.view_angle = 30.0
@@ -120,7 +136,13 @@ def _render_pyvista(
 
 
 def _render_matplotlib(
-    meshes: Sequence[MeshArrays], path: Path, titles: Sequence[str] | None, caption: str | None, size: int, up: str
+    meshes: Sequence[MeshArrays],
+    path: Path,
+    titles: Sequence[str] | None,
+    caption: str | None,
+    size: int,
+    up: str,
+    shared: bool,
 ) -> None:
     import matplotlib
 
@@ -142,7 +164,7 @@ def _render_matplotlib(
         shade = 0.35 + 0.65 * np.clip(np.abs(normals @ light), 0.0, 1.0)
         base = np.array(matplotlib.colors.to_rgb(MESH_COLOR))
         ax.add_collection3d(Poly3DCollection(tri, facecolors=shade[:, None] * base, edgecolors="none"))
-        centre, _, radius = _camera(V, up)
+        centre, _, radius = _camera(_framing(meshes, i, shared), up)
         for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
             setter(c - radius * 0.6, c + radius * 0.6)
         ax.set_box_aspect((1, 1, 1), zoom=1.3)
