@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
-from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling, recorded_base_shape, sampling_shape
+from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.edit import (
     DEFAULT_RIDGE,
     RIDGE_SCALES,
@@ -89,11 +89,11 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"y has {len(raw_y)} values, but --n is {args.n}: y must hold one value per sample point")
 
     distribution = parse_sampling(args)
-    base = recorded_base_shape(ckpt, args.head, args.base)
+    base = checkpoint_base_shape(ckpt, args.head, args.base)
     if raw_points is not None:
         X = raw_points
     else:
-        X = sample_points(sampling_shape(ckpt, args.head, base, distribution), distribution, args.n, args.seed)
+        X = sample_points(sampling_surface(ckpt, args.head, base, distribution), distribution, args.n, args.seed)
     t_sampled = time.perf_counter()
     session = EditSession(model, X, args.bias, args.ridge, args.ridge_scale, args.method)
 

@@ -17,6 +17,7 @@ from genie_inr.cli import (
     metrics_command,
     modes_command,
     render_command,
+    study_command,
 )
 from genie_inr.errors import GenieInputError
 
@@ -28,6 +29,7 @@ _COMMANDS = (
     modes_command,
     edit_command,
     import_command,
+    study_command,
     demo_command,
 )
 

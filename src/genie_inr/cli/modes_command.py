@@ -6,8 +6,9 @@ import argparse
 import logging
 import time
 
+from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
-from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling, recorded_base_shape, sampling_shape
+from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.gram import feature_dim, head_parameters, sampled_gram
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import grid_features
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> None:
     distribution = parse_sampling(args)
     if args.n < D:
         log.warning("N = %d < D = %d: the Gram is rank-deficient; its trailing eigenvalues are zero", args.n, D)
-    shape = sampling_shape(ckpt, args.head, recorded_base_shape(ckpt, args.head, args.base), distribution)
+    shape = sampling_surface(ckpt, args.head, checkpoint_base_shape(ckpt, args.head, args.base), distribution)
     t0 = time.perf_counter()
     gram = sampled_gram(model, shape, distribution, args.n, args.seed, args.bias, args.normalize)
     t1 = time.perf_counter()

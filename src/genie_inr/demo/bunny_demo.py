@@ -21,9 +21,25 @@ BUNNY_CAPTION = "Stanford Bunny: Stanford 3D Scanning Repository (Turk & Levoy 1
 DEMO_RESOLUTION = 192
 
 
+#: Bundled checkpoints by shape name; each has a .md beside it with the command that made it.
+BUNDLED_MODELS = {"bunny": "bunny-quick.safetensors", "double-torus": "double-torus-quick.safetensors"}
+
+
+def bundled_checkpoint(name: str) -> Path:
+    """Return the path of a bundled checkpoint: ``bunny`` or ``double-torus`` (see demo/data/*.md)."""
+    return Path(str(resources.files("genie_inr.demo") / "data" / BUNDLED_MODELS[name]))
+
+
 def bundled_bunny_checkpoint() -> Path:
     """Return the path of the bundled bunny checkpoint (see demo/data/bunny-quick.md)."""
-    return Path(str(resources.files("genie_inr.demo") / "data" / "bunny-quick.safetensors"))
+    return bundled_checkpoint("bunny")
+
+
+def model_path(name_or_path: str) -> Path:
+    """Return a checkpoint path: a bundled model's name (``bunny``, ``double-torus``) or a file path."""
+    if name_or_path in BUNDLED_MODELS and not Path(name_or_path).exists():
+        return bundled_checkpoint(name_or_path)
+    return Path(name_or_path)
 
 
 @dataclass(frozen=True)

@@ -145,6 +145,13 @@ class Mixture:
 Distribution = Surface | Band | Volumetric | Mixture
 
 
+def distribution_needs_surface(distribution: Distribution) -> bool:
+    """True when the distribution samples around a surface (it has surface or band parts)."""
+    if isinstance(distribution, Mixture):
+        return any(distribution_needs_surface(d) for _, d in distribution.parts)
+    return not isinstance(distribution, Volumetric)
+
+
 def parse_distribution(text: str) -> Distribution:
     """Parse a distribution from text.
 
