@@ -7,6 +7,8 @@ import time
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli.arguments import add_json_option, resolve_device
+from genie_inr.errors import GenieInputError
+from genie_inr.families import DEFAULT_AMPLITUDE, FAMILIES, family_training_shapes
 from genie_inr.io import check_output_path, write_json
 from genie_inr.shapes import make_shape
 from genie_inr.training import PRESETS, fit_sdf, preset_config
@@ -22,6 +24,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
     p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default: quick)")
     p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
+    p.add_argument(
+        "--family",
+        choices=sorted(FAMILIES),
+        help="add heads on deformed copies of SHAPE from this deformation family (SHAPE must be the family's base)",
+    )
+    p.add_argument("--num-heads", type=int, default=6, help="with --family: heads in all, base included (default 6)")
+    p.add_argument(
+        "--amplitude",
+        type=float,
+        default=DEFAULT_AMPLITUDE,
+        help=f"with --family: mode amplitude in units of the shape's size (default {DEFAULT_AMPLITUDE})",
+    )
     p.add_argument("--steps", type=int, help="override the preset's number of steps")
     p.add_argument("--batch-size", type=int, help="override the preset's batch size")
     p.add_argument("--lr", type=float, help="override the preset's learning rate")
@@ -46,8 +60,16 @@ def run(args: argparse.Namespace) -> None:
         eikonal_weight=args.eikonal,
         seed=args.seed,
     )
-    base = make_shape(args.shape)
-    shapes = [base] + [make_shape(s, base.normalization) for s in args.heads]
+    if args.family:
+        if args.shape != args.family:
+            raise GenieInputError(f"--family {args.family} deforms the shape '{args.family}'; got SHAPE '{args.shape}'")
+        family_shapes = family_training_shapes(args.family, args.num_heads, args.amplitude)
+        base = make_shape(args.shape)
+        shapes = [base] + family_shapes[1:]
+    else:
+        base = make_shape(args.shape)
+        shapes = [base]
+    shapes += [make_shape(s, base.normalization) for s in args.heads]
     result = fit_sdf(shapes, config, device=device, progress=not args.no_progress)
     training = {
         "preset": args.preset,

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli import study_in_span, study_modes, study_stability
+from genie_inr.cli import study_enrichment, study_in_span, study_modes, study_stability
 
 STUDIES = {
     "stability": study_stability,
     "modes": study_modes,
     "in-span": study_in_span,
+    "enrichment": study_enrichment,
 }
 
 

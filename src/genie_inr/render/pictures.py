@@ -41,6 +41,7 @@ def render_meshes(
     up: str = "y",
     backend: str = "auto",
     shared_view: bool = True,
+    columns: int | None = None,
 ) -> Path:
     """Render meshes side by side (one panel each, left to right) into a PNG.
 
@@ -55,6 +56,7 @@ def render_meshes(
     backend : "pyvista", "matplotlib", or "auto" (pyvista, falling back to matplotlib).
     shared_view : frame every panel on the union of all meshes' bounding boxes, so sizes and
         positions compare across panels (before/after); False frames each mesh on its own.
+    columns : panels per row (default: all in one row); more panels wrap onto further rows.
 
     Returns
     -------
@@ -74,14 +76,19 @@ def render_meshes(
     with atomic_output_path(out) as tmp:
         if backend in ("auto", "pyvista"):
             try:
-                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view)
+                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
                 if backend == "pyvista":
                     raise
                 log.warning("pyvista rendering failed (%s); falling back to matplotlib", exc)
-        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view)
+        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view, columns)
     return out
+
+
+def _grid_shape(n: int, columns: int | None) -> tuple[int, int]:
+    cols = n if not columns else max(1, min(columns, n))
+    return -(-n // cols), cols
 
 
 def _framing(meshes: Sequence[MeshArrays], i: int, shared: bool) -> NDArray[np.float64]:
@@ -107,16 +114,17 @@ def _render_pyvista(
     size: int,
     up: str,
     shared: bool,
+    columns: int | None,
 ) -> None:
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
 
     pv.OFF_SCREEN = True
-    n = len(meshes)
-    plotter = pv.Plotter(off_screen=True, shape=(1, n), window_size=[size * n, size], border=False)
+    rows, cols = _grid_shape(len(meshes), columns)
+    plotter = pv.Plotter(off_screen=True, shape=(rows, cols), window_size=[size * cols, size * rows], border=False)
     try:
         for i, (V, F) in enumerate(meshes):
-            plotter.subplot(0, i)
+            plotter.subplot(i // cols, i % cols)
             plotter.set_background(BACKGROUND)  # type: ignore[arg-type]  # pyvista stub quirk
             faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
             surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
@@ -143,6 +151,7 @@ def _render_matplotlib(
     size: int,
     up: str,
     shared: bool,
+    columns: int | None,
 ) -> None:
     import matplotlib
 
@@ -150,12 +159,12 @@ def _render_matplotlib(
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    n = len(meshes)
+    rows, cols = _grid_shape(len(meshes), columns)
     dpi = 100
-    fig = plt.figure(figsize=(size * n / dpi, size / dpi), dpi=dpi, facecolor=BACKGROUND)
+    fig = plt.figure(figsize=(size * cols / dpi, size * rows / dpi), dpi=dpi, facecolor=BACKGROUND)
     light = np.array([0.3, 0.5, 1.0]) / np.linalg.norm([0.3, 0.5, 1.0])
     for i, (V, F) in enumerate(meshes):
-        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         ax.set_facecolor(BACKGROUND)
         V = np.asarray(V)
         tri = V[np.asarray(F)]

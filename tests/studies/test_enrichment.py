@@ -1,0 +1,64 @@
+"""Multi-head checkpoints from a family, and the enrichment study machinery on a tiny configuration."""
+
+from __future__ import annotations
+
+import json
+
+import trimesh
+
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.cli import main
+from genie_inr.studies.enrichment import SCALES, run_enrichment_shape
+from genie_inr.studies.enrichment_report import enrichment_markdown
+
+
+def test_fit_family_heads_and_per_head_meshes(tmp_path):
+    model = tmp_path / "torus.safetensors"
+    assert (
+        main(
+            [
+                "fit",
+                "torus",
+                "--family",
+                "torus",
+                "--num-heads",
+                "3",
+                "--preset",
+                "test",
+                "--no-progress",
+                "-o",
+                str(model),
+            ]
+        )
+        == 0
+    )
+    ckpt = load_checkpoint(model)
+    assert ckpt.head_names == ["torus", "torus+0.1*breathing", "torus+0.1*ovalize2"]
+    assert ckpt.model.num_heads == 3
+    meshes = []
+    for head in (0, 1):
+        out = tmp_path / f"head{head}.ply"
+        assert main(["mesh", str(model), "--head", str(head), "--resolution", "40", "-o", str(out)]) == 0
+        meshes.append(trimesh.load(out))
+    # Head 1 fits the breathing torus: a fatter tube, so a larger volume than head 0.
+    assert meshes[1].volume > 1.15 * meshes[0].volume
+    assert main(["fit", "sphere", "--family", "torus", "--preset", "test", "-o", str(tmp_path / "x.safetensors")]) == 2
+
+
+def test_enrichment_machinery_on_a_tiny_torus(tmp_path):
+    r = run_enrichment_shape("torus", SCALES["test"], tmp_path)
+    assert len(r.single) == len(r.multi) == 4 and [row.kind for row in r.multi] == ["trained"] * 3 + ["untrained"]
+    for row in r.single + r.multi:
+        assert 0.0 <= row.eta_residual <= 1.0 and 0.0 <= row.eta_deformation <= 1.0
+        assert row.eta_full > 0.9  # the base shape is (nearly) in span
+        assert row.hausdorff > 0
+    assert (tmp_path / r.pictures["fig6"]).exists() and (tmp_path / r.pictures["fig7"]).exists()
+    md = enrichment_markdown([r], "tiny")
+    assert "Table 2" in md and "0.99542" in md  # the paper's torus row is printed beside ours
+
+
+def test_study_enrichment_command(tmp_path):
+    assert main(["study", "enrichment", "--shapes", "sheet", "--scale", "test", "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert data["shapes"][0]["shape"] == "sheet"
+    assert main(["study", "enrichment", "--shapes", "teapot", "--scale", "test", "--out", str(tmp_path)]) == 2
