@@ -1,4 +1,4 @@
-"""genie-inr: edit neural implicit shapes (SIREN SDFs) without retraining.
+"""genie-inr: edit neural implicit shapes (SIREN, NeRF-style, DeepSDF or your own SDF network) without retraining.
 
 The public API, along the data flow: shapes -> sampling -> model -> training ->
 checkpoint -> mesh -> metrics -> pictures.
@@ -10,7 +10,17 @@ from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import SurfaceDistances, chamfer_distance, compare_meshes, hausdorff_distance, surface_distances
-from genie_inr.model import Siren, SirenConfig, evaluate_sdf
+from genie_inr.model import (
+    DeepSDF,
+    DeepSDFConfig,
+    ReluPE,
+    ReluPEConfig,
+    Siren,
+    SirenConfig,
+    WrappedModel,
+    evaluate_sdf,
+    wrap,
+)
 from genie_inr.render import render_meshes
 from genie_inr.sampling import (
     Band,
@@ -27,17 +37,22 @@ from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config
 __all__ = [
     "Band",
     "Checkpoint",
+    "DeepSDF",
+    "DeepSDFConfig",
     "FitConfig",
     "FitResult",
     "GenieInputError",
     "Mixture",
     "Normalization",
+    "ReluPE",
+    "ReluPEConfig",
     "Shape",
     "Siren",
     "SirenConfig",
     "Surface",
     "SurfaceDistances",
     "Volumetric",
+    "WrappedModel",
     "__version__",
     "chamfer_distance",
     "compare_meshes",
@@ -57,4 +72,5 @@ __all__ = [
     "save_checkpoint",
     "save_mesh",
     "surface_distances",
+    "wrap",
 ]

@@ -3,7 +3,8 @@
 Metadata keys (all strings, JSON where structured):
 
 - ``format``: ``"genie-inr-checkpoint"``; ``format_version``: ``"1"``
-- ``architecture``: the model's config (``SirenConfig.to_dict``)
+- ``architecture``: the model's config (``config.to_dict()``), whose ``name`` (``siren``, ``relu-pe``,
+  ``deepsdf``) picks the class on loading; a DeepSDF decoder's latent code is the tensor ``latent``
 - ``normalization``: the transform from the original frame (``Normalization.to_dict``)
 - ``head_names``: list of K names, one per head
 - ``training``: the training configuration and figures, free-form JSON
@@ -26,7 +27,7 @@ from safetensors.torch import load_file, save_file
 
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path
-from genie_inr.model import Siren, SirenConfig
+from genie_inr.model import LastLayerModel, architecture_from_dict, build_model
 from genie_inr.shapes import Normalization
 
 FORMAT = "genie-inr-checkpoint"
@@ -37,7 +38,7 @@ FORMAT_VERSION = "1"
 class Checkpoint:
     """A model with everything needed to use it in its original frame."""
 
-    model: Siren
+    model: LastLayerModel
     normalization: Normalization = field(default_factory=Normalization.identity)
     head_names: list[str] = field(default_factory=list)
     training: dict[str, Any] = field(default_factory=dict)
@@ -62,11 +63,17 @@ def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Pat
     out = Path(path)
     if out.suffix != ".safetensors":
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
+    config = getattr(checkpoint.model, "config", None)
+    if config is None or not hasattr(config, "to_dict"):
+        raise GenieInputError(
+            f"a {type(checkpoint.model).__name__} has no built-in architecture to record: only siren, relu-pe and "
+            "deepsdf models are saved as genie-inr checkpoints (save a wrapped model's state_dict with torch)"
+        )
     tensors = {k: v.detach().cpu().contiguous() for k, v in checkpoint.model.state_dict().items()}
     metadata = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
-        "architecture": json.dumps(checkpoint.model.config.to_dict()),
+        "architecture": json.dumps(config.to_dict()),
         "normalization": json.dumps(checkpoint.normalization.to_dict()),
         "head_names": json.dumps(checkpoint.head_names),
         "training": json.dumps(checkpoint.training),
@@ -102,8 +109,7 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     if metadata.get("format_version") != FORMAT_VERSION:
         raise GenieInputError(f"unsupported checkpoint format version {metadata.get('format_version')!r}: {p}")
     try:
-        config = SirenConfig.from_dict(json.loads(metadata["architecture"]))
-        model = Siren(config)
+        model = build_model(architecture_from_dict(json.loads(metadata["architecture"])))
         model.load_state_dict(tensors, strict=True)
         normalization = Normalization.from_dict(json.loads(metadata["normalization"]))
         head_names = list(json.loads(metadata["head_names"]))

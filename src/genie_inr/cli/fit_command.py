@@ -1,4 +1,4 @@
-"""``genie-inr fit``: fit SIREN heads to shapes and save a checkpoint."""
+"""``genie-inr fit``: fit SDF heads (SIREN, relu-pe or deepsdf) to shapes and save a checkpoint."""
 
 from __future__ import annotations
 
@@ -7,24 +7,35 @@ import time
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli.arguments import add_json_option, resolve_device
+from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_path, write_json
+from genie_inr.model import ARCHITECTURES
 from genie_inr.shapes import make_shape
-from genie_inr.training import PRESETS, fit_sdf, preset_config
+from genie_inr.training import PRESETS, fit_sdf, preset_architecture, preset_config, preset_learning_rate
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "fit",
         help="fit a neural SDF to a shape",
-        description="Fit a SIREN SDF to SHAPE (a mesh file or a name), one extra head per --heads shape.",
+        description=(
+            "Fit a neural SDF to SHAPE (a mesh file or a name), one extra head per --heads shape. --arch picks the "
+            "network: the authors' SIREN (default), a NeRF-style ReLU MLP on positional encodings (relu-pe), or a "
+            "DeepSDF decoder (deepsdf), at the preset's width and depth."
+        ),
     )
     p.add_argument("shape", metavar="SHAPE", help="mesh file (OBJ/PLY/STL/OFF) or shape name (sphere, torus, ...)")
     p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
     p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default: quick)")
+    p.add_argument("--arch", choices=list(ARCHITECTURES), default="siren", help="network architecture (default: siren)")
+    p.add_argument("--frequencies", type=int, metavar="L", help="relu-pe: number of encoding frequencies (default 6)")
+    p.add_argument("--latent-dim", type=int, metavar="N", help="deepsdf: length of the latent code (default 0)")
     p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
     p.add_argument("--steps", type=int, help="override the preset's number of steps")
     p.add_argument("--batch-size", type=int, help="override the preset's batch size")
-    p.add_argument("--lr", type=float, help="override the preset's learning rate")
+    p.add_argument(
+        "--lr", type=float, help="override the learning rate (default: the preset's, 1e-3 or so for the ReLU networks)"
+    )
     p.add_argument("--eikonal", type=float, metavar="WEIGHT", help="eikonal term weight (default 0: off)")
     p.add_argument("--seed", type=int, help="seed for points, initialization and batches (default 0)")
     p.add_argument("--device", default="auto", help="torch device: auto (cuda if available), cpu, cuda, cuda:1")
@@ -38,11 +49,19 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
     device = resolve_device(args.device)
+    if args.frequencies is not None and args.arch != "relu-pe":
+        raise GenieInputError("--frequencies applies to --arch relu-pe only")
+    if args.latent_dim is not None and args.arch != "deepsdf":
+        raise GenieInputError("--latent-dim applies to --arch deepsdf only")
+    architecture = preset_architecture(
+        args.preset, args.arch, num_frequencies=args.frequencies, latent_dim=args.latent_dim
+    )
     config = preset_config(
         args.preset,
+        architecture=architecture,
         steps=args.steps,
         batch_size=args.batch_size,
-        lr=args.lr,
+        lr=args.lr if args.lr is not None else preset_learning_rate(args.preset, args.arch),
         eikonal_weight=args.eikonal,
         seed=args.seed,
     )
@@ -51,6 +70,7 @@ def run(args: argparse.Namespace) -> None:
     result = fit_sdf(shapes, config, device=device, progress=not args.no_progress)
     training = {
         "preset": args.preset,
+        "architecture": args.arch,
         "config": config.to_dict(),
         "shapes": [s.name for s in shapes],
         "final_loss": result.final_loss,
@@ -62,7 +82,7 @@ def run(args: argparse.Namespace) -> None:
     names = [s.name for s in shapes]
     save_checkpoint(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
     print(
-        f"fit {len(shapes)} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
+        f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
         f"on {device}, final loss {result.final_loss:.3e}\nwrote {out}"
     )
     if args.json:

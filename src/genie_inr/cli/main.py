@@ -17,6 +17,7 @@ from genie_inr.cli import (
     metrics_command,
     modes_command,
     render_command,
+    study_command,
 )
 from genie_inr.errors import GenieInputError
 
@@ -29,6 +30,7 @@ _COMMANDS = (
     edit_command,
     import_command,
     demo_command,
+    study_command,
 )
 
 
@@ -38,7 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(
         prog="genie-inr",
-        description="Fit, mesh, measure, render and edit neural signed distance fields.",
+        description="Fit, mesh, measure, render and edit neural signed distance fields, and run studies.",
     )
     parser.add_argument("--version", action="version", version=f"genie-inr {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")

@@ -16,10 +16,16 @@ DEFAULT_CHUNK = 65536
 
 
 def last_layer(model: nn.Module) -> nn.Linear:
-    """Return the model's linear output layer ``model.final``; raise if it has none."""
+    """Return the model's linear output layer ``model.final``; raise if it has none.
+
+    Every :class:`~genie_inr.model.LastLayerModel` has one; wrap any other module with
+    :func:`genie_inr.model.wrap`.
+    """
     final = getattr(model, "final", None)
     if not isinstance(final, nn.Linear):
-        raise GenieInputError("the model has no linear last layer 'final': it cannot be edited in closed form")
+        raise GenieInputError(
+            "the model has no linear last layer 'final': wrap it with genie_inr.wrap(model, last_layer=...)"
+        )
     return final
 
 
@@ -67,9 +73,11 @@ def trunk_fingerprint(model: nn.Module) -> str:
     Two models with the same fingerprint have identical features, so a Gram or a factorization
     computed for one serves the other (an edited checkpoint keeps its trunk's fingerprint).
     """
+    final = last_layer(model)
+    prefix = next(name for name, module in model.named_modules() if module is final) + "."
     digest = hashlib.sha256()
     for name, tensor in sorted(model.state_dict().items()):
-        if name.startswith("final."):
+        if name.startswith(prefix):
             continue
         digest.update(name.encode())
         digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())

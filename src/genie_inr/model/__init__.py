@@ -1,6 +1,39 @@
-"""The network: the authors' multi-head SIREN, and batched evaluation."""
+"""The networks: the authors' SIREN, a NeRF-style ReLU MLP, a DeepSDF decoder, your own module; evaluation."""
 
+from genie_inr.model.architectures import (
+    ARCHITECTURES,
+    ArchitectureConfig,
+    architecture_config,
+    architecture_from_dict,
+    build_model,
+    parameter_count,
+)
+from genie_inr.model.deepsdf import DeepSDF, DeepSDFConfig, WeightNormLinear
 from genie_inr.model.evaluation import evaluate_sdf, model_device
+from genie_inr.model.last_layer_model import LastLayerModel
+from genie_inr.model.relu_pe import ReluPE, ReluPEConfig, positional_encoding
 from genie_inr.model.siren import SineLayer, Siren, SirenConfig
+from genie_inr.model.wrapped import WrappedModel, wrap
 
-__all__ = ["SineLayer", "Siren", "SirenConfig", "evaluate_sdf", "model_device"]
+__all__ = [
+    "ARCHITECTURES",
+    "ArchitectureConfig",
+    "DeepSDF",
+    "DeepSDFConfig",
+    "LastLayerModel",
+    "ReluPE",
+    "ReluPEConfig",
+    "SineLayer",
+    "Siren",
+    "SirenConfig",
+    "WeightNormLinear",
+    "WrappedModel",
+    "architecture_config",
+    "architecture_from_dict",
+    "build_model",
+    "evaluate_sdf",
+    "model_device",
+    "parameter_count",
+    "positional_encoding",
+    "wrap",
+]

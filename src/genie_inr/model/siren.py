@@ -17,16 +17,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import ClassVar
 
 import torch
 from torch import nn
 
-from genie_inr.errors import GenieInputError
+from genie_inr.model.last_layer_model import LastLayerModel
 
 
 @dataclass(frozen=True)
 class SirenConfig:
     """Architecture of a :class:`Siren`."""
+
+    name: ClassVar[str] = "siren"
 
     in_dim: int = 3
     """Input dimension (3 for shapes)."""
@@ -53,7 +56,7 @@ class SirenConfig:
         """Return a JSON-ready description."""
         d = asdict(self)
         d["skip_in"] = list(self.skip_in)
-        return {"name": "siren", **d}
+        return {"name": self.name, **d}
 
     @staticmethod
     def from_dict(data: dict[str, object]) -> SirenConfig:
@@ -78,7 +81,7 @@ class SineLayer(nn.Module):
         return torch.sin(self.w0 * self.linear(x))
 
 
-class Siren(nn.Module):
+class Siren(LastLayerModel):
     """Multi-head SIREN signed distance field.
 
     Parameters
@@ -110,11 +113,6 @@ class Siren(nn.Module):
             bound = math.sqrt(6.0 / c.hidden_dim) / c.w0_hidden
             self.final.weight.uniform_(-bound, bound)
 
-    @property
-    def num_heads(self) -> int:
-        """Number of linear heads K."""
-        return self.config.out_dim
-
     def features(self, x: torch.Tensor) -> torch.Tensor:
         """Return the penultimate features h(x), shape (n, D)."""
         h = x
@@ -123,15 +121,3 @@ class Siren(nn.Module):
                 h = torch.cat([h, x], dim=-1) / math.sqrt(2.0)
             h = layer(h)
         return h
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """Return the SDF of every head at x (n, 3), shape (n, K)."""
-        return self.final(self.features(x))
-
-    def head_weights(self, head: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """Return head ``head``'s last-layer weight (D,) and bias (scalar)."""
-        if not 0 <= head < self.num_heads:
-            raise GenieInputError(
-                f"head {head} out of range: the model has {self.num_heads} heads (0..{self.num_heads - 1})"
-            )
-        return self.final.weight[head], self.final.bias[head]

@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import SirenConfig
+from genie_inr.model import ArchitectureConfig, SirenConfig, architecture_config
 
 
 @dataclass(frozen=True)
@@ -31,8 +31,8 @@ class FitConfig:
     """Weight of the eikonal term mean (|grad f| - 1)^2 per head; 0 turns it off."""
     seed: int = 0
     """Seed for the training points, the initialization and the batch order."""
-    architecture: SirenConfig = field(default_factory=SirenConfig)
-    """The network (its ``out_dim`` is set from the number of heads)."""
+    architecture: ArchitectureConfig = field(default_factory=SirenConfig)
+    """The network: a ``SirenConfig``, ``ReluPEConfig`` or ``DeepSDFConfig`` (``out_dim`` is set from the heads)."""
 
     def __post_init__(self) -> None:
         if self.steps < 1 or self.batch_size < 1 or self.num_points < 1:
@@ -49,7 +49,7 @@ class FitConfig:
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready description."""
-        d = asdict(self)
+        d = asdict(self)  # type: ignore[call-overload]
         d["architecture"] = self.architecture.to_dict()
         return d
 
@@ -81,3 +81,34 @@ def preset_config(name: str, **overrides: object) -> FitConfig:
         raise GenieInputError(f"unknown preset '{name}': use one of {', '.join(PRESETS)}")
     changes = {k: v for k, v in overrides.items() if v is not None}
     return replace(PRESETS[name], **changes)  # type: ignore[arg-type]
+
+
+def preset_architecture(preset: str, name: str, **fields: object) -> ArchitectureConfig:
+    """Return architecture ``name`` at the width and depth of the preset's SIREN, with ``fields`` replaced.
+
+    ``siren`` gives the preset's own network; ``relu-pe`` and ``deepsdf`` get the same width, depth
+    and (for relu-pe) skip layers, so they have about as many parameters. None values are ignored.
+    """
+    if preset not in PRESETS:
+        raise GenieInputError(f"unknown preset '{preset}': use one of {', '.join(PRESETS)}")
+    siren = PRESETS[preset].architecture
+    assert isinstance(siren, SirenConfig)
+    if name == SirenConfig.name:
+        return replace(siren, **{k: v for k, v in fields.items() if v is not None})  # type: ignore[arg-type]
+    base: dict[str, object] = {"hidden_dim": siren.hidden_dim, "hidden_layers": siren.hidden_layers}
+    if name == "relu-pe":
+        base["skip_in"] = siren.skip_in
+    return architecture_config(name, **{**base, **fields})
+
+
+# ReLU networks (relu-pe, deepsdf) train with a larger Adam step than SIREN's. Measured on the bunny
+# at the test preset's width and depth, 1,500 steps: lr 3e-3 gave CD 0.007 (relu-pe) and 0.017
+# (deepsdf), against 0.012 and 0.027 at 1e-3. Deeper networks get a smaller step.
+RELU_LEARNING_RATES = {"test": 3e-3, "quick": 1e-3, "paper": 5e-4}
+
+
+def preset_learning_rate(preset: str, architecture: str) -> float:
+    """Return the Adam learning rate of ``preset`` for ``architecture``: the preset's own for siren."""
+    if preset not in PRESETS:
+        raise GenieInputError(f"unknown preset '{preset}': use one of {', '.join(PRESETS)}")
+    return PRESETS[preset].lr if architecture == SirenConfig.name else RELU_LEARNING_RATES[preset]

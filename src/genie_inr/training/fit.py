@@ -1,4 +1,4 @@
-"""Fitting SIREN heads to signed distance samples (MSE, Adam, seeded)."""
+"""Fitting SDF heads of any built-in architecture to signed distance samples (MSE, Adam, seeded)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import torch
 from tqdm.auto import tqdm
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import Siren
+from genie_inr.model import LastLayerModel, build_model
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape
 from genie_inr.training.config import FitConfig
@@ -24,7 +24,7 @@ log = logging.getLogger(__name__)
 class FitResult:
     """A trained model and how training went."""
 
-    model: Siren
+    model: LastLayerModel
     """The trained network, one head per shape."""
     losses: list[float]
     """Training loss (summed per-head MSE, plus the eikonal term) at each step."""
@@ -61,12 +61,13 @@ def fit_sdf(
     device: str | torch.device = "cpu",
     progress: bool = True,
 ) -> FitResult:
-    """Fit one SIREN head per shape on a shared trunk, minimizing the summed per-head MSE.
+    """Fit one head per shape on a shared trunk, minimizing the summed per-head MSE.
 
     Parameters
     ----------
     shapes : the target shapes, all in one normalized frame; head k fits shapes[k].
-    config : training configuration; its architecture's ``out_dim`` is set to len(shapes).
+    config : training configuration; its architecture (siren, relu-pe or deepsdf, whose latent code is
+        learned too) has its ``out_dim`` set to len(shapes).
     device : torch device for training.
     progress : show a tqdm progress bar with the loss.
 
@@ -84,7 +85,7 @@ def fit_sdf(
     arch = replace(config.architecture, out_dim=len(shapes))
     with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
         torch.manual_seed(config.seed)
-        model = Siren(arch).to(device)
+        model = build_model(arch).to(device)
     Xt = torch.from_numpy(X.astype(np.float32)).to(device)
     Yt = torch.from_numpy(Y.astype(np.float32)).to(device)
     generator = torch.Generator(device="cpu").manual_seed(config.seed)
@@ -114,7 +115,7 @@ def fit_sdf(
     return FitResult(model=model, losses=losses, seconds=seconds, sampling_seconds=sampling_seconds)
 
 
-def _loss(model: Siren, xb: torch.Tensor, yb: torch.Tensor, eikonal_weight: float) -> torch.Tensor:
+def _loss(model: LastLayerModel, xb: torch.Tensor, yb: torch.Tensor, eikonal_weight: float) -> torch.Tensor:
     if eikonal_weight <= 0.0:
         return ((model(xb) - yb) ** 2).mean(dim=0).sum()
     xb = xb.detach().requires_grad_(True)

@@ -1,0 +1,128 @@
+"""A NeRF-style network: a ReLU MLP on Fourier positional encodings, with K linear heads.
+
+Forward pass::
+
+    e = [x, sin(2^0 pi x), cos(2^0 pi x), ..., sin(2^(L-1) pi x), cos(2^(L-1) pi x)]   # L = num_frequencies
+    h = e
+    for i, layer in enumerate(layers):          # hidden_layers ReLU layers of width hidden_dim
+        if i in skip_in:                        # NeRF re-injects the encoding mid-way (default: middle layer)
+            h = cat([h, e])
+        h = relu(W_i h + b_i)
+    f = final.weight @ h + final.bias           # linear in the features h
+
+The encoding has in_dim * (1 + 2 L) entries (3 * 13 = 39 for the default L = 6); ``features(x)``
+returns the last ReLU layer's output h (D = hidden_dim).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import ClassVar
+
+import torch
+from torch import nn
+
+from genie_inr.model.last_layer_model import LastLayerModel
+
+
+@dataclass(frozen=True)
+class ReluPEConfig:
+    """Architecture of a :class:`ReluPE`."""
+
+    name: ClassVar[str] = "relu-pe"
+
+    in_dim: int = 3
+    """Input dimension (3 for shapes)."""
+    hidden_dim: int = 128
+    """Width D of every hidden layer, and so of the features."""
+    hidden_layers: int = 8
+    """Number of ReLU layers."""
+    out_dim: int = 1
+    """Number of linear heads K."""
+    num_frequencies: int = 6
+    """L, the number of octaves 2^0 pi ... 2^(L-1) pi of the encoding (0: the raw input only)."""
+    skip_in: tuple[int, ...] | None = None
+    """Zero-based layer indices whose input is cat([h, encoding]); None (the default) becomes the middle layer."""
+
+    def __post_init__(self) -> None:
+        if self.skip_in is None:
+            middle = (self.hidden_layers // 2,) if self.hidden_layers > 1 else ()
+            object.__setattr__(self, "skip_in", middle)
+        if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
+            raise ValueError("relu-pe dimensions must be positive")
+        if self.num_frequencies < 0:
+            raise ValueError(f"the number of frequencies must be >= 0, got {self.num_frequencies}")
+        if any(i <= 0 or i >= self.hidden_layers for i in self.skips):
+            raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skip_in}")
+
+    @property
+    def skips(self) -> tuple[int, ...]:
+        """The skip layers (``skip_in``, resolved)."""
+        return tuple(self.skip_in or ())
+
+    @property
+    def encoding_dim(self) -> int:
+        """Width of the positional encoding, in_dim * (1 + 2 L)."""
+        return self.in_dim * (1 + 2 * self.num_frequencies)
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready description."""
+        d = asdict(self)
+        d["skip_in"] = list(self.skips)
+        return {"name": self.name, **d}
+
+    @staticmethod
+    def from_dict(data: dict[str, object]) -> ReluPEConfig:
+        """Inverse of :meth:`to_dict`."""
+        d = {k: v for k, v in data.items() if k != "name"}
+        if d.get("skip_in") is not None:
+            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[call-overload, arg-type]
+        return ReluPEConfig(**d)  # type: ignore[arg-type]
+
+
+def positional_encoding(x: torch.Tensor, num_frequencies: int) -> torch.Tensor:
+    """Return [x, sin(2^k pi x), cos(2^k pi x) for k < L], shape (n, in_dim * (1 + 2 L))."""
+    parts = [x]
+    for k in range(num_frequencies):
+        arg = (2.0**k * math.pi) * x
+        parts += [torch.sin(arg), torch.cos(arg)]
+    return torch.cat(parts, dim=-1)
+
+
+class ReluPE(LastLayerModel):
+    """Multi-head NeRF-style SDF: ReLU MLP on a Fourier positional encoding.
+
+    Parameters
+    ----------
+    config : ReluPEConfig
+        The architecture; PyTorch's default (Kaiming-uniform) initialization.
+
+    Examples
+    --------
+    >>> model = ReluPE(ReluPEConfig(hidden_dim=32, hidden_layers=3, skip_in=(2,), out_dim=2))
+    >>> model(torch.zeros(5, 3)).shape, model.features(torch.zeros(5, 3)).shape
+    (torch.Size([5, 2]), torch.Size([5, 32]))
+    """
+
+    def __init__(self, config: ReluPEConfig | None = None) -> None:
+        super().__init__()
+        self.config = config or ReluPEConfig()
+        c = self.config
+        layers = []
+        for i in range(c.hidden_layers):
+            fan_in = c.encoding_dim if i == 0 else c.hidden_dim + (c.encoding_dim if i in c.skips else 0)
+            layers.append(nn.Linear(fan_in, c.hidden_dim))
+        self.layers = nn.ModuleList(layers)
+        self.final = nn.Linear(c.hidden_dim, c.out_dim)
+
+    def features(self, x: torch.Tensor) -> torch.Tensor:
+        """Return the penultimate features h(x), shape (n, D)."""
+        e = positional_encoding(x, self.config.num_frequencies)
+        h = e
+        skips = self.config.skips
+        for i, layer in enumerate(self.layers):
+            if i in skips:
+                h = torch.cat([h, e], dim=-1)
+            h = torch.relu(layer(h))
+        return h

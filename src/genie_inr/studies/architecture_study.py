@@ -1,0 +1,318 @@
+"""Which architecture is most editable? SIREN, relu-pe and DeepSDF at a matched parameter budget.
+
+For each architecture: fit the same shape with the same training points and steps, then on the
+same edit samples measure the fit, the Gram spectrum, and the same in-span and out-of-span edits:
+
+- in span (realizable by construction): modes 1, 3 and 6 of the model's own Gram with amplitudes
+  0.01, -0.008, 0.008 (SDF units, rms over the samples), and a uniform offset of the SDF by -0.02
+  (an inflation, in span through the bias column);
+- out of span (mesh targets, the same for every model): the shape squeezed to 90% of its height,
+  moved by 0.05 along x, and scaled by 1.1 about the origin.
+
+An in-span edit's target mesh is the zero level set of the exact target parameters; an
+out-of-span edit's is the transformed reference mesh. Each edit reports eta, the relative
+residual, eta of the deformation alone, and the Chamfer distance of the edited mesh to the target.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from genie_inr.edit import EditResult, EditSession, mode_target
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import head_parameters
+from genie_inr.mesh import grid_features
+from genie_inr.metrics import surface_distances
+from genie_inr.model import ARCHITECTURES, ArchitectureConfig, architecture_config, build_model, parameter_count
+from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.shapes import Shape, make_shape
+from genie_inr.training import FitConfig, fit_sdf
+
+log = logging.getLogger(__name__)
+
+IN_SPAN_MODES = {1: 0.01, 3: -0.008, 6: 0.008}
+OFFSET = -0.02
+SQUEEZE = (1.0, 0.9, 1.0)
+SHIFT = (0.05, 0.0, 0.0)
+SCALE = 1.1
+EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+
+
+@dataclass(frozen=True)
+class ArchitectureScale:
+    """How big the study is: budget, training, sampling and measurement sizes."""
+
+    name: str
+    parameter_budget: int
+    """Target number of trainable parameters; each architecture's width is chosen to come closest."""
+    hidden_layers: int
+    """Depth of every architecture."""
+    steps: int
+    batch_size: int
+    num_points: int
+    edit_samples: int
+    """N, the sample points of every edit (EDIT_SAMPLING around the shape)."""
+    resolution: int
+    """Marching-cubes grid for every mesh."""
+    chamfer_samples: int
+    learning_rates: dict[str, float] = field(default_factory=dict)
+    """Adam learning rate per architecture (ReLU networks train with a larger one than SIREN)."""
+    siren_w0: float = 30.0
+    """w0 of the SIREN's layers."""
+
+
+_CPU_LR = {"siren": 1e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}
+_GPU_LR = {"siren": 1e-4, "relu-pe": 1e-3, "deepsdf": 1e-3}
+
+ARCHITECTURE_SCALES: dict[str, ArchitectureScale] = {
+    # Seconds: for the test suite only.
+    "test": ArchitectureScale(
+        "test", 4_000, 3, 200, 2048, 20_000, 5_000, 40, 5_000, {"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}, 15.0
+    ),
+    # A few minutes on 2 CPU cores.
+    "cpu": ArchitectureScale("cpu", 35_000, 4, 1500, 4096, 100_000, 50_000, 96, 30_000, _CPU_LR),
+    # The authors' 8 x 128 SIREN budget, for a GPU.
+    "paper": ArchitectureScale("paper", 133_000, 8, 20_000, 16_384, 500_000, 200_000, 192, 100_000, _GPU_LR),
+}
+
+
+@dataclass(frozen=True)
+class EditOutcome:
+    """One edit on one architecture."""
+
+    name: str
+    in_span: bool
+    eta: float
+    relative_residual: float
+    eta_deformation: float | None
+    chamfer_to_target: float
+    unedited_chamfer_to_target: float
+    seconds_solve: float
+
+
+@dataclass(frozen=True)
+class ArchitectureResult:
+    """Everything measured for one architecture."""
+
+    architecture: dict[str, object]
+    parameters: int
+    learning_rate: float
+    fit_seconds: float
+    final_loss: float
+    fit_chamfer: float
+    eigenvalues: NDArray[np.float64]
+    """Descending eigenvalues of the (unnormalized) Gram on the edit samples, with the bias column."""
+    seconds_setup: float
+    """Features, Gram and eigendecomposition of the edit session: the cost shared by every edit."""
+    edits: list[EditOutcome]
+
+    @property
+    def name(self) -> str:
+        return str(self.architecture["name"])
+
+    @property
+    def spectrum(self) -> dict[str, float]:
+        """Decay of the normalized spectrum lambda_k / lambda_1."""
+        lam = np.clip(self.eigenvalues, 0.0, None)
+        p = lam / lam.sum()
+        nonzero = p[p > 0]
+        cumulative = np.cumsum(p)
+        return {
+            "dim": int(len(lam)),
+            "modes_for_99_percent": int(np.searchsorted(cumulative, 0.99) + 1),
+            "modes_for_99.9_percent": int(np.searchsorted(cumulative, 0.999) + 1),
+            "effective_rank": float(np.exp(-np.sum(nonzero * np.log(nonzero)))),
+            "lambda_10_over_lambda_1": float(lam[min(9, len(lam) - 1)] / lam[0]),
+            "lambda_min_over_lambda_1": float(lam[-1] / lam[0]),
+        }
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready dict."""
+        return {
+            "architecture": self.architecture,
+            "parameters": self.parameters,
+            "learning_rate": self.learning_rate,
+            "fit_seconds": self.fit_seconds,
+            "final_loss": self.final_loss,
+            "fit_chamfer": self.fit_chamfer,
+            "spectrum": self.spectrum,
+            "eigenvalues": [float(v) for v in self.eigenvalues],
+            "seconds_setup": self.seconds_setup,
+            "edits": [asdict(e) for e in self.edits],
+        }
+
+
+def matched_architecture(name: str, budget: int, hidden_layers: int, **fields: object) -> ArchitectureConfig:
+    """Return architecture ``name`` at depth ``hidden_layers`` whose width comes nearest ``budget`` parameters."""
+    if hidden_layers < 1 or budget < 1:
+        raise GenieInputError("the depth and the parameter budget must be positive")
+    skip = {"skip_in": (hidden_layers // 2,) if hidden_layers > 1 else ()} if name == "siren" else {}
+
+    def count(width: int) -> int:
+        with torch.random.fork_rng():
+            return parameter_count(
+                build_model(architecture_config(name, hidden_dim=width, hidden_layers=hidden_layers, **skip, **fields))
+            )
+
+    low, high = 1, 2
+    while count(high) < budget:
+        low, high = high, high * 2
+    while high - low > 1:  # parameter count grows with width
+        mid = (low + high) // 2
+        low, high = (mid, high) if count(mid) < budget else (low, mid)
+    width = low if budget - count(low) <= count(high) - budget else high
+    return architecture_config(name, hidden_dim=width, hidden_layers=hidden_layers, **skip, **fields)
+
+
+def _transformed(shape: Shape, name: str, transform: Callable[[NDArray[np.float64]], NDArray[np.float64]]) -> Shape:
+    return Shape(f"{shape.name} {name}", transform(shape.V), shape.F, shape.normalization)
+
+
+def _out_of_span_targets() -> list[tuple[str, Callable[[NDArray[np.float64]], NDArray[np.float64]]]]:
+    return [
+        ("squeeze y 0.9", lambda V: V * np.asarray(SQUEEZE)),
+        ("shift x 0.05", lambda V: V + np.asarray(SHIFT)),
+        ("scale 1.1", lambda V: V * SCALE),
+    ]
+
+
+def run_architecture_study(
+    shape_name: str = "bunny",
+    scale: ArchitectureScale | str = "cpu",
+    architectures: Sequence[str] = tuple(ARCHITECTURES),
+    device: str | torch.device = "cpu",
+    seed: int = 0,
+    progress: bool = False,
+) -> tuple[list[ArchitectureResult], dict[str, object]]:
+    """Fit ``shape_name`` with each architecture at a matched budget and measure fit, spectrum and edits.
+
+    Returns
+    -------
+    results : one :class:`ArchitectureResult` per architecture, in the order given.
+    setup : the resolved study configuration (scale, shapes, edits), JSON-ready.
+    """
+    if isinstance(scale, str):
+        if scale not in ARCHITECTURE_SCALES:
+            raise GenieInputError(f"unknown study scale '{scale}': use one of {', '.join(ARCHITECTURE_SCALES)}")
+        scale = ARCHITECTURE_SCALES[scale]
+    for name in architectures:
+        if name not in ARCHITECTURES:
+            raise GenieInputError(f"unknown architecture '{name}': use one of {', '.join(ARCHITECTURES)}")
+    shape = make_shape(shape_name)
+    # The open bunny scan trains (winding-number sign) but is measured against its closed copy.
+    reference = make_shape("bunny-closed") if shape_name == "bunny" else shape
+    X = sample_points(shape, parse_distribution(EDIT_SAMPLING), scale.edit_samples, seed)
+    base_sdf = shape.signed_distance(X)
+    targets = [(n, _transformed(shape, n, t), _transformed(reference, n, t)) for n, t in _out_of_span_targets()]
+    target_sdf = {n: s.signed_distance(X) for n, s, _ in targets}
+
+    results = []
+    for name in architectures:
+        extra: dict[str, object] = {"w0": scale.siren_w0, "w0_hidden": scale.siren_w0} if name == "siren" else {}
+        if name == "deepsdf":
+            extra["latent_dim"] = 8
+        arch = matched_architecture(name, scale.parameter_budget, scale.hidden_layers, **extra)
+        lr = scale.learning_rates.get(name, 1e-3)
+        config = FitConfig(
+            steps=scale.steps,
+            batch_size=scale.batch_size,
+            num_points=scale.num_points,
+            lr=lr,
+            seed=seed,
+            architecture=arch,
+        )
+        log.info("study: fitting %s (%s)", name, arch)
+        fit = fit_sdf([shape], config, device=device, progress=progress)
+        model = fit.model.cpu()
+        grid = grid_features(model, scale.resolution)
+        theta = head_parameters(model, 0)
+        base_mesh = grid.mesh(theta)
+        fit_cd = surface_distances(reference.V, reference.F, *base_mesh, n=scale.chamfer_samples, seed=seed).chamfer
+
+        session = EditSession(model, X)
+        g = session.gram
+        seconds_setup = g.seconds_features + g.seconds_gram + session.seconds_factorization
+        edits = []
+        modes = session.modes
+        in_span = {
+            "modes 1,3,6": sum(
+                (a / modes.mode_rms(k) * modes.vectors[:, k] for k, a in IN_SPAN_MODES.items()), np.zeros(modes.dim)
+            ),
+            f"offset {OFFSET:g}": np.eye(modes.dim)[-1] * OFFSET,
+        }
+        for edit_name, delta_true in in_span.items():
+            y = (
+                mode_target(session.H, modes, IN_SPAN_MODES)
+                if edit_name.startswith("modes")
+                else session.H @ delta_true
+            )
+            result = session.solve(y, head=0)
+            target_mesh = grid.mesh(theta + delta_true)
+            edits.append(
+                _outcome(edit_name, True, result, grid.mesh(theta + result.delta), target_mesh, base_mesh, scale, seed)
+            )
+        f0 = session.head_output(0)
+        for edit_name, _, target_ref in targets:
+            y_def = target_sdf[edit_name] - base_sdf
+            result = session.solve(target_sdf[edit_name] - f0, head=0, y_deformation=y_def)
+            target_mesh = (target_ref.V, target_ref.F)
+            edits.append(
+                _outcome(edit_name, False, result, grid.mesh(theta + result.delta), target_mesh, base_mesh, scale, seed)
+            )
+        results.append(
+            ArchitectureResult(
+                architecture=arch.to_dict(),
+                parameters=parameter_count(model),
+                learning_rate=lr,
+                fit_seconds=fit.seconds,
+                final_loss=fit.final_loss,
+                fit_chamfer=fit_cd,
+                eigenvalues=modes.eigenvalues.copy(),
+                seconds_setup=seconds_setup,
+                edits=edits,
+            )
+        )
+        del grid, session
+    setup: dict[str, object] = {
+        "shape": shape_name,
+        "reference": reference.name,
+        "scale": asdict(scale),
+        "architectures": list(architectures),
+        "seed": seed,
+        "device": str(device),
+        "edit_sampling": EDIT_SAMPLING,
+        "in_span_edits": {"modes": {str(k): v for k, v in IN_SPAN_MODES.items()}, "offset": OFFSET},
+        "out_of_span_edits": {"squeeze": list(SQUEEZE), "shift": list(SHIFT), "scale": SCALE},
+        "torch": torch.__version__,
+    }
+    return results, setup
+
+
+def _outcome(
+    name: str,
+    in_span: bool,
+    result: EditResult,
+    edit_mesh: tuple[NDArray[np.float64], NDArray[np.int64]],
+    target_mesh: tuple[NDArray[np.float64], NDArray[np.int64]],
+    base_mesh: tuple[NDArray[np.float64], NDArray[np.int64]],
+    scale: ArchitectureScale,
+    seed: int,
+) -> EditOutcome:
+    d = result.diagnostics
+    n = scale.chamfer_samples
+    return EditOutcome(
+        name=name,
+        in_span=in_span,
+        eta=d.eta,
+        relative_residual=d.relative_residual,
+        eta_deformation=d.eta_deformation,
+        chamfer_to_target=surface_distances(*target_mesh, *edit_mesh, n=n, seed=seed).chamfer,
+        unedited_chamfer_to_target=surface_distances(*target_mesh, *base_mesh, n=n, seed=seed).chamfer,
+        seconds_solve=d.seconds_solve,
+    )
