@@ -22,7 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         choices=list(ARCHITECTURE_SCALES),
         default="cpu",
         help="cpu: ~35k parameters, a few minutes on 2 cores (default); paper: the 8 x 128 budget, for a GPU; "
-        "test: seconds, for smoke tests",
+        "test: a tiny run, for smoke tests",
     )
     p.add_argument(
         "--arch", nargs="+", choices=list(ARCHITECTURES), default=list(ARCHITECTURES), help="architectures to compare"

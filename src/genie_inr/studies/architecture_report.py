@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from genie_inr.errors import GenieInputError  # noqa: E402
 from genie_inr.io import atomic_output_path, write_json  # noqa: E402
-from genie_inr.studies.architecture_study import ArchitectureResult  # noqa: E402
+from genie_inr.studies.architecture_study import NUMERICAL_RANK_TOLERANCE, ArchitectureResult  # noqa: E402
 
 FIGURE_NAME = "architectures.png"
 
@@ -31,13 +31,15 @@ def _plot(results: Sequence[ArchitectureResult], path: Path) -> Path:
     width = 0.8 / len(results)
     for i, r in enumerate(results):
         axes[1].bar(x + i * width, [e.eta for e in r.edits], width, label=r.name)
-        axes[2].bar(x + i * width, [max(e.chamfer_to_target, 1e-9) for e in r.edits], width, label=r.name)
-    for ax, title in ((axes[1], "eta (1 = fully realized)"), (axes[2], "Chamfer distance of edit to target")):
+        color = f"C{i}"
+        axes[2].bar(x + i * width, [e.unedited_chamfer_to_target for e in r.edits], width, color=color, alpha=0.25)
+        axes[2].bar(x + i * width, [e.chamfer_to_target for e in r.edits], width, color=color, label=r.name)
+    titles = ("eta (1 = fully realized)", "Chamfer distance to the target: before (light), after the edit")
+    for ax, title in zip(axes[1:], titles, strict=True):
         ax.set_xticks(x + width * (len(results) - 1) / 2, names, rotation=20, ha="right")
         ax.set_title(title)
         ax.legend()
     axes[1].set_ylim(0.0, 1.05)
-    axes[2].set_yscale("log")
     fig.tight_layout()
     with atomic_output_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
@@ -47,6 +49,10 @@ def _plot(results: Sequence[ArchitectureResult], path: Path) -> Path:
 
 def _fmt(value: float | None, spec: str = ".3g") -> str:
     return "–" if value is None else format(value, spec)
+
+
+def _distance(value: float) -> str:
+    return f"{value:.4f}" if value >= 1e-4 else f"{value:.0e}"
 
 
 def _markdown(results: Sequence[ArchitectureResult], setup: dict[str, object], command: str) -> str:
@@ -67,19 +73,22 @@ def _markdown(results: Sequence[ArchitectureResult], setup: dict[str, object], c
         "",
         "## Fit and spectrum",
         "",
-        "| architecture | parameters | width D | lr | fit time (s) | final loss | fit CD | modes for 99% "
-        "| effective rank | λ10/λ1 | λmin/λ1 | edit setup (s) |",
+        "| architecture | parameters | width | lr | fit time (s) | final loss | fit CD | rank / D | modes for 99% "
+        "| effective rank | λ10/λ1 | edit setup (s) |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in results:
         s = r.spectrum
         lines.append(
             f"| {r.name} | {r.parameters:,} | {r.architecture['hidden_dim']} | {r.learning_rate:g} | "
-            f"{r.fit_seconds:.1f} | {r.final_loss:.2e} | {r.fit_chamfer:.4f} | {s['modes_for_99_percent']} | "
-            f"{s['effective_rank']:.1f} | {s['lambda_10_over_lambda_1']:.2e} | {s['lambda_min_over_lambda_1']:.1e} | "
+            f"{r.fit_seconds:.1f} | {r.final_loss:.2e} | {r.fit_chamfer:.4f} | {s['numerical_rank']} / {s['dim']} | "
+            f"{s['modes_for_99_percent']} | {s['effective_rank']:.1f} | {s['lambda_10_over_lambda_1']:.2e} | "
             f"{r.seconds_setup:.2f} |"
         )
     lines += [
+        "",
+        f"rank: eigenvalues of G above {NUMERICAL_RANK_TOLERANCE:g} λ1, of D = width + 1 (the bias column); "
+        "modes for 99%: the fewest top modes holding 99% of trace(G); effective rank: exp(entropy of λ/Σλ).",
         "",
         "## Edits",
         "",
@@ -95,7 +104,7 @@ def _markdown(results: Sequence[ArchitectureResult], setup: dict[str, object], c
             o = r.edits[i]
             cells.append(
                 f"{o.eta:.4f} | {_fmt(o.eta_deformation, '.3f')} | "
-                f"{o.unedited_chamfer_to_target:.4f} → {o.chamfer_to_target:.4f}"
+                f"{_distance(o.unedited_chamfer_to_target)} → {_distance(o.chamfer_to_target)}"
             )
         lines.append(f"| {e.name} | {'yes' if e.in_span else 'no'} | " + " | ".join(cells) + " |")
     lines += [

@@ -42,6 +42,8 @@ SQUEEZE = (1.0, 0.9, 1.0)
 SHIFT = (0.05, 0.0, 0.0)
 SCALE = 1.1
 EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+#: Eigenvalues above this fraction of lambda_1 count towards the numerical rank (dead ReLUs give zeros).
+NUMERICAL_RANK_TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -71,7 +73,7 @@ _CPU_LR = {"siren": 1e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}
 _GPU_LR = {"siren": 1e-4, "relu-pe": 1e-3, "deepsdf": 1e-3}
 
 ARCHITECTURE_SCALES: dict[str, ArchitectureScale] = {
-    # Seconds: for the test suite only.
+    # A tiny run for smoke tests (about a minute on 2 busy cores).
     "test": ArchitectureScale(
         "test", 4_000, 3, 200, 2048, 20_000, 5_000, 40, 5_000, {"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}, 15.0
     ),
@@ -128,6 +130,7 @@ class ArchitectureResult:
             "modes_for_99_percent": int(np.searchsorted(cumulative, 0.99) + 1),
             "modes_for_99.9_percent": int(np.searchsorted(cumulative, 0.999) + 1),
             "effective_rank": float(np.exp(-np.sum(nonzero * np.log(nonzero)))),
+            "numerical_rank": int(np.sum(lam > NUMERICAL_RANK_TOLERANCE * lam[0])),
             "lambda_10_over_lambda_1": float(lam[min(9, len(lam) - 1)] / lam[0]),
             "lambda_min_over_lambda_1": float(lam[-1] / lam[0]),
         }
