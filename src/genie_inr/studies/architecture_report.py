@@ -109,6 +109,10 @@ def _markdown(results: Sequence[ArchitectureResult], setup: dict[str, object], c
         lines.append(f"| {e.name} | {'yes' if e.in_span else 'no'} | " + " | ".join(cells) + " |")
     lines += [
         "",
+        "Size of each update, ‖δθ‖/‖θ‖: "
+        + "; ".join(f"{r.name} " + ", ".join(f"{e.update_relative:.2g}" for e in r.edits) for r in results)
+        + " (edits in the order of the table).",
+        "",
         "Edit time (one solve, after the shared setup): "
         + ", ".join(f"{r.name} {1e3 * float(np.mean([e.seconds_solve for e in r.edits])):.2f} ms" for r in results)
         + ".",

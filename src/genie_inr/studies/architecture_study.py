@@ -95,6 +95,8 @@ class EditOutcome:
     eta_deformation: float | None
     chamfer_to_target: float
     unedited_chamfer_to_target: float
+    update_relative: float
+    """||dtheta|| / ||theta_head||: how far the edit moves the last layer."""
     seconds_solve: float
 
 
@@ -317,5 +319,6 @@ def _outcome(
         eta_deformation=d.eta_deformation,
         chamfer_to_target=surface_distances(*target_mesh, *edit_mesh, n=n, seed=seed).chamfer,
         unedited_chamfer_to_target=surface_distances(*target_mesh, *base_mesh, n=n, seed=seed).chamfer,
+        update_relative=d.update_relative,
         seconds_solve=d.seconds_solve,
     )
