@@ -30,7 +30,7 @@ from genie_inr.families import DEFAULT_AMPLITUDE, deformation_family, deformed_s
 from genie_inr.gram import head_parameters
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
-from genie_inr.model import Siren
+from genie_inr.model import LastLayerModel
 from genie_inr.render import render_meshes
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.training import FitConfig, fit_sdf, preset_config
@@ -98,7 +98,7 @@ class ShapeResult:
     pictures: dict[str, str] = field(default_factory=dict)
 
 
-def _edit(model: Siren, X: np.ndarray, target, base, grid, kind: str, samples: int) -> tuple[EditRow, tuple]:  # type: ignore[no-untyped-def]
+def _edit(model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, samples: int) -> tuple[EditRow, tuple]:  # type: ignore[no-untyped-def]
     session = EditSession(model, X)
     sdf_t, sdf_b = target.signed_distance(X), base.signed_distance(X)
     full = session.solve(sdf_t, 0).diagnostics.eta
