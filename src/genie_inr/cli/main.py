@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 
 from genie_inr.cli import (
+    deform_command,
     demo_command,
     edit_command,
     fit_command,
@@ -28,6 +29,7 @@ _COMMANDS = (
     modes_command,
     edit_command,
     import_command,
+    deform_command,
     demo_command,
 )
 

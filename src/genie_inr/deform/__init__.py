@@ -1,0 +1,32 @@
+"""Deformation authoring: regularized Kelvinlet brushes, hinge bends, regions and trajectories."""
+
+from genie_inr.deform.bend import bent_points
+from genie_inr.deform.kelvinlets import (
+    BISCALE_RATIO,
+    DEFAULT_POISSON_RATIO,
+    grab_displacement,
+    scale_displacement,
+    twist_angles,
+)
+from genie_inr.deform.region import ball_weights, load_vertex_selection, selection_weights, smoothstep
+from genie_inr.deform.rotation import rotated_points, unit_axis
+from genie_inr.deform.trajectory import BRUSHES, Deformation, deformation_sequence, trajectory_times
+
+__all__ = [
+    "BISCALE_RATIO",
+    "BRUSHES",
+    "DEFAULT_POISSON_RATIO",
+    "Deformation",
+    "ball_weights",
+    "bent_points",
+    "deformation_sequence",
+    "grab_displacement",
+    "load_vertex_selection",
+    "rotated_points",
+    "scale_displacement",
+    "selection_weights",
+    "smoothstep",
+    "trajectory_times",
+    "twist_angles",
+    "unit_axis",
+]

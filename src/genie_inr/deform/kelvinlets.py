@@ -1,0 +1,154 @@
+"""Regularized Kelvinlets (de Goes & James, SIGGRAPH 2017): grab, twist and scale brushes.
+
+A regularized Kelvinlet is the closed-form displacement of an infinite linear-elastic medium
+under a force spread over a ball of radius ``eps`` (the regularization) about a centre c. With
+r = x - c, r_eps = sqrt(|r|^2 + eps^2), shear modulus mu and Poisson ratio nu,
+
+    a = 1 / (4 pi mu),  b = a / (4 (1 - nu)),
+
+- grab (a force f):      u(x) = [(a - b) / r_eps I + b / r_eps^3 r r^T + a eps^2 / (2 r_eps^3) I] f
+- twist (a torque q):    u(x) = -a (1 / r_eps^3 + 3 eps^2 / (2 r_eps^5)) (q x r)
+- scale (a pinch s):     u(x) = (2 b - a) (1 / r_eps^3 + 3 eps^2 / (2 r_eps^5)) s r
+
+Each brush here is normalized by its value at the centre, so the user gives the effect there
+instead of a force: the grab moves c by exactly ``move``; the twist turns the points near c by
+``angle``; the scale scales the neighbourhood of c by ``factor``. After that normalization the
+material constants cancel except b / a = 1 / (4 (1 - nu)), which shapes the grab; mu drops out.
+
+``biscale`` uses the bi-scale extrapolation of the paper (Sec. 6), K_eps - K_{2 eps} normalized
+the same way: the far field then decays as 1 / |r|^3 instead of 1 / |r|, which keeps a brush local.
+Both fields are divergence-free for nu = 0.5 (an incompressible material).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from genie_inr.errors import GenieInputError
+
+#: The default Poisson ratio: nearly incompressible, like rubber (Blender's default is 0.4 too).
+DEFAULT_POISSON_RATIO = 0.4
+#: The second radius of the bi-scale extrapolation, as a multiple of the first.
+BISCALE_RATIO = 2.0
+
+
+def check_poisson_ratio(poisson_ratio: float) -> None:
+    """Raise unless -1 < nu <= 0.5, the range of a stable isotropic material."""
+    if not (-1.0 < poisson_ratio <= 0.5) or not np.isfinite(poisson_ratio):
+        raise GenieInputError(f"Poisson ratio must be in (-1, 0.5], got {poisson_ratio}")
+
+
+def _check_brush(X: ArrayLike, center: ArrayLike, radius: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    P = np.asarray(X, dtype=np.float64)
+    c = np.asarray(center, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise GenieInputError(f"points must have shape (n, 3), got {P.shape}")
+    if c.shape != (3,) or not np.all(np.isfinite(c)):
+        raise GenieInputError(f"brush centre must be 3 finite numbers, got {c.tolist()}")
+    if not (radius > 0.0 and np.isfinite(radius)):
+        raise GenieInputError(f"brush radius must be a positive number, got {radius}")
+    return P, c
+
+
+def _radii(radius: float, biscale: bool) -> tuple[tuple[float, float], ...]:
+    """(eps, sign) terms of the field: one Kelvinlet, or K_eps - K_{2 eps}."""
+    return ((radius, 1.0), (BISCALE_RATIO * radius, -1.0)) if biscale else ((radius, 1.0),)
+
+
+def _grab_matrix_times(r: NDArray[np.float64], f: NDArray[np.float64], eps: float, b_over_a: float) -> NDArray:
+    """Return the grab Kelvinlet (n, 3) with a = 1, for offsets r (n, 3) and force f (3,)."""
+    re = np.sqrt(np.einsum("ij,ij->i", r, r) + eps**2)[:, None]
+    return (1.0 - b_over_a) / re * f + b_over_a / re**3 * r * (r @ f)[:, None] + eps**2 / (2.0 * re**3) * f
+
+
+def _radial_profile(r: NDArray[np.float64], eps: float) -> NDArray[np.float64]:
+    """Return 1 / r_eps^3 + 3 eps^2 / (2 r_eps^5) (n,), the profile shared by twist and scale."""
+    re2 = np.einsum("ij,ij->i", r, r) + eps**2
+    return re2**-1.5 + 1.5 * eps**2 * re2**-2.5
+
+
+def grab_displacement(
+    X: ArrayLike,
+    center: ArrayLike,
+    radius: float,
+    move: ArrayLike,
+    poisson_ratio: float = DEFAULT_POISSON_RATIO,
+    biscale: bool = False,
+) -> NDArray[np.float64]:
+    """Return the grab Kelvinlet displacement (n, 3) at points X (n, 3), with u(center) = move.
+
+    Parameters
+    ----------
+    X : (n, 3) points.
+    center : (3,) brush centre c.
+    radius : regularization radius eps (> 0): the size of the brush.
+    move : (3,) displacement of the centre.
+    poisson_ratio : nu in (-1, 0.5]; 0.5 is incompressible (divergence-free).
+    biscale : use K_eps - K_{2 eps}, decaying as 1 / |r|^3.
+
+    Examples
+    --------
+    >>> u = grab_displacement([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]], [0, 0, 0], 0.5, [0.0, 0.1, 0.0])
+    >>> u[0].round(12).tolist(), bool(abs(u[1, 1]) < 0.02)
+    ([0.0, 0.1, 0.0], True)
+    """
+    P, c = _check_brush(X, center, radius)
+    check_poisson_ratio(poisson_ratio)
+    m = np.asarray(move, dtype=np.float64)
+    if m.shape != (3,) or not np.all(np.isfinite(m)):
+        raise GenieInputError(f"grab move must be 3 finite numbers, got {m.tolist()}")
+    b_over_a = 1.0 / (4.0 * (1.0 - poisson_ratio))
+    r = P - c
+    u = np.zeros_like(P)
+    at_center = 0.0
+    for eps, sign in _radii(radius, biscale):
+        u += sign * _grab_matrix_times(r, m, eps, b_over_a)
+        at_center += sign * ((1.0 - b_over_a) / eps + 0.5 / eps)  # K(0) is this scalar times I
+    return u / at_center
+
+
+def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, biscale: bool = False) -> NDArray:
+    """Return the twist Kelvinlet's rotation angle (n,) in radians at points X (n, 3).
+
+    The twist field is u = w(|r|) q x r: a rotation about the axis q through the centre at a rate
+    that depends only on |r|, which such a rotation leaves unchanged. Its flow is therefore exactly
+    the rotation of each point by w(|r|) |q| t; normalized so that the angle at the centre is ``angle``.
+    """
+    P, c = _check_brush(X, center, radius)
+    r = P - c
+    w = np.zeros(len(P))
+    at_center = 0.0
+    for eps, sign in _radii(radius, biscale):
+        w += sign * _radial_profile(r, eps)
+        at_center += sign * 2.5 / eps**3
+    return angle * w / at_center
+
+
+def scale_displacement(
+    X: ArrayLike,
+    center: ArrayLike,
+    radius: float,
+    factor: float,
+    poisson_ratio: float = DEFAULT_POISSON_RATIO,
+    biscale: bool = False,
+) -> NDArray[np.float64]:
+    """Return the scale Kelvinlet displacement (n, 3): the neighbourhood of the centre scaled by ``factor``.
+
+    The field is (factor - 1) p(|r|) / p(0) r with p the radial profile; the material enters only
+    through the sign and size of 2b - a, which vanishes for nu = 0.5 (an incompressible material
+    cannot change volume), so that case is refused.
+    """
+    P, c = _check_brush(X, center, radius)
+    check_poisson_ratio(poisson_ratio)
+    if poisson_ratio >= 0.5:
+        raise GenieInputError("the scale brush needs Poisson ratio < 0.5: an incompressible material keeps its volume")
+    if not (factor > 0.0 and np.isfinite(factor)):
+        raise GenieInputError(f"scale factor must be a positive number, got {factor}")
+    r = P - c
+    p = np.zeros(len(P))
+    at_center = 0.0
+    for eps, sign in _radii(radius, biscale):
+        p += sign * _radial_profile(r, eps)
+        at_center += sign * 2.5 / eps**3
+    return (factor - 1.0) * (p / at_center)[:, None] * r

@@ -1,0 +1,143 @@
+"""A brush deformation and its trajectory: T meshes from the input (t = 0) to the full edit (t = 1).
+
+Every step moves the vertices only, so all meshes share the input's faces and per-vertex
+correspondence holds along the sequence. Step k of T is at t_k = k / (T - 1):
+
+- grab, scale: V + t u(V), the Kelvinlet displacement scaled by t (its centre moves by t * move);
+- twist, bend: rotation by t times the full per-vertex angle, the exact flow of the rotation field.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from genie_inr.deform.bend import bent_points
+from genie_inr.deform.kelvinlets import DEFAULT_POISSON_RATIO, grab_displacement, scale_displacement, twist_angles
+from genie_inr.deform.region import ball_weights
+from genie_inr.deform.rotation import rotated_points, unit_axis
+from genie_inr.errors import GenieInputError
+
+BRUSHES = ("grab", "twist", "scale", "bend")
+MIN_STEPS = 2
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Deformation:
+    """One brush stroke, in the mesh's own frame.
+
+    Attributes
+    ----------
+    brush : "grab", "twist", "scale" or "bend".
+    center : brush centre (Kelvinlets) or centre of the bent region's ball (bend).
+    radius : Kelvinlet regularization radius eps, or the bent ball's radius.
+    move : grab only: the displacement of the centre.
+    angle_degrees : twist and bend: the full rotation angle, right-handed about ``axis``.
+    axis : twist and bend: rotation axis.
+    factor : scale only: the scale of the centre's neighbourhood.
+    poisson_ratio : grab and scale: the material's Poisson ratio nu in (-1, 0.5].
+    biscale : Kelvinlets: use the bi-scale field, decaying as 1 / |r|^3.
+    hinge : bend only: a point of the hinge line; None means ``center``.
+    falloff : bend only: width of the smooth falloff outside the ball (or around a selection);
+        None means ``radius / 2``.
+    """
+
+    brush: str
+    center: Vec3
+    radius: float
+    move: Vec3 | None = None
+    angle_degrees: float | None = None
+    axis: Vec3 | None = None
+    factor: float | None = None
+    poisson_ratio: float = DEFAULT_POISSON_RATIO
+    biscale: bool = False
+    hinge: Vec3 | None = None
+    falloff: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.brush not in BRUSHES:
+            raise GenieInputError(f"unknown brush '{self.brush}': use one of {', '.join(BRUSHES)}")
+        needed = {"grab": ("move",), "twist": ("angle_degrees", "axis"), "scale": ("factor",)}
+        needed["bend"] = ("angle_degrees", "axis")
+        flags = {"move": "--move", "angle_degrees": "--angle", "axis": "--axis", "factor": "--factor"}
+        for name in needed[self.brush]:
+            if getattr(self, name) is None:
+                raise GenieInputError(f"the {self.brush} brush needs {flags[name]}")
+        for name in set(flags) - set(needed[self.brush]):
+            if getattr(self, name) is not None:
+                raise GenieInputError(f"{flags[name]} does not apply to the {self.brush} brush")
+        if self.brush != "bend" and (self.hinge is not None or self.falloff is not None):
+            raise GenieInputError(f"--hinge and --falloff apply to the bend brush (or a selection), not {self.brush}")
+        if self.falloff is not None and not (self.falloff > 0.0 and np.isfinite(self.falloff)):
+            raise GenieInputError(f"falloff must be a positive number, got {self.falloff}")
+        if self.axis is not None:
+            unit_axis(self.axis)
+        if not (self.radius > 0.0 and np.isfinite(self.radius)):
+            raise GenieInputError(f"radius must be a positive number, got {self.radius}")
+
+    @property
+    def bend_falloff(self) -> float:
+        """The falloff width a bend uses."""
+        return self.radius / 2.0 if self.falloff is None else self.falloff
+
+    def region_weights(self, V: ArrayLike) -> NDArray[np.float64]:
+        """Return the weights (n,) of the centre-and-radius region: the ball for a bend, 1 for a Kelvinlet."""
+        if self.brush == "bend":
+            return ball_weights(V, self.center, self.radius, self.bend_falloff)
+        return np.ones(len(np.asarray(V)))
+
+    def deformed_vertices(self, V: ArrayLike, t: float, weights: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Return the vertices (n, 3) at trajectory time t (0: V itself, 1: the full stroke).
+
+        ``weights`` (n,) in [0, 1] restricts the stroke to a region (a vertex selection); None
+        uses :meth:`region_weights`. A Kelvinlet's displacement or angle is multiplied by them.
+        """
+        P = np.asarray(V, dtype=np.float64)
+        w = self.region_weights(P) if weights is None else np.asarray(weights, dtype=np.float64)
+        if w.shape != (len(P),):
+            raise GenieInputError(f"weights have shape {w.shape}, expected ({len(P)},)")
+        if self.brush == "grab":
+            assert self.move is not None
+            u = grab_displacement(P, self.center, self.radius, self.move, self.poisson_ratio, self.biscale)
+            return P + t * w[:, None] * u
+        if self.brush == "scale":
+            assert self.factor is not None
+            u = scale_displacement(P, self.center, self.radius, self.factor, self.poisson_ratio, self.biscale)
+            return P + t * w[:, None] * u
+        assert self.angle_degrees is not None and self.axis is not None
+        angle = np.deg2rad(self.angle_degrees) * t
+        if self.brush == "twist":
+            return rotated_points(
+                P, self.center, self.axis, w * twist_angles(P, self.center, self.radius, angle, self.biscale)
+            )
+        return bent_points(P, self.center if self.hinge is None else self.hinge, self.axis, angle, w)
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready dict of the stroke."""
+        return asdict(self)
+
+
+def trajectory_times(steps: int) -> list[float]:
+    """Return t_k = k / (steps - 1), k = 0 .. steps - 1: from the input (0) to the full stroke (1)."""
+    if steps < MIN_STEPS:
+        raise GenieInputError(f"steps must be at least {MIN_STEPS} (the input and the full deformation), got {steps}")
+    return [k / (steps - 1) for k in range(steps)]
+
+
+def deformation_sequence(
+    V: ArrayLike, deformation: Deformation, steps: int, weights: ArrayLike | None = None
+) -> list[NDArray[np.float64]]:
+    """Return the vertices of ``steps`` meshes (each (n, 3)) at :func:`trajectory_times`.
+
+    Examples
+    --------
+    >>> d = Deformation("grab", (0.0, 0.0, 0.0), 0.5, move=(0.0, 0.0, 0.2))
+    >>> seq = deformation_sequence([[0.0, 0.0, 0.0]], d, 3)
+    >>> [round(float(v[0, 2]), 12) for v in seq]
+    [0.0, 0.1, 0.2]
+    """
+    return [deformation.deformed_vertices(V, t, weights) for t in trajectory_times(steps)]
