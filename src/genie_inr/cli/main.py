@@ -18,6 +18,7 @@ from genie_inr.cli import (
     metrics_command,
     modes_command,
     render_command,
+    study_command,
 )
 from genie_inr.errors import GenieInputError
 
@@ -31,6 +32,7 @@ _COMMANDS = (
     import_command,
     deform_command,
     demo_command,
+    study_command,
 )
 
 

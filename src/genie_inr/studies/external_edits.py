@@ -1,0 +1,282 @@
+"""The external-edit study (paper Sec. 4.5, Figs. 8-9, Table 3 external rows), on the public API only.
+
+- ear lift: a two-head model trained on the first and last mesh of the bend sequence; one-shot
+  edits from head 0 toward each held-out intermediate.
+- ear pull: a multi-head model trained on the original and some intermediates of the grab
+  sequence; one-shot edits toward the withheld intermediates and the final mesh (extrapolation).
+- the same targets from a single-head model of the undeformed bunny, to show what the extra heads add.
+- the authors' released two-head model: head blends t = 0 .. 1.25 as one-shot edits from head 0.
+
+Every edit target is y = sdf_target(X) - f_0(X) on sample points X from :data:`EDIT_SAMPLING` of the
+undeformed bunny; every distance is the point-to-surface Chamfer / Hausdorff of
+:func:`genie_inr.metrics.surface_distances` in the normalized frame.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from torch import nn
+
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.demo import BUNNY_CAPTION
+from genie_inr.edit import EditSession, blend_parameters
+from genie_inr.gram import head_parameters
+from genie_inr.interop import load_authors_model
+from genie_inr.mesh import grid_features
+from genie_inr.metrics import surface_distances
+from genie_inr.render import render_meshes
+from genie_inr.sampling import Volumetric, parse_distribution, sample_points
+from genie_inr.shapes import Shape, make_shape
+from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
+from genie_inr.training import fit_sdf, preset_config
+
+log = logging.getLogger(__name__)
+
+EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+AUTHORS_BLEND_TIMES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
+
+
+@dataclass(frozen=True)
+class ExternalStudyConfig:
+    """Sizes of the external-edit study."""
+
+    preset: str = "quick"
+    """Training preset of every model (see :func:`genie_inr.training.preset_config`)."""
+    fit_steps: int | None = None
+    """Adam steps per fit; None keeps the preset's."""
+    fit_points: int | None = None
+    """Training points per shape; None keeps the preset's."""
+    ear_lift_steps: int = 5
+    """Meshes in the ear-lift sequence (first and last are trained)."""
+    ear_pull_steps: int = 7
+    """Meshes in the ear-pull sequence."""
+    ear_pull_trained: tuple[int, ...] = (0, 1, 3, 5)
+    """Ear-pull steps with a head; the others, the last included, are edit targets."""
+    edit_samples: int = 100_000
+    """N, sample points of each edit."""
+    resolution: int = 128
+    """Grid nodes per axis for every mesh of a model."""
+    metric_samples: int = 100_000
+    """Points per surface for Chamfer / Hausdorff."""
+    single_head_checkpoint: str | None = None
+    """A single-head bunny checkpoint to reuse; None trains one with ``preset``."""
+    authors_model: str | None = None
+    """The authors' two-head JSON model; None skips that part."""
+    seed: int = 0
+    """Seed of training, edit samples and metric samples."""
+    panel_size: int = 360
+    """Pixels per picture panel."""
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class EditRow:
+    """One recovered shape: its distances to the target, and the unedited head 0's."""
+
+    experiment: str
+    row: str
+    target_step: int
+    model: str
+    chamfer: float
+    hausdorff: float
+    chamfer_unedited: float
+    hausdorff_unedited: float
+    eta: float
+    seconds_solve: float
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class ExternalStudyResult:
+    """Everything the study measured, ready for results.json and report.md."""
+
+    config: ExternalStudyConfig
+    rows: list[EditRow] = field(default_factory=list)
+    reference: dict[str, dict[str, float]] = field(default_factory=dict)
+    fits: dict[str, dict[str, object]] = field(default_factory=dict)
+    authors: list[dict[str, float]] = field(default_factory=list)
+    figures: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "config": self.config.to_dict(),
+            "ear_lift": EAR_LIFT.to_dict(),
+            "ear_pull": EAR_PULL.to_dict(),
+            "rows": [r.to_dict() for r in self.rows],
+            "reference": self.reference,
+            "fits": self.fits,
+            "authors_model": self.authors,
+            "figures": self.figures,
+            "seconds": self.seconds,
+        }
+
+
+def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: ExternalStudyResult) -> nn.Module:
+    fit_config = preset_config(config.preset, steps=config.fit_steps, num_points=config.fit_points, seed=config.seed)
+    t0 = time.perf_counter()
+    fit = fit_sdf(shapes, fit_config, progress=False)
+    result.fits[name] = {
+        "heads": [s.name for s in shapes],
+        "seconds": time.perf_counter() - t0,
+        "final_loss": fit.final_loss,
+        "training": fit_config.to_dict(),
+    }
+    log.info("fit %s: %d heads in %.0f s", name, len(shapes), result.fits[name]["seconds"])
+    return fit.model
+
+
+class _Editor:
+    """One model: edit session at fixed samples, grid features, and head 0's mesh."""
+
+    def __init__(self, model: nn.Module, base: Shape, config: ExternalStudyConfig) -> None:
+        X = sample_points(base, parse_distribution(EDIT_SAMPLING), config.edit_samples, config.seed)
+        self.X = X
+        self.session = EditSession(model, X)
+        self.grid = grid_features(model, config.resolution)
+        self.theta = head_parameters(model, 0)
+        self.head0 = self.grid.mesh(self.theta)
+        self.model = model
+
+    def recover(self, target: Shape) -> tuple[tuple[np.ndarray, np.ndarray], float, float]:
+        """Return the mesh of the one-shot edit from head 0 toward ``target``, its eta and solve time."""
+        y = target.signed_distance(self.X) - self.session.head_output(0)
+        edit = self.session.solve(y, head=0)
+        return self.grid.mesh(self.theta + edit.delta), edit.diagnostics.eta, edit.diagnostics.seconds_solve
+
+
+def _row(experiment: str, row: str, step: int, model: str, editor: _Editor, target: Shape, cfg: ExternalStudyConfig):
+    mesh, eta, seconds = editor.recover(target)
+    d = surface_distances(target.V, target.F, *mesh, n=cfg.metric_samples, seed=cfg.seed)
+    d0 = surface_distances(target.V, target.F, *editor.head0, n=cfg.metric_samples, seed=cfg.seed)
+    return EditRow(experiment, row, step, model, d.chamfer, d.hausdorff, d0.chamfer, d0.hausdorff, eta, seconds), mesh
+
+
+def run_external_study(out: Path, config: ExternalStudyConfig) -> ExternalStudyResult:
+    """Run the ear lift, the ear pull, the single-head comparison and the authors' blends into ``out``.
+
+    Writes the PNG figures into ``out`` and returns the measurements (the caller writes the report).
+    """
+    t_start = time.perf_counter()
+    result = ExternalStudyResult(config)
+    base = make_shape("bunny-closed")
+    lift = ear_lift_sequence(base, config.ear_lift_steps)
+    pull = ear_pull_sequence(base, config.ear_pull_steps)
+    pull_targets = [k for k in range(config.ear_pull_steps) if k not in config.ear_pull_trained]
+    last_trained = max(config.ear_pull_trained)
+
+    single: nn.Module
+    if config.single_head_checkpoint:
+        single = load_checkpoint(config.single_head_checkpoint).model
+        result.fits["single"] = {"checkpoint": config.single_head_checkpoint}
+    else:
+        single = _fit([base], config, "single", result)
+    single_editor = _Editor(single, base, config)
+    d = surface_distances(base.V, base.F, *single_editor.head0, n=config.metric_samples, seed=config.seed)
+    result.reference["single head 0 vs original"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
+
+    # Ear lift: endpoints only.
+    lift_model = _fit([lift[0], lift[-1]], config, "ear lift", result)
+    lift_editor = _Editor(lift_model, base, config)
+    recovered = [lift_editor.head0]
+    for k in range(1, config.ear_lift_steps - 1):
+        row, mesh = _row("ear lift", f"ear lift interp. {k}", k, "two-head", lift_editor, lift[k], config)
+        result.rows.append(row)
+        recovered.append(mesh)
+        row, _ = _row("ear lift", f"ear lift interp. {k}", k, "single-head", single_editor, lift[k], config)
+        result.rows.append(row)
+    recovered.append(lift_editor.grid.mesh(head_parameters(lift_model, 1)))
+    d = surface_distances(lift[0].V, lift[0].F, *lift_editor.head0, n=config.metric_samples, seed=config.seed)
+    result.reference["ear lift head 0 vs step 0"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
+    result.figures += _render_sequence(
+        out, "ear-lift", lift, recovered, list(range(1, config.ear_lift_steps - 1)), config
+    )
+    del lift_editor, lift_model  # free the grid features before the next model
+
+    # Ear pull: original plus intermediates; the rest, the final mesh included, withheld.
+    pull_model = _fit([pull[k] for k in config.ear_pull_trained], config, "ear pull", result)
+    pull_editor = _Editor(pull_model, base, config)
+    recovered = []
+    interp = 0
+    for k in pull_targets:
+        if k < last_trained:
+            interp += 1
+            name = f"ear pull interp. {interp}"
+        else:
+            name = "ear pull extrap." if k == config.ear_pull_steps - 1 else f"ear pull extrap. step {k}"
+        row, mesh = _row("ear pull", name, k, "multi-head", pull_editor, pull[k], config)
+        result.rows.append(row)
+        recovered.append(mesh)
+        row, _ = _row("ear pull", name, k, "single-head", single_editor, pull[k], config)
+        result.rows.append(row)
+    d = surface_distances(base.V, base.F, *pull_editor.head0, n=config.metric_samples, seed=config.seed)
+    result.reference["reference head 0"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
+    panels = [pull_editor.head0, *recovered]
+    result.figures += _render_sequence(out, "ear-pull", pull, panels, pull_targets, config)
+
+    if config.authors_model:
+        result.authors, figure = _authors_blends(Path(config.authors_model), out, config)
+        result.figures.append(figure)
+    result.seconds = time.perf_counter() - t_start
+    return result
+
+
+def _render_sequence(out: Path, name: str, sequence: list[Shape], recovered: list, targets: list[int], cfg) -> list:
+    target_picture = render_meshes(
+        [(s.V, s.F) for s in sequence],
+        out / f"{name}-targets.png",
+        titles=[f"target step {k}" for k in range(len(sequence))],
+        caption=f"{name}: the authored sequence (genie-inr deform). {BUNNY_CAPTION}",
+        panel_size=cfg.panel_size,
+    )
+    titles = ["head 0"] + [f"edit -> step {k}" for k in targets]
+    if len(recovered) > len(targets) + 1:
+        titles.append("head 1")
+    recovered_picture = render_meshes(
+        recovered,
+        out / f"{name}-recovered.png",
+        titles=titles,
+        caption=f"{name}: one-shot last-layer edits from head 0. {BUNNY_CAPTION}",
+        panel_size=cfg.panel_size,
+    )
+    return [target_picture.name, recovered_picture.name]
+
+
+def _authors_blends(path: Path, out: Path, cfg: ExternalStudyConfig) -> tuple[list[dict[str, float]], str]:
+    """One-shot edits from head 0 toward head blends (1 - t) f_0 + t f_1 of the authors' model."""
+    model = load_authors_model(path)
+    X = sample_points(make_shape("sphere"), Volumetric(), cfg.edit_samples, cfg.seed)
+    session = EditSession(model, X)
+    grid = grid_features(model, cfg.resolution)
+    K = model.num_heads
+    params = np.stack([head_parameters(model, j) for j in range(K)])
+    rows, meshes = [], []
+    for t in AUTHORS_BLEND_TIMES:
+        target_theta = blend_parameters(params, {0: 1.0 - t, 1: t})
+        y = session.H @ (target_theta - params[0])
+        edit = session.solve(y, head=0)
+        mesh = grid.mesh(params[0] + edit.delta)
+        exact = grid.mesh(target_theta)
+        d = surface_distances(*exact, *mesh, n=cfg.metric_samples, seed=cfg.seed)
+        rows.append(
+            {"t": t, "eta": edit.diagnostics.eta, "chamfer_to_blend": d.chamfer, "hausdorff_to_blend": d.hausdorff}
+        )
+        meshes.append(mesh)
+    picture = render_meshes(
+        meshes,
+        out / "authors-blends.png",
+        titles=[f"t = {t:g}" + (" (extrap.)" if t > 1 else "") for t in AUTHORS_BLEND_TIMES],
+        caption=f"The GENIE authors' two-head bunny-ear model, edits from head 0. {BUNNY_CAPTION}",
+        panel_size=cfg.panel_size,
+        up="z",
+    )
+    return rows, picture.name
