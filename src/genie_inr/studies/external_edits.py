@@ -69,8 +69,8 @@ class ExternalStudyConfig:
     """The authors' two-head JSON model; None skips that part."""
     seed: int = 0
     """Seed of training, edit samples and metric samples."""
-    panel_size: int = 360
-    """Pixels per picture panel."""
+    panel_size: int = 400
+    """Pixels per picture panel (the caption is drawn in the first panel, so it must fit in one)."""
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -235,7 +235,7 @@ def _render_sequence(out: Path, name: str, sequence: list[Shape], recovered: lis
         [(s.V, s.F) for s in sequence],
         out / f"{name}-targets.png",
         titles=[f"target step {k}" for k in range(len(sequence))],
-        caption=f"{name}: the authored sequence (genie-inr deform). {BUNNY_CAPTION}",
+        caption=BUNNY_CAPTION,
         panel_size=cfg.panel_size,
     )
     titles = ["head 0"] + [f"edit -> step {k}" for k in targets]
@@ -245,7 +245,7 @@ def _render_sequence(out: Path, name: str, sequence: list[Shape], recovered: lis
         recovered,
         out / f"{name}-recovered.png",
         titles=titles,
-        caption=f"{name}: one-shot last-layer edits from head 0. {BUNNY_CAPTION}",
+        caption=BUNNY_CAPTION,
         panel_size=cfg.panel_size,
     )
     return [target_picture.name, recovered_picture.name]
@@ -275,7 +275,7 @@ def _authors_blends(path: Path, out: Path, cfg: ExternalStudyConfig) -> tuple[li
         meshes,
         out / "authors-blends.png",
         titles=[f"t = {t:g}" + (" (extrap.)" if t > 1 else "") for t in AUTHORS_BLEND_TIMES],
-        caption=f"The GENIE authors' two-head bunny-ear model, edits from head 0. {BUNNY_CAPTION}",
+        caption=BUNNY_CAPTION,
         panel_size=cfg.panel_size,
         up="z",
     )
