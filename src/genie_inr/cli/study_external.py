@@ -53,7 +53,10 @@ def run(args: argparse.Namespace) -> None:
     )
     out.mkdir(exist_ok=True)
     result = run_external_study(out, config)
-    command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
+    command = "genie-inr study external " + " ".join(
+        shlex.quote(a)
+        for a in ("--out", str(out), "--scale", args.scale, "--authors-model", str(authors), "--seed", str(args.seed))
+    )
     write_json(out / "results.json", {"command": command, **result.to_dict()})
     report = write_external_report(out / "report.md", result, command)
     for r in result.rows:
