@@ -8,13 +8,21 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli import study_architectures, study_enrichment, study_in_span, study_modes, study_stability
+from genie_inr.cli import (
+    study_architectures,
+    study_enrichment,
+    study_external,
+    study_in_span,
+    study_modes,
+    study_stability,
+)
 
 STUDIES = {
     "stability": study_stability,
     "modes": study_modes,
     "in-span": study_in_span,
     "enrichment": study_enrichment,
+    "external": study_external,
     "architectures": study_architectures,
 }
 

@@ -9,6 +9,9 @@ from genie_inr.studies.architecture_study import (
     matched_architecture,
     run_architecture_study,
 )
+from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
+from genie_inr.studies.external_edits import ExternalStudyConfig, ExternalStudyResult, run_external_study
+from genie_inr.studies.external_report import PAPER_TABLE3_EXTERNAL, write_external_report
 from genie_inr.studies.in_span import InSpanEdit, random_mode_combination, run_in_span_study
 from genie_inr.studies.mode_gallery import DEFAULT_AMPLITUDE, GalleryEntry, run_mode_gallery
 from genie_inr.studies.report_files import markdown_table, prepare_output_folder, write_report
@@ -16,6 +19,15 @@ from genie_inr.studies.stability import SCALES, StabilityResults, StabilityScale
 from genie_inr.studies.stability_report import plot_band_sweep, plot_n_sweep, stability_markdown
 
 __all__ = [
+    "EAR_LIFT",
+    "EAR_PULL",
+    "PAPER_TABLE3_EXTERNAL",
+    "ExternalStudyConfig",
+    "ExternalStudyResult",
+    "ear_lift_sequence",
+    "ear_pull_sequence",
+    "run_external_study",
+    "write_external_report",
     "ARCHITECTURE_SCALES",
     "ArchitectureResult",
     "ArchitectureScale",
