@@ -7,7 +7,9 @@ import pytest
 import torch
 import trimesh
 
+from genie_inr.gram import feature_matrix
 from genie_inr.model import Siren, SirenConfig
+from genie_inr.shapes import sphere_sdf
 
 
 @pytest.fixture(scope="session")
@@ -20,3 +22,28 @@ def sphere_mesh() -> tuple[np.ndarray, np.ndarray]:
 def tiny_model() -> Siren:
     torch.manual_seed(0)
     return Siren(SirenConfig(hidden_dim=16, hidden_layers=3, skip_in=(2,), out_dim=2))
+
+
+def torus_sdf(X: np.ndarray, R: float = 0.55, r: float = 0.25) -> np.ndarray:
+    """Exact SDF (n,) of a torus around the z axis."""
+    q = np.stack([np.linalg.norm(X[:, :2], axis=1) - R, X[:, 2]], axis=1)
+    return np.linalg.norm(q, axis=1) - r
+
+
+@pytest.fixture(scope="session")
+def closed_form_model() -> Siren:
+    """A two-head SIREN whose last layer is fitted in closed form: head 0 a torus SDF, head 1 a sphere of radius 0.6.
+
+    A trained-like model in milliseconds (least squares on 6,000 uniform points).
+    """
+    seed = 0
+    torch.manual_seed(seed)
+    model = Siren(SirenConfig(hidden_dim=64, hidden_layers=3, skip_in=(2,), out_dim=2, w0=6.0, w0_hidden=6.0))
+    X = np.random.default_rng(seed).uniform(-1, 1, size=(6000, 3))
+    H = feature_matrix(model, X)
+    Y = np.stack([torus_sdf(X), sphere_sdf(X, 0.6)], axis=1)
+    theta = np.linalg.solve(H.T @ H + 1e-8 * np.eye(H.shape[1]), H.T @ Y)
+    with torch.no_grad():
+        model.final.weight.copy_(torch.from_numpy(theta[:-1].T).float())
+        model.final.bias.copy_(torch.from_numpy(theta[-1]).float())
+    return model.eval()

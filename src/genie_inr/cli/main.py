@@ -17,6 +17,7 @@ from genie_inr.cli import (
     metrics_command,
     modes_command,
     render_command,
+    view_command,
 )
 from genie_inr.errors import GenieInputError
 
@@ -29,6 +30,7 @@ _COMMANDS = (
     edit_command,
     import_command,
     demo_command,
+    view_command,
 )
 
 

@@ -7,8 +7,9 @@ import time
 
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
 from genie_inr.errors import GenieInputError
+from genie_inr.gram import head_parameters
 from genie_inr.io import check_output_path, write_json
-from genie_inr.mesh import extract_mesh
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, extract_mesh
 from genie_inr.shapes import save_mesh
 
 
@@ -28,6 +29,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default="original",
         help="write vertices in the shape's original frame (default) or the normalized [-1, 1]^3 frame",
     )
+    p.add_argument(
+        "--method",
+        choices=("auto", "dense", "band"),
+        default="auto",
+        help="dense: evaluate the network on every grid node; band: cached features in a narrow band around "
+        "the surface, refined coarse to fine (same mesh, far less work); auto (default): band for checkpoints "
+        "with recorded edits, dense otherwise",
+    )
+    p.add_argument(
+        "--memory-budget",
+        type=float,
+        default=DEFAULT_MEMORY_BUDGET / 1024**3,
+        metavar="GIB",
+        help=f"most GiB of cached features for --method band (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
+    )
     add_json_option(p)
     p.set_defaults(run=run)
 
@@ -39,14 +55,21 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
     ckpt = load_checkpoint_head(args.model, args.head)
+    method = args.method if args.method != "auto" else ("band" if ckpt.edits else "dense")
+    if not args.memory_budget > 0:
+        raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
     t0 = time.perf_counter()
-    V, F = extract_mesh(ckpt.model, args.resolution, args.head)
+    if method == "band":
+        mesher = NarrowBandMesher(ckpt.model, args.resolution, memory_budget=int(args.memory_budget * 1024**3))
+        V, F = mesher.mesh(head_parameters(ckpt.model, args.head))
+    else:
+        V, F = extract_mesh(ckpt.model, args.resolution, args.head)
     seconds = time.perf_counter() - t0
     if args.frame == "original":
         V = ckpt.normalization.to_original(V)
     save_mesh(out, V, F)
     print(
-        f"meshed head {args.head} ({ckpt.head_names[args.head]}) at {args.resolution}^3 in {seconds:.1f} s: "
+        f"meshed head {args.head} ({ckpt.head_names[args.head]}) at {args.resolution}^3 ({method}) in {seconds:.1f} s: "
         f"{len(V)} vertices, {len(F)} faces, {args.frame} frame\nwrote {out}"
     )
     if args.json:
@@ -57,6 +80,7 @@ def run(args: argparse.Namespace) -> None:
                 "head": args.head,
                 "resolution": args.resolution,
                 "frame": args.frame,
+                "method": method,
                 "vertices": len(V),
                 "faces": len(F),
                 "seconds": seconds,

@@ -9,8 +9,12 @@ from genie_inr.mesh.extraction import (
 )
 from genie_inr.mesh.grid_features import GridFeatures, grid_features
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
+from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
 
 __all__ = [
+    "DEFAULT_MEMORY_BUDGET",
+    "NarrowBandMesher",
+    "RemeshStats",
     "GridFeatures",
     "grid_features",
     "MIN_RESOLUTION",

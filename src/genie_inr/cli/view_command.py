@@ -1,0 +1,58 @@
+"""``genie-inr view``: the interactive editor in the browser."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.cli.arguments import resolution
+from genie_inr.errors import GenieInputError
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "view",
+        help="edit a model interactively in the browser",
+        description="Start a local web editor (viser): mode sliders, head blends, target-mesh edits with eta, "
+        "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise: anyone who can reach "
+        "the address can drive the editor and read and write files as this process.",
+    )
+    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (default 8080; 0 picks a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
+    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default 128)")
+    p.add_argument("--modes", type=int, default=10, help="mode sliders (default 10)")
+    p.add_argument(
+        "--memory-budget",
+        type=float,
+        default=DEFAULT_MEMORY_BUDGET / 1024**3,
+        metavar="GIB",
+        help=f"most GiB of cached band features (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
+    )
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    from genie_inr.view import EditorServer, ShapeEditor
+
+    if not 0 <= args.port <= 65535:
+        raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
+    if not args.memory_budget > 0:
+        raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
+    ckpt = load_checkpoint(args.model)
+    t0 = time.perf_counter()
+    editor = ShapeEditor(ckpt, args.resolution, args.modes, memory_budget=int(args.memory_budget * 1024**3))
+    try:
+        server = EditorServer(editor, args.host, args.port)
+    except OSError as exc:
+        raise GenieInputError(f"cannot listen on {args.host}:{args.port}: {exc}") from exc
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"genie-inr: warning: listening on {args.host}: anyone who can reach it can drive the editor")
+    print(f"editor ready in {time.perf_counter() - t0:.1f} s: {server.url}  (Ctrl-C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    finally:
+        server.stop()

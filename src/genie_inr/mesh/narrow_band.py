@@ -1,0 +1,425 @@
+"""Fast re-meshing of last-layer edits: features cached in a narrow band, refined coarse to fine.
+
+A last-layer edit changes only theta in f(x) = [h(x); 1] . theta, so the features h of the grid
+nodes never change. :class:`NarrowBandMesher` keeps them only where the surface can be:
+
+1. **Coarse**: the features of the block corners (every ``block``-th grid node per axis) are
+   stored densely. For a new theta, their values tell which blocks of ``block^3`` cells can hold
+   the zero level set: a block is *inactive* when all 8 corners have the same sign and
+   ``|f| > lipschitz * half-diagonal`` (no point of the block is then closer to the surface than
+   the nearest corner allows, for a field with that Lipschitz bound).
+2. **Fine**: only the nodes of active blocks get their values, a mat-vec with cached float32
+   features. Blocks seen for the first time are evaluated through the network once and cached,
+   least recently used blocks are evicted beyond ``memory_budget`` bytes, so the band follows
+   the surface as sliders move it.
+3. **Repair**: an active block whose face has a sign change activates its inactive neighbour,
+   until no crossing touches an inactive block; inactive blocks get a constant of their sign.
+
+Marching cubes then runs on the active cells only (skimage's ``mask``). Every cell with a
+sign change lies in an active block, so the mesh equals the dense one (same vertices up to
+float32 rounding of the mat-vec) while costing a mat-vec over a thin band.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from skimage import measure
+from torch import nn
+
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import feature_dim, feature_matrix
+from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
+
+log = logging.getLogger(__name__)
+
+DEFAULT_MEMORY_BUDGET = 2 * 1024**3
+"""Bytes of cached features (coarse corners plus fine blocks) a mesher may hold by default."""
+
+
+@dataclass(frozen=True)
+class RemeshStats:
+    """What one call of :meth:`NarrowBandMesher.mesh` did, and what it cost."""
+
+    active_blocks: int
+    """Blocks that may hold the zero level set (after the repair pass)."""
+    evaluated_blocks: int
+    """Blocks whose features had to come from the network in this call (0 once the band is cached)."""
+    cached_blocks: int
+    """Blocks held in the cache after this call."""
+    cache_bytes: int
+    """Bytes of cached features (coarse corners plus fine blocks)."""
+    seconds_field: float
+    """Coarse test, band mat-vec and writing the grid values."""
+    seconds_network: float
+    """Network evaluation of blocks not yet cached (part of ``seconds_field``)."""
+    seconds_marching_cubes: float
+    """Marching cubes of the active cells."""
+
+    @property
+    def seconds_total(self) -> float:
+        """Field plus marching cubes: the latency from theta to mesh."""
+        return self.seconds_field + self.seconds_marching_cubes
+
+
+class NarrowBandMesher:
+    """Mesh the zero level set of ``[h(x); 1] . theta`` on a resolution^3 grid, for any theta.
+
+    Parameters
+    ----------
+    model : nn.Module
+        A model with ``features`` and a linear last layer ``final``; only its trunk is used.
+    resolution : int
+        Grid nodes per axis over [-1, 1]^3, as for :func:`genie_inr.mesh.extract_mesh`.
+    bias : bool
+        Whether theta has the bias entry last (D + 1,) or not (D,).
+    block : int
+        Cells per block edge: the coarse level has a node every ``block`` fine nodes.
+    lipschitz : float
+        Assumed bound of |grad f|, for the coarse test (1 for an exact SDF; larger is safer
+        and slower).
+    memory_budget : int
+        Bytes of cached features allowed; blocks beyond it are evicted least recently used
+        first, and if one mesh alone needs more, the excess is evaluated without caching.
+    batch_size : int
+        Points per network call when blocks are first evaluated.
+
+    Examples
+    --------
+    >>> import genie_inr as gi
+    >>> from genie_inr.gram import head_parameters
+    >>> from genie_inr.mesh.narrow_band import NarrowBandMesher
+    >>> from genie_inr.demo import bundled_bunny_checkpoint
+    >>> model = gi.load_checkpoint(bundled_bunny_checkpoint()).model
+    >>> mesher = NarrowBandMesher(model, resolution=64)
+    >>> V, F = mesher.mesh(head_parameters(model, 0))
+    >>> V.shape[1], F.shape[1]
+    (3, 3)
+    """
+
+    def __init__(
+        self,
+        model: nn.Module,
+        resolution: int = 256,
+        bias: bool = True,
+        block: int = 4,
+        lipschitz: float = 1.0,
+        memory_budget: int = DEFAULT_MEMORY_BUDGET,
+        batch_size: int = 65536,
+    ) -> None:
+        if resolution < MIN_RESOLUTION:
+            raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
+        if block < 1:
+            raise GenieInputError(f"block must be at least 1 cell, got {block}")
+        if not lipschitz > 0:
+            raise GenieInputError(f"lipschitz must be positive, got {lipschitz}")
+        self.model = model
+        self.resolution = R = int(resolution)
+        self.bias = bias
+        self.block = b = int(block)
+        self.lipschitz = float(lipschitz)
+        self.batch_size = batch_size
+        self.dim = feature_dim(model, bias)
+        self.step = (GRID_HIGH - GRID_LOW) / (R - 1)
+        self.num_blocks = nb = -(-R // b)  # blocks own nodes [k b, k b + b); cells need node k b + b too
+        self._axis = np.linspace(GRID_LOW, GRID_HIGH, R)
+        corner_index = np.minimum(np.arange(nb + 1) * b, R - 1)
+        C = np.stack(np.meshgrid(*(self._axis[corner_index],) * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+        self._corner_features = feature_matrix(model, C, bias).astype(np.float32)
+        self._block_bytes = b**3 * self.dim * 4
+        self.memory_budget = int(memory_budget)
+        self.capacity = max(0, (self.memory_budget - self._corner_features.nbytes) // self._block_bytes)
+        if self.capacity == 0:
+            raise GenieInputError(
+                f"memory budget {self.memory_budget} bytes is below the coarse level alone "
+                f"({self._corner_features.nbytes} bytes at {R}^3 with block {b}): raise it or the block size"
+            )
+        self._store = np.empty((0, b**3, self.dim), dtype=np.float32)
+        self._slot = np.full(nb**3, -1, dtype=np.int64)
+        self._owner = np.empty(0, dtype=np.int64)
+        self._slot_nodes = np.empty((0, b**3), dtype=np.int64)  # flat grid index of each cached node
+        self._lru: OrderedDict[int, None] = OrderedDict()
+        self._volume = np.ones((R, R, R), dtype=np.float32)
+        self._state = np.ones(nb**3, dtype=np.int8)  # +1/-1: constant of that sign written; 0: true values
+        local = np.arange(b)
+        self._local = np.stack(np.meshgrid(local, local, local, indexing="ij"), axis=-1).reshape(-1, 3)
+        self._basis: NDArray[np.float64] | None = None
+        self._basis_pinv: NDArray[np.float64] | None = None
+        self._projected = np.empty((0, b**3, 0), dtype=np.float32)
+        self._corner_projected = np.empty((len(C), 0), dtype=np.float32)
+        self.last_stats: RemeshStats | None = None
+
+    def set_basis(self, basis: ArrayLike | None) -> None:
+        """Speed up parameters that stay in span(basis) (D, r): each mesh then costs a mat-vec with r columns.
+
+        The cached features are projected onto the basis once (one pass over the cache); a theta
+        outside the span still meshes correctly, through the full features. ``None`` drops the basis.
+        """
+        if basis is None:
+            self._basis = self._basis_pinv = None
+            self._projected = np.empty((0, self.block**3, 0), dtype=np.float32)
+            return
+        B = np.asarray(basis, dtype=np.float64)
+        if B.ndim != 2 or B.shape[0] != self.dim or B.shape[1] < 1 or not np.all(np.isfinite(B)):
+            raise GenieInputError(f"basis must be a finite ({self.dim}, r) array, got shape {B.shape}")
+        self._basis, self._basis_pinv = B, np.asarray(np.linalg.pinv(B), dtype=np.float64)
+        B32 = B.astype(np.float32)
+        self._projected = (self._store.reshape(-1, self.dim) @ B32).reshape(len(self._store), self.block**3, B.shape[1])
+        self._corner_projected = self._corner_features @ B32
+
+    def _coordinates(self, t: NDArray[np.float64]) -> NDArray[np.float32] | None:
+        """Return theta's coordinates in the basis, or None when it has no basis or theta is outside the span."""
+        if self._basis is None or self._basis_pinv is None:
+            return None
+        c = self._basis_pinv @ t
+        if np.linalg.norm(self._basis @ c - t) > 1e-9 * max(1.0, float(np.linalg.norm(t))):
+            return None
+        return c.astype(np.float32)
+
+    @property
+    def cache_bytes(self) -> int:
+        """Bytes of cached features held now."""
+        return int(self._corner_features.nbytes + len(self._lru) * self._block_bytes)
+
+    def _block_nodes(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Return flat grid indices (n, block^3) of the nodes each block owns (clipped at the border)."""
+        nb, R = self.num_blocks, self.resolution
+        ijk = np.stack(np.unravel_index(blocks, (nb,) * 3), axis=-1) * self.block
+        nodes = np.minimum(ijk[:, None, :] + self._local[None], R - 1)
+        return (nodes[..., 0] * R + nodes[..., 1]) * R + nodes[..., 2]
+
+    def _nodes_of(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Return flat node indices (n, block^3) of blocks, looked up for cached ones."""
+        slots = self._slot[blocks]
+        cached = slots >= 0
+        if cached.all():
+            return self._slot_nodes[slots]
+        nodes = np.empty((len(blocks), self.block**3), dtype=np.int64)
+        nodes[cached] = self._slot_nodes[slots[cached]]
+        nodes[~cached] = self._block_nodes(blocks[~cached])
+        return nodes
+
+    def _evaluate_blocks(self, blocks: NDArray[np.int64]) -> NDArray[np.float32]:
+        """Return network features (n, block^3, D) of the blocks' nodes."""
+        idx = self._block_nodes(blocks).reshape(-1)
+        R = self.resolution
+        i, j, k = np.unravel_index(idx, (R, R, R))
+        X = np.stack([self._axis[i], self._axis[j], self._axis[k]], axis=-1)
+        H = feature_matrix(self.model, X, self.bias, chunk_size=self.batch_size).astype(np.float32)
+        return H.reshape(len(blocks), self.block**3, self.dim)
+
+    def _cache(self, needed: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+        """Make the needed blocks cached where the budget allows; return (cached, uncached, evaluated)."""
+        for blk in needed[self._slot[needed] >= 0].tolist():
+            self._lru.move_to_end(blk)
+        missing = needed[self._slot[needed] < 0]
+        if len(missing) == 0:
+            return needed, missing, 0
+        keep = set(needed.tolist())
+        free = self.capacity - len(self._lru)
+        while free < len(missing) and self._lru:
+            oldest = next(iter(self._lru))
+            if oldest in keep:
+                break
+            self._lru.popitem(last=False)
+            self._slot[oldest] = -1
+            free += 1
+        room = max(0, min(free, len(missing)))
+        fit, overflow = missing[:room], missing[room:]
+        if len(fit):
+            self._insert(fit, self._evaluate_blocks(fit))
+        if len(overflow):
+            log.warning("narrow band needs %d blocks beyond the memory budget; evaluating them uncached", len(overflow))
+        return needed[self._slot[needed] >= 0], overflow, len(missing)
+
+    def _insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32]) -> None:
+        """Put features of new blocks into free slots, growing the store geometrically."""
+        used = np.zeros(len(self._store), dtype=bool)
+        live = self._owner[: len(self._store)]
+        used[(live >= 0) & (self._slot[np.maximum(live, 0)] == np.arange(len(self._store)))] = True
+        free_slots = np.flatnonzero(~used)
+        if len(free_slots) < len(blocks):
+            grow = max(len(blocks) - len(free_slots), len(self._store) // 2, 64)
+            grow = min(grow, self.capacity - len(self._store)) if len(self._store) + grow > self.capacity else grow
+            old = len(self._store)
+            store = np.empty((old + grow, self.block**3, self.dim), dtype=np.float32)
+            store[:old] = self._store
+            self._store = store
+            if self._basis is not None:
+                projected = np.empty((old + grow, self.block**3, self._basis.shape[1]), dtype=np.float32)
+                projected[:old] = self._projected
+                self._projected = projected
+            self._owner = np.concatenate([self._owner, np.full(grow, -1, dtype=np.int64)])
+            self._slot_nodes = np.concatenate([self._slot_nodes, np.zeros((grow, self.block**3), dtype=np.int64)])
+            free_slots = np.concatenate([free_slots, np.arange(old, old + grow)])
+        slots = free_slots[: len(blocks)]
+        self._store[slots] = features
+        if self._basis is not None:
+            self._projected[slots] = features @ self._basis.astype(np.float32)
+        self._owner[slots] = blocks
+        self._slot_nodes[slots] = self._block_nodes(blocks)
+        self._slot[blocks] = slots
+        for blk in blocks.tolist():
+            self._lru[blk] = None
+
+    def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
+        """Return (active (nb, nb, nb), sign of each block's corners) from the coarse level's values."""
+        n = self.num_blocks + 1
+        c = corner_values.reshape(n, n, n)
+        lo = np.minimum.reduce(
+            [c[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+        )
+        hi = np.maximum.reduce(
+            [c[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+        )
+        margin = self.lipschitz * self.block * self.step * np.sqrt(3.0) / 2.0
+        active = ~((lo > margin) | (hi < -margin))
+        sign = np.where(lo > 0, 1, -1).astype(np.int8)
+        return active, sign
+
+    def field(self, theta: ArrayLike) -> NDArray[np.float32]:
+        """Return grid values (R, R, R): exact on active blocks, a constant of the right sign elsewhere.
+
+        The array is the mesher's own buffer, overwritten by the next call.
+        """
+        t = np.asarray(theta, dtype=np.float64)
+        if t.shape != (self.dim,):
+            raise GenieInputError(f"parameter vector has {t.size} entries, the features have {self.dim}")
+        if not np.all(np.isfinite(t)):
+            raise GenieInputError("parameter vector holds NaN or Inf values")
+        theta32 = t.astype(np.float32)
+        t0 = time.perf_counter()
+        coords = self._coordinates(t)
+        if coords is None:
+            corner_values = self._corner_features @ theta32
+        else:
+            corner_values = self._corner_projected @ coords
+        active, sign = self._active_blocks(corner_values)
+        nb = self.num_blocks
+        seconds_network = 0.0
+        evaluated = 0
+        computed = np.zeros((nb,) * 3, dtype=bool)
+        flat = self._volume.reshape(-1)
+        all_values: NDArray[np.float32] | None = None
+        while True:
+            needed_mask = active.copy()
+            for di, dj, dk in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
+                needed_mask[di:, dj:, dk:] |= active[: nb - di, : nb - dj, : nb - dk]
+            todo = np.flatnonzero(needed_mask & ~computed)
+            if len(todo):
+                tn = time.perf_counter()
+                cached, overflow, n_eval = self._cache(todo)
+                evaluated += n_eval
+                if len(cached):
+                    if all_values is None or n_eval:
+                        # One contiguous mat-vec over the whole store beats gathering the needed blocks first.
+                        if coords is None:
+                            all_values = self._store.reshape(-1, self.dim) @ theta32
+                        else:
+                            all_values = self._projected.reshape(-1, len(coords)) @ coords
+                    slots = self._slot[cached]
+                    flat[self._slot_nodes[slots]] = all_values.reshape(len(self._store), -1)[slots]
+                if len(overflow):
+                    flat[self._block_nodes(overflow)] = self._evaluate_blocks(overflow) @ theta32
+                seconds_network += time.perf_counter() - tn if n_eval else 0.0
+                computed.reshape(-1)[todo] = True
+            grown = self._repair(active, computed)
+            if not grown:
+                break
+        # Blocks that were true values before but are not now, or whose constant flipped sign, get a constant.
+        state = np.where(computed, 0, sign).astype(np.int8).reshape(-1)
+        stale = np.flatnonzero((state != self._state) & (state != 0))
+        if len(stale):
+            flat[self._block_nodes(stale)] = state[stale][:, None].astype(np.float32)
+        self._state = state
+        self._computed = computed
+        self._active = active
+        self._last = (time.perf_counter() - t0, seconds_network, int(active.sum()), evaluated)
+        return self._volume
+
+    def _repair(self, active: NDArray[np.bool_], computed: NDArray[np.bool_]) -> bool:
+        """Activate inactive neighbours across faces with a sign change; return whether any were added.
+
+        The face between blocks k - e and k (along axis e) is block k's lowest layer of owned nodes,
+        so its sign range comes from k's own values; k is computed whenever either side is active.
+        """
+        nb, b = self.num_blocks, self.block
+        blocks = np.flatnonzero(computed)
+        flat_vals = self._volume.reshape(-1)[self._nodes_of(blocks)]
+        self._value_range = (blocks, flat_vals.min(axis=1, initial=np.inf), flat_vals.max(axis=1, initial=-np.inf))
+        vals = flat_vals.reshape(-1, b, b, b)
+        grown = False
+        for axis in range(3):
+            face = np.take(vals, 0, axis=axis + 1).reshape(len(blocks), b * b)
+            crossing = np.zeros(nb**3, dtype=bool)
+            crossing[blocks] = (face.min(axis=1, initial=np.inf) <= 0) & (face.max(axis=1, initial=-np.inf) >= 0)
+            cross = crossing.reshape((nb,) * 3)
+            upper = [slice(None)] * 3
+            lower = [slice(None)] * 3
+            upper[axis], lower[axis] = slice(1, None), slice(None, -1)
+            hi_side, lo_side = active[tuple(upper)], active[tuple(lower)]
+            c = cross[tuple(upper)]
+            add_lower = c & hi_side & ~lo_side
+            add_upper = c & lo_side & ~hi_side
+            if add_lower.any() or add_upper.any():
+                active[tuple(lower)] |= add_lower
+                active[tuple(upper)] |= add_upper
+                grown = True
+        return grown
+
+    def _crossing_blocks(self) -> NDArray[np.bool_]:
+        """Return blocks (nb, nb, nb) whose cells can hold a sign change, for marching cubes' mask.
+
+        Block k's cells use the nodes owned by k and by its upper neighbours k + e, e in {0, 1}^3,
+        so it is needed only if the value range over those 8 blocks straddles zero.
+        """
+        nb = self.num_blocks
+        blocks, block_lo, block_hi = self._value_range  # from the last (unchanged) repair pass
+        lo = np.full(nb**3, np.inf, dtype=np.float32)
+        hi = np.full(nb**3, -np.inf, dtype=np.float32)
+        lo[blocks], hi[blocks] = block_lo, block_hi
+        lo3, hi3 = lo.reshape((nb,) * 3), hi.reshape((nb,) * 3)
+        lo8, hi8 = lo3.copy(), hi3.copy()
+        for di, dj, dk in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
+            lo8[: nb - di, : nb - dj, : nb - dk] = np.minimum(lo8[: nb - di, : nb - dj, : nb - dk], lo3[di:, dj:, dk:])
+            hi8[: nb - di, : nb - dj, : nb - dk] = np.maximum(hi8[: nb - di, : nb - dj, : nb - dk], hi3[di:, dj:, dk:])
+        return self._computed & (lo8 <= 0) & (hi8 >= 0)
+
+    def mesh(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """Return (V, F) of the zero level set of theta (D,), in the normalized frame.
+
+        Raises
+        ------
+        GenieInputError
+            If theta has the wrong size or the field has no zero crossing on the grid.
+        """
+        volume = self.field(theta)
+        seconds_field, seconds_network, n_active, evaluated = self._last
+        t0 = time.perf_counter()
+        b, R = self.block, self.resolution
+        if n_active == 0:
+            raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
+        cells = np.repeat(np.repeat(np.repeat(self._crossing_blocks(), b, 0), b, 1), b, 2)
+        # skimage reads mask[i, j, k] for the cell whose upper corner is node (i, j, k).
+        mask = np.zeros((R, R, R), dtype=bool)
+        mask[1:, 1:, 1:] = cells[: R - 1, : R - 1, : R - 1]
+        h = self.step
+        V, F, _, _ = measure.marching_cubes(volume, level=0.0, spacing=(h, h, h), mask=mask)
+        seconds_mc = time.perf_counter() - t0
+        self.last_stats = RemeshStats(
+            active_blocks=n_active,
+            evaluated_blocks=evaluated,
+            cached_blocks=len(self._lru),
+            cache_bytes=self.cache_bytes,
+            seconds_field=seconds_field,
+            seconds_network=seconds_network,
+            seconds_marching_cubes=seconds_mc,
+        )
+        if len(F) == 0:
+            raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
+        return np.asarray(V + GRID_LOW, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)

@@ -1,0 +1,267 @@
+"""The interactive editor's state: mode sliders, head blends and target edits of one model, meshed fast.
+
+Everything the browser editor does goes through :class:`ShapeEditor`, so it can be driven and
+tested in-process without a browser. The edited head's last-layer parameters are
+
+    theta = (1 - t) theta_anchor + t theta_blend_head + sum_k a_k v_k / rms_k,
+
+with ``theta_anchor`` the committed state (the trained head, then each applied target edit),
+``t`` the head-blend weight (t = 0 the head itself, t = 1 the other head, outside [0, 1]
+extrapolation), and ``a_k`` the mode coefficients in SDF units (the rms of mode k's change over
+the sample points, as in ``genie-inr edit --modes``). Each change re-meshes through a
+:class:`~genie_inr.mesh.NarrowBandMesher`: a mat-vec over cached band features and marching cubes.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from genie_inr.checkpoint import Checkpoint
+from genie_inr.edit import EditDiagnostics, EditSession
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import head_parameters, last_layer
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
+from genie_inr.metrics import surface_distances
+from genie_inr.shapes import Shape, make_shape, save_mesh
+
+BLEND_RANGE = (-0.5, 1.5)
+"""Head-blend weights the editor accepts: interpolation in [0, 1], extrapolation beyond."""
+
+
+@dataclass(frozen=True)
+class MeshUpdate:
+    """A new mesh (normalized frame) and what it cost."""
+
+    V: NDArray[np.float64]
+    """Vertices (n, 3)."""
+    F: NDArray[np.int64]
+    """Faces (m, 3)."""
+    seconds: float
+    """From the parameter change to the mesh: theta, band mat-vec and marching cubes."""
+    seconds_network: float
+    """Part of ``seconds`` spent evaluating features of blocks not yet cached (0 once warm)."""
+
+
+@dataclass(frozen=True)
+class TargetProposal:
+    """A one-shot edit toward a target mesh, computed but not applied yet."""
+
+    name: str
+    """Where the target came from."""
+    delta: NDArray[np.float64]
+    """The update of the edited head's parameters (D,)."""
+    diagnostics: EditDiagnostics
+    """eta, the relative residual, timings."""
+
+
+@dataclass
+class _HeadState:
+    anchor: NDArray[np.float64]
+    history: list[NDArray[np.float64]] = field(default_factory=list)
+
+
+class ShapeEditor:
+    """Edit one checkpoint interactively: see the module docstring for the parameterization.
+
+    Parameters
+    ----------
+    checkpoint : Checkpoint
+        The model to edit; it is not modified (edits go to :meth:`edited_checkpoint`).
+    resolution : int
+        Grid nodes per axis for the meshes.
+    num_modes : int
+        How many top Gram eigenmodes get sliders.
+    num_samples : int
+        Uniform sample points in [-1, 1]^3 for the Gram, the modes and target edits.
+    memory_budget : int
+        Bytes of cached band features (see :class:`~genie_inr.mesh.NarrowBandMesher`).
+    seed : int
+        Seed of the sample points.
+    """
+
+    def __init__(
+        self,
+        checkpoint: Checkpoint,
+        resolution: int = 128,
+        num_modes: int = 10,
+        num_samples: int = 20_000,
+        memory_budget: int = DEFAULT_MEMORY_BUDGET,
+        seed: int = 0,
+    ) -> None:
+        if num_modes < 1:
+            raise GenieInputError(f"num_modes must be at least 1, got {num_modes}")
+        self.checkpoint = checkpoint
+        model = checkpoint.model
+        self.num_heads = int(model.num_heads)
+        X = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(num_samples, 3))
+        self.session = EditSession(model, X)
+        self.num_modes = min(num_modes, self.session.modes.dim)
+        self._mode_directions = np.stack(
+            [self.session.modes.vectors[:, k] / self.session.modes.mode_rms(k) for k in range(self.num_modes)]
+        )
+        self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget)
+        self._heads = [_HeadState(head_parameters(model, h)) for h in range(self.num_heads)]
+        self._trained = [s.anchor.copy() for s in self._heads]
+        self.head = 0
+        self.blend_head = 1 if self.num_heads > 1 else 0
+        self.blend = 0.0
+        self.coefficients = np.zeros(self.num_modes)
+        self.proposal: TargetProposal | None = None
+        self.applied: list[dict[str, Any]] = []
+        self._basis_key: tuple[int, int, int, int] | None = None
+        self._base_meshes: dict[int, tuple[NDArray[np.float64], NDArray[np.int64]]] = {}
+        self.last_update = self.remesh()
+
+    # -- parameters -------------------------------------------------------------------------
+    def theta(self) -> NDArray[np.float64]:
+        """Return the edited head's current parameters (D,)."""
+        anchor = self._heads[self.head].anchor
+        other = self._heads[self.blend_head].anchor
+        return (1.0 - self.blend) * anchor + self.blend * other + self.coefficients @ self._mode_directions
+
+    def remesh(self) -> MeshUpdate:
+        """Mesh the current parameters; the latency is in the returned update."""
+        t0 = time.perf_counter()
+        key = (self.head, self.blend_head, id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
+        if key != self._basis_key:
+            # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D.
+            anchors = [self._heads[self.head].anchor, self._heads[self.blend_head].anchor]
+            self.mesher.set_basis(np.stack([*anchors, *self._mode_directions], axis=1))
+            self._basis_key = key
+        V, F = self.mesher.mesh(self.theta())
+        stats = self.mesher.last_stats
+        self.last_update = MeshUpdate(V, F, time.perf_counter() - t0, stats.seconds_network if stats else 0.0)
+        return self.last_update
+
+    def set_mode(self, k: int, amplitude: float) -> MeshUpdate:
+        """Set mode k's coefficient (SDF units) and re-mesh."""
+        if not 0 <= k < self.num_modes:
+            raise GenieInputError(f"mode {k} out of range: the editor has modes 0..{self.num_modes - 1}")
+        if not np.isfinite(amplitude):
+            raise GenieInputError(f"mode amplitude must be finite, got {amplitude}")
+        self.coefficients[k] = amplitude
+        return self.remesh()
+
+    def set_blend(self, t: float, blend_head: int | None = None) -> MeshUpdate:
+        """Blend the edited head toward ``blend_head`` with weight t in [-0.5, 1.5] and re-mesh."""
+        lo, hi = BLEND_RANGE
+        if not lo <= t <= hi:
+            raise GenieInputError(f"blend weight must be in [{lo}, {hi}], got {t}")
+        if blend_head is not None:
+            self._check_head(blend_head)
+            self.blend_head = blend_head
+        self.blend = float(t)
+        return self.remesh()
+
+    def select_head(self, head: int) -> MeshUpdate:
+        """Edit another head; uncommitted slider settings are dropped."""
+        self._check_head(head)
+        self.head = head
+        self._clear_sliders()
+        return self.remesh()
+
+    def _check_head(self, head: int) -> None:
+        if not 0 <= head < self.num_heads:
+            raise GenieInputError(f"head {head} out of range: the model has {self.num_heads} heads")
+
+    def _clear_sliders(self) -> None:
+        self.coefficients[:] = 0.0
+        self.blend = 0.0
+        self.proposal = None
+
+    # -- target edits -----------------------------------------------------------------------
+    def propose_target(self, path: str) -> TargetProposal:
+        """Solve the one-shot edit from the current parameters toward the mesh at ``path`` (original frame)."""
+        target: Shape = make_shape(path, self.checkpoint.normalization)
+        y = target.signed_distance(self.session.X) - self.session.H @ self.theta()
+        result = self.session.solve(y, self.head)
+        self.proposal = TargetProposal(str(path), result.delta, result.diagnostics)
+        return self.proposal
+
+    def apply_proposal(self) -> MeshUpdate:
+        """Commit the current sliders plus the proposed target edit; undo goes back before both."""
+        if self.proposal is None:
+            raise GenieInputError("no target edit to apply: load a target mesh first")
+        proposal = self.proposal
+        self._commit(self.theta() + proposal.delta)
+        self.applied.append(
+            {"head": self.head, "target": f"mesh {proposal.name} (genie-inr view)", **proposal.diagnostics.to_dict()}
+        )
+        return self.remesh()
+
+    def commit(self) -> MeshUpdate:
+        """Make the current slider settings the new anchor (so further edits start from them)."""
+        self._commit(self.theta())
+        self.applied.append({"head": self.head, "target": "sliders (genie-inr view)"})
+        return self.remesh()
+
+    def _commit(self, theta: NDArray[np.float64]) -> None:
+        state = self._heads[self.head]
+        state.history.append(state.anchor.copy())
+        state.anchor = theta
+        self._clear_sliders()
+
+    def undo(self) -> MeshUpdate:
+        """Drop the slider settings, or when there are none, the last committed edit of this head."""
+        state = self._heads[self.head]
+        if not (np.any(self.coefficients) or self.blend) and state.history:
+            state.anchor = state.history.pop()
+            if self.applied:
+                self.applied.pop()
+        self._clear_sliders()
+        return self.remesh()
+
+    def reset(self) -> MeshUpdate:
+        """Back to the trained parameters of every head."""
+        for state, trained in zip(self._heads, self._trained, strict=True):
+            state.anchor, state.history = trained.copy(), []
+        self.applied = []
+        self._clear_sliders()
+        return self.remesh()
+
+    # -- outputs ----------------------------------------------------------------------------
+    def chamfer_to_base(self, n: int = 2000) -> float:
+        """Return the Chamfer distance (normalized frame) between the current mesh and the head's trained mesh."""
+        if self.head not in self._base_meshes:
+            self._base_meshes[self.head] = self.mesher.mesh(self._trained[self.head])
+            self.mesher.mesh(self.theta())  # leave the mesher's buffer on the current shape
+        V0, F0 = self._base_meshes[self.head]
+        u = self.last_update
+        return float(surface_distances(V0, F0, u.V, u.F, n=n, seed=0).chamfer)
+
+    def edited_checkpoint(self) -> Checkpoint:
+        """Return a checkpoint with every head's current parameters (sliders included) and the edits' records."""
+        model = copy.deepcopy(self.checkpoint.model)
+        final = last_layer(model)
+        params = [s.anchor for s in self._heads]
+        params[self.head] = self.theta()
+        with torch.no_grad():
+            for h, theta in enumerate(params):
+                final.weight[h] = torch.as_tensor(theta[:-1], dtype=final.weight.dtype)
+                final.bias[h] = float(theta[-1])
+        records = list(self.applied)
+        if np.any(self.coefficients) or self.blend:
+            records.append(
+                {
+                    "head": self.head,
+                    "target": "sliders (genie-inr view)",
+                    "modes": {int(k): float(a) for k, a in enumerate(self.coefficients) if a},
+                    "blend": {"head": self.blend_head, "t": self.blend},
+                }
+            )
+        c = self.checkpoint
+        return Checkpoint(model, c.normalization, list(c.head_names), c.training, "", c.edits + records)
+
+    def export_mesh(self, path: str) -> None:
+        """Write the current mesh (.ply or .obj) in the model's original frame."""
+        if not str(path).lower().endswith((".ply", ".obj")):
+            raise GenieInputError(f"mesh export must end in .ply or .obj, got {path}")
+        u = self.last_update
+        save_mesh(path, self.checkpoint.normalization.to_original(u.V), u.F)

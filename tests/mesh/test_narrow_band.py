@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import head_parameters
+from genie_inr.mesh import NarrowBandMesher, grid_features
+from genie_inr.metrics import surface_distances
+
+R = 40
+
+
+@pytest.fixture(scope="module")
+def torus_model(closed_form_model):
+    return closed_form_model
+
+
+@pytest.fixture(scope="module")
+def dense(torus_model):
+    return grid_features(torus_model, R)
+
+
+def assert_same_mesh(V, F, Vd, Fd):
+    """Same vertex and face counts, and every vertex of one on the other (float32 mat-vec rounding)."""
+    assert (len(V), len(F)) == (len(Vd), len(Fd))
+    d = surface_distances(V, F, Vd, Fd, n=5000, seed=0)
+    assert d.hausdorff < 1e-5
+    assert d.chamfer < 1e-6
+
+
+def test_band_mesh_equals_the_dense_mesh_of_cached_grid_features(torus_model, dense):
+    theta = head_parameters(torus_model, 0)
+    mesher = NarrowBandMesher(torus_model, R)
+    V, F = mesher.mesh(theta)
+    assert_same_mesh(V, F, *dense.mesh(theta))
+    stats = mesher.last_stats
+    assert stats is not None and stats.evaluated_blocks == stats.cached_blocks > 0
+    # The band is a fraction of the grid: that is the point.
+    assert stats.cached_blocks < 0.7 * mesher.num_blocks**3
+
+
+def test_band_follows_an_edit_and_reuses_the_cache(torus_model, dense):
+    theta = head_parameters(torus_model, 0)
+    mesher = NarrowBandMesher(torus_model, R)
+    mesher.mesh(theta)
+    edited = theta.copy()
+    edited[-1] -= 0.08  # a bias shift grows the shape by about 0.08: new blocks enter the band
+    V, F = mesher.mesh(edited)
+    assert mesher.last_stats is not None and mesher.last_stats.evaluated_blocks > 0
+    assert_same_mesh(V, F, *dense.mesh(edited))
+    V2, F2 = mesher.mesh(edited)
+    assert mesher.last_stats.evaluated_blocks == 0
+    np.testing.assert_allclose(V2, V, atol=1e-12)
+    np.testing.assert_array_equal(F2, F)
+    # Back to the base: stale values left from the edit must not leak into the mesh.
+    assert_same_mesh(*mesher.mesh(theta), *dense.mesh(theta))
+
+
+def test_a_small_memory_budget_bounds_the_cache_and_keeps_the_mesh(torus_model, dense):
+    theta = head_parameters(torus_model, 0)
+    roomy = NarrowBandMesher(torus_model, R)
+    roomy.mesh(theta)
+    assert roomy.last_stats is not None
+    budget = roomy.cache_bytes // 2
+    small = NarrowBandMesher(torus_model, R, memory_budget=budget)
+    for t in (theta, theta + 0.05 * np.eye(len(theta))[-1], theta):
+        V, F = small.mesh(t)
+        assert small.cache_bytes <= budget
+        assert_same_mesh(V, F, *dense.mesh(t))
+
+
+def test_bad_input_is_refused(torus_model):
+    mesher = NarrowBandMesher(torus_model, 16)
+    with pytest.raises(GenieInputError, match="entries"):
+        mesher.mesh(np.zeros(3))
+    theta = head_parameters(torus_model, 0)
+    with pytest.raises(GenieInputError, match="NaN"):
+        mesher.mesh(np.full_like(theta, np.nan))
+    away = np.zeros_like(theta)
+    away[-1] = 5.0
+    with pytest.raises(GenieInputError, match="no zero crossing"):
+        mesher.mesh(away)
+    with pytest.raises(GenieInputError, match="memory budget"):
+        NarrowBandMesher(torus_model, 64, memory_budget=1000)
+    with pytest.raises(GenieInputError, match="at least 8"):
+        NarrowBandMesher(torus_model, 7)
+
+
+def test_a_basis_gives_the_same_meshes_in_and_out_of_its_span(torus_model, dense):
+    theta = head_parameters(torus_model, 0)
+    mode = np.random.default_rng(1).normal(size=len(theta)) * 1e-3
+    mesher = NarrowBandMesher(torus_model, R)
+    mesher.set_basis(np.stack([theta, mode], axis=1))
+    for t in (theta, theta + 2.0 * mode):  # in the span: the projected features serve it
+        assert mesher._coordinates(t) is not None
+        assert_same_mesh(*mesher.mesh(t), *dense.mesh(t))
+    outside = theta + 0.05 * np.eye(len(theta))[-1]
+    assert mesher._coordinates(outside) is None
+    assert_same_mesh(*mesher.mesh(outside), *dense.mesh(outside))
+    with pytest.raises(GenieInputError, match="basis"):
+        mesher.set_basis(np.zeros((3, 2)))
