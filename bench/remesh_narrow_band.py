@@ -7,6 +7,8 @@ then for a sequence of mode-slider edits theta_i = theta + a_i v_1 / rms_1 (the 
 time, side by side in one run:
 
 - band: ``NarrowBandMesher.mesh(theta_i)``: band mat-vec + marching cubes (warm cache);
+- band + basis: the same with ``set_basis([theta, v_1])``, the editor's path (sliders stay in a
+  small span, so the band mat-vec has 2 columns instead of D + 1);
 - dense: the network evaluated on the whole R^3 grid with the edited last layer, then marching cubes
   (what ``extract_mesh`` does for an edited checkpoint).
 
@@ -61,6 +63,13 @@ def main() -> None:
             assert mesher.last_stats is not None
             network_s.append(mesher.last_stats.seconds_network)
             meshes.append((V, F))
+        mesher.set_basis(np.stack([theta, direction], axis=1))
+        basis_s = []
+        for a in amplitudes:
+            t = time.perf_counter()
+            Vb, Fb = mesher.mesh(theta + a * direction)
+            basis_s.append(time.perf_counter() - t)
+        basis_cd = surface_distances(Vb, Fb, *meshes[-1], n=100_000, seed=0).chamfer
         dense_s, cds, hds = [], [], []
         for i in np.linspace(0, len(amplitudes) - 1, args.dense_repeats).round().astype(int):
             edited = apply_last_layer_update(model, 0, amplitudes[i] * direction)
@@ -72,9 +81,11 @@ def main() -> None:
             hds.append(d.hausdorff)
             assert len(Vd) == len(meshes[i][0]), (len(Vd), len(meshes[i][0]))
         band, dense = statistics.median(band_s), statistics.median(dense_s)
+        basis = statistics.median(basis_s)
         print(
             f"{R}^3: band {1000 * band:.0f} ms (median of {len(band_s)}, network {1000 * max(network_s):.0f} ms max), "
-            f"dense {1000 * dense:.0f} ms (median of {len(dense_s)}), {dense / band:.1f}x; "
+            f"band + basis {1000 * basis:.0f} ms (CD to band {basis_cd:.1e}), "
+            f"dense {1000 * dense:.0f} ms (median of {len(dense_s)}), {dense / band:.1f}x, {dense / basis:.1f}x; "
             f"CD band vs dense max {max(cds):.2e}, Hausdorff max {max(hds):.2e}; "
             f"cache {mesher.cache_bytes / 2**20:.0f} MiB ({mesher.last_stats.cached_blocks} blocks of "
             f"{mesher.num_blocks**3}), cold start {cold:.1f} s"

@@ -47,6 +47,11 @@ class EditorServer:
         self.editor = editor
         self._lock = threading.RLock()
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        # genie-inr draws +y up (as in its pictures); look at the unit box from the front.
+        self.server.scene.set_up_direction("+y")
+        self.server.initial_camera.up = (0.0, 1.0, 0.0)
+        self.server.initial_camera.position = (0.6, 0.5, 2.4)
+        self.server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.mesh_version = 0
         self.status_text = ""
         self._build_gui()
