@@ -247,11 +247,12 @@ class NarrowBandMesher:
             grow = max(len(blocks) - len(free_slots), len(self._store) // 2, 64)
             grow = min(grow, self.capacity - len(self._store)) if len(self._store) + grow > self.capacity else grow
             old = len(self._store)
-            store = np.empty((old + grow, self.block**3, self.dim), dtype=np.float32)
+            # Zeros, not empty: slots not filled yet take part in the whole-store mat-vec (their values are unused).
+            store = np.zeros((old + grow, self.block**3, self.dim), dtype=np.float32)
             store[:old] = self._store
             self._store = store
             if self._basis is not None:
-                projected = np.empty((old + grow, self.block**3, self._basis.shape[1]), dtype=np.float32)
+                projected = np.zeros((old + grow, self.block**3, self._basis.shape[1]), dtype=np.float32)
                 projected[:old] = self._projected
                 self._projected = projected
             self._owner = np.concatenate([self._owner, np.full(grow, -1, dtype=np.int64)])
