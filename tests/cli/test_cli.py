@@ -136,6 +136,6 @@ def test_low_resolution_is_refused(sphere_model, tmp_path):
 
 
 def test_every_subcommand_has_help():
-    for command in ["fit", "mesh", "metrics", "render", "demo"]:
+    for command in ["fit", "mesh", "metrics", "render", "modes", "edit", "import", "deform", "study", "view", "demo"]:
         proc = subprocess.run(["genie-inr", command, "--help"], capture_output=True, text=True)
         assert proc.returncode == 0 and "usage: genie-inr " + command in proc.stdout

@@ -19,6 +19,7 @@ from genie_inr.cli import (
     modes_command,
     render_command,
     study_command,
+    view_command,
 )
 from genie_inr.errors import GenieInputError
 
@@ -33,6 +34,7 @@ _COMMANDS = (
     deform_command,
     study_command,
     demo_command,
+    view_command,
 )
 
 
