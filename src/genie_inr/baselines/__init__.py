@@ -1,0 +1,45 @@
+"""Baselines of the comparison (Sec. 4.6): boundary sensitivity and gradient-descent fine-tuning."""
+
+from genie_inr.baselines.adam_fine_tuning import (
+    DEFAULT_STEPS,
+    LastLayerFit,
+    NetworkFit,
+    fine_tune_all_parameters,
+    fine_tune_last_layer,
+)
+from genie_inr.baselines.boundary_sensitivity import (
+    DEFAULT_TIKHONOV,
+    BoundaryTarget,
+    boundary_sensitivity_update,
+    boundary_target,
+)
+from genie_inr.baselines.methods import (
+    EDIT_METHODS,
+    GRADIENT_METHODS,
+    METHOD_LABELS,
+    EditOutcome,
+    MethodSettings,
+    edit_with_method,
+)
+from genie_inr.baselines.surface_points import SurfacePoints, sdf_and_gradient, zero_level_set_points
+
+__all__ = [
+    "DEFAULT_STEPS",
+    "DEFAULT_TIKHONOV",
+    "EDIT_METHODS",
+    "GRADIENT_METHODS",
+    "METHOD_LABELS",
+    "BoundaryTarget",
+    "EditOutcome",
+    "LastLayerFit",
+    "MethodSettings",
+    "NetworkFit",
+    "SurfacePoints",
+    "boundary_sensitivity_update",
+    "boundary_target",
+    "edit_with_method",
+    "fine_tune_all_parameters",
+    "fine_tune_last_layer",
+    "sdf_and_gradient",
+    "zero_level_set_points",
+]

@@ -1,0 +1,121 @@
+"""Gradient-descent fine-tuning baselines: Adam on the last layer, or on every parameter.
+
+- :func:`fine_tune_last_layer` minimizes mean_i ((H dtheta)_i - y_i)^2 over the last-layer change
+  dtheta, with the trunk frozen, so the features H are computed once (float32, as a fine-tuning
+  loop would run). GD-SDF(last) uses H at the edit samples and y = sdf_target - f; GD-BS(last)
+  uses H at surface points and y the boundary-sensitivity SDF change.
+- :func:`fine_tune_all_parameters` minimizes mean_i (f_theta(x_i) - z_i)^2 over every parameter of
+  a copy of the model, at fixed points x_i (GD-BS(all): surface points, z_i = f(x_i) + the change).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from numpy.typing import ArrayLike, NDArray
+from torch import nn
+
+from genie_inr.errors import GenieInputError
+from genie_inr.model import model_device
+
+#: The paper's number of Adam steps for every gradient baseline.
+DEFAULT_STEPS = 400
+
+
+@dataclass(frozen=True)
+class LastLayerFit:
+    """The last-layer change found by Adam and its final objective."""
+
+    delta: NDArray[np.float64]
+    """(D + 1,) dtheta."""
+    final_loss: float
+    """mean squared residual after the last step."""
+    learning_rate: float
+
+
+@dataclass(frozen=True)
+class NetworkFit:
+    """A fine-tuned copy of the model and its final objective."""
+
+    model: nn.Module
+    final_loss: float
+    learning_rate: float
+
+
+def _check(steps: int, learning_rate: float) -> None:
+    if steps < 1:
+        raise GenieInputError(f"need at least one Adam step, got {steps}")
+    if not learning_rate > 0:
+        raise GenieInputError(f"the learning rate must be > 0, got {learning_rate}")
+
+
+def fine_tune_last_layer(
+    H: torch.Tensor, y: torch.Tensor, learning_rate: float, steps: int = DEFAULT_STEPS
+) -> LastLayerFit:
+    """Return the dtheta (D + 1,) that ``steps`` full-batch Adam steps find for mean((H dtheta - y)^2).
+
+    Parameters
+    ----------
+    H : (N, D + 1) features [h(x); 1] on the device the loop should run on.
+    y : (N,) the wanted SDF change, same device and dtype.
+    learning_rate, steps : Adam's step size and the number of steps.
+
+    Examples
+    --------
+    >>> H = torch.eye(3)
+    >>> fit = fine_tune_last_layer(H, torch.tensor([0.1, -0.2, 0.3]), learning_rate=1e-2, steps=300)
+    >>> bool(np.allclose(fit.delta, [0.1, -0.2, 0.3], atol=1e-3))
+    True
+    """
+    _check(steps, learning_rate)
+    if H.ndim != 2 or y.shape != (H.shape[0],):
+        raise GenieInputError(f"features {tuple(H.shape)} and residual {tuple(y.shape)} do not match")
+    delta = torch.zeros(H.shape[1], dtype=H.dtype, device=H.device, requires_grad=True)
+    optimizer = torch.optim.Adam([delta], lr=learning_rate)
+    for _ in range(steps):
+        optimizer.zero_grad(set_to_none=True)
+        loss = torch.mean((H @ delta - y) ** 2)
+        loss.backward()
+        optimizer.step()
+    with torch.no_grad():
+        final = float(torch.mean((H @ delta - y) ** 2))
+    return LastLayerFit(delta.detach().double().cpu().numpy(), final, learning_rate)
+
+
+def fine_tune_all_parameters(
+    model: nn.Module,
+    X: ArrayLike,
+    z: ArrayLike,
+    learning_rate: float,
+    head: int = 0,
+    steps: int = DEFAULT_STEPS,
+) -> NetworkFit:
+    """Return a copy of ``model`` after ``steps`` Adam steps on every parameter for mean((f(X) - z)^2).
+
+    Parameters
+    ----------
+    model : the SIREN; it is not modified.
+    X : (M, 3) fixed points; z : (M,) the wanted values of head ``head`` there.
+    learning_rate, head, steps : Adam's step size, the head whose values are fitted, the step count.
+    """
+    _check(steps, learning_rate)
+    P = np.asarray(X, dtype=np.float32)
+    target = np.asarray(z, dtype=np.float32)
+    if P.ndim != 2 or P.shape[1] != 3 or target.shape != (len(P),):
+        raise GenieInputError(f"points {P.shape} and values {target.shape} do not match")
+    device = model_device(model)
+    tuned = copy.deepcopy(model)
+    x = torch.from_numpy(P).to(device)
+    t = torch.from_numpy(target).to(device)
+    optimizer = torch.optim.Adam(tuned.parameters(), lr=learning_rate)
+    for _ in range(steps):
+        optimizer.zero_grad(set_to_none=True)
+        loss = torch.mean((tuned(x)[:, head] - t) ** 2)
+        loss.backward()
+        optimizer.step()
+    with torch.no_grad():
+        final = float(torch.mean((tuned(x)[:, head] - t) ** 2))
+    return NetworkFit(tuned, final, learning_rate)
