@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from types import ModuleType
 
-from genie_inr.cli import study_external
+from genie_inr.cli import study_compare, study_external
 
 #: Each study module exposes ``add_arguments(parser)`` and ``run(args)``; its docstring is the help.
-STUDIES: dict[str, ModuleType] = {"external": study_external}
+STUDIES: dict[str, ModuleType] = {"external": study_external, "compare": study_compare}
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

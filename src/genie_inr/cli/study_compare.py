@@ -1,0 +1,115 @@
+"""Edit methods compared (paper Sec. 4.6, Table 4): GENIE, BS-L, GD-SDF, GD-BS (last, all) on the same targets."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shlex
+import sys
+from pathlib import Path
+
+import torch
+
+from genie_inr.baselines import EDIT_METHODS
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.cli.arguments import resolution, resolve_device
+from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.errors import GenieInputError
+from genie_inr.io import write_json
+from genie_inr.shapes import Shape, make_shape
+from genie_inr.studies import ComparisonConfig, compare_methods, ear_edit_targets, write_comparison_report
+
+#: ``--targets ear-edits``: the six bunny shapes of Table 4 (needs a model of the closed bunny).
+EAR_EDITS = "ear-edits"
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", metavar="MODEL", help="checkpoint to edit, or 'bunny' for the bundled quick bunny fit")
+    p.add_argument(
+        "--targets",
+        nargs="+",
+        required=True,
+        metavar="DIR|MESH",
+        help=f"target meshes, folders of meshes, or '{EAR_EDITS}' (the six bunny ear edits of Table 4)",
+    )
+    p.add_argument(
+        "--methods",
+        default=",".join(EDIT_METHODS),
+        help="comma-separated subset of %(default)s",
+    )
+    p.add_argument("--out", default="genie-study-compare", metavar="DIR", help="output folder (default %(default)s)")
+    p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
+    p.add_argument("--samples", type=int, default=50_000, help="N shared sample points (default %(default)s)")
+    p.add_argument("--surface-points", type=int, default=4_000, help="M for boundary sensitivity (default %(default)s)")
+    p.add_argument("--steps", type=int, default=400, help="Adam steps of the gradient methods (default %(default)s)")
+    p.add_argument("--resolution", type=resolution, default=128, help="mesh grid per axis (default %(default)s)")
+    p.add_argument("--metric-samples", type=int, default=100_000, help="points per surface for CD/HD")
+    p.add_argument("--device", default="cpu", help="cpu, cuda or auto (default cpu)")
+    p.add_argument("--seed", type=int, default=0, help="seed of samples and metrics (default 0)")
+
+
+def _target_files(items: list[str]) -> list[Path]:
+    files: list[Path] = []
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            found = sorted(f for f in path.iterdir() if f.suffix.lower() in MESH_SUFFIXES)
+            if not found:
+                raise GenieInputError(f"no mesh files ({', '.join(MESH_SUFFIXES)}) in folder {path}")
+            files += found
+        elif path.is_file():
+            files.append(path)
+        else:
+            raise GenieInputError(f"target not found: {item}")
+    return files
+
+
+def machine_description(device: torch.device) -> str:
+    """Return a one-line description of this machine and the torch device."""
+    cpu = platform.processor() or platform.machine()
+    text = f"{platform.system()} {cpu}, {os.cpu_count()} logical cores, torch {torch.__version__}"
+    if device.type == "cuda":
+        text += f", {torch.cuda.get_device_name(device)}"
+    return text
+
+
+def run(args: argparse.Namespace) -> None:
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise GenieInputError(f"output path exists and is not a folder: {out}")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise GenieInputError(f"output folder's parent does not exist: {out.parent}")
+    methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    config = ComparisonConfig(
+        methods=methods,
+        edit_samples=args.samples,
+        surface_points=args.surface_points,
+        steps=args.steps,
+        resolution=args.resolution,
+        metric_samples=args.metric_samples,
+        head=args.head,
+        seed=args.seed,
+    )
+    device = resolve_device(args.device)
+    source = bundled_bunny_checkpoint() if args.model == "bunny" else Path(args.model)
+    if not Path(source).is_file():
+        raise GenieInputError(f"model checkpoint not found: {args.model}")
+    ckpt = load_checkpoint(source, device=device)
+    if not 0 <= args.head < ckpt.model.num_heads:
+        raise GenieInputError(f"head {args.head} out of range: the model has {ckpt.model.num_heads} heads")
+    targets: list[Shape] = []
+    rest = [t for t in args.targets if t != EAR_EDITS]
+    if EAR_EDITS in args.targets:
+        targets += ear_edit_targets(make_shape("bunny-closed"))
+    targets += [make_shape(f, ckpt.normalization) for f in _target_files(rest)]
+    out.mkdir(exist_ok=True)
+    result = compare_methods(ckpt.model, targets, config, out)
+    command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
+    machine = machine_description(device)
+    write_json(out / "results.json", {"command": command, "machine": machine, **result.to_dict()})
+    report = write_comparison_report(out / "report.md", result, command, machine)
+    for method, a in result.averages().items():
+        print(f"{method:12s} {a['seconds']:9.4f} s  CD {a['chamfer']:.4f}  HD {a['hausdorff']:.4f}")
+    print(f"wrote {report}, results.json and {result.figure} in {out} ({result.seconds:.0f} s)")

@@ -1,0 +1,293 @@
+"""The comparison of edit methods (paper Sec. 4.6, Table 4): every method, every target, one process, one device.
+
+For a model and a list of target shapes, every method of :data:`genie_inr.baselines.EDIT_METHODS`
+edits head ``head`` toward each target from the same N sample points X (``sampling`` around the
+model's own zero level set) and the target's SDF at X (the shared input, queried once per target
+and timed apart). Timing: each method runs once untimed first (the warm-up), then its timed run
+covers all its own work; on CUDA the device is synchronized before the clock is read. GENIE has
+nothing cached; a second row, ``genie-warm``, times only the solve with the factorization cached.
+
+Gradient methods take the learning rate, from a small grid, with the lowest final value of their
+own objective on the first target (it never sees the evaluation meshes); the CD of every grid
+value on that target is recorded too. Last-layer results are meshed from cached grid features,
+the whole-network result by dense extraction, both at ``resolution``^3; distances are the
+point-to-surface CD / HD of :func:`genie_inr.metrics.surface_distances`.
+"""
+
+from __future__ import annotations
+
+import logging
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import TypeVar
+
+import numpy as np
+import torch
+from torch import nn
+
+from genie_inr.baselines import (
+    EDIT_METHODS,
+    GRADIENT_METHODS,
+    METHOD_LABELS,
+    EditOutcome,
+    MethodSettings,
+    edit_with_method,
+)
+from genie_inr.edit import EditSession
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import head_parameters
+from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
+from genie_inr.metrics import surface_distances
+from genie_inr.model import model_device
+from genie_inr.render import render_meshes
+from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.shapes import Shape
+from genie_inr.studies.ear_sequences import ear_lift_sequence, ear_pull_sequence
+
+log = logging.getLogger(__name__)
+
+T = TypeVar("T")
+
+#: Learning-rate grids: last-layer methods, and the whole network.
+LAST_LAYER_LEARNING_RATES = (1e-3, 1e-2, 1e-1)
+ALL_PARAMETER_LEARNING_RATES = (1e-5, 1e-4, 1e-3)
+
+
+@dataclass(frozen=True)
+class ComparisonConfig:
+    """Sizes and settings of one comparison."""
+
+    methods: tuple[str, ...] = EDIT_METHODS
+    """Methods to run (``genie`` adds the ``genie-warm`` row)."""
+    edit_samples: int = 50_000
+    """N, the shared sample points."""
+    sampling: str = "0.5*band:0.05+0.5*volumetric"
+    """Their distribution around the model's zero level set."""
+    surface_points: int = 4_000
+    """M, surface points of the boundary-sensitivity methods."""
+    steps: int = 400
+    """Adam steps of the gradient methods (the paper's)."""
+    last_layer_learning_rates: tuple[float, ...] = LAST_LAYER_LEARNING_RATES
+    all_parameter_learning_rates: tuple[float, ...] = ALL_PARAMETER_LEARNING_RATES
+    resolution: int = 128
+    """Grid nodes per axis of every result's mesh."""
+    metric_samples: int = 100_000
+    """Points per surface for CD / HD."""
+    head: int = 0
+    seed: int = 0
+    panel_size: int = 320
+    """Pixels per panel of the side-by-side picture."""
+
+    def __post_init__(self) -> None:
+        unknown = [m for m in self.methods if m not in EDIT_METHODS]
+        if unknown or not self.methods:
+            raise GenieInputError(f"unknown method(s) {', '.join(unknown) or '(none)'}: use {', '.join(EDIT_METHODS)}")
+        if self.edit_samples < 1 or self.surface_points < 1 or self.steps < 1:
+            raise GenieInputError("edit samples, surface points and steps must be positive")
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class ComparisonRow:
+    """One method on one target."""
+
+    target: str
+    method: str
+    label: str
+    seconds: float
+    chamfer: float
+    hausdorff: float
+    learning_rate: float | None = None
+    final_loss: float | None = None
+    num_surface_points: int | None = None
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass
+class ComparisonResult:
+    """Everything measured, ready for results.json and report.md."""
+
+    config: ComparisonConfig
+    device: str
+    rows: list[ComparisonRow] = field(default_factory=list)
+    unedited: dict[str, dict[str, float]] = field(default_factory=dict)
+    learning_rate_trials: dict[str, list[dict[str, float]]] = field(default_factory=dict)
+    target_query_seconds: dict[str, float] = field(default_factory=dict)
+    figure: str | None = None
+    seconds: float = 0.0
+
+    def averages(self) -> dict[str, dict[str, float]]:
+        """Return method -> mean seconds, CD and HD over the targets, plus the median seconds (Table 4)."""
+        out: dict[str, dict[str, float]] = {}
+        for method in dict.fromkeys(r.method for r in self.rows):
+            rows = [r for r in self.rows if r.method == method]
+            out[method] = {
+                "seconds": float(np.mean([r.seconds for r in rows])),
+                "seconds_median": float(statistics.median(r.seconds for r in rows)),
+                "chamfer": float(np.mean([r.chamfer for r in rows])),
+                "hausdorff": float(np.mean([r.hausdorff for r in rows])),
+            }
+        return out
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "config": self.config.to_dict(),
+            "device": self.device,
+            "rows": [r.to_dict() for r in self.rows],
+            "averages": self.averages(),
+            "unedited": self.unedited,
+            "learning_rate_trials": self.learning_rate_trials,
+            "target_query_seconds": self.target_query_seconds,
+            "figure": self.figure,
+            "seconds": self.seconds,
+        }
+
+
+def ear_edit_targets(base: Shape, lift_steps: int = 5, pull_steps: int = 7) -> list[Shape]:
+    """Return the six bunny targets of Table 4: ear-lift interpolations 1-3, ear-pull steps 2, 4 and the last.
+
+    The same shapes the external-edit study withholds (its default sequences), in ``base``'s frame.
+    """
+    lift = ear_lift_sequence(base, lift_steps)
+    pull = ear_pull_sequence(base, pull_steps)
+    names = ["ear lift interp. 1", "ear lift interp. 2", "ear lift interp. 3"]
+    names += ["ear pull interp. 1", "ear pull interp. 2", "ear pull extrap."]
+    shapes = [*lift[1:4], pull[2], pull[4], pull[pull_steps - 1]]
+    return [Shape(n, s.V, s.F, s.normalization) for n, s in zip(names, shapes, strict=True)]
+
+
+def _timed(fn: Callable[[], T], device: torch.device) -> tuple[T, float]:
+    """Return fn() and its wall time, with the device synchronized at both ends."""
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+    t0 = time.perf_counter()
+    value = fn()
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+    return value, time.perf_counter() - t0
+
+
+def compare_methods(
+    model: nn.Module, targets: list[Shape], config: ComparisonConfig, out: Path | None = None
+) -> ComparisonResult:
+    """Run every method of ``config`` on every target; render the first target's results into ``out``.
+
+    Parameters
+    ----------
+    model : the SIREN to edit (on the device the comparison runs on); never modified.
+    targets : target shapes in the model's normalized frame; their SDF is the ground truth.
+    config : see :class:`ComparisonConfig`.
+    out : folder for ``compare-<first target>.png``; None renders nothing.
+    """
+    if not targets:
+        raise GenieInputError("no target shapes to compare on")
+    t_start = time.perf_counter()
+    device = model_device(model)
+    result = ComparisonResult(config, str(device))
+    head = config.head
+    surface = model_surface_shape(model, head, min(config.resolution, 128))
+    X = sample_points(surface, parse_distribution(config.sampling), config.edit_samples, config.seed)
+    settings = MethodSettings(head=head, surface_points=config.surface_points, steps=config.steps, seed=config.seed)
+    grid = grid_features(model, config.resolution)
+    theta0 = head_parameters(model, head)
+    mesh0 = grid.mesh(theta0)
+    learning_rates: dict[str, float] = {}
+    picture: list[tuple[np.ndarray, np.ndarray]] = []
+    titles: list[str] = []
+
+    def mesh_of(outcome: EditOutcome) -> tuple[np.ndarray, np.ndarray]:
+        if outcome.theta is not None:
+            return grid.mesh(outcome.theta)
+        assert outcome.model is not None
+        return extract_mesh(outcome.model, config.resolution, head)
+
+    for index, target in enumerate(targets):
+        values, seconds = _timed(lambda t=target: t.signed_distance(X), device)  # type: ignore[misc]
+        result.target_query_seconds[target.name] = seconds
+        d0 = surface_distances(target.V, target.F, *mesh0, n=config.metric_samples, seed=config.seed)
+        result.unedited[target.name] = {"chamfer": d0.chamfer, "hausdorff": d0.hausdorff}
+        if index == 0:
+            picture, titles = [(target.V, target.F), mesh0], ["target", f"unedited (CD {d0.chamfer:.4f})"]
+
+        def run(method: str, lr: float | None, t: Shape = target, v: np.ndarray = values) -> EditOutcome:
+            return edit_with_method(method, model, X, v, t.signed_distance, settings, lr)
+
+        for method in config.methods:
+            if method in GRADIENT_METHODS and method not in learning_rates:
+                grid_lrs = (
+                    config.all_parameter_learning_rates if method == "gd-bs-all" else config.last_layer_learning_rates
+                )
+                trials: list[dict[str, float]] = []
+                for lr in grid_lrs:  # the first of these runs is the method's warm-up
+                    outcome = run(method, lr)
+                    d = surface_distances(target.V, target.F, *mesh_of(outcome), n=config.metric_samples, seed=0)
+                    loss = float("nan") if outcome.final_loss is None else outcome.final_loss
+                    trials.append({"learning_rate": lr, "final_loss": loss, "chamfer": d.chamfer})
+                    log.info("%s lr %g: loss %.3e, CD %.4f", method, lr, loss, d.chamfer)
+                result.learning_rate_trials[method] = trials
+                learning_rates[method] = min(trials, key=lambda r: r["final_loss"])["learning_rate"]
+            elif index == 0:
+                run(method, learning_rates.get(method))  # warm-up
+            outcome, seconds = _timed(lambda m=method: run(m, learning_rates.get(m)), device)  # type: ignore[misc]
+            mesh = mesh_of(outcome)
+            d = surface_distances(target.V, target.F, *mesh, n=config.metric_samples, seed=config.seed)
+            row = ComparisonRow(
+                target.name,
+                method,
+                METHOD_LABELS[method],
+                seconds,
+                d.chamfer,
+                d.hausdorff,
+                outcome.learning_rate,
+                outcome.final_loss,
+                outcome.num_surface_points,
+            )
+            result.rows.append(row)
+            log.info("%s / %s: %.3f s, CD %.4f, HD %.4f", target.name, method, seconds, d.chamfer, d.hausdorff)
+            if index == 0:
+                picture.append(mesh)
+                titles.append(f"{METHOD_LABELS[method]} (CD {d.chamfer:.4f})")
+            if method == "genie":
+                result.rows.append(_genie_warm_row(model, X, values, settings, target, row, device))
+    if out is not None:
+        path = render_meshes(
+            picture,
+            out / "compare-first-target.png",
+            titles=titles,
+            caption=f"Every method's edit toward '{targets[0].name}', meshed at {config.resolution}^3.",
+            panel_size=config.panel_size,
+        )
+        result.figure = path.name
+    result.seconds = time.perf_counter() - t_start
+    return result
+
+
+def _genie_warm_row(
+    model: nn.Module,
+    X: np.ndarray,
+    values: np.ndarray,
+    settings: MethodSettings,
+    target: Shape,
+    cold: ComparisonRow,
+    device: torch.device,
+) -> ComparisonRow:
+    """GENIE with features, Gram and factorization cached: the solve alone (median of 5), same update."""
+    session = EditSession(model, X, ridge=settings.ridge)
+    y = values - session.head_output(settings.head)
+    session.solve(y, head=settings.head)  # warm-up
+    times = [_timed(lambda: session.solve(y, head=settings.head), device)[1] for _ in range(5)]
+    return ComparisonRow(
+        target.name,
+        "genie-warm",
+        "GENIE (warm, cached factorization)",
+        statistics.median(times),
+        cold.chamfer,
+        cold.hausdorff,
+    )
