@@ -1,0 +1,115 @@
+"""Benchmark: the one-shot edit against GD-SDF (last) and the other baselines, side by side, quickest form.
+
+    PYTHONPATH=src python bench/edit_methods_quick.py [--n 50000] [--repeats 3] [--methods genie,gd-sdf-last]
+        [--target "ear pull extrap."] [--device cpu] [--json out.json]
+
+On the bundled bunny model (`quick` preset), toward one of the six Table 4 targets, from the same N
+samples (`0.5*band:0.05+0.5*volumetric` around the model's zero level set) and the target's SDF there:
+
+- every method runs end to end through :func:`genie_inr.baselines.edit_with_method` (GENIE cold: features,
+  Gram, eigendecomposition and solve, nothing cached; GD-SDF: features and 400 Adam steps);
+- gradient methods pick their learning rate from the grid of ``genie-inr study compare`` by their own
+  final objective (these runs are the warm-up); GENIE gets one untimed warm-up run;
+- then the methods run interleaved, ``--repeats`` rounds, so all see the same machine load; the
+  table gives median seconds, the speed-up against GENIE, and CD / HD of the result (meshed at
+  96^3 from grid features; 50,000 points per surface).
+
+The goal: GENIE >= 50x faster than GD-SDF (last) at equal or lower CD.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+
+import torch
+
+from genie_inr.baselines import GRADIENT_METHODS, METHOD_LABELS, MethodSettings, edit_with_method
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
+from genie_inr.metrics import surface_distances
+from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.shapes import make_shape
+from genie_inr.studies import ear_edit_targets
+from genie_inr.studies.method_comparison import ALL_PARAMETER_LEARNING_RATES, LAST_LAYER_LEARNING_RATES
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=50_000)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--methods", default="genie,gd-sdf-last")
+    parser.add_argument("--target", default="ear pull extrap.")
+    parser.add_argument("--surface-points", type=int, default=2_000)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--json")
+    args = parser.parse_args()
+    device = torch.device(args.device)
+    sync = torch.cuda.synchronize if device.type == "cuda" else (lambda: None)
+
+    model = load_checkpoint(bundled_bunny_checkpoint(), device=device).model
+    target = {t.name: t for t in ear_edit_targets(make_shape("bunny-closed"))}[args.target]
+    X = sample_points(model_surface_shape(model), parse_distribution("0.5*band:0.05+0.5*volumetric"), args.n, 0)
+    values = target.signed_distance(X)
+    settings = MethodSettings(surface_points=args.surface_points)
+    methods = [m.strip() for m in args.methods.split(",")]
+
+    def run(method: str, lr: float | None):
+        return edit_with_method(method, model, X, values, target.signed_distance, settings, lr)
+
+    rates: dict[str, float | None] = {}
+    for method in methods:  # learning-rate grid or one untimed run: the warm-up
+        if method in GRADIENT_METHODS:
+            grid = ALL_PARAMETER_LEARNING_RATES if method == "gd-bs-all" else LAST_LAYER_LEARNING_RATES
+            fits = {lr: run(method, lr) for lr in grid}
+            rates[method] = min(fits, key=lambda lr: fits[lr].final_loss or 0.0)
+        else:
+            run(method, None)
+            rates[method] = None
+    times: dict[str, list[float]] = {m: [] for m in methods}
+    outcomes = {}
+    for _ in range(args.repeats):
+        for method in methods:
+            sync()
+            t0 = time.perf_counter()
+            outcomes[method] = run(method, rates[method])
+            sync()
+            times[method].append(time.perf_counter() - t0)
+    grid96 = grid_features(model, 96)
+    rows = []
+    for method in methods:
+        o = outcomes[method]
+        mesh = grid96.mesh(o.theta) if o.theta is not None else extract_mesh(o.model, 96)  # type: ignore[arg-type]
+        d = surface_distances(target.V, target.F, *mesh, n=50_000, seed=0)
+        rows.append(
+            {
+                "method": method,
+                "seconds": statistics.median(times[method]),
+                "all_seconds": times[method],
+                "learning_rate": rates[method],
+                "chamfer": d.chamfer,
+                "hausdorff": d.hausdorff,
+            }
+        )
+    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
+    genie = next((r for r in rows if r["method"] == "genie"), rows[0])
+    print(f"machine: {machine}; device {device}; N = {args.n}; target '{args.target}'; medians of {args.repeats}")
+    print("| method | lr | time (s) | x GENIE time | CD | HD |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        lr = "" if r["learning_rate"] is None else f"{r['learning_rate']:g}"
+        ratio = r["seconds"] / genie["seconds"]
+        label = METHOD_LABELS[r["method"]]
+        print(f"| {label} | {lr} | {r['seconds']:.3f} | {ratio:.1f}x | {r['chamfer']:.4f} | {r['hausdorff']:.4f} |")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as handle:
+            json.dump({"machine": machine, "n": args.n, "target": args.target, "rows": rows}, handle, indent=2)
+
+
+if __name__ == "__main__":
+    main()
