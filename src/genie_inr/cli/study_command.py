@@ -10,6 +10,7 @@ import argparse
 
 from genie_inr.cli import (
     study_architectures,
+    study_compare,
     study_enrichment,
     study_external,
     study_in_span,
@@ -24,6 +25,7 @@ STUDIES = {
     "enrichment": study_enrichment,
     "external": study_external,
     "architectures": study_architectures,
+    "compare": study_compare,
 }
 
 
