@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from torch import nn
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model.last_layer_model import LastLayerModel
+from genie_inr.model.last_layer_model import LastLayerModel, check_mlp_config
 
 LATENT_INIT_STD = 0.01
 
@@ -58,15 +58,9 @@ class DeepSDFConfig:
     """Zero-based layer indices whose input is cat([h, latent, x]); None (the default) becomes the middle layer."""
 
     def __post_init__(self) -> None:
-        if self.skip_in is None:
-            middle = (self.hidden_layers // 2,) if self.hidden_layers > 1 else ()
-            object.__setattr__(self, "skip_in", middle)
-        if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
-            raise ValueError("deepsdf dimensions must be positive")
+        check_mlp_config(self)
         if self.latent_dim < 0:
             raise ValueError(f"the latent dimension must be >= 0, got {self.latent_dim}")
-        if any(i <= 0 or i >= self.hidden_layers for i in self.skips):
-            raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skips}")
 
     @property
     def skips(self) -> tuple[int, ...]:

@@ -47,3 +47,20 @@ class LastLayerModel(nn.Module):
                 f"head {head} out of range: the model has {self.num_heads} heads (0..{self.num_heads - 1})"
             )
         return self.final.weight[head], self.final.bias[head]
+
+
+def check_mlp_config(config: object) -> None:
+    """Fill a ReLU MLP config's default skip (the middle layer) and check its dimensions and skips.
+
+    Shared by :class:`ReluPEConfig` and :class:`DeepSDFConfig`, frozen dataclasses with ``name``,
+    ``in_dim``, ``hidden_dim``, ``hidden_layers``, ``out_dim`` and ``skip_in`` (None: the middle layer).
+    """
+    c = config
+    layers = c.hidden_layers  # type: ignore[attr-defined]
+    if c.skip_in is None:  # type: ignore[attr-defined]
+        object.__setattr__(c, "skip_in", (layers // 2,) if layers > 1 else ())
+    if min(layers, c.hidden_dim, c.out_dim, c.in_dim) < 1:  # type: ignore[attr-defined]
+        raise ValueError(f"{c.name} dimensions must be positive")  # type: ignore[attr-defined]
+    skips = tuple(c.skip_in or ())  # type: ignore[attr-defined]
+    if any(i <= 0 or i >= layers for i in skips):
+        raise ValueError(f"skip indices must lie in 1..{layers - 1}, got {skips}")

@@ -23,7 +23,7 @@ from typing import ClassVar
 import torch
 from torch import nn
 
-from genie_inr.model.last_layer_model import LastLayerModel
+from genie_inr.model.last_layer_model import LastLayerModel, check_mlp_config
 
 
 @dataclass(frozen=True)
@@ -46,15 +46,9 @@ class ReluPEConfig:
     """Zero-based layer indices whose input is cat([h, encoding]); None (the default) becomes the middle layer."""
 
     def __post_init__(self) -> None:
-        if self.skip_in is None:
-            middle = (self.hidden_layers // 2,) if self.hidden_layers > 1 else ()
-            object.__setattr__(self, "skip_in", middle)
-        if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
-            raise ValueError("relu-pe dimensions must be positive")
+        check_mlp_config(self)
         if self.num_frequencies < 0:
             raise ValueError(f"the number of frequencies must be >= 0, got {self.num_frequencies}")
-        if any(i <= 0 or i >= self.hidden_layers for i in self.skips):
-            raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skip_in}")
 
     @property
     def skips(self) -> tuple[int, ...]:
