@@ -1,15 +1,19 @@
 """Benchmark: the one-shot edit against GD-SDF (last) and the other baselines, side by side, quickest form.
 
-    PYTHONPATH=src python bench/edit_methods_quick.py [--n 50000] [--repeats 3] [--methods genie,gd-sdf-last]
-        [--target "ear pull extrap."] [--device cpu] [--json out.json]
+    python bench/edit_methods_quick.py [--n 50000] [--repeats 3]
+        [--methods genie,gd-sdf-last,gd-sdf-last-cached] [--target "ear pull extrap."] [--device cpu] [--json out.json]
 
-On the bundled bunny model (`quick` preset), toward one of the six Table 4 targets, from the same N
+On the bundled bunny model (`quick` preset) or ``--model CKPT`` (say the ear-pull model that
+``genie-inr study compare ear-models`` fits into OUT/models), toward one of the six Table 4 targets, from the same N
 samples (`0.5*band:0.05+0.5*volumetric` around the model's zero level set) and the target's SDF there:
 
 - every method runs end to end through :func:`genie_inr.baselines.edit_with_method` (GENIE cold: features,
-  Gram, eigendecomposition and solve, nothing cached; GD-SDF: features and 400 Adam steps);
+  Gram, eigendecomposition and solve, nothing cached; GD-SDF (last): 400 Adam steps of a fine-tuning
+  loop, the frozen trunk forward at every step; GD-SDF (last, cached features): features once, then
+  the same 400 Adam iterates);
 - gradient methods pick their learning rate from the grid of ``genie-inr study compare`` by their own
-  final objective (these runs are the warm-up); GENIE gets one untimed warm-up run;
+  final objective, the loop from its cached variant (same iterates); these runs are the warm-up, with
+  a 5-step run of the loop; GENIE gets one untimed warm-up run;
 - then the methods run interleaved, ``--repeats`` rounds, so all see the same machine load; the
   table gives median seconds, the speed-up against GENIE, and CD / HD of the result (meshed at
   96^3 from grid features; 50,000 points per surface).
@@ -25,10 +29,11 @@ import os
 import platform
 import statistics
 import time
+from dataclasses import replace
 
 import torch
 
-from genie_inr.baselines import GRADIENT_METHODS, METHOD_LABELS, MethodSettings, edit_with_method
+from genie_inr.baselines import GRADIENT_METHODS, METHOD_LABELS, SAME_ITERATES, MethodSettings, edit_with_method
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
@@ -41,9 +46,10 @@ from genie_inr.studies.method_comparison import ALL_PARAMETER_LEARNING_RATES, LA
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", help="checkpoint to edit (default: the bundled quick bunny)")
     parser.add_argument("--n", type=int, default=50_000)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--methods", default="genie,gd-sdf-last")
+    parser.add_argument("--methods", default="genie,gd-sdf-last,gd-sdf-last-cached")
     parser.add_argument("--target", default="ear pull extrap.")
     parser.add_argument("--surface-points", type=int, default=2_000)
     parser.add_argument("--device", default="cpu")
@@ -52,7 +58,7 @@ def main() -> None:
     device = torch.device(args.device)
     sync = torch.cuda.synchronize if device.type == "cuda" else (lambda: None)
 
-    model = load_checkpoint(bundled_bunny_checkpoint(), device=device).model
+    model = load_checkpoint(args.model or bundled_bunny_checkpoint(), device=device).model
     target = {t.name: t for t in ear_edit_targets(make_shape("bunny-closed"))}[args.target]
     X = sample_points(model_surface_shape(model), parse_distribution("0.5*band:0.05+0.5*volumetric"), args.n, 0)
     values = target.signed_distance(X)
@@ -64,10 +70,15 @@ def main() -> None:
 
     rates: dict[str, float | None] = {}
     for method in methods:  # learning-rate grid or one untimed run: the warm-up
-        if method in GRADIENT_METHODS:
+        searched = SAME_ITERATES.get(method, method)
+        if method in GRADIENT_METHODS and searched not in rates:
             grid = ALL_PARAMETER_LEARNING_RATES if method == "gd-bs-all" else LAST_LAYER_LEARNING_RATES
-            fits = {lr: run(method, lr) for lr in grid}
-            rates[method] = min(fits, key=lambda lr: fits[lr].final_loss or 0.0)
+            fits = {lr: run(searched, lr) for lr in grid}
+            rates[searched] = min(fits, key=lambda lr: fits[lr].final_loss or 0.0)
+        if method in GRADIENT_METHODS:
+            rates[method] = rates[searched]
+            short = replace(settings, steps=5)
+            edit_with_method(method, model, X, values, target.signed_distance, short, rates[method])
         else:
             run(method, None)
             rates[method] = None
@@ -98,8 +109,10 @@ def main() -> None:
         )
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
     genie = next((r for r in rows if r["method"] == "genie"), rows[0])
-    print(f"machine: {machine}; device {device}; N = {args.n}; target '{args.target}'; medians of {args.repeats}")
-    print("| method | lr | time (s) | x GENIE time | CD | HD |")
+    name = args.model or "bundled bunny"
+    print(f"machine: {machine}; device {device}; model {name}; N = {args.n}; target '{args.target}'; ")
+    print(f"medians of {args.repeats} interleaved rounds")
+    print("| method | lr | time (s), median | x GENIE time | CD | HD |")
     print("|---|---|---|---|---|---|")
     for r in rows:
         lr = "" if r["learning_rate"] is None else f"{r['learning_rate']:g}"
@@ -108,7 +121,8 @@ def main() -> None:
         print(f"| {label} | {lr} | {r['seconds']:.3f} | {ratio:.1f}x | {r['chamfer']:.4f} | {r['hausdorff']:.4f} |")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump({"machine": machine, "n": args.n, "target": args.target, "rows": rows}, handle, indent=2)
+            record = {"machine": machine, "model": name, "n": args.n, "target": args.target, "rows": rows}
+            json.dump(record, handle, indent=2)
 
 
 if __name__ == "__main__":

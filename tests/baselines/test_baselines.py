@@ -16,11 +16,12 @@ from genie_inr.baselines import (
     edit_with_method,
     fine_tune_all_parameters,
     fine_tune_last_layer,
+    fine_tune_last_layer_loop,
     sdf_and_gradient,
     zero_level_set_points,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
+from genie_inr.gram import feature_matrix, head_parameters
 from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.sampling import parse_distribution, sample_points
@@ -110,8 +111,24 @@ def test_adam_last_layer_and_all_parameters_reduce_their_objectives(tiny_model):
         fine_tune_last_layer(H, y, learning_rate=0.0)
 
 
+def test_last_layer_loop_has_the_iterates_of_the_cached_features(tiny_model):
+    X = np.random.default_rng(1).uniform(-1, 1, (300, 3))
+    z = 0.1 * np.sin(3 * X[:, 0]) + 0.05
+    before = head_parameters(tiny_model, 1)
+    loop = fine_tune_last_layer_loop(tiny_model, X, z, learning_rate=1e-2, head=1, steps=60)
+    H = torch.from_numpy(feature_matrix(tiny_model, X).astype(np.float32))
+    theta = torch.from_numpy(head_parameters(tiny_model, 1).astype(np.float32))
+    cached = fine_tune_last_layer(H, torch.from_numpy(z.astype(np.float32)) - H @ theta, 1e-2, steps=60)
+    assert np.linalg.norm(loop.delta) > 1e-2  # it moved
+    np.testing.assert_allclose(loop.delta, cached.delta, rtol=0, atol=1e-4 * np.abs(loop.delta).max())
+    np.testing.assert_allclose(loop.final_loss, cached.final_loss, rtol=1e-3)
+    # The model itself is untouched.
+    np.testing.assert_array_equal(head_parameters(tiny_model, 1), before)
+
+
 _LEARNING_RATES = {
     "gd-sdf-last": 1e-2,
+    "gd-sdf-last-cached": 1e-2,
     "gd-bs-last": 1e-2,
     "gd-bs-all": 1e-4,
 }  # larger steps fracture the field away from the points

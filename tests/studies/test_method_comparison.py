@@ -6,10 +6,11 @@ import json
 
 import numpy as np
 import pytest
+import torch
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
-from genie_inr.shapes import make_shape, save_mesh
+from genie_inr.shapes import Shape, make_shape, save_mesh
 from genie_inr.studies import PAPER_TABLE4, ComparisonConfig, ear_edit_targets
 from genie_inr.training import fit_sdf, preset_config
 
@@ -32,18 +33,22 @@ def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_
     assert main(args) == 0
     results = json.loads((out / "results.json").read_text())
     methods = [r["method"] for r in results["rows"]]
-    assert methods == ["genie", "genie-warm", "bs-last", "gd-sdf-last", "gd-bs-last", "gd-bs-all"]
+    assert methods == ["genie", "genie-warm", "bs-last", "gd-sdf-last", "gd-sdf-last-cached", "gd-bs-last", "gd-bs-all"]
     unedited = results["unedited"][str(targets / "shrunk.obj")]["chamfer"]
     genie = results["rows"][0]
     # The one-shot edit toward a sphere 0.05 smaller removes most of the offset.
     assert genie["chamfer"] < 0.5 * unedited
     for r in results["rows"]:
         assert r["seconds"] > 0 and 0 < r["chamfer"] <= r["hausdorff"]
-    assert set(results["learning_rate_trials"]) == {"gd-sdf-last", "gd-bs-last", "gd-bs-all"}
+    # The fine-tuning loop shares its learning-rate search with the cached variant (same iterates).
+    assert set(results["learning_rate_trials"]) == {"gd-sdf-last-cached", "gd-bs-last", "gd-bs-all"}
     chosen = {r["method"]: r["learning_rate"] for r in results["rows"]}
     for method, trials in results["learning_rate_trials"].items():
         best = min(trials, key=lambda t: t["final_loss"])
         assert chosen[method] == best["learning_rate"]
+    assert chosen["gd-sdf-last"] == chosen["gd-sdf-last-cached"]
+    rows = {r["method"]: r for r in results["rows"]}
+    np.testing.assert_allclose(rows["gd-sdf-last"]["final_loss"], rows["gd-sdf-last-cached"]["final_loss"], rtol=1e-3)
     report = (out / "report.md").read_text()
     assert "Table 4" in report and "Ratios to GENIE" in report and "best to worst" in report
     assert f"{PAPER_TABLE4['gd-bs-all'][1]:.4f}" in report
@@ -74,3 +79,68 @@ def test_compare_refuses_bad_input(sphere_checkpoint, tmp_path, capsys):
     assert main(["study", "compare", str(tmp_path / "missing.safetensors"), "--targets", str(targets)]) == 2
     with pytest.raises(Exception, match="unknown method"):
         ComparisonConfig(methods=("adamw",))
+
+
+def test_compare_edits_each_group_toward_its_own_targets(sphere_checkpoint):
+    from genie_inr.checkpoint import load_checkpoint
+    from genie_inr.studies import ModelTargets, compare_methods
+
+    ckpt, _ = sphere_checkpoint
+    model = load_checkpoint(ckpt).model
+    sphere = make_shape("sphere")
+    small = Shape("small", sphere.V * (0.85 / 0.9), sphere.F)
+    large = Shape("large", sphere.V * (0.95 / 0.9), sphere.F)
+    config = ComparisonConfig(
+        methods=("genie", "gd-sdf-last-cached"),
+        edit_samples=1500,
+        steps=20,
+        resolution=20,
+        metric_samples=500,
+    )
+    result = compare_methods([ModelTargets("a", model, [small]), ModelTargets("b", model, [large])], config)
+    assert [(r.model, r.target, r.method) for r in result.rows] == [
+        ("a", "small", "genie"),
+        ("a", "small", "genie-warm"),
+        ("a", "small", "gd-sdf-last-cached"),
+        ("b", "large", "genie"),
+        ("b", "large", "genie-warm"),
+        ("b", "large", "gd-sdf-last-cached"),
+    ]
+    # One learning-rate search, on the very first target, kept for the second group.
+    assert list(result.learning_rate_trials) == ["gd-sdf-last-cached"]
+    assert result.num_targets == 2 and set(result.unedited) == {"small", "large"}
+    with pytest.raises(Exception, match="distinct"):
+        compare_methods([ModelTargets("a", model, [small]), ModelTargets("b", model, [small])], config)
+
+
+def test_ear_edit_models_are_fitted_once_then_reused(tmp_path):
+    from genie_inr.checkpoint import Checkpoint, save_checkpoint
+    from genie_inr.studies import ear_edit_models
+
+    base = make_shape("bunny-closed")
+    first = ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
+    assert [m.name for m in first] == ["ear lift", "ear pull"]
+    assert [m.checkpoint.model.num_heads for m in first] == [2, 4]
+    assert [len(m.targets) for m in first] == [3, 3]
+    assert [t.name for t in first[0].targets + first[1].targets] == [t.name for t in ear_edit_targets(base)]
+    assert all(m.fit_seconds is not None and m.path.is_file() for m in first)
+    again = ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
+    assert all(m.fit_seconds is None for m in again)
+    w0 = first[1].checkpoint.model.final.weight.detach()
+    assert torch.equal(again[1].checkpoint.model.final.weight.detach(), w0)
+    # A checkpoint of something else under the expected name is refused, not overwritten.
+    save_checkpoint(tmp_path / "ear-lift.safetensors", Checkpoint(first[1].checkpoint.model))
+    before = (tmp_path / "ear-lift.safetensors").read_bytes()
+    with pytest.raises(Exception, match="holds heads"):
+        ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
+    assert (tmp_path / "ear-lift.safetensors").read_bytes() == before
+
+
+def test_compare_ear_models_refuses_bad_input(tmp_path, capsys):
+    assert main(["study", "compare", "ear-models", "--targets", "x.obj", "--out", str(tmp_path / "o")]) == 2
+    assert "leave out --targets" in capsys.readouterr().err
+    assert main(["study", "compare", "ear-models", "--fit-steps", "0", "--out", str(tmp_path / "o")]) == 2
+    assert "--fit-steps" in capsys.readouterr().err
+    assert main(["study", "compare", "bunny", "--out", str(tmp_path / "o")]) == 2
+    assert "give --targets" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

@@ -6,6 +6,7 @@ from genie_inr.baselines.adam_fine_tuning import (
     NetworkFit,
     fine_tune_all_parameters,
     fine_tune_last_layer,
+    fine_tune_last_layer_loop,
 )
 from genie_inr.baselines.boundary_sensitivity import (
     DEFAULT_TIKHONOV,
@@ -17,6 +18,7 @@ from genie_inr.baselines.methods import (
     EDIT_METHODS,
     GRADIENT_METHODS,
     METHOD_LABELS,
+    SAME_ITERATES,
     EditOutcome,
     MethodSettings,
     edit_with_method,
@@ -29,6 +31,7 @@ __all__ = [
     "EDIT_METHODS",
     "GRADIENT_METHODS",
     "METHOD_LABELS",
+    "SAME_ITERATES",
     "BoundaryTarget",
     "EditOutcome",
     "LastLayerFit",
@@ -40,6 +43,7 @@ __all__ = [
     "edit_with_method",
     "fine_tune_all_parameters",
     "fine_tune_last_layer",
+    "fine_tune_last_layer_loop",
     "sdf_and_gradient",
     "zero_level_set_points",
 ]

@@ -1,9 +1,12 @@
 """Gradient-descent fine-tuning baselines: Adam on the last layer, or on every parameter.
 
-- :func:`fine_tune_last_layer` minimizes mean_i ((H dtheta)_i - y_i)^2 over the last-layer change
-  dtheta, with the trunk frozen, so the features H are computed once (float32, as a fine-tuning
-  loop would run). GD-SDF(last) uses H at the edit samples and y = sdf_target - f; GD-BS(last)
-  uses H at surface points and y the boundary-sensitivity SDF change.
+- :func:`fine_tune_last_layer_loop` is last-layer fine-tuning as a training loop runs it: the
+  trunk is frozen and run forward at every step, and Adam moves the head's [w; b] to minimize
+  mean_i (f(x_i) - z_i)^2. GD-SDF(last) fits the target's SDF at the edit samples; GD-BS(last)
+  the boundary-sensitivity values at surface points.
+- :func:`fine_tune_last_layer` runs the same Adam iterates on features H computed once
+  (mean_i ((H dtheta)_i - y_i)^2 with y = z - H theta_0; Adam is invariant to the shift theta_0):
+  the fastest gradient baseline we know, possible only because the problem is linear in [w; b].
 - :func:`fine_tune_all_parameters` minimizes mean_i (f_theta(x_i) - z_i)^2 over every parameter of
   a copy of the model, at fixed points x_i (GD-BS(all): surface points, z_i = f(x_i) + the change).
 """
@@ -19,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
 from genie_inr.errors import GenieInputError
+from genie_inr.gram import last_layer
 from genie_inr.model import model_device
 
 #: The paper's number of Adam steps for every gradient baseline.
@@ -50,6 +54,18 @@ def _check(steps: int, learning_rate: float) -> None:
         raise GenieInputError(f"need at least one Adam step, got {steps}")
     if not learning_rate > 0:
         raise GenieInputError(f"the learning rate must be > 0, got {learning_rate}")
+
+
+def _points_and_values(
+    X: ArrayLike, z: ArrayLike, device: torch.device, steps: int, learning_rate: float
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Return points (M, 3) and wanted values (M,) as float32 on ``device``, after checking every argument."""
+    _check(steps, learning_rate)
+    P = np.asarray(X, dtype=np.float32)
+    target = np.asarray(z, dtype=np.float32)
+    if P.ndim != 2 or P.shape[1] != 3 or target.shape != (len(P),):
+        raise GenieInputError(f"points {P.shape} and values {target.shape} do not match")
+    return torch.from_numpy(P).to(device), torch.from_numpy(target).to(device)
 
 
 def fine_tune_last_layer(
@@ -85,6 +101,47 @@ def fine_tune_last_layer(
     return LastLayerFit(delta.detach().double().cpu().numpy(), final, learning_rate)
 
 
+def fine_tune_last_layer_loop(
+    model: nn.Module,
+    X: ArrayLike,
+    z: ArrayLike,
+    learning_rate: float,
+    head: int = 0,
+    steps: int = DEFAULT_STEPS,
+) -> LastLayerFit:
+    """Return the change of head ``head``'s [w; b] after ``steps`` Adam steps on mean((f(X) - z)^2), trunk frozen.
+
+    Every step evaluates the frozen trunk's features h(X) (no autograd graph through it) and the
+    head's output h(X) w + b, as a fine-tuning loop with only the last layer trainable does; the
+    model is not modified. The iterates are those of :func:`fine_tune_last_layer` on
+    H = [h(X); 1] and y = z - H theta_0, up to float32 rounding.
+
+    Parameters
+    ----------
+    model : a model with ``features(x)`` and a linear ``final`` layer.
+    X : (N, 3) points; z : (N,) the wanted values of head ``head`` there.
+    learning_rate, head, steps : Adam's step size, the fitted head, the number of steps.
+    """
+    x, t = _points_and_values(X, z, model_device(model), steps, learning_rate)
+    final = last_layer(model)
+    w0 = final.weight[head].detach().clone()
+    b0 = final.bias[head].detach().clone()
+    w = w0.clone().requires_grad_(True)
+    b = b0.clone().requires_grad_(True)
+    optimizer = torch.optim.Adam([w, b], lr=learning_rate)
+    for _ in range(steps):
+        optimizer.zero_grad(set_to_none=True)
+        with torch.no_grad():
+            h = model.features(x)  # type: ignore[operator]
+        loss = torch.mean((h @ w + b - t) ** 2)
+        loss.backward()
+        optimizer.step()
+    with torch.no_grad():
+        final_loss = float(torch.mean((model.features(x) @ w + b - t) ** 2))  # type: ignore[operator]
+        delta = torch.cat([w - w0, (b - b0).reshape(1)])
+    return LastLayerFit(delta.double().cpu().numpy(), final_loss, learning_rate)
+
+
 def fine_tune_all_parameters(
     model: nn.Module,
     X: ArrayLike,
@@ -101,15 +158,8 @@ def fine_tune_all_parameters(
     X : (M, 3) fixed points; z : (M,) the wanted values of head ``head`` there.
     learning_rate, head, steps : Adam's step size, the head whose values are fitted, the step count.
     """
-    _check(steps, learning_rate)
-    P = np.asarray(X, dtype=np.float32)
-    target = np.asarray(z, dtype=np.float32)
-    if P.ndim != 2 or P.shape[1] != 3 or target.shape != (len(P),):
-        raise GenieInputError(f"points {P.shape} and values {target.shape} do not match")
-    device = model_device(model)
+    x, t = _points_and_values(X, z, model_device(model), steps, learning_rate)
     tuned = copy.deepcopy(model)
-    x = torch.from_numpy(P).to(device)
-    t = torch.from_numpy(target).to(device)
     optimizer = torch.optim.Adam(tuned.parameters(), lr=learning_rate)
     for _ in range(steps):
         optimizer.zero_grad(set_to_none=True)

@@ -1,4 +1,4 @@
-"""The five edit methods of the paper's comparison (Sec. 4.6, Table 4), each end to end from a model and a target.
+"""The edit methods of the paper's comparison (Sec. 4.6, Table 4), each end to end from a model and a target.
 
 Every method edits head ``head`` of the same model toward the same target, from the same sample
 points X (n, 3) and the target's SDF values there (the shared input). Each does all its own work:
@@ -7,8 +7,12 @@ points X (n, 3) and the target's SDF values there (the shared input). Each does 
   (:class:`genie_inr.edit.EditSession`, nothing cached).
 - ``bs-last``: surface points (Newton projection of X), closest-point queries to the target,
   features there, and the Tikhonov-regularized boundary-sensitivity solve.
-- ``gd-sdf-last``: features at X, then Adam on the last layer for the SDF MSE to the target.
-- ``gd-bs-last``: as ``bs-last`` up to the system, then Adam on the last layer for its squared residual.
+- ``gd-sdf-last``: Adam on the last layer for the SDF MSE to the target at X, as a fine-tuning loop:
+  the frozen trunk runs forward at every step (the paper's protocol, as far as its timings tell).
+- ``gd-sdf-last-cached``: the same Adam iterates on features at X computed once: our stronger
+  variant of GD-SDF (last), the fastest gradient baseline we know.
+- ``gd-bs-last``: as ``bs-last`` up to the system, then Adam on the last layer for its squared
+  residual at the surface points, as a fine-tuning loop.
 - ``gd-bs-all``: the same objective, Adam on every parameter of a copy of the network.
 """
 
@@ -21,7 +25,12 @@ import torch
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
-from genie_inr.baselines.adam_fine_tuning import DEFAULT_STEPS, fine_tune_all_parameters, fine_tune_last_layer
+from genie_inr.baselines.adam_fine_tuning import (
+    DEFAULT_STEPS,
+    fine_tune_all_parameters,
+    fine_tune_last_layer,
+    fine_tune_last_layer_loop,
+)
 from genie_inr.baselines.boundary_sensitivity import (
     DEFAULT_TIKHONOV,
     SDFFunction,
@@ -33,16 +42,20 @@ from genie_inr.errors import GenieInputError
 from genie_inr.gram import head_parameters
 from genie_inr.model import model_device
 
-EDIT_METHODS = ("genie", "bs-last", "gd-sdf-last", "gd-bs-last", "gd-bs-all")
-#: The paper's names of the methods, for tables.
+EDIT_METHODS = ("genie", "bs-last", "gd-sdf-last", "gd-sdf-last-cached", "gd-bs-last", "gd-bs-all")
+#: The paper's names of the methods, for tables (and ours for the cached variant).
 METHOD_LABELS = {
     "genie": "GENIE",
     "bs-last": "BS-L (last)",
     "gd-sdf-last": "GD-SDF (last)",
+    "gd-sdf-last-cached": "GD-SDF (last, cached features)",
     "gd-bs-last": "GD-BS (last)",
     "gd-bs-all": "GD-BS (all)",
 }
-GRADIENT_METHODS = ("gd-sdf-last", "gd-bs-last", "gd-bs-all")
+GRADIENT_METHODS = ("gd-sdf-last", "gd-sdf-last-cached", "gd-bs-last", "gd-bs-all")
+#: Methods whose Adam iterates are those of another, cheaper one (only the cost differs), so a
+#: learning-rate search may run on the latter.
+SAME_ITERATES = {"gd-sdf-last": "gd-sdf-last-cached"}
 
 
 @dataclass(frozen=True)
@@ -122,6 +135,9 @@ def edit_with_method(
         edit = session.solve(values - session.head_output(head), head=head)
         return EditOutcome(method, theta + edit.delta, None, None, None, None)
     if method == "gd-sdf-last":
+        fit = fine_tune_last_layer_loop(model, P, values, learning_rate, head, settings.steps)  # type: ignore[arg-type]
+        return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, None)
+    if method == "gd-sdf-last-cached":
         H = _device_features(model, P)
         t = torch.from_numpy(theta.astype(np.float32)).to(H.device)
         y = torch.from_numpy(values.astype(np.float32)).to(H.device) - H @ t
@@ -132,12 +148,9 @@ def edit_with_method(
     if method == "bs-last":
         delta = boundary_sensitivity_update(target, settings.tikhonov)
         return EditOutcome(method, theta + delta, None, None, None, M)
-    if method == "gd-bs-last":
-        device = model_device(model)
-        H = torch.from_numpy(target.features.astype(np.float32)).to(device)
-        y = torch.from_numpy(target.sdf_change.astype(np.float32)).to(device)
-        fit = fine_tune_last_layer(H, y, learning_rate, settings.steps)  # type: ignore[arg-type]
-        return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, M)
     z = target.surface.values + target.sdf_change
+    if method == "gd-bs-last":
+        fit = fine_tune_last_layer_loop(model, target.surface.points, z, learning_rate, head, settings.steps)  # type: ignore[arg-type]
+        return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, M)
     net = fine_tune_all_parameters(model, target.surface.points, z, learning_rate, head, settings.steps)  # type: ignore[arg-type]
     return EditOutcome(method, None, net.model, net.final_loss, learning_rate, M)

@@ -18,10 +18,20 @@ from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.io import write_json
 from genie_inr.shapes import Shape, make_shape
-from genie_inr.studies import ComparisonConfig, compare_methods, ear_edit_targets, write_comparison_report
+from genie_inr.studies import (
+    ComparisonConfig,
+    ComparisonResult,
+    ModelTargets,
+    compare_methods,
+    ear_edit_models,
+    ear_edit_targets,
+    write_comparison_report,
+)
 
 #: ``--targets ear-edits``: the six bunny shapes of Table 4 (needs a model of the closed bunny).
 EAR_EDITS = "ear-edits"
+#: MODEL ``ear-models``: the span-enriched ear-lift and ear-pull models, each edited toward its own targets.
+EAR_MODELS = "ear-models"
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
 
 
@@ -29,13 +39,27 @@ HELP = "every edit method (GENIE and the baselines) on every target, timed side 
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("model", metavar="MODEL", help="checkpoint to edit, or 'bunny' for the bundled quick bunny fit")
+    p.add_argument(
+        "model",
+        metavar="MODEL",
+        help=f"checkpoint to edit, 'bunny' for the bundled quick bunny fit, or '{EAR_MODELS}': the ear-lift and "
+        "ear-pull multi-head models of the external-edit study, fitted once into --models-dir, each edited toward "
+        "its own three Table 4 targets",
+    )
     p.add_argument(
         "--targets",
         nargs="+",
-        required=True,
         metavar="DIR|MESH",
-        help=f"target meshes, folders of meshes, or '{EAR_EDITS}' (the six bunny ear edits of Table 4)",
+        help=f"target meshes, folders of meshes, or '{EAR_EDITS}' (the six bunny ear edits of Table 4); "
+        f"implied by {EAR_MODELS}",
+    )
+    p.add_argument(
+        "--models-dir",
+        metavar="DIR",
+        help=f"where {EAR_MODELS} keeps its checkpoints (default OUT/models; reused when there)",
+    )
+    p.add_argument(
+        "--fit-steps", type=int, default=1500, help=f"Adam steps of each {EAR_MODELS} fit (default %(default)s)"
     )
     p.add_argument(
         "--methods",
@@ -96,23 +120,48 @@ def run(args: argparse.Namespace) -> None:
         seed=args.seed,
     )
     device = resolve_device(args.device)
-    source = bundled_bunny_checkpoint() if args.model == "bunny" else Path(args.model)
-    if not Path(source).is_file():
-        raise GenieInputError(f"model checkpoint not found: {args.model}")
-    ckpt = load_checkpoint(source, device=device)
-    if not 0 <= args.head < ckpt.model.num_heads:
-        raise GenieInputError(f"head {args.head} out of range: the model has {ckpt.model.num_heads} heads")
-    targets: list[Shape] = []
-    rest = [t for t in args.targets if t != EAR_EDITS]
-    if EAR_EDITS in args.targets:
-        targets += ear_edit_targets(make_shape("bunny-closed"))
-    targets += [make_shape(f, ckpt.normalization) for f in _target_files(rest)]
+    if args.model == EAR_MODELS:
+        if args.targets not in (None, [EAR_EDITS]):
+            raise GenieInputError(f"{EAR_MODELS} is edited toward its own targets: leave out --targets")
+        if args.head != 0:
+            raise GenieInputError(f"{EAR_MODELS} edits head 0 (each sequence's first pose); leave out --head")
+        if args.fit_steps < 1:
+            raise GenieInputError(f"--fit-steps must be positive, got {args.fit_steps}")
+        folder = Path(args.models_dir) if args.models_dir else out / "models"
+        if folder.exists() and not folder.is_dir():
+            raise GenieInputError(f"models folder exists and is not a folder: {folder}")
+    elif not args.targets:
+        raise GenieInputError("give --targets (meshes, folders, or 'ear-edits')")
+    else:
+        source = bundled_bunny_checkpoint() if args.model == "bunny" else Path(args.model)
+        if not Path(source).is_file():
+            raise GenieInputError(f"model checkpoint not found: {args.model}")
+        ckpt = load_checkpoint(source, device=device)
+        if not 0 <= args.head < ckpt.model.num_heads:
+            raise GenieInputError(f"head {args.head} out of range: the model has {ckpt.model.num_heads} heads")
+        files = _target_files([t for t in args.targets if t != EAR_EDITS])
     out.mkdir(exist_ok=True)
-    result = compare_methods(ckpt.model, targets, config, out)
+    if args.model == EAR_MODELS:
+        base = make_shape("bunny-closed")
+        ear = ear_edit_models(base, folder, steps=args.fit_steps, seed=args.seed, device=str(device))
+        groups = [
+            ModelTargets(f"{m.name} ({m.checkpoint.model.num_heads} heads)", m.checkpoint.model, m.targets) for m in ear
+        ]
+    else:
+        targets: list[Shape] = []
+        if EAR_EDITS in args.targets:
+            targets += ear_edit_targets(make_shape("bunny-closed"))
+        targets += [make_shape(f, ckpt.normalization) for f in files]
+        groups = [ModelTargets(Path(args.model).name, ckpt.model, targets)]
     command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
     machine = machine_description(device)
-    write_json(out / "results.json", {"command": command, "machine": machine, **result.to_dict()})
-    report = write_comparison_report(out / "report.md", result, command, machine)
+
+    def save(result: ComparisonResult) -> Path:
+        write_json(out / "results.json", {"command": command, "machine": machine, **result.to_dict()})
+        return write_comparison_report(out / "report.md", result, command, machine)
+
+    result = compare_methods(groups, config, out, on_target=save)  # partial results after each target
+    report = save(result)
     for method, a in result.averages().items():
         print(f"{method:12s} {a['seconds']:9.4f} s  CD {a['chamfer']:.4f}  HD {a['hausdorff']:.4f}")
     print(f"wrote {report}, results.json and {result.figure} in {out} ({result.seconds:.0f} s)")

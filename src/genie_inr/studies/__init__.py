@@ -10,6 +10,7 @@ from genie_inr.studies.architecture_study import (
     run_architecture_study,
 )
 from genie_inr.studies.comparison_report import PAPER_TABLE4, ordering_sentences, write_comparison_report
+from genie_inr.studies.ear_models import EarEditModel, ear_edit_models, ear_edit_targets
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
 from genie_inr.studies.external_edits import ExternalStudyConfig, ExternalStudyResult, run_external_study
 from genie_inr.studies.external_report import PAPER_TABLE3_EXTERNAL, write_external_report
@@ -18,8 +19,8 @@ from genie_inr.studies.method_comparison import (
     ComparisonConfig,
     ComparisonResult,
     ComparisonRow,
+    ModelTargets,
     compare_methods,
-    ear_edit_targets,
 )
 from genie_inr.studies.mode_gallery import DEFAULT_AMPLITUDE, GalleryEntry, run_mode_gallery
 from genie_inr.studies.report_files import markdown_table, prepare_output_folder, write_report
@@ -31,7 +32,10 @@ __all__ = [
     "ComparisonConfig",
     "ComparisonResult",
     "ComparisonRow",
+    "ModelTargets",
     "compare_methods",
+    "EarEditModel",
+    "ear_edit_models",
     "ear_edit_targets",
     "ordering_sentences",
     "write_comparison_report",

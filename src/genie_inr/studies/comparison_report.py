@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from genie_inr.baselines import METHOD_LABELS
+from genie_inr.io import atomic_output_path
 from genie_inr.studies.method_comparison import ComparisonResult
 
 #: Table 4 of the paper (bunny, six target interpolations, averaged): seconds, CD, HD.
@@ -31,14 +33,18 @@ def ordering_sentences(result: ComparisonResult) -> list[str]:
         lines.append(
             f"- {column}, best to worst: ours {' < '.join(ours)}; paper {' < '.join(paper)} ({verdict} the paper's)."
         )
-    if "genie" in avg and "gd-sdf-last" in avg:
-        g, s = avg["genie"], avg["gd-sdf-last"]
+    every = result.averages()
+    for variant, paper_note in (("gd-sdf-last", " (paper 42x)"), ("gd-sdf-last-cached", "")):
+        if "genie" not in every or variant not in every:
+            continue
+        g, s = every["genie"], every[variant]
         speed = s["seconds"] / g["seconds"]
         goal = speed >= 50 and g["chamfer"] <= s["chamfer"]
+        paper_cd = " (paper 1.25)" if paper_note else ""
         lines.append(
-            f"- GENIE vs GD-SDF (last): {speed:.1f}x faster (paper 42x), CD ratio GD-SDF/GENIE "
-            f"{s['chamfer'] / g['chamfer']:.2f} (paper 1.25); the goal (>= 50x faster at equal or lower CD) is "
-            f"{'met' if goal else 'not met'} in this run."
+            f"- GENIE vs {METHOD_LABELS[variant]}: {speed:.1f}x faster{paper_note}, CD ratio {variant}/GENIE "
+            f"{s['chamfer'] / g['chamfer']:.3f}{paper_cd}; the goal (>= 50x faster at equal or lower CD) is "
+            f"{'met' if goal else 'not met'} against it in this run."
         )
     return lines
 
@@ -53,6 +59,11 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
         "",
         f"Produced by `{command}` in {result.seconds:.0f} s on {machine} (torch device `{result.device}`).",
         "",
+        *(
+            [f"**Partial results**: {done} of {result.num_targets} targets measured so far.", ""]
+            if (done := len(result.unedited)) < result.num_targets
+            else []
+        ),
         f"Every method edits head {cfg.head} toward each target from the same N = {cfg.edit_samples:,} samples "
         f"(`{cfg.sampling}` around the model's zero level set) and the target's SDF there (queried once per "
         "target, timed apart, not in any method's time). Boundary-sensitivity methods use up to "
@@ -63,8 +74,18 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
         + "; all parameters "
         + ", ".join(f"{x:g}" for x in cfg.all_parameter_learning_rates)
         + "), the lowest final objective on the first target. Each method ran once untimed first (warm-up). "
+        "GD-SDF (last) and GD-BS (last) run as fine-tuning loops (the frozen trunk forward at every step); "
+        "GD-SDF (last, cached features) runs the same Adam iterates on features computed once, so it shares "
+        "GD-SDF (last)'s learning rate and, up to float32 rounding, its result: only the cost differs. "
         f"Meshes at {cfg.resolution}^3; CD / HD are point-to-surface (docs/conventions.md), "
         f"{cfg.metric_samples:,} samples per surface, normalized frame.",
+        "",
+        "Models edited (each toward its own targets): "
+        + "; ".join(
+            f"{model} ({', '.join(dict.fromkeys(r.target for r in result.rows if r.model == model))})"
+            for model in dict.fromkeys(r.model for r in result.rows)
+        )
+        + ".",
         "",
         "## Table 4: averages over the targets",
         "",
@@ -102,14 +123,18 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
             )
             lines.append(f"| {label} | {a['seconds'] / g['seconds']:.3g}x | {paper} |")
         lines += ["", "## Where the ordering agrees or disagrees", "", *ordering_sentences(result), ""]
-    lines += ["## Per target", "", "| target | method | time (s) | CD | HD | lr | final loss | M |"]
-    lines.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    lines += ["## Per target", "", "| target | model | method | time (s) | CD | HD | lr | final loss | M |"]
+    lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in result.rows:
+        if r.method == result.rows[0].method:  # the target's first row: the unedited model before it
+            u = result.unedited[r.target]
+            lines.append(f"| {r.target} | {r.model} | unedited | | {u['chamfer']:.4f} | {u['hausdorff']:.4f} | | | |")
         lr = "" if r.learning_rate is None else f"{r.learning_rate:g}"
         loss = "" if r.final_loss is None else f"{r.final_loss:.2e}"
         m = "" if r.num_surface_points is None else str(r.num_surface_points)
         lines.append(
-            f"| {r.target} | {r.label} | {r.seconds:.4g} | {r.chamfer:.4f} | {r.hausdorff:.4f} | {lr} | {loss} | {m} |"
+            f"| {r.target} | {r.model} | {r.label} | {r.seconds:.4g} | {r.chamfer:.4f} | {r.hausdorff:.4f} "
+            f"| {lr} | {loss} | {m} |"
         )
     lines += ["", "## Learning-rate grid (first target)", "", "| method | lr | final objective | CD |"]
     lines.append("| --- | --- | --- | --- |")
@@ -118,5 +143,6 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
             lines.append(f"| {method} | {t['learning_rate']:g} | {t['final_loss']:.3e} | {t['chamfer']:.4f} |")
     if result.figure:
         lines += ["", f"![every method toward the first target]({result.figure})"]
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with atomic_output_path(path) as tmp:
+        tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path

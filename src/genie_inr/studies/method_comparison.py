@@ -9,7 +9,9 @@ nothing cached; a second row, ``genie-warm``, times only the solve with the fact
 
 Gradient methods take the learning rate, from a small grid, with the lowest final value of their
 own objective on the first target (it never sees the evaluation meshes); the CD of every grid
-value on that target is recorded too. Last-layer results are meshed from cached grid features,
+value on that target is recorded too. GD-SDF (last) as a fine-tuning loop has the same Adam
+iterates as its cached-feature variant, so it takes that variant's learning rate (searched once,
+on the cheaper implementation); its warm-up is a few steps. Last-layer results are meshed from cached grid features,
 the whole-network result by dense extraction, both at ``resolution``^3; distances are the
 point-to-surface CD / HD of :func:`genie_inr.metrics.surface_distances`.
 """
@@ -20,7 +22,7 @@ import logging
 import statistics
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TypeVar
 
@@ -32,6 +34,7 @@ from genie_inr.baselines import (
     EDIT_METHODS,
     GRADIENT_METHODS,
     METHOD_LABELS,
+    SAME_ITERATES,
     EditOutcome,
     MethodSettings,
     edit_with_method,
@@ -45,7 +48,6 @@ from genie_inr.model import model_device
 from genie_inr.render import render_meshes
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape
-from genie_inr.studies.ear_sequences import ear_lift_sequence, ear_pull_sequence
 
 log = logging.getLogger(__name__)
 
@@ -54,6 +56,8 @@ T = TypeVar("T")
 #: Learning-rate grids: last-layer methods, and the whole network.
 LAST_LAYER_LEARNING_RATES = (1e-3, 1e-2, 1e-1)
 ALL_PARAMETER_LEARNING_RATES = (1e-5, 1e-4, 1e-3)
+#: Adam steps of the warm-up of a method whose learning rate was searched on another implementation.
+WARMUP_STEPS = 5
 
 
 @dataclass(frozen=True)
@@ -105,6 +109,8 @@ class ComparisonRow:
     learning_rate: float | None = None
     final_loss: float | None = None
     num_surface_points: int | None = None
+    model: str = ""
+    """Name of the edited model (its group)."""
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -116,6 +122,8 @@ class ComparisonResult:
 
     config: ComparisonConfig
     device: str
+    num_targets: int = 0
+    """How many targets the comparison was asked to measure (rows may cover fewer while it runs)."""
     rows: list[ComparisonRow] = field(default_factory=list)
     unedited: dict[str, dict[str, float]] = field(default_factory=dict)
     learning_rate_trials: dict[str, list[dict[str, float]]] = field(default_factory=dict)
@@ -140,6 +148,7 @@ class ComparisonResult:
         return {
             "config": self.config.to_dict(),
             "device": self.device,
+            "num_targets": self.num_targets,
             "rows": [r.to_dict() for r in self.rows],
             "averages": self.averages(),
             "unedited": self.unedited,
@@ -148,19 +157,6 @@ class ComparisonResult:
             "figure": self.figure,
             "seconds": self.seconds,
         }
-
-
-def ear_edit_targets(base: Shape, lift_steps: int = 5, pull_steps: int = 7) -> list[Shape]:
-    """Return the six bunny targets of Table 4: ear-lift interpolations 1-3, ear-pull steps 2, 4 and the last.
-
-    The same shapes the external-edit study withholds (its default sequences), in ``base``'s frame.
-    """
-    lift = ear_lift_sequence(base, lift_steps)
-    pull = ear_pull_sequence(base, pull_steps)
-    names = ["ear lift interp. 1", "ear lift interp. 2", "ear lift interp. 3"]
-    names += ["ear pull interp. 1", "ear pull interp. 2", "ear pull extrap."]
-    shapes = [*lift[1:4], pull[2], pull[4], pull[pull_steps - 1]]
-    return [Shape(n, s.V, s.F, s.normalization) for n, s in zip(names, shapes, strict=True)]
 
 
 def _timed(fn: Callable[[], T], device: torch.device) -> tuple[T, float]:
@@ -174,33 +170,84 @@ def _timed(fn: Callable[[], T], device: torch.device) -> tuple[T, float]:
     return value, time.perf_counter() - t0
 
 
+@dataclass(frozen=True)
+class ModelTargets:
+    """A model to edit and the target shapes it is edited toward."""
+
+    name: str
+    model: nn.Module
+    """The model (on the device the comparison runs on); never modified."""
+    targets: list[Shape]
+    """Target shapes in the model's normalized frame; their SDF is the ground truth."""
+
+
 def compare_methods(
-    model: nn.Module, targets: list[Shape], config: ComparisonConfig, out: Path | None = None
+    groups: list[ModelTargets],
+    config: ComparisonConfig,
+    out: Path | None = None,
+    on_target: Callable[[ComparisonResult], object] | None = None,
 ) -> ComparisonResult:
-    """Run every method of ``config`` on every target; render the first target's results into ``out``.
+    """Run every method of ``config`` on every target of every group; render the first target's results into ``out``.
+
+    Every group's model is edited toward its own targets, from its own samples; the learning rates
+    are searched once, on the very first target, and kept for all.
 
     Parameters
     ----------
-    model : the SIREN to edit (on the device the comparison runs on); never modified.
-    targets : target shapes in the model's normalized frame; their SDF is the ground truth.
+    groups : the models and their targets (all models on one device).
     config : see :class:`ComparisonConfig`.
-    out : folder for ``compare-<first target>.png``; None renders nothing.
+    out : folder for ``compare-first-target.png``; None renders nothing.
+    on_target : called with the result so far after each target (to save partial results).
     """
-    if not targets:
+    if not groups or not all(g.targets for g in groups):
         raise GenieInputError("no target shapes to compare on")
+    names = [t.name for g in groups for t in g.targets]
+    if len(set(names)) != len(names):
+        raise GenieInputError(f"target names must be distinct, got {', '.join(names)}")
     t_start = time.perf_counter()
+    device = model_device(groups[0].model)
+    result = ComparisonResult(config, str(device), len(names))
+    learning_rates: dict[str, float] = {}
+    picture: list[tuple[np.ndarray, np.ndarray]] = []
+    titles: list[str] = []
+    extra_panels: list[tuple[np.ndarray, np.ndarray]] = []  # the grid's other learning rates, after the methods
+    extra_titles: list[str] = []
+    for group in groups:
+        panels = (picture, titles, extra_panels, extra_titles)
+        _compare_group(group, config, result, learning_rates, panels, t_start, on_target)
+    if out is not None:
+        path = render_meshes(
+            picture + extra_panels,
+            out / "compare-first-target.png",
+            titles=titles + extra_titles,
+            caption=f"Toward '{names[0]}', meshed at {config.resolution}^3.",
+            panel_size=config.panel_size,
+            columns=5,
+        )
+        result.figure = path.name
+    result.seconds = time.perf_counter() - t_start
+    return result
+
+
+def _compare_group(
+    group: ModelTargets,
+    config: ComparisonConfig,
+    result: ComparisonResult,
+    learning_rates: dict[str, float],
+    panels: tuple[list, list[str], list, list[str]],
+    t_start: float,
+    on_target: Callable[[ComparisonResult], object] | None,
+) -> None:
+    """Add the rows of ``group``'s targets to ``result``; the first target of the comparison fills ``panels``."""
+    model, head = group.model, config.head
     device = model_device(model)
-    result = ComparisonResult(config, str(device))
-    head = config.head
+    first_overall = not result.rows
+    picture, titles, extra_panels, extra_titles = panels
     surface = model_surface_shape(model, head, min(config.resolution, 128))
     X = sample_points(surface, parse_distribution(config.sampling), config.edit_samples, config.seed)
     settings = MethodSettings(head=head, surface_points=config.surface_points, steps=config.steps, seed=config.seed)
     grid = grid_features(model, config.resolution)
-    theta0 = head_parameters(model, head)
-    mesh0 = grid.mesh(theta0)
-    learning_rates: dict[str, float] = {}
-    picture: list[tuple[np.ndarray, np.ndarray]] = []
-    titles: list[str] = []
+    mesh0 = grid.mesh(head_parameters(model, head))
 
     def mesh_of(outcome: EditOutcome) -> tuple[np.ndarray, np.ndarray]:
         if outcome.theta is not None:
@@ -208,33 +255,52 @@ def compare_methods(
         assert outcome.model is not None
         return extract_mesh(outcome.model, config.resolution, head)
 
-    for index, target in enumerate(targets):
+    for index, target in enumerate(group.targets):
         values, seconds = _timed(lambda t=target: t.signed_distance(X), device)  # type: ignore[misc]
         result.target_query_seconds[target.name] = seconds
         d0 = surface_distances(target.V, target.F, *mesh0, n=config.metric_samples, seed=config.seed)
         result.unedited[target.name] = {"chamfer": d0.chamfer, "hausdorff": d0.hausdorff}
-        if index == 0:
-            picture, titles = [(target.V, target.F), mesh0], ["target", f"unedited (CD {d0.chamfer:.4f})"]
+        show = first_overall and index == 0
+        if show:
+            picture += [(target.V, target.F), mesh0]
+            titles += ["target", f"unedited (CD {d0.chamfer:.4f})"]
 
         def run(method: str, lr: float | None, t: Shape = target, v: np.ndarray = values) -> EditOutcome:
             return edit_with_method(method, model, X, v, t.signed_distance, settings, lr)
 
         for method in config.methods:
-            if method in GRADIENT_METHODS and method not in learning_rates:
+            searched = SAME_ITERATES.get(method, method)
+            grid_run = method in GRADIENT_METHODS and searched not in learning_rates
+            if grid_run:
                 grid_lrs = (
                     config.all_parameter_learning_rates if method == "gd-bs-all" else config.last_layer_learning_rates
                 )
                 trials: list[dict[str, float]] = []
+                trial_meshes = []
                 for lr in grid_lrs:  # the first of these runs is the method's warm-up
-                    outcome = run(method, lr)
-                    d = surface_distances(target.V, target.F, *mesh_of(outcome), n=config.metric_samples, seed=0)
+                    outcome = run(searched, lr)
+                    trial_meshes.append(mesh_of(outcome))
+                    d = surface_distances(target.V, target.F, *trial_meshes[-1], n=config.metric_samples, seed=0)
                     loss = float("nan") if outcome.final_loss is None else outcome.final_loss
                     trials.append({"learning_rate": lr, "final_loss": loss, "chamfer": d.chamfer})
-                    log.info("%s lr %g: loss %.3e, CD %.4f", method, lr, loss, d.chamfer)
-                result.learning_rate_trials[method] = trials
-                learning_rates[method] = min(trials, key=lambda r: r["final_loss"])["learning_rate"]
-            elif index == 0:
-                run(method, learning_rates.get(method))  # warm-up
+                    log.info("%s lr %g: loss %.3e, CD %.4f", searched, lr, loss, d.chamfer)
+                result.learning_rate_trials[searched] = trials
+                learning_rates[searched] = min(trials, key=lambda r: r["final_loss"])["learning_rate"]
+                if method == "gd-bs-all":  # show the whole-network runs not chosen: fracturing, if any, is visible
+                    for trial, trial_mesh in zip(trials, trial_meshes, strict=True):
+                        if trial["learning_rate"] != learning_rates[searched]:
+                            extra_panels.append(trial_mesh)
+                            extra_titles.append(
+                                f"{METHOD_LABELS[method]}, lr {trial['learning_rate']:g} (CD {trial['chamfer']:.4f})"
+                            )
+            if method in GRADIENT_METHODS:
+                learning_rates[method] = learning_rates[searched]
+            if index == 0 and method in GRADIENT_METHODS and not (grid_run and searched == method):
+                # warm-up on this model, short: the learning rate is known
+                short = replace(settings, steps=min(settings.steps, WARMUP_STEPS))
+                edit_with_method(method, model, X, values, target.signed_distance, short, learning_rates[method])
+            elif index == 0 and method not in GRADIENT_METHODS:
+                run(method, None)  # warm-up
             outcome, seconds = _timed(lambda m=method: run(m, learning_rates.get(m)), device)  # type: ignore[misc]
             mesh = mesh_of(outcome)
             d = surface_distances(target.V, target.F, *mesh, n=config.metric_samples, seed=config.seed)
@@ -248,25 +314,18 @@ def compare_methods(
                 outcome.learning_rate,
                 outcome.final_loss,
                 outcome.num_surface_points,
+                group.name,
             )
             result.rows.append(row)
             log.info("%s / %s: %.3f s, CD %.4f, HD %.4f", target.name, method, seconds, d.chamfer, d.hausdorff)
-            if index == 0:
+            if show:
                 picture.append(mesh)
                 titles.append(f"{METHOD_LABELS[method]} (CD {d.chamfer:.4f})")
             if method == "genie":
                 result.rows.append(_genie_warm_row(model, X, values, settings, target, row, device))
-    if out is not None:
-        path = render_meshes(
-            picture,
-            out / "compare-first-target.png",
-            titles=titles,
-            caption=f"Every method's edit toward '{targets[0].name}', meshed at {config.resolution}^3.",
-            panel_size=config.panel_size,
-        )
-        result.figure = path.name
-    result.seconds = time.perf_counter() - t_start
-    return result
+        result.seconds = time.perf_counter() - t_start
+        if on_target is not None:
+            on_target(result)
 
 
 def _genie_warm_row(
@@ -290,4 +349,5 @@ def _genie_warm_row(
         statistics.median(times),
         cold.chamfer,
         cold.hausdorff,
+        model=cold.model,
     )
