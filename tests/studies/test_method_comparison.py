@@ -51,6 +51,7 @@ def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_
     np.testing.assert_allclose(rows["gd-sdf-last"]["final_loss"], rows["gd-sdf-last-cached"]["final_loss"], rtol=1e-3)
     report = (out / "report.md").read_text()
     assert "Table 4" in report and "Ratios to GENIE" in report and "best to worst" in report
+    assert "GD-BS (all) at its chosen lr" in report and "fracture" in report
     assert f"{PAPER_TABLE4['gd-bs-all'][1]:.4f}" in report
     assert (out / results["figure"]).stat().st_size > 0
 
@@ -144,3 +145,18 @@ def test_compare_ear_models_refuses_bad_input(tmp_path, capsys):
     assert main(["study", "compare", "bunny", "--out", str(tmp_path / "o")]) == 2
     assert "give --targets" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(("cd", "verdict"), [(0.3, "fractured (CD 0.3000, 60x"), (0.004, "did not fracture")])
+def test_report_says_whether_the_whole_network_fractured(cd, verdict):
+    from genie_inr.studies import ComparisonResult, ComparisonRow, ordering_sentences
+
+    result = ComparisonResult(ComparisonConfig(), "cpu", 1)
+    result.rows = [
+        ComparisonRow("t", "genie", "GENIE", 0.1, 0.004, 0.05),
+        ComparisonRow("t", "gd-bs-all", "GD-BS (all)", 5.0, cd, 1.0, learning_rate=1e-3),
+    ]
+    result.unedited = {"t": {"chamfer": 0.005, "hausdorff": 0.1}}
+    result.learning_rate_trials = {"gd-bs-all": [{"learning_rate": 1e-3, "final_loss": 1e-9, "chamfer": cd}]}
+    text = "\n".join(ordering_sentences(result))
+    assert f"GD-BS (all) at its chosen lr 0.001 {verdict}" in text

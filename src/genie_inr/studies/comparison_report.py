@@ -18,6 +18,10 @@ PAPER_TABLE4 = {
 }
 
 
+#: GD-BS (all) counts as fractured when its mean CD exceeds this multiple of the unedited model's.
+FRACTURED = 10.0
+
+
 def _order(values: dict[str, float]) -> list[str]:
     return sorted(values, key=lambda m: values[m])
 
@@ -45,6 +49,24 @@ def ordering_sentences(result: ComparisonResult) -> list[str]:
             f"- GENIE vs {METHOD_LABELS[variant]}: {speed:.1f}x faster{paper_note}, CD ratio {variant}/GENIE "
             f"{s['chamfer'] / g['chamfer']:.3f}{paper_cd}; the goal (>= 50x faster at equal or lower CD) is "
             f"{'met' if goal else 'not met'} against it in this run."
+        )
+    unedited = [u["chamfer"] for u in result.unedited.values()]
+    if "gd-bs-all" in every and unedited:
+        cd, cd0 = every["gd-bs-all"]["chamfer"], sum(unedited) / len(unedited)
+        rows = [r for r in result.rows if r.method == "gd-bs-all"]
+        verdict = (
+            f"fractured (CD {cd:.4f}, {cd / cd0:.0f}x the unedited model's {cd0:.4f}; the paper's 'manifold "
+            "fracturing')"
+            if cd > FRACTURED * cd0
+            else f"did not fracture (CD {cd:.4f}, unedited {cd0:.4f})"
+        )
+        trials = ", ".join(
+            f"lr {t['learning_rate']:g}: CD {t['chamfer']:.4f}"
+            for t in result.learning_rate_trials.get("gd-bs-all", [])
+        )
+        lines.append(
+            f"- GD-BS (all) at its chosen lr {rows[0].learning_rate:g} {verdict}. On the first target the grid gave "
+            f"{trials}: whether the whole network fractures depends on the step size."
         )
     return lines
 
