@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 import time
 from pathlib import Path
 
@@ -150,6 +151,8 @@ def run(args: argparse.Namespace) -> None:
         f"Gram {d.seconds_gram * 1e3:.1f} ms, factorization {d.seconds_factorization * 1e3:.1f} ms, "
         f"solve {d.seconds_solve * 1e3:.2f} ms, diagnostics {d.seconds_diagnostics * 1e3:.2f} ms\nwrote {out}"
     )
+    for warning in d.warnings():
+        print(f"warning: {warning}", file=sys.stderr)
     if args.json:
         write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})
 

@@ -27,6 +27,12 @@ from genie_inr.modes import DeformationModes, deformation_modes
 log = logging.getLogger(__name__)
 
 
+#: Warn when ||dtheta|| exceeds this multiple of ||theta_head||.
+LARGE_UPDATE = 1.0
+#: Warn when eta is below this.
+LOW_ETA = 0.5
+
+
 @dataclass(frozen=True)
 class EditDiagnostics:
     """What an edit achieved, and what it cost."""
@@ -78,6 +84,28 @@ class EditDiagnostics:
             + self.seconds_solve
             + self.seconds_diagnostics
         )
+
+    def warnings(self) -> list[str]:
+        """Return one-line warnings about this edit: an update larger than the head itself, a target mostly out of span.
+
+        An update of more than :data:`LARGE_UPDATE` times the head's norm is a large change of the
+        field: a large target, or a solve leaning on weak modes of an ill-conditioned Gram (seen on
+        ReLU networks, whose Grams are singular). The mesh may show it away from the samples; a
+        larger ridge damps the weak modes.
+        """
+        out = []
+        if self.update_relative > LARGE_UPDATE:
+            out.append(
+                f"the update is {self.update_relative:.1f}x the head's own norm (cond(G) = "
+                f"{self.gram_condition_number:.3g}): check the mesh away from the samples; a larger ridge "
+                "(say 1e-6) damps the Gram's weak modes"
+            )
+        if self.eta < LOW_ETA:
+            out.append(
+                f"eta = {self.eta:.3f}: most of the target is outside the span of the last layer; the edit realizes "
+                "only its projection"
+            )
+        return out
 
     def to_dict(self) -> dict[str, float | int | str | None]:
         """Return a JSON-ready dict, with ``seconds_total``."""
