@@ -62,3 +62,21 @@ def test_study_enrichment_command(tmp_path):
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["shapes"][0]["shape"] == "sheet"
     assert main(["study", "enrichment", "--shapes", "teapot", "--scale", "test", "--out", str(tmp_path)]) == 2
+
+
+def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(tmp_path, monkeypatch):
+    import genie_inr.cli.study_enrichment as command
+
+    real = command.run_enrichment_shape
+
+    def first_only(shape, *args):
+        if shape != "sheet":
+            raise RuntimeError("stopped")
+        return real(shape, *args)
+
+    monkeypatch.setattr(command, "run_enrichment_shape", first_only)
+    args = ["study", "enrichment", "--shapes", "sheet,sphere", "--scale", "test", "--out", str(tmp_path)]
+    assert main(args) != 0  # the CLI reports the failure in one line
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert [s["shape"] for s in data["shapes"]] == ["sheet"] and data["planned"] == ["sheet", "sphere"]
+    assert "Partial**: 1 of 2 shapes" in (tmp_path / "report.md").read_text()

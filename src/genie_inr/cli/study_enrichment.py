@@ -29,6 +29,13 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"unknown shape(s) {', '.join(unknown) or '(none)'}: use {', '.join(FAMILIES)}")
     out = prepare_output_folder(args.out)
     scale = SCALES[args.scale]
+    c = scale.fit
+    settings = (
+        f"scale `{args.scale}`: {c.steps} Adam steps, batch {c.batch_size}, {c.num_points:,} training points"
+        f" ({c.sampling}), {scale.num_heads} heads (base + {scale.num_heads - 1} trained modes at amplitude 0.1),"
+        f" seed {args.seed}; edits on N = {scale.n:,} samples of 0.5*band:0.05+0.5*volumetric around the base,"
+        f" meshes at {scale.resolution}³, distances on {scale.samples:,} points per mesh."
+    )
     results = []
     for shape in shapes:
         t0 = time.perf_counter()
@@ -39,16 +46,11 @@ def run(args: argparse.Namespace) -> None:
             f"({time.perf_counter() - t0:.0f} s)",
             flush=True,
         )
-    c = scale.fit
-    settings = (
-        f"scale `{args.scale}`: {c.steps} Adam steps, batch {c.batch_size}, {c.num_points:,} training points"
-        f" ({c.sampling}), {scale.num_heads} heads (base + {scale.num_heads - 1} trained modes at amplitude 0.1),"
-        f" seed {args.seed}; edits on N = {scale.n:,} samples of 0.5*band:0.05+0.5*volumetric around the base,"
-        f" meshes at {scale.resolution}³, distances on {scale.samples:,} points per mesh."
-    )
-    report, data = write_report(
-        out,
-        enrichment_markdown(results, settings),
-        {"scale": args.scale, "seed": args.seed, "shapes": [asdict(r) for r in results]},
-    )
+        # Rewritten after every shape, so a stopped run keeps what it measured.
+        partial = "" if len(results) == len(shapes) else f" **Partial**: {len(results)} of {len(shapes)} shapes so far."
+        report, data = write_report(
+            out,
+            enrichment_markdown(results, settings + partial),
+            {"scale": args.scale, "seed": args.seed, "shapes": [asdict(r) for r in results], "planned": shapes},
+        )
     print(f"wrote {report}, {data} and figures in {out}")
