@@ -41,7 +41,11 @@ from genie_inr.metrics import surface_distances
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 from genie_inr.studies import ear_edit_targets
-from genie_inr.studies.method_comparison import ALL_PARAMETER_LEARNING_RATES, LAST_LAYER_LEARNING_RATES
+from genie_inr.studies.method_comparison import (
+    ALL_PARAMETER_LEARNING_RATES,
+    LAST_LAYER_LEARNING_RATES,
+    best_learning_rate,
+)
 
 
 def main() -> None:
@@ -74,7 +78,9 @@ def main() -> None:
         if method in GRADIENT_METHODS and searched not in rates:
             grid = ALL_PARAMETER_LEARNING_RATES if method == "gd-bs-all" else LAST_LAYER_LEARNING_RATES
             fits = {lr: run(searched, lr) for lr in grid}
-            rates[searched] = min(fits, key=lambda lr: fits[lr].final_loss or 0.0)
+            rates[searched] = best_learning_rate(
+                [{"learning_rate": lr, "final_loss": float(fits[lr].final_loss)} for lr in fits]  # type: ignore[arg-type]
+            )
         if method in GRADIENT_METHODS:
             rates[method] = rates[searched]
             short = replace(settings, steps=5)

@@ -30,7 +30,7 @@ from genie_inr.metrics import surface_distances
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 from genie_inr.studies import ComparisonConfig, ear_edit_targets
-from genie_inr.studies.method_comparison import LAST_LAYER_LEARNING_RATES
+from genie_inr.studies.method_comparison import LAST_LAYER_LEARNING_RATES, best_learning_rate
 
 
 def main() -> None:
@@ -67,7 +67,9 @@ def main() -> None:
                 r: edit_with_method("gd-sdf-last-cached", model, X, values, target.signed_distance, settings, r)
                 for r in LAST_LAYER_LEARNING_RATES
             }
-            lr = min(fits, key=lambda r: fits[r].final_loss or 0.0)
+            lr = best_learning_rate(
+                [{"learning_rate": r, "final_loss": float(fits[r].final_loss)} for r in fits]  # type: ignore[arg-type]
+            )
         gd = edit_with_method("gd-sdf-last-cached", model, X, values, target.signed_distance, settings, lr)
         assert gd.theta is not None
         row: dict[str, object] = {"target": target.name, "gd_sdf_last": distances(gd.theta)}

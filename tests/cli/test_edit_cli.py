@@ -115,6 +115,24 @@ def test_edit_from_raw_y(two_head_model, tmp_path):
     assert main(["edit", str(two_head_model), "--y", str(tmp_path / "y.npy"), "--n", "2000", "-o", str(out)]) == 0
 
 
+def test_edit_warns_on_a_noise_target_and_records_it(two_head_model, tmp_path, capsys):
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-1, 1, size=(3000, 3))
+    np.savez(tmp_path / "noise.npz", points=points, y=rng.normal(size=3000))
+    out = tmp_path / "noise.safetensors"
+    capsys.readouterr()
+    assert main(["edit", str(two_head_model), "--y", str(tmp_path / "noise.npz"), "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "genie-inr: warning: eta = " in err and "outside the span" in err
+    record = load_checkpoint(out).edits[-1]
+    assert any(w.startswith("eta = ") for w in record["warnings"])
+    # An in-span edit (the constant of the bias) warns of nothing.
+    np.savez(tmp_path / "y.npz", points=points, y=np.full(3000, 0.01))
+    assert main(["edit", str(two_head_model), "--y", str(tmp_path / "y.npz"), "-o", str(out)]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert load_checkpoint(out).edits[-1]["warnings"] == []
+
+
 def test_import_authors_style_state_dict(two_head_model, tmp_path):
     state = load_checkpoint(two_head_model).model.state_dict()
     torch.save(state, tmp_path / "theirs.pth")

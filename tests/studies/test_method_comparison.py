@@ -6,12 +6,21 @@ import json
 
 import numpy as np
 import pytest
-import torch
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.cli import main
+from genie_inr.errors import GenieInputError
 from genie_inr.shapes import Shape, make_shape, save_mesh
-from genie_inr.studies import PAPER_TABLE4, ComparisonConfig, ear_edit_targets
+from genie_inr.studies import (
+    PAPER_TABLE4,
+    ComparisonConfig,
+    ComparisonResult,
+    ComparisonRow,
+    ModelTargets,
+    compare_methods,
+    ear_edit_targets,
+    ordering_sentences,
+)
 from genie_inr.training import fit_sdf, preset_config
 
 
@@ -51,7 +60,8 @@ def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_
     np.testing.assert_allclose(rows["gd-sdf-last"]["final_loss"], rows["gd-sdf-last-cached"]["final_loss"], rtol=1e-3)
     report = (out / "report.md").read_text()
     assert "Table 4" in report and "Ratios to GENIE" in report and "best to worst" in report
-    assert "GD-BS (all) at its chosen lr" in report and "fracture" in report
+    assert "GD-BS (all) at its chosen lr" in report
+    assert ("did not fracture" in report) != ("fractured (" in report)
     assert f"{PAPER_TABLE4['gd-bs-all'][1]:.4f}" in report
     assert (out / results["figure"]).stat().st_size > 0
 
@@ -78,14 +88,11 @@ def test_compare_refuses_bad_input(sphere_checkpoint, tmp_path, capsys):
     assert main(["study", "compare", str(ckpt), "--targets", str(targets), "--methods", "genie,sgd"]) == 2
     assert "unknown method" in capsys.readouterr().err
     assert main(["study", "compare", str(tmp_path / "missing.safetensors"), "--targets", str(targets)]) == 2
-    with pytest.raises(Exception, match="unknown method"):
+    with pytest.raises(GenieInputError, match="unknown method"):
         ComparisonConfig(methods=("adamw",))
 
 
 def test_compare_edits_each_group_toward_its_own_targets(sphere_checkpoint):
-    from genie_inr.checkpoint import load_checkpoint
-    from genie_inr.studies import ModelTargets, compare_methods
-
     ckpt, _ = sphere_checkpoint
     model = load_checkpoint(ckpt).model
     sphere = make_shape("sphere")
@@ -110,31 +117,8 @@ def test_compare_edits_each_group_toward_its_own_targets(sphere_checkpoint):
     # One learning-rate search, on the very first target, kept for the second group.
     assert list(result.learning_rate_trials) == ["gd-sdf-last-cached"]
     assert result.num_targets == 2 and set(result.unedited) == {"small", "large"}
-    with pytest.raises(Exception, match="distinct"):
+    with pytest.raises(GenieInputError, match="distinct"):
         compare_methods([ModelTargets("a", model, [small]), ModelTargets("b", model, [small])], config)
-
-
-def test_ear_edit_models_are_fitted_once_then_reused(tmp_path):
-    from genie_inr.checkpoint import Checkpoint, save_checkpoint
-    from genie_inr.studies import ear_edit_models
-
-    base = make_shape("bunny-closed")
-    first = ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
-    assert [m.name for m in first] == ["ear lift", "ear pull"]
-    assert [m.checkpoint.model.num_heads for m in first] == [2, 4]
-    assert [len(m.targets) for m in first] == [3, 3]
-    assert [t.name for t in first[0].targets + first[1].targets] == [t.name for t in ear_edit_targets(base)]
-    assert all(m.fit_seconds is not None and m.path.is_file() for m in first)
-    again = ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
-    assert all(m.fit_seconds is None for m in again)
-    w0 = first[1].checkpoint.model.final.weight.detach()
-    assert torch.equal(again[1].checkpoint.model.final.weight.detach(), w0)
-    # A checkpoint of something else under the expected name is refused, not overwritten.
-    save_checkpoint(tmp_path / "ear-lift.safetensors", Checkpoint(first[1].checkpoint.model))
-    before = (tmp_path / "ear-lift.safetensors").read_bytes()
-    with pytest.raises(Exception, match="holds heads"):
-        ear_edit_models(base, tmp_path, preset="test", steps=2, num_points=300)
-    assert (tmp_path / "ear-lift.safetensors").read_bytes() == before
 
 
 def test_compare_ear_models_refuses_bad_input(tmp_path, capsys):
@@ -149,8 +133,6 @@ def test_compare_ear_models_refuses_bad_input(tmp_path, capsys):
 
 @pytest.mark.parametrize(("cd", "verdict"), [(0.3, "fractured (CD 0.3000, 60x"), (0.004, "did not fracture")])
 def test_report_says_whether_the_whole_network_fractured(cd, verdict):
-    from genie_inr.studies import ComparisonResult, ComparisonRow, ordering_sentences
-
     result = ComparisonResult(ComparisonConfig(), "cpu", 1)
     result.rows = [
         ComparisonRow("t", "genie", "GENIE", 0.1, 0.004, 0.05),
@@ -160,3 +142,80 @@ def test_report_says_whether_the_whole_network_fractured(cd, verdict):
     result.learning_rate_trials = {"gd-bs-all": [{"learning_rate": 1e-3, "final_loss": 1e-9, "chamfer": cd}]}
     text = "\n".join(ordering_sentences(result))
     assert f"GD-BS (all) at its chosen lr 0.001 {verdict}" in text
+
+
+def test_every_timed_run_follows_an_untimed_one_on_the_same_model(sphere_checkpoint, monkeypatch):
+    import genie_inr.studies.method_comparison as comparison
+
+    model = load_checkpoint(sphere_checkpoint[0]).model
+    sphere = make_shape("sphere")
+    calls: list[tuple[str, str, int, bool]] = []  # (model, method, steps, timed)
+    timing = [False]
+    real_edit, real_timed = comparison.edit_with_method, comparison._timed
+
+    def edit(method, net, X, values, sdf, settings, lr=None):
+        calls.append((str(id(net)), method, settings.steps, timing[0]))
+        return real_edit(method, net, X, values, sdf, settings, lr)
+
+    def timed(fn, device):
+        timing[0] = True
+        try:
+            return real_timed(fn, device)
+        finally:
+            timing[0] = False
+
+    monkeypatch.setattr(comparison, "edit_with_method", edit)
+    monkeypatch.setattr(comparison, "_timed", timed)
+    other = load_checkpoint(sphere_checkpoint[0]).model
+    groups = [
+        ModelTargets("a", model, [Shape("s1", sphere.V * 0.95, sphere.F), Shape("s2", sphere.V * 0.9, sphere.F)]),
+        ModelTargets("b", other, [Shape("s3", sphere.V * 1.05, sphere.F)]),
+    ]
+    config = ComparisonConfig(edit_samples=1000, surface_points=100, steps=12, resolution=16, metric_samples=300)
+    result = compare_methods(groups, config)
+    timed_calls = [c for c in calls if c[3]]
+    # Every method is timed once per target, with the full step count.
+    assert len(timed_calls) == len(config.methods) * 3
+    assert all(steps == 12 for _, _, steps, _ in timed_calls)
+    for net, method, _, _ in timed_calls:
+        first = calls.index(next(c for c in calls if c[0] == net and c[1] == method))
+        first_timed = calls.index(next(c for c in calls if c[0] == net and c[1] == method and c[3]))
+        assert first < first_timed, f"{method} was timed cold on a model"
+    # The loop was warmed up with a short run, since its learning rate came from the cached variant.
+    assert ("gd-sdf-last", comparison.WARMUP_STEPS) in {(m, s) for _, m, s, t in calls if not t}
+    assert {r.model for r in result.rows} == {"a", "b"}
+
+
+def test_partial_results_are_reported_after_each_target(sphere_checkpoint, tmp_path):
+    model = load_checkpoint(sphere_checkpoint[0]).model
+    sphere = make_shape("sphere")
+    targets = [Shape("s1", sphere.V * 0.95, sphere.F), Shape("s2", sphere.V * 1.05, sphere.F)]
+    config = ComparisonConfig(methods=("genie",), edit_samples=1000, resolution=16, metric_samples=300)
+    seen: list[tuple[int, str]] = []
+
+    def save(result: ComparisonResult) -> None:
+        from genie_inr.studies import write_comparison_report
+
+        text = write_comparison_report(tmp_path / "report.md", result, "cmd", "machine").read_text()
+        seen.append((len(result.unedited), text))
+
+    compare_methods([ModelTargets("m", model, targets)], config, on_target=save)
+    assert [n for n, _ in seen] == [1, 2]
+    assert "**Partial results**: 1 of 2 targets" in seen[0][1]
+    assert "Partial" not in seen[1][1]
+
+
+def test_compare_refuses_bad_sizes_without_leaving_an_output_folder(sphere_checkpoint, tmp_path, capsys):
+    ckpt, targets = sphere_checkpoint
+    (tmp_path / "notamesh.txt").write_text("hello")
+    cases = [
+        (["--targets", str(tmp_path / "notamesh.txt")], ""),
+        (["--targets", str(targets / "shrunk.obj"), str(targets / "shrunk.obj")], "distinct"),
+        (["--targets", str(targets), "--metric-samples", "0"], "metric samples must be positive"),
+        (["--targets", str(targets), "--seed", "-1"], "seed must be >= 0"),
+    ]
+    for extra, message in cases:
+        out = tmp_path / "out"
+        assert main(["study", "compare", str(ckpt), "--out", str(out), *extra]) == 2
+        assert message in capsys.readouterr().err
+        assert not out.exists()

@@ -131,6 +131,7 @@ def run(args: argparse.Namespace) -> None:
         "ridge_scale": args.ridge_scale,
         "method": d.method,
         "diagnostics": d.to_dict(),
+        "warnings": d.warnings(),
     }
     save_checkpoint(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
@@ -152,7 +153,7 @@ def run(args: argparse.Namespace) -> None:
         f"solve {d.seconds_solve * 1e3:.2f} ms, diagnostics {d.seconds_diagnostics * 1e3:.2f} ms\nwrote {out}"
     )
     for warning in d.warnings():
-        print(f"warning: {warning}", file=sys.stderr)
+        print(f"genie-inr: warning: {warning}", file=sys.stderr)
     if args.json:
         write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})
 

@@ -139,25 +139,43 @@ def run(args: argparse.Namespace) -> None:
         ckpt = load_checkpoint(source, device=device)
         if not 0 <= args.head < ckpt.model.num_heads:
             raise GenieInputError(f"head {args.head} out of range: the model has {ckpt.model.num_heads} heads")
-        files = _target_files([t for t in args.targets if t != EAR_EDITS])
-    out.mkdir(exist_ok=True)
-    if args.model == EAR_MODELS:
-        base = make_shape("bunny-closed")
-        ear = ear_edit_models(base, folder, steps=args.fit_steps, seed=args.seed, device=str(device))
-        groups = [
-            ModelTargets(f"{m.name} ({m.checkpoint.model.num_heads} heads)", m.checkpoint.model, m.targets) for m in ear
-        ]
-    else:
         targets: list[Shape] = []
         if EAR_EDITS in args.targets:
             targets += ear_edit_targets(make_shape("bunny-closed"))
-        targets += [make_shape(f, ckpt.normalization) for f in files]
+        targets += [
+            make_shape(f, ckpt.normalization) for f in _target_files([t for t in args.targets if t != EAR_EDITS])
+        ]
+        names = [t.name for t in targets]
+        if len(set(names)) != len(names):
+            raise GenieInputError(f"target names must be distinct, got {', '.join(names)}")
         groups = [ModelTargets(Path(args.model).name, ckpt.model, targets)]
+    models: list[dict[str, object]] = []
+    created = not out.exists()
+    out.mkdir(exist_ok=True)
+    if args.model == EAR_MODELS:
+        made_folder = not folder.exists()
+        try:
+            ear = ear_edit_models(
+                make_shape("bunny-closed"), folder, steps=args.fit_steps, seed=args.seed, device=str(device)
+            )
+        except GenieInputError:  # a conflicting checkpoint: leave no empty folders behind (rmdir removes only those)
+            for made, path in ((made_folder, folder), (created, out)):
+                if made and path.is_dir() and not any(path.iterdir()):
+                    path.rmdir()
+            raise
+        groups = [
+            ModelTargets(f"{m.name} ({m.checkpoint.model.num_heads} heads)", m.checkpoint.model, m.targets) for m in ear
+        ]
+        models = [
+            {"name": g.name, "path": str(m.path), "fit_seconds": m.fit_seconds, "training": m.checkpoint.training}
+            for g, m in zip(groups, ear, strict=True)
+        ]
     command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
     machine = machine_description(device)
 
     def save(result: ComparisonResult) -> Path:
-        write_json(out / "results.json", {"command": command, "machine": machine, **result.to_dict()})
+        record = {"command": command, "machine": machine, "models": models, **result.to_dict()}
+        write_json(out / "results.json", record)
         return write_comparison_report(out / "report.md", result, command, machine)
 
     result = compare_methods(groups, config, out, on_target=save)  # partial results after each target

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from genie_inr.baselines import METHOD_LABELS
+from genie_inr.baselines import METHOD_LABELS, SAME_ITERATES
 from genie_inr.io import atomic_output_path
 from genie_inr.studies.method_comparison import ComparisonResult
 
@@ -95,7 +95,9 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
         + ", ".join(f"{x:g}" for x in cfg.last_layer_learning_rates)
         + "; all parameters "
         + ", ".join(f"{x:g}" for x in cfg.all_parameter_learning_rates)
-        + "), the lowest final objective on the first target. Each method ran once untimed first (warm-up). "
+        + "), the lowest final objective on the first target. Before its first timed run on each model, every "
+        "method ran untimed: the grid runs, a full run (GENIE, BS-L), or a 5-step run when its learning rate was "
+        "already known. "
         "GD-SDF (last) and GD-BS (last) run as fine-tuning loops (the frozen trunk forward at every step); "
         "GD-SDF (last, cached features) runs the same Adam iterates on features computed once, so it shares "
         "GD-SDF (last)'s learning rate and, up to float32 rounding, its result: only the cost differs. "
@@ -158,11 +160,16 @@ def write_comparison_report(path: Path, result: ComparisonResult, command: str, 
             f"| {r.target} | {r.model} | {r.label} | {r.seconds:.4g} | {r.chamfer:.4f} | {r.hausdorff:.4f} "
             f"| {lr} | {loss} | {m} |"
         )
-    lines += ["", "## Learning-rate grid (first target)", "", "| method | lr | final objective | CD |"]
-    lines.append("| --- | --- | --- | --- |")
+    lines += ["", "## Learning-rate grid (first target)", "", "| searched on | used by | lr | final objective | CD |"]
+    lines.append("| --- | --- | --- | --- | --- |")
     for method, trials in result.learning_rate_trials.items():
+        users = [m for m in dict.fromkeys(r.method for r in result.rows) if SAME_ITERATES.get(m, m) == method]
+        used_by = ", ".join(METHOD_LABELS[m] for m in users)
         for t in trials:
-            lines.append(f"| {method} | {t['learning_rate']:g} | {t['final_loss']:.3e} | {t['chamfer']:.4f} |")
+            lines.append(
+                f"| {METHOD_LABELS[method]} | {used_by} | {t['learning_rate']:g} | {t['final_loss']:.3e} | "
+                f"{t['chamfer']:.4f} |"
+            )
     if result.figure:
         lines += ["", f"![every method toward the first target]({result.figure})"]
     with atomic_output_path(path) as tmp:

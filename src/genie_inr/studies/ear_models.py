@@ -9,6 +9,7 @@ ear pull: the bunny as scanned).
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from dataclasses import dataclass
@@ -18,7 +19,7 @@ from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.shapes import Shape
 from genie_inr.studies.ear_sequences import ear_lift_sequence, ear_pull_sequence
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.training import FitConfig, fit_sdf, preset_config
 
 log = logging.getLogger(__name__)
 
@@ -61,56 +62,73 @@ def ear_edit_models(
     seed: int = 0,
     device: str = "cpu",
     num_points: int | None = None,
+    progress: bool = True,
 ) -> list[EarEditModel]:
     """Return the ear-lift and ear-pull models with their three targets each; fit and save them into ``folder``.
 
-    A checkpoint already in ``folder`` (``ear-lift.safetensors``, ``ear-pull.safetensors``) is reused
-    when its heads are the expected shapes; otherwise it is refitted with ``preset`` (``steps`` Adam
-    steps, the external study's quick scale by default; ``num_points`` training points per shape,
-    None keeps the preset's) and saved atomically.
+    Parameters
+    ----------
+    base : the closed bunny (``make_shape("bunny-closed")``); the sequences deform it.
+    folder : where the checkpoints ``ear-lift.safetensors`` and ``ear-pull.safetensors`` live. One
+        already there is reused when its heads and training settings are the requested ones; one
+        with other heads or settings is refused (both are checked before anything is fitted), so
+        nothing there is overwritten.
+    preset, steps, num_points, seed : the training (:func:`genie_inr.training.preset_config`); the
+        defaults are the external study's quick scale. New fits are saved atomically.
+    device, progress : where to train, and whether to show a progress bar.
     """
     folder.mkdir(parents=True, exist_ok=True)
     lift = ear_lift_sequence(base, LIFT_STEPS)
     pull = ear_pull_sequence(base, PULL_STEPS)
     targets = ear_edit_targets(base)
+    config = preset_config(preset, steps=steps, num_points=num_points, seed=seed)
     plans = [
         ("ear lift", [lift[0], lift[-1]], targets[:3]),
         ("ear pull", [pull[k] for k in PULL_TRAINED], targets[3:]),
     ]
+    paths = [folder / f"{name.replace(' ', '-')}.safetensors" for name, _, _ in plans]
+    reuse = [
+        _reusable(path, [s.name for s in shapes], config) for path, (_, shapes, _) in zip(paths, plans, strict=True)
+    ]
     models = []
-    for name, shapes, wanted in plans:
-        path = folder / f"{name.replace(' ', '-')}.safetensors"
-        head_names = [s.name for s in shapes]
+    for path, reused, (name, shapes, wanted) in zip(paths, reuse, plans, strict=True):
         seconds = None
-        if not _reusable(path, head_names):
+        if reused:
+            log.info("reusing the %s model %s", name, path)
+        else:
             log.info("fitting the %s model (%d heads) into %s", name, len(shapes), path)
-            config = preset_config(preset, steps=steps, num_points=num_points, seed=seed)
             t0 = time.perf_counter()
-            fit = fit_sdf(shapes, config, device=device, progress=True)
+            fit = fit_sdf(shapes, config, device=device, progress=progress)
             seconds = time.perf_counter() - t0
             training = {
                 "preset": preset,
                 "config": config.to_dict(),
-                "shapes": head_names,
+                "shapes": [s.name for s in shapes],
                 "final_loss": fit.final_loss,
                 "seconds": fit.seconds,
                 "device": str(device),
                 "made_by": "genie_inr.studies.ear_edit_models",
             }
+            head_names = [s.name for s in shapes]
             save_checkpoint(path, Checkpoint(fit.model.cpu(), base.normalization, head_names, training))
-            checkpoint = load_checkpoint(path, device=device)
-        else:
-            checkpoint = load_checkpoint(path, device=device)
-            log.info("reusing the %s model %s", name, path)
-        models.append(EarEditModel(name, checkpoint, path, wanted, seconds))
+        models.append(EarEditModel(name, load_checkpoint(path, device=device), path, wanted, seconds))
     return models
 
 
-def _reusable(path: Path, head_names: list[str]) -> bool:
-    """Return whether ``path`` holds a model with heads ``head_names``; raise if it holds another one."""
+def _reusable(path: Path, head_names: list[str], config: FitConfig) -> bool:
+    """Return whether ``path`` holds the wanted model; False if there is none; raise if it holds another one."""
     if not path.exists():
         return False
-    found = load_checkpoint(path).head_names
-    if found != head_names:
-        raise GenieInputError(f"{path} holds heads {found}, not the ear-edit model's {head_names}: move it away")
+    found = load_checkpoint(path)
+    if found.head_names != head_names:
+        raise GenieInputError(
+            f"{path} holds heads {found.head_names}, not the ear-edit model's {head_names}: move it away"
+        )
+    wanted = json.loads(json.dumps(config.to_dict()))
+    if found.training.get("config") != wanted:
+        had = found.training.get("config", {})
+        raise GenieInputError(
+            f"{path} was fitted with other settings (steps {had.get('steps')}, seed {had.get('seed')}) than asked "
+            f"(steps {wanted.get('steps')}, seed {wanted.get('seed')}): move it away or ask for the same"
+        )
     return True

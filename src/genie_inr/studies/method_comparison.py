@@ -19,6 +19,7 @@ point-to-surface CD / HD of :func:`genie_inr.metrics.surface_distances`.
 from __future__ import annotations
 
 import logging
+import math
 import statistics
 import time
 from collections.abc import Callable
@@ -60,6 +61,14 @@ ALL_PARAMETER_LEARNING_RATES = (1e-5, 1e-4, 1e-3)
 WARMUP_STEPS = 5
 
 
+def best_learning_rate(trials: list[dict[str, float]]) -> float:
+    """Return the learning rate of the trial with the lowest finite final loss (a diverged NaN loses to any number)."""
+    finite = [t for t in trials if math.isfinite(t["final_loss"])]
+    if not finite:
+        raise GenieInputError("every learning rate of the grid diverged (non-finite final loss)")
+    return min(finite, key=lambda t: t["final_loss"])["learning_rate"]
+
+
 @dataclass(frozen=True)
 class ComparisonConfig:
     """Sizes and settings of one comparison."""
@@ -89,8 +98,21 @@ class ComparisonConfig:
         unknown = [m for m in self.methods if m not in EDIT_METHODS]
         if unknown or not self.methods:
             raise GenieInputError(f"unknown method(s) {', '.join(unknown) or '(none)'}: use {', '.join(EDIT_METHODS)}")
-        if self.edit_samples < 1 or self.surface_points < 1 or self.steps < 1:
-            raise GenieInputError("edit samples, surface points and steps must be positive")
+        sizes = {
+            "edit samples": self.edit_samples,
+            "surface points": self.surface_points,
+            "steps": self.steps,
+            "metric samples": self.metric_samples,
+            "resolution": self.resolution,
+        }
+        for name, value in sizes.items():
+            if value < 1:
+                raise GenieInputError(f"{name} must be positive, got {value}")
+        if self.head < 0 or self.seed < 0:
+            raise GenieInputError(f"head and seed must be >= 0, got {self.head} and {self.seed}")
+        for rates in (self.last_layer_learning_rates, self.all_parameter_learning_rates):
+            if not rates or not all(math.isfinite(r) and r > 0 for r in rates):
+                raise GenieInputError(f"learning-rate grids must be non-empty and positive, got {rates}")
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -170,6 +192,20 @@ def _timed(fn: Callable[[], T], device: torch.device) -> tuple[T, float]:
     return value, time.perf_counter() - t0
 
 
+@dataclass
+class _Figure:
+    """Panels of the side-by-side picture, with their titles.
+
+    First the first target, its unedited mesh and every method's result; then GD-BS (all) at the
+    grid's other learning rates.
+    """
+
+    panels: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    titles: list[str] = field(default_factory=list)
+    extra_panels: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    extra_titles: list[str] = field(default_factory=list)
+
+
 @dataclass(frozen=True)
 class ModelTargets:
     """A model to edit and the target shapes it is edited toward."""
@@ -208,18 +244,14 @@ def compare_methods(
     device = model_device(groups[0].model)
     result = ComparisonResult(config, str(device), len(names))
     learning_rates: dict[str, float] = {}
-    picture: list[tuple[np.ndarray, np.ndarray]] = []
-    titles: list[str] = []
-    extra_panels: list[tuple[np.ndarray, np.ndarray]] = []  # the grid's other learning rates, after the methods
-    extra_titles: list[str] = []
+    figure = _Figure()
     for group in groups:
-        panels = (picture, titles, extra_panels, extra_titles)
-        _compare_group(group, config, result, learning_rates, panels, t_start, on_target)
+        _compare_group(group, config, result, learning_rates, figure, t_start, on_target)
     if out is not None:
         path = render_meshes(
-            picture + extra_panels,
+            figure.panels + figure.extra_panels,
             out / "compare-first-target.png",
-            titles=titles + extra_titles,
+            titles=figure.titles + figure.extra_titles,
             caption=f"Toward '{names[0]}', meshed at {config.resolution}^3.",
             panel_size=config.panel_size,
             columns=5,
@@ -234,15 +266,14 @@ def _compare_group(
     config: ComparisonConfig,
     result: ComparisonResult,
     learning_rates: dict[str, float],
-    panels: tuple[list, list[str], list, list[str]],
+    figure: _Figure,
     t_start: float,
     on_target: Callable[[ComparisonResult], object] | None,
 ) -> None:
-    """Add the rows of ``group``'s targets to ``result``; the first target of the comparison fills ``panels``."""
+    """Add the rows of ``group``'s targets to ``result``; the first target of the comparison fills ``figure``."""
     model, head = group.model, config.head
     device = model_device(model)
     first_overall = not result.rows
-    picture, titles, extra_panels, extra_titles = panels
     surface = model_surface_shape(model, head, min(config.resolution, 128))
     X = sample_points(surface, parse_distribution(config.sampling), config.edit_samples, config.seed)
     settings = MethodSettings(head=head, surface_points=config.surface_points, steps=config.steps, seed=config.seed)
@@ -262,8 +293,8 @@ def _compare_group(
         result.unedited[target.name] = {"chamfer": d0.chamfer, "hausdorff": d0.hausdorff}
         show = first_overall and index == 0
         if show:
-            picture += [(target.V, target.F), mesh0]
-            titles += ["target", f"unedited (CD {d0.chamfer:.4f})"]
+            figure.panels += [(target.V, target.F), mesh0]
+            figure.titles += ["target", f"unedited (CD {d0.chamfer:.4f})"]
 
         def run(method: str, lr: float | None, t: Shape = target, v: np.ndarray = values) -> EditOutcome:
             return edit_with_method(method, model, X, v, t.signed_distance, settings, lr)
@@ -280,17 +311,19 @@ def _compare_group(
                 for lr in grid_lrs:  # the first of these runs is the method's warm-up
                     outcome = run(searched, lr)
                     trial_meshes.append(mesh_of(outcome))
-                    d = surface_distances(target.V, target.F, *trial_meshes[-1], n=config.metric_samples, seed=0)
+                    d = surface_distances(
+                        target.V, target.F, *trial_meshes[-1], n=config.metric_samples, seed=config.seed
+                    )
                     loss = float("nan") if outcome.final_loss is None else outcome.final_loss
                     trials.append({"learning_rate": lr, "final_loss": loss, "chamfer": d.chamfer})
                     log.info("%s lr %g: loss %.3e, CD %.4f", searched, lr, loss, d.chamfer)
                 result.learning_rate_trials[searched] = trials
-                learning_rates[searched] = min(trials, key=lambda r: r["final_loss"])["learning_rate"]
+                learning_rates[searched] = best_learning_rate(trials)
                 if method == "gd-bs-all":  # show the whole-network runs not chosen: fracturing, if any, is visible
                     for trial, trial_mesh in zip(trials, trial_meshes, strict=True):
                         if trial["learning_rate"] != learning_rates[searched]:
-                            extra_panels.append(trial_mesh)
-                            extra_titles.append(
+                            figure.extra_panels.append(trial_mesh)
+                            figure.extra_titles.append(
                                 f"{METHOD_LABELS[method]}, lr {trial['learning_rate']:g} (CD {trial['chamfer']:.4f})"
                             )
             if method in GRADIENT_METHODS:
@@ -319,8 +352,8 @@ def _compare_group(
             result.rows.append(row)
             log.info("%s / %s: %.3f s, CD %.4f, HD %.4f", target.name, method, seconds, d.chamfer, d.hausdorff)
             if show:
-                picture.append(mesh)
-                titles.append(f"{METHOD_LABELS[method]} (CD {d.chamfer:.4f})")
+                figure.panels.append(mesh)
+                figure.titles.append(f"{METHOD_LABELS[method]} (CD {d.chamfer:.4f})")
             if method == "genie":
                 result.rows.append(_genie_warm_row(model, X, values, settings, target, row, device))
         result.seconds = time.perf_counter() - t_start
