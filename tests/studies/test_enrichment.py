@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+import pytest
 import trimesh
 
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli import main
-from genie_inr.studies.enrichment import SCALES, run_enrichment_shape
+from genie_inr.families import deformed_shape
+from genie_inr.studies.enrichment import SCALES, run_enrichment_shape, target_combinations
 from genie_inr.studies.enrichment_report import enrichment_markdown
 
 
@@ -55,6 +58,11 @@ def test_enrichment_machinery_on_a_tiny_torus(tmp_path):
     assert (tmp_path / r.pictures["fig6"]).exists() and (tmp_path / r.pictures["fig7"]).exists()
     md = enrichment_markdown([r], "tiny")
     assert "Table 2" in md and "0.99542" in md  # the paper's torus row is printed beside ours
+    # The torus targets leave the meshing box (R + r grows past 1 in x); the report says by how much.
+    targets = [deformed_shape("torus", c) for c in [*target_combinations("torus")[0], target_combinations("torus")[1]]]
+    expected = [max(0.0, float(np.abs(t.V).max()) - 1.0) for t in targets]
+    assert r.target_outside_box == pytest.approx(expected) and max(expected) > 0.05
+    assert f"beyond the meshing box [-1, 1]³ by {', '.join(f'{x:.3f}' for x in expected)}" in md
 
 
 def test_study_enrichment_command(tmp_path):

@@ -1,6 +1,8 @@
 """Mesh extraction: marching cubes of a model's zero level set."""
 
 from genie_inr.mesh.extraction import (
+    GRID_HIGH,
+    GRID_LOW,
     MIN_RESOLUTION,
     extract_field_mesh,
     extract_mesh,
@@ -13,6 +15,8 @@ from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, 
 
 __all__ = [
     "DEFAULT_MEMORY_BUDGET",
+    "GRID_HIGH",
+    "GRID_LOW",
     "NarrowBandMesher",
     "RemeshStats",
     "GridFeatures",

@@ -20,6 +20,7 @@ target mesh; the trade-off column is the CD of head 0 against the base shape for
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -28,12 +29,14 @@ import numpy as np
 from genie_inr.edit import EditSession
 from genie_inr.families import DEFAULT_AMPLITUDE, deformation_family, deformed_shape, family_training_shapes
 from genie_inr.gram import head_parameters
-from genie_inr.mesh import grid_features
+from genie_inr.mesh import GRID_HIGH, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import LastLayerModel
 from genie_inr.render import render_meshes
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.training import FitConfig, fit_sdf, preset_config
+
+log = logging.getLogger(__name__)
 
 EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
 
@@ -90,6 +93,10 @@ class ShapeResult:
     shape: str
     head_names: list[str]
     base_to_target_hausdorff: list[float] = field(default_factory=list)
+    target_outside_box: list[float] = field(default_factory=list)
+    """How far each target's mesh reaches beyond the meshing box [-1, 1]^3 (0 when inside): the edits are
+    meshed inside the box, so a target poking out adds up to about this much, or more where the cut leaves
+    a hole, to d_H whatever the edit does."""
     single: list[EditRow] = field(default_factory=list)
     multi: list[EditRow] = field(default_factory=list)
     single_fit_chamfer: float = float("nan")
@@ -133,6 +140,14 @@ def run_enrichment_shape(
     for combination, kind in [(c, "trained") for c in trained] + [(untrained, "untrained")]:
         target = deformed_shape(shape, combination)
         result.base_to_target_hausdorff.append(surface_distances(target.V, target.F, VM, FM, n=scale.samples).hausdorff)
+        outside = max(0.0, float(np.abs(target.V).max()) - GRID_HIGH)
+        result.target_outside_box.append(outside)
+        if outside > 0:
+            log.warning(
+                "target %s reaches %.3f beyond the meshing box [-1, 1]^3: its d_H includes the cut",
+                target.name,
+                outside,
+            )
         row_s, mesh_s = _edit(single, X, target, base, grid_s, kind, scale.samples)
         row_m, mesh_m = _edit(multi, X, target, base, grid_m, kind, scale.samples)
         result.single.append(row_s)

@@ -83,6 +83,13 @@ def enrichment_markdown(results: list[ShapeResult], settings: str) -> str:
             f"![edits]({r.pictures['fig7']})",
             "",
         ]
+        if any(x > 0 for x in r.target_outside_box):
+            reach = ", ".join(f"{x:.3f}" for x in r.target_outside_box)
+            pictures += [
+                f"Note: the {r.shape} targets reach beyond the meshing box [-1, 1]³ by {reach}. The edits are meshed "
+                "inside the box, so their surfaces are cut there, and d_H includes the cut whatever the edit does.",
+                "",
+            ]
     return "\n".join(
         [
             "# Span enrichment",
