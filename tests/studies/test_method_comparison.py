@@ -209,7 +209,7 @@ def test_compare_refuses_bad_sizes_without_leaving_an_output_folder(sphere_check
     ckpt, targets = sphere_checkpoint
     (tmp_path / "notamesh.txt").write_text("hello")
     cases = [
-        (["--targets", str(tmp_path / "notamesh.txt")], ""),
+        (["--targets", str(tmp_path / "notamesh.txt")], "unsupported mesh type '.txt'"),
         (["--targets", str(targets / "shrunk.obj"), str(targets / "shrunk.obj")], "distinct"),
         (["--targets", str(targets), "--metric-samples", "0"], "metric samples must be positive"),
         (["--targets", str(targets), "--seed", "-1"], "seed must be >= 0"),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
@@ -17,7 +16,7 @@ from genie_inr.deform import (
     trajectory_times,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.io import write_json
+from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
 
@@ -80,11 +79,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise GenieInputError(f"output path exists and is not a folder: {out}")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise GenieInputError(f"output folder's parent does not exist: {out.parent}")
+    out = check_output_folder(args.output)
     times = trajectory_times(args.steps)
     V, F = shape_mesh_in_original_frame(make_shape(args.mesh))
     weights = None

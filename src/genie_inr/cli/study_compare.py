@@ -16,7 +16,7 @@ from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli.arguments import resolution, resolve_device
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.errors import GenieInputError
-from genie_inr.io import write_json
+from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies import (
     ComparisonConfig,
@@ -103,11 +103,7 @@ def machine_description(device: torch.device) -> str:
 
 
 def run(args: argparse.Namespace) -> None:
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise GenieInputError(f"output path exists and is not a folder: {out}")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise GenieInputError(f"output folder's parent does not exist: {out.parent}")
+    out = check_output_folder(args.out)
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     config = ComparisonConfig(
         methods=methods,

@@ -9,8 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from genie_inr.demo import bundled_bunny_checkpoint
-from genie_inr.errors import GenieInputError
-from genie_inr.io import write_json
+from genie_inr.io import check_output_folder, write_json
 from genie_inr.studies import ExternalStudyConfig, run_external_study, write_external_report
 
 #: The authors' released model, relative to the repository root (not shipped with the package).
@@ -40,11 +39,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise GenieInputError(f"output path exists and is not a folder: {out}")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise GenieInputError(f"output folder's parent does not exist: {out.parent}")
+    out = check_output_folder(args.out)
     authors = Path(args.authors_model)
     if not authors.is_file():
         print(f"note: authors' model not found at {authors}; skipping that part", file=sys.stderr)

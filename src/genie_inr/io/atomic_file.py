@@ -34,6 +34,19 @@ def check_output_path(path: str | os.PathLike[str]) -> Path:
     return out
 
 
+def check_output_folder(path: str | os.PathLike[str]) -> Path:
+    """Return ``path`` as a Path after checking that it can become an output folder: not a file, parent there.
+
+    It is not created: call this before any expensive work, and create the folder once the inputs are checked.
+    """
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise GenieInputError(f"output path exists and is not a folder: {folder}")
+    if not folder.parent.is_dir():
+        raise GenieInputError(f"output folder's parent does not exist: {folder.parent}")
+    return folder
+
+
 @contextlib.contextmanager
 def atomic_output_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; on success rename it onto ``path``.

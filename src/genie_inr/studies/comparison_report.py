@@ -28,7 +28,8 @@ def _order(values: dict[str, float]) -> list[str]:
 
 def ordering_sentences(result: ComparisonResult) -> list[str]:
     """Return plain statements of where our ordering of the methods agrees with the paper's, and where not."""
-    avg = {m: a for m, a in result.averages().items() if m in PAPER_TABLE4}
+    every = result.averages()
+    avg = {m: a for m, a in every.items() if m in PAPER_TABLE4}
     lines = []
     for column, key, index in (("CD", "chamfer", 1), ("HD", "hausdorff", 2), ("time", "seconds", 0)):
         ours = _order({m: a[key] for m, a in avg.items()})
@@ -37,7 +38,6 @@ def ordering_sentences(result: ComparisonResult) -> list[str]:
         lines.append(
             f"- {column}, best to worst: ours {' < '.join(ours)}; paper {' < '.join(paper)} ({verdict} the paper's)."
         )
-    every = result.averages()
     for variant, paper_note in (("gd-sdf-last", " (paper 42x)"), ("gd-sdf-last-cached", "")):
         if "genie" not in every or variant not in every:
             continue

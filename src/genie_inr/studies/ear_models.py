@@ -93,6 +93,7 @@ def ear_edit_models(
     models = []
     for path, reused, (name, shapes, wanted) in zip(paths, reuse, plans, strict=True):
         seconds = None
+        head_names = [s.name for s in shapes]
         if reused:
             log.info("reusing the %s model %s", name, path)
         else:
@@ -103,13 +104,12 @@ def ear_edit_models(
             training = {
                 "preset": preset,
                 "config": config.to_dict(),
-                "shapes": [s.name for s in shapes],
+                "shapes": head_names,
                 "final_loss": fit.final_loss,
                 "seconds": fit.seconds,
                 "device": str(device),
                 "made_by": "genie_inr.studies.ear_edit_models",
             }
-            head_names = [s.name for s in shapes]
             save_checkpoint(path, Checkpoint(fit.model.cpu(), base.normalization, head_names, training))
         models.append(EarEditModel(name, load_checkpoint(path, device=device), path, wanted, seconds))
     return models

@@ -7,17 +7,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from genie_inr.errors import GenieInputError
-from genie_inr.io import atomic_output_path, write_json
+from genie_inr.io import atomic_output_path, check_output_folder, write_json
 
 
 def prepare_output_folder(out: str | Path) -> Path:
     """Create the study's output folder (its parent must exist) and return it."""
-    folder = Path(out)
-    if folder.exists() and not folder.is_dir():
-        raise GenieInputError(f"output path exists and is not a folder: {folder}")
-    if not folder.parent.is_dir():
-        raise GenieInputError(f"output folder does not exist: {folder.parent}")
+    folder = check_output_folder(out)
     folder.mkdir(exist_ok=True)
     return folder
 
