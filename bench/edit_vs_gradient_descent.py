@@ -39,9 +39,10 @@ from genie_inr.checkpoint import load_checkpoint
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.demo.edit_demo import IN_SPAN_MODES, SQUEEZE, SQUEEZE_SAMPLING, squeezed
 from genie_inr.edit import EditSession, mode_target
-from genie_inr.gram import feature_matrix, head_parameters
+from genie_inr.gram import feature_matrix
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 

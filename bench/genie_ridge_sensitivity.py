@@ -24,9 +24,10 @@ from genie_inr.baselines import MethodSettings, edit_with_method
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.edit import EditSession
-from genie_inr.gram import feature_matrix, head_parameters
+from genie_inr.gram import feature_matrix
 from genie_inr.mesh import grid_features, model_surface_shape
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 from genie_inr.studies import ComparisonConfig, ear_edit_targets

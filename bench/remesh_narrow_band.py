@@ -27,10 +27,10 @@ import torch
 
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.demo import bundled_bunny_checkpoint
-from genie_inr.edit import EditSession, apply_last_layer_update
-from genie_inr.gram import head_parameters
+from genie_inr.edit import EditSession, edited_copy
 from genie_inr.mesh import NarrowBandMesher, extract_mesh
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 
 
 def main() -> None:
@@ -72,7 +72,7 @@ def main() -> None:
         basis_cd = surface_distances(Vb, Fb, *meshes[-1], n=100_000, seed=0).chamfer
         dense_s, cds, hds = [], [], []
         for i in np.linspace(0, len(amplitudes) - 1, args.dense_repeats).round().astype(int):
-            edited = apply_last_layer_update(model, 0, amplitudes[i] * direction)
+            edited = edited_copy(model, 0, amplitudes[i] * direction)
             t = time.perf_counter()
             Vd, Fd = extract_mesh(edited, R)
             dense_s.append(time.perf_counter() - t)

@@ -19,9 +19,9 @@ import trimesh
 
 from genie_inr.edit import EditSession
 from genie_inr.families import deformed_shape, family_training_shapes
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import GRID_HIGH, grid_features
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.studies.enrichment import EDIT_SAMPLING, SCALES, target_combinations
 from genie_inr.training import fit_sdf

@@ -1,26 +1,45 @@
 """genie-inr: edit neural implicit shapes (SIREN, NeRF-style, DeepSDF or your own SDF network) without retraining.
 
-The public API, along the data flow: shapes -> sampling -> model -> training ->
-checkpoint -> mesh -> metrics -> pictures.
+The public API, along the data flow: shapes -> sampling -> model -> training -> checkpoint ->
+features/Gram -> modes -> edit -> mesh -> metrics -> pictures. ``import genie_inr as gi`` is all a
+user needs; the subpackages hold the rest.
 """
 
 __version__ = "0.1.0"
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+from genie_inr.edit import (
+    EditDiagnostics,
+    EditResult,
+    EditSession,
+    blend_parameters,
+    blend_target,
+    check_raw_target,
+    edited_copy,
+    mode_parameters,
+    mode_target,
+    shape_target,
+)
 from genie_inr.errors import GenieInputError
+from genie_inr.gram import GramOperator, feature_matrix, gram_operator, sampled_gram
 from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import SurfaceDistances, chamfer_distance, compare_meshes, hausdorff_distance, surface_distances
 from genie_inr.model import (
     DeepSDF,
     DeepSDFConfig,
+    EditableModel,
     ReluPE,
     ReluPEConfig,
     Siren,
     SirenConfig,
     WrappedModel,
     evaluate_sdf,
+    head_parameters,
+    last_layer,
+    with_head_parameters,
     wrap,
 )
+from genie_inr.modes import DeformationModes, deformation_modes
 from genie_inr.render import render_meshes
 from genie_inr.sampling import (
     Band,
@@ -39,9 +58,15 @@ __all__ = [
     "Checkpoint",
     "DeepSDF",
     "DeepSDFConfig",
+    "DeformationModes",
+    "EditDiagnostics",
+    "EditResult",
+    "EditSession",
+    "EditableModel",
     "FitConfig",
     "FitResult",
     "GenieInputError",
+    "GramOperator",
     "Mixture",
     "Normalization",
     "ReluPE",
@@ -54,23 +79,37 @@ __all__ = [
     "Volumetric",
     "WrappedModel",
     "__version__",
+    "blend_parameters",
+    "blend_target",
     "chamfer_distance",
+    "check_raw_target",
     "compare_meshes",
+    "deformation_modes",
+    "edited_copy",
     "evaluate_sdf",
     "extract_mesh",
+    "feature_matrix",
     "fit_sdf",
+    "gram_operator",
     "hausdorff_distance",
+    "head_parameters",
+    "last_layer",
     "load_checkpoint",
     "load_mesh",
     "make_shape",
     "mesh_signed_distance",
+    "mode_parameters",
+    "mode_target",
     "parse_distribution",
     "preset_config",
     "render_meshes",
     "sample_points",
     "sample_points_with_sdf",
+    "sampled_gram",
     "save_checkpoint",
     "save_mesh",
+    "shape_target",
     "surface_distances",
+    "with_head_parameters",
     "wrap",
 ]

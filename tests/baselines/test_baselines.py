@@ -21,9 +21,10 @@ from genie_inr.baselines import (
     zero_level_set_points,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_matrix, head_parameters
+from genie_inr.gram import feature_matrix
 from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 from genie_inr.training import fit_sdf, preset_config

@@ -9,13 +9,17 @@ from genie_inr.edit import (
     RidgeSolver,
     apply_last_layer_update,
     blend_parameters,
+    blend_target,
+    edited_copy,
+    mode_parameters,
     mode_target,
     parse_blend,
     parse_mode_coefficients,
+    shape_target,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import GramOperator, head_parameters
-from genie_inr.model import Siren, SirenConfig
+from genie_inr.gram import GramOperator
+from genie_inr.model import Siren, SirenConfig, head_parameters
 from genie_inr.modes import deformation_modes
 
 
@@ -91,7 +95,7 @@ def test_blend_reproduces_another_head_and_leaves_others_untouched(model, sessio
     y = session.H @ (blend_parameters(params, parse_blend("1:1")) - params[0])
     result = session.solve(y, head=0)
     assert result.diagnostics.eta == pytest.approx(1.0, abs=1e-9)
-    edited = apply_last_layer_update(model, 0, result.delta)
+    edited = edited_copy(model, 0, result.delta)
     w, b = edited.final.weight, edited.final.bias
     torch.testing.assert_close(w[0], model.final.weight[1], rtol=0, atol=1e-6)
     torch.testing.assert_close(b[0], model.final.bias[1], rtol=0, atol=1e-6)
@@ -144,3 +148,49 @@ def test_bad_targets_are_refused(session):
 def test_zero_target_is_a_zero_update(session):
     r = session.solve(np.zeros(4000), 0)
     assert not np.any(r.delta) and r.diagnostics.eta == 1.0 and r.diagnostics.relative_residual == 0.0
+
+
+def test_blend_target_moves_one_head_onto_the_blend(model, session):
+    params = np.stack([head_parameters(model, h) for h in range(3)])
+    weights = {0: 0.25, 2: 0.75}
+    y = blend_target(session.H, params, weights, head=1)
+    np.testing.assert_allclose(y + session.head_output(1), session.H @ (0.25 * params[0] + 0.75 * params[2]))
+    result = session.solve(y, head=1)
+    np.testing.assert_allclose(params[1] + result.delta, 0.25 * params[0] + 0.75 * params[2], atol=1e-7)
+
+
+def test_mode_parameters_are_the_mode_target_and_refuse_a_null_mode(session):
+    amplitudes = {0: 0.02, 5: -0.01}
+    np.testing.assert_array_equal(
+        mode_target(session.H, session.modes, amplitudes), session.H @ mode_parameters(session.modes, amplitudes)
+    )
+    null = deformation_modes(GramOperator(np.diag([4.0, 0.0]), 10, False, False, 0.0, 0.0))
+    with pytest.raises(GenieInputError, match="mode 1 has eigenvalue 0"):
+        mode_parameters(null, {1: 0.1})
+    with pytest.raises(GenieInputError, match="no mode coefficients"):
+        mode_parameters(null, {})
+
+
+def test_shape_target_is_the_sdf_difference_and_refuses_nan():
+    from genie_inr.shapes import make_shape, sphere_sdf
+
+    X = np.random.default_rng(5).uniform(-1, 1, size=(300, 3))
+    current = sphere_sdf(X, 0.5)
+    y = shape_target(make_shape("sphere"), X, current)  # the named sphere has radius 0.9 (normalized frame)
+    np.testing.assert_allclose(y, sphere_sdf(X, 0.9) - current, atol=1e-3)
+    np.testing.assert_array_equal(shape_target(sphere_sdf(X, 0.7), X, current), sphere_sdf(X, 0.7) - current)
+    bad = current.copy()
+    bad[3] = np.nan
+    with pytest.raises(GenieInputError, match="NaN"):
+        shape_target(sphere_sdf(X, 0.7), X, bad)
+
+
+def test_edited_copy_equals_the_old_name_which_warns(model):
+    delta = np.random.default_rng(6).normal(size=33) * 1e-2
+    edited = edited_copy(model, 2, delta)
+    np.testing.assert_allclose(head_parameters(edited, 2), head_parameters(model, 2) + delta, atol=1e-7)
+    with pytest.warns(DeprecationWarning, match="edited_copy"):
+        old = apply_last_layer_update(model, 2, delta)
+    assert torch.equal(old.final.weight, edited.final.weight) and torch.equal(old.final.bias, edited.final.bias)
+    with pytest.raises(GenieInputError, match="update has 5 entries, expected 33"):
+        edited_copy(model, 0, np.zeros(5))

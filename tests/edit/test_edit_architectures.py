@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import torch
 
-from genie_inr.edit import EditSession, apply_last_layer_update, mode_target
-from genie_inr.gram import feature_matrix, trunk_fingerprint
-from genie_inr.model import architecture_config, build_model, evaluate_sdf
+from genie_inr.edit import EditSession, edited_copy, mode_target
+from genie_inr.gram import feature_matrix
+from genie_inr.model import architecture_config, build_model, evaluate_sdf, trunk_fingerprint
 
 
 def small_model(name: str):
@@ -24,7 +24,7 @@ def test_an_in_span_edit_is_recovered(name):
     result = session.solve(y, head=1)
     assert result.diagnostics.relative_residual <= 1e-6
     assert result.diagnostics.eta == pytest.approx(1.0, abs=1e-7)  # ridge shrinkage ~1e-12 lambda_1/lambda_k
-    edited = apply_last_layer_update(model, 1, result.delta)
+    edited = edited_copy(model, 1, result.delta)
     change = evaluate_sdf(edited, X) - evaluate_sdf(model, X)
     np.testing.assert_allclose(change[:, 1], y, atol=1e-5)
     np.testing.assert_array_equal(change[:, 0], 0.0)
@@ -37,7 +37,7 @@ def test_a_deepsdf_latent_is_held_fixed_through_an_edit():
     session = EditSession(model, X)
     result = session.solve(np.full(len(X), -0.05), head=0)  # an offset: in span through the bias
     assert result.diagnostics.relative_residual <= 1e-6
-    edited = apply_last_layer_update(model, 0, result.delta)
+    edited = edited_copy(model, 0, result.delta)
     assert torch.equal(edited.latent, model.latent)
     for a, b in zip(edited.layers.parameters(), model.layers.parameters(), strict=True):
         assert torch.equal(a, b)

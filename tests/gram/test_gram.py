@@ -3,8 +3,8 @@ import pytest
 import torch
 from torch import nn
 
-from genie_inr.gram import feature_matrix, gram_matrix, head_parameters, sampled_gram, trunk_fingerprint
-from genie_inr.model import Siren, SirenConfig
+from genie_inr.gram import feature_matrix, gram_operator, sampled_gram
+from genie_inr.model import Siren, SirenConfig, head_parameters, trunk_fingerprint
 from genie_inr.sampling import Volumetric, sample_points
 from genie_inr.shapes import make_shape
 
@@ -31,7 +31,7 @@ def siren():
 
 def test_gram_of_orthonormal_features_is_the_identity():
     Q, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(500, 3)))
-    gram = gram_matrix(IdentityFeatures(), Q, bias=False, chunk_size=64)
+    gram = gram_operator(IdentityFeatures(), Q, bias=False, chunk_size=64)
     np.testing.assert_allclose(gram.G, np.eye(3), atol=1e-7)  # float32 features
     assert gram.num_points == 500 and not gram.bias
 
@@ -40,10 +40,10 @@ def test_chunked_gram_equals_the_one_shot_gram(siren):
     X = np.random.default_rng(1).uniform(-1, 1, size=(5000, 3))
     H = feature_matrix(siren, X)
     one_shot = H.T @ H
-    chunked = gram_matrix(siren, X, chunk_size=97).G
+    chunked = gram_operator(siren, X, chunk_size=97).G
     assert np.max(np.abs(chunked - one_shot)) <= 1e-12 * np.max(np.abs(one_shot))
     assert np.array_equal(chunked, chunked.T)
-    normalized = gram_matrix(siren, X, normalize=True, chunk_size=1000)
+    normalized = gram_operator(siren, X, normalize=True, chunk_size=1000)
     np.testing.assert_allclose(normalized.G * 5000, one_shot, rtol=1e-12)
     np.testing.assert_allclose(normalized.unnormalized, one_shot, rtol=1e-12)
 
@@ -64,7 +64,7 @@ def test_sampled_gram_is_the_gram_of_its_chunked_points(siren):
     gram = sampled_gram(siren, shape, Volumetric(), 2500, seed=4, chunk_size=1000, progress=False)
     seeds = np.random.SeedSequence(4).spawn(3)
     X = np.concatenate([Volumetric().sample(shape, n, s) for n, s in zip((1000, 1000, 500), seeds, strict=True)])
-    np.testing.assert_allclose(gram.G, gram_matrix(siren, X).G, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(gram.G, gram_operator(siren, X).G, rtol=1e-12, atol=1e-12)
     again = sampled_gram(siren, shape, Volumetric(), 2500, seed=4, chunk_size=1000, progress=False)
     assert np.array_equal(gram.G, again.G)
     assert gram.seconds_features > 0 and gram.num_points == 2500
@@ -84,4 +84,4 @@ def test_trunk_fingerprint_ignores_the_last_layer(siren):
 def test_volumetric_points_reach_every_feature(siren):
     # With N >= D generic points, the Gram is positive definite.
     X = sample_points(make_shape("sphere"), Volumetric(), 2000, seed=0)
-    assert np.linalg.eigvalsh(gram_matrix(siren, X).G).min() > 0
+    assert np.linalg.eigvalsh(gram_operator(siren, X).G).min() > 0

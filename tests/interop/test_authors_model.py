@@ -9,8 +9,9 @@ import pytest
 import torch
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters, sampled_gram
+from genie_inr.gram import sampled_gram
 from genie_inr.interop import load_authors_model
+from genie_inr.model import head_parameters
 from genie_inr.modes import deformation_modes, explained_fraction
 from genie_inr.sampling import Volumetric
 from genie_inr.shapes import make_shape

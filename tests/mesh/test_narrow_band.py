@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import NarrowBandMesher, grid_features
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 
 R = 40
 

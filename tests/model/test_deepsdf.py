@@ -3,8 +3,8 @@ import pytest
 import torch
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_matrix, head_parameters
-from genie_inr.model import DeepSDF, DeepSDFConfig, WeightNormLinear, evaluate_sdf
+from genie_inr.gram import feature_matrix
+from genie_inr.model import DeepSDF, DeepSDFConfig, WeightNormLinear, evaluate_sdf, head_parameters
 
 
 def reference_features(model: DeepSDF, x: torch.Tensor) -> torch.Tensor:

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from genie_inr.gram import feature_matrix, head_parameters
-from genie_inr.model import ReluPE, ReluPEConfig, evaluate_sdf, positional_encoding
+from genie_inr.gram import feature_matrix
+from genie_inr.model import ReluPE, ReluPEConfig, evaluate_sdf, head_parameters, positional_encoding
 
 
 def reference_features(model: ReluPE, x: torch.Tensor) -> torch.Tensor:

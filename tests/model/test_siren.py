@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import Siren, SirenConfig, evaluate_sdf
+from genie_inr.model import Siren, SirenConfig, evaluate_sdf, head_parameters
 
 
 def reference_features(model: Siren, x: torch.Tensor) -> torch.Tensor:
@@ -54,10 +54,10 @@ def test_output_is_linear_in_the_features():
     x = torch.rand(50, 3)
     out = m(x)
     torch.testing.assert_close(out, m.features(x) @ m.final.weight.T + m.final.bias, rtol=0, atol=0)
-    w, b = m.head_weights(2)
-    torch.testing.assert_close(out[:, 2], m.features(x) @ w + b)
+    theta = torch.from_numpy(head_parameters(m, 2)).float()
+    torch.testing.assert_close(out[:, 2], m.features(x) @ theta[:-1] + theta[-1])
     with pytest.raises(GenieInputError, match="out of range"):
-        m.head_weights(3)
+        head_parameters(m, 3)
 
 
 def test_siren_initialization_bounds():

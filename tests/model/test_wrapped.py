@@ -3,12 +3,11 @@ import pytest
 import torch
 from torch import nn
 
-from genie_inr.edit import EditSession, apply_last_layer_update, mode_target
+from genie_inr.edit import EditSession, edited_copy, mode_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters, trunk_fingerprint
 from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import surface_distances
-from genie_inr.model import WrappedModel, evaluate_sdf, wrap
+from genie_inr.model import WrappedModel, evaluate_sdf, head_parameters, trunk_fingerprint, wrap
 from genie_inr.shapes import make_shape
 
 
@@ -52,7 +51,7 @@ def test_a_wrapped_sphere_meshes_measures_and_edits_in_closed_form():
     session = EditSession(model, X)
     result = session.solve(sphere.signed_distance(X) - session.head_output(0), head=0)
     assert result.diagnostics.relative_residual <= 1e-6
-    edited = apply_last_layer_update(model, 0, result.delta)
+    edited = edited_copy(model, 0, result.delta)
     np.testing.assert_allclose(head_parameters(edited, 0), [1.0, 0.0, 0.0, 0.0, -0.9], atol=1e-6)
     V2, F2 = extract_mesh(edited, resolution=48)
     assert surface_distances(sphere.V, sphere.F, V2, F2, n=5000).chamfer < 0.01
@@ -69,7 +68,7 @@ def test_an_in_span_edit_of_a_wrapped_mlp_is_recovered():
     y = mode_target(session.H, session.modes, {0: 0.01, 2: -0.02, 5: 0.005})
     result = session.solve(y, head=1)
     assert result.diagnostics.relative_residual <= 1e-6
-    edited = apply_last_layer_update(model, 1, result.delta)
+    edited = edited_copy(model, 1, result.delta)
     change = evaluate_sdf(edited, X) - evaluate_sdf(model, X)
     np.testing.assert_allclose(change[:, 1], y, atol=1e-5)
     np.testing.assert_array_equal(change[:, 0], 0.0)  # the other head is bit-identical

@@ -57,14 +57,14 @@ def test_subspace_similarity_known_cases():
 def test_mode_field_is_the_feature_combination():
     import torch
 
-    from genie_inr.gram import feature_matrix, gram_matrix
+    from genie_inr.gram import feature_matrix, gram_operator
     from genie_inr.model import Siren, SirenConfig
     from genie_inr.modes import mode_field
 
     torch.manual_seed(0)
     model = Siren(SirenConfig(hidden_dim=16, hidden_layers=3, skip_in=(2,)))
     X = np.random.default_rng(5).uniform(-1, 1, size=(800, 3))
-    modes = deformation_modes(gram_matrix(model, X))
+    modes = deformation_modes(gram_operator(model, X))
     field = mode_field(model, modes, 2, X)
     np.testing.assert_allclose(field, feature_matrix(model, X) @ modes.vectors[:, 2], rtol=0, atol=0)
     assert float(field @ field) == pytest.approx(modes.eigenvalues[2], rel=1e-9)  # ||H v_k||^2 = lambda_k

@@ -3,9 +3,9 @@ import pytest
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import NarrowBandMesher
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.shapes import load_mesh, save_mesh
 from genie_inr.view import EditorServer, ShapeEditor
 

@@ -19,11 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import last_layer
-from genie_inr.model import model_device
+from genie_inr.model import EditableModel, last_layer, model_device
 
 #: The paper's number of Adam steps for every gradient baseline.
 DEFAULT_STEPS = 400
@@ -44,7 +42,7 @@ class LastLayerFit:
 class NetworkFit:
     """A fine-tuned copy of the model and its final objective."""
 
-    model: nn.Module
+    model: EditableModel
     final_loss: float
     learning_rate: float
 
@@ -102,7 +100,7 @@ def fine_tune_last_layer(
 
 
 def fine_tune_last_layer_loop(
-    model: nn.Module,
+    model: EditableModel,
     X: ArrayLike,
     z: ArrayLike,
     learning_rate: float,
@@ -132,18 +130,18 @@ def fine_tune_last_layer_loop(
     for _ in range(steps):
         optimizer.zero_grad(set_to_none=True)
         with torch.no_grad():
-            h = model.features(x)  # type: ignore[operator]
+            h = model.features(x)
         loss = torch.mean((h @ w + b - t) ** 2)
         loss.backward()
         optimizer.step()
     with torch.no_grad():
-        final_loss = float(torch.mean((model.features(x) @ w + b - t) ** 2))  # type: ignore[operator]
+        final_loss = float(torch.mean((model.features(x) @ w + b - t) ** 2))
         delta = torch.cat([w - w0, (b - b0).reshape(1)])
     return LastLayerFit(delta.double().cpu().numpy(), final_loss, learning_rate)
 
 
 def fine_tune_all_parameters(
-    model: nn.Module,
+    model: EditableModel,
     X: ArrayLike,
     z: ArrayLike,
     learning_rate: float,

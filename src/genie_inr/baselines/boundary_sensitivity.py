@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.baselines.surface_points import SurfacePoints, zero_level_set_points
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
+from genie_inr.model import EditableModel
 
 #: The authors' default Tikhonov weight (their ``lmbd``), multiplying the identity in the stacked system.
 DEFAULT_TIKHONOV = 2.0
@@ -56,7 +56,7 @@ class BoundaryTarget:
 
 
 def boundary_target(
-    model: nn.Module,
+    model: EditableModel,
     target_sdf: SDFFunction,
     X: ArrayLike,
     num_points: int,

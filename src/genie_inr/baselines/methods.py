@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.baselines.adam_fine_tuning import (
     DEFAULT_STEPS,
@@ -37,10 +36,9 @@ from genie_inr.baselines.boundary_sensitivity import (
     boundary_sensitivity_update,
     boundary_target,
 )
-from genie_inr.edit import DEFAULT_RIDGE, EditSession
+from genie_inr.edit import DEFAULT_RIDGE, EditSession, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
-from genie_inr.model import model_device
+from genie_inr.model import EditableModel, head_parameters, model_device
 
 EDIT_METHODS = ("genie", "bs-last", "gd-sdf-last", "gd-sdf-last-cached", "gd-bs-last", "gd-bs-all")
 #: The paper's names of the methods, for tables (and ours for the cached variant).
@@ -83,7 +81,7 @@ class EditOutcome:
     method: str
     theta: NDArray[np.float64] | None
     """(D + 1,) the head's new [w; b] (last-layer methods), else None."""
-    model: nn.Module | None
+    model: EditableModel | None
     """The fine-tuned network (``gd-bs-all``), else None."""
     final_loss: float | None
     """The gradient methods' final objective, else None."""
@@ -92,17 +90,17 @@ class EditOutcome:
     """M actually used by the boundary-sensitivity methods, else None."""
 
 
-def _device_features(model: nn.Module, X: NDArray[np.float64]) -> torch.Tensor:
+def _device_features(model: EditableModel, X: NDArray[np.float64]) -> torch.Tensor:
     """Return [h(X); 1] (n, D + 1) as float32 on the model's device (no host round trip)."""
     device = model_device(model)
     with torch.no_grad():
-        h = model.features(torch.from_numpy(np.asarray(X, dtype=np.float32)).to(device))  # type: ignore[operator]
+        h = model.features(torch.from_numpy(np.asarray(X, dtype=np.float32)).to(device))
     return torch.cat([h, torch.ones(len(h), 1, dtype=h.dtype, device=device)], dim=1)
 
 
 def edit_with_method(
     method: str,
-    model: nn.Module,
+    model: EditableModel,
     X: ArrayLike,
     target_values: ArrayLike,
     target_sdf: SDFFunction,
@@ -122,6 +120,7 @@ def edit_with_method(
     """
     if method not in EDIT_METHODS:
         raise GenieInputError(f"unknown method '{method}': use one of {', '.join(EDIT_METHODS)}")
+    lr = 0.0 if learning_rate is None else float(learning_rate)
     if method in GRADIENT_METHODS and learning_rate is None:
         raise GenieInputError(f"method '{method}' needs a learning rate")
     P = np.asarray(X, dtype=np.float64)
@@ -132,16 +131,16 @@ def edit_with_method(
     theta = head_parameters(model, head)
     if method == "genie":
         session = EditSession(model, P, ridge=settings.ridge)
-        edit = session.solve(values - session.head_output(head), head=head)
+        edit = session.solve(shape_target(values, P, session.head_output(head)), head=head)
         return EditOutcome(method, theta + edit.delta, None, None, None, None)
     if method == "gd-sdf-last":
-        fit = fine_tune_last_layer_loop(model, P, values, learning_rate, head, settings.steps)  # type: ignore[arg-type]
+        fit = fine_tune_last_layer_loop(model, P, values, lr, head, settings.steps)
         return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, None)
     if method == "gd-sdf-last-cached":
         H = _device_features(model, P)
         t = torch.from_numpy(theta.astype(np.float32)).to(H.device)
         y = torch.from_numpy(values.astype(np.float32)).to(H.device) - H @ t
-        fit = fine_tune_last_layer(H, y, learning_rate, settings.steps)  # type: ignore[arg-type]
+        fit = fine_tune_last_layer(H, y, lr, settings.steps)
         return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, None)
     target = boundary_target(model, target_sdf, P, settings.surface_points, head=head, seed=settings.seed)
     M = len(target.displacement)
@@ -150,7 +149,7 @@ def edit_with_method(
         return EditOutcome(method, theta + delta, None, None, None, M)
     z = target.surface.values + target.sdf_change
     if method == "gd-bs-last":
-        fit = fine_tune_last_layer_loop(model, target.surface.points, z, learning_rate, head, settings.steps)  # type: ignore[arg-type]
+        fit = fine_tune_last_layer_loop(model, target.surface.points, z, lr, head, settings.steps)
         return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, M)
-    net = fine_tune_all_parameters(model, target.surface.points, z, learning_rate, head, settings.steps)  # type: ignore[arg-type]
+    net = fine_tune_all_parameters(model, target.surface.points, z, lr, head, settings.steps)
     return EditOutcome(method, None, net.model, net.final_loss, learning_rate, M)

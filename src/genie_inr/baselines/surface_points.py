@@ -13,10 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import model_device
+from genie_inr.model import EditableModel, model_device
 
 
 @dataclass(frozen=True)
@@ -37,7 +36,7 @@ class SurfacePoints:
 
 
 def sdf_and_gradient(
-    model: nn.Module, X: ArrayLike, head: int = 0, batch_size: int = 32768
+    model: EditableModel, X: ArrayLike, head: int = 0, batch_size: int = 32768
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return head ``head``'s SDF (n,) and its spatial gradient (n, 3) at points X (n, 3), by autograd."""
     P = np.asarray(X, dtype=np.float32)
@@ -54,7 +53,7 @@ def sdf_and_gradient(
 
 
 def zero_level_set_points(
-    model: nn.Module,
+    model: EditableModel,
     X: ArrayLike,
     num_points: int,
     head: int = 0,

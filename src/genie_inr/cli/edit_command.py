@@ -18,16 +18,19 @@ from genie_inr.edit import (
     RIDGE_SCALES,
     SOLVE_METHODS,
     EditSession,
-    apply_last_layer_update,
     blend_parameters,
+    blend_target,
     check_raw_target,
+    edited_copy,
     mode_target,
     parse_blend,
     parse_mode_coefficients,
+    shape_target,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_dim, head_parameters
+from genie_inr.gram import feature_dim
 from genie_inr.io import check_output_path, write_json
+from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_index
 from genie_inr.sampling import sample_points
 from genie_inr.shapes import make_shape
@@ -104,14 +107,14 @@ def run(args: argparse.Namespace) -> None:
         described = f"modes {args.modes}"
     elif target_shape is not None:
         sdf_target = target_shape.signed_distance(X)
-        y = sdf_target - session.head_output(args.head)
+        y = shape_target(sdf_target, X, session.head_output(args.head))
         if base is not None:
-            y_def = sdf_target - base.signed_distance(X)
+            y_def = shape_target(sdf_target, X, base.signed_distance(X))
         described = f"mesh {args.target}"
     elif weights is not None:
         params = np.stack([head_parameters(model, h, True) for h in range(K)])
         full = np.concatenate([session.H[:, : feature_dim(model, bias=False)], np.ones((len(X), 1))], axis=1)
-        y = full @ (blend_parameters(params, weights) - params[args.head])
+        y = blend_target(full, params, weights, args.head)
         described = f"blend {args.blend}"
     else:
         assert raw_y is not None
@@ -119,7 +122,7 @@ def run(args: argparse.Namespace) -> None:
         described = f"raw y from {args.y}"
     result = session.solve(y, args.head, y_def)
     d = result.diagnostics
-    edited = apply_last_layer_update(model, args.head, result.delta, args.bias)
+    edited = edited_copy(model, args.head, result.delta, args.bias)
     record = {
         "head": args.head,
         "target": described,

@@ -7,9 +7,9 @@ import time
 
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, extract_mesh
+from genie_inr.model import head_parameters
 from genie_inr.shapes import save_mesh
 
 

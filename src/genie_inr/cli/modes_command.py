@@ -9,9 +9,11 @@ import time
 from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.gram import feature_dim, head_parameters, sampled_gram
+from genie_inr.edit import mode_parameters
+from genie_inr.gram import feature_dim, sampled_gram
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import grid_features
+from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
 from genie_inr.render import render_meshes
 
@@ -110,6 +112,6 @@ def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) ->
     meshes = [grid.mesh(theta)]
     titles = [f"head {args.head}"]
     for k in indices:
-        meshes.append(grid.mesh(theta + args.amplitude / modes.mode_rms(k) * modes.vectors[:, k]))
+        meshes.append(grid.mesh(theta + mode_parameters(modes, {k: args.amplitude})))
         titles.append(f"mode {k} (+{args.amplitude:g})")
     render_meshes(meshes, args.render, titles=titles, panel_size=400, up=args.up)

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.edit import EditDiagnostics, EditSession, mode_target
-from genie_inr.gram import head_parameters
+from genie_inr.edit import EditDiagnostics, EditSession, mode_parameters, mode_target, shape_target
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
@@ -62,9 +62,7 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
 
     mode_meshes = [base_mesh]
     for k in range(3):
-        mode_meshes.append(
-            grid.mesh(theta + MODE_PICTURE_AMPLITUDE / session.modes.mode_rms(k) * session.modes.vectors[:, k])
-        )
+        mode_meshes.append(grid.mesh(theta + mode_parameters(session.modes, {k: MODE_PICTURE_AMPLITUDE})))
     modes_picture = render_meshes(
         mode_meshes,
         out / "modes.png",
@@ -75,7 +73,7 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
 
     # In span: the target is itself a combination of modes, so one solve recovers it.
     y = mode_target(session.H, session.modes, IN_SPAN_MODES)
-    target_theta = theta + _mode_combination(session, IN_SPAN_MODES)
+    target_theta = theta + mode_parameters(session.modes, IN_SPAN_MODES)
     in_span = session.solve(y, head=0)
     target_mesh = grid.mesh(target_theta)
     edit_mesh = grid.mesh(theta + in_span.delta)
@@ -99,7 +97,9 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
     squeeze_session = EditSession(model, Xs)
     sdf_target = target.signed_distance(Xs)
     squeeze = squeeze_session.solve(
-        sdf_target - squeeze_session.head_output(0), head=0, y_deformation=sdf_target - scan.signed_distance(Xs)
+        shape_target(sdf_target, Xs, squeeze_session.head_output(0)),
+        head=0,
+        y_deformation=shape_target(sdf_target, Xs, scan.signed_distance(Xs)),
     )
     squeeze_mesh = grid.mesh(theta + squeeze.delta)
     closed_target = squeezed(make_shape("bunny-closed"), SQUEEZE)
@@ -128,8 +128,3 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
         unedited_distances,
         seconds_grid,
     )
-
-
-def _mode_combination(session: EditSession, coefficients: dict[int, float]) -> np.ndarray:
-    modes = session.modes
-    return sum((a / modes.mode_rms(k) * modes.vectors[:, k] for k, a in coefficients.items()), np.zeros(modes.dim))

@@ -7,21 +7,21 @@ H^T y, a back-substitution and H dtheta for the diagnostics.
 
 from __future__ import annotations
 
-import copy
 import logging
 import time
+import warnings
 from dataclasses import asdict, dataclass
 from typing import TypeVar
 
 import numpy as np
-import torch
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
 from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RidgeSolver
 from genie_inr.edit.targets import check_raw_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import GramOperator, feature_dim, feature_matrix, head_parameters, last_layer
+from genie_inr.gram import GramOperator, feature_dim, feature_matrix
+from genie_inr.model import EditableModel, head_parameters, last_layer, with_head_parameters
 from genie_inr.modes import DeformationModes, deformation_modes
 
 log = logging.getLogger(__name__)
@@ -138,7 +138,7 @@ class EditSession:
 
     def __init__(
         self,
-        model: nn.Module,
+        model: EditableModel,
         X: ArrayLike,
         bias: bool = True,
         ridge: float = DEFAULT_RIDGE,
@@ -248,28 +248,24 @@ class EditSession:
 ModelT = TypeVar("ModelT", bound=nn.Module)
 
 
-def apply_last_layer_update(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -> ModelT:
-    """Return a copy of ``model`` whose head ``head`` has parameters theta + delta.
+def edited_copy(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -> ModelT:
+    """Return a copy of ``model`` whose head ``head`` has parameters theta + delta (the edit applied).
 
     The sum is formed in float64 and rounded once to the layer's dtype. Every other head, and
-    the whole trunk, is copied bit for bit.
+    the whole trunk, is copied bit for bit; ``model`` itself is not changed.
     """
     d = np.asarray(delta, dtype=np.float64)
-    final = last_layer(model)
-    D = final.in_features
-    if d.shape != (D + (1 if bias else 0),):
-        raise GenieInputError(f"update has {d.size} entries, expected {D + (1 if bias else 0)}")
-    if not 0 <= head < final.out_features:
-        raise GenieInputError(
-            f"head {head} out of range: the model has {final.out_features} heads (0..{final.out_features - 1})"
-        )
-    edited = copy.deepcopy(model)
-    edited_final = last_layer(edited)
-    with torch.no_grad():
-        w = edited_final.weight
-        new_w = w[head].double().cpu().numpy() + d[:D]
-        w[head] = torch.from_numpy(new_w).to(dtype=w.dtype, device=w.device)
-        if bias:
-            b = edited_final.bias
-            b[head] = float(b[head].double().item() + d[D])
-    return edited
+    expected = last_layer(model).in_features + (1 if bias else 0)
+    if d.shape != (expected,):
+        raise GenieInputError(f"update has {d.size} entries, expected {expected}")
+    return with_head_parameters(model, head, head_parameters(model, head, bias) + d, bias)
+
+
+def apply_last_layer_update(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -> ModelT:
+    """Deprecated name of :func:`edited_copy` (it returns a copy; nothing is applied in place)."""
+    warnings.warn(
+        "apply_last_layer_update is deprecated and will be removed in 0.3: use genie_inr.edited_copy",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return edited_copy(model, head, delta, bias)

@@ -1,15 +1,20 @@
 """Edit targets, each turned into y: the wanted change of one head's SDF at the sample points.
 
-- modes: y = sum_k a_k (H v_k) / rms(H v_k), so each amplitude a_k is in SDF units (the rms of
-  that mode's change over the samples), not in raw eigenvector units;
-- mesh: y = sdf_target(x) - f(x), the target's SDF in the model's normalized frame minus the
-  head's current SDF;
-- blend: y = sum_j w_j f_j(x) - f(x), any real weights over the model's heads
-  (interpolation, extrapolation);
-- raw: y given directly.
+Every target kind has one builder here, and everything else (CLI, editor, studies, demo) calls it:
+
+- modes (:func:`mode_parameters`, :func:`mode_target`): dtheta = sum_k a_k v_k / rms_k and
+  y = H dtheta, so each amplitude a_k is in SDF units (the rms of that mode's change over the
+  samples), not in raw eigenvector units;
+- shape (:func:`shape_target`): y = sdf_target(x) - f(x), the target's SDF in the model's
+  normalized frame minus the head's current SDF;
+- blend (:func:`blend_parameters`, :func:`blend_target`): y = sum_j w_j f_j(x) - f(x), any real
+  weights over the model's heads (interpolation, extrapolation);
+- raw (:func:`check_raw_target`): y given directly.
 """
 
 from __future__ import annotations
+
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -46,18 +51,56 @@ def _parse_pairs(text: str, sep: str, usage: str) -> dict[int, float]:
     return pairs
 
 
-def mode_target(H: NDArray[np.float64], modes: DeformationModes, coefficients: dict[int, float]) -> NDArray[np.float64]:
-    """Return y (N,) = sum_k a_k H v_k / rms_k for {k: a_k}; in span by construction."""
-    if not coefficients:
+class SignedDistanceField(Protocol):
+    """Anything with a signed distance (a :class:`~genie_inr.shapes.Shape`, say)."""
+
+    def signed_distance(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Return the signed distance at points X (N, 3), negative inside."""
+        ...
+
+
+def mode_parameters(modes: DeformationModes, amplitudes: dict[int, float]) -> NDArray[np.float64]:
+    """Return dtheta (D,) = sum_k a_k v_k / rms_k for mode amplitudes {k: a_k} in SDF units.
+
+    rms_k = sqrt(lambda_k / N) is the rms over the samples of mode k's SDF change H v_k, so
+    amplitude a_k changes the SDF by a_k in rms. A mode with eigenvalue 0 changes nothing on
+    the samples and is refused.
+
+    Examples
+    --------
+    >>> from genie_inr.gram import GramOperator
+    >>> from genie_inr.modes import deformation_modes
+    >>> modes = deformation_modes(GramOperator(np.diag([400.0, 100.0]), 100, False, False, 0.0, 0.0))
+    >>> mode_parameters(modes, {0: 0.5, 1: 1.0}).round(12).tolist()  # rms 2 and 1
+    [0.25, 1.0]
+    """
+    if not amplitudes:
         raise GenieInputError("no mode coefficients given")
     theta = np.zeros(modes.dim)
-    for k, a in coefficients.items():
+    for k, a in amplitudes.items():
         check_mode_index(k, modes.dim)
         rms = modes.mode_rms(k)
         if rms <= 0.0:
             raise GenieInputError(f"mode {k} has eigenvalue 0: it does not change the SDF on these samples")
         theta += a / rms * modes.vectors[:, k]
-    return H @ theta
+    return theta
+
+
+def mode_target(H: NDArray[np.float64], modes: DeformationModes, amplitudes: dict[int, float]) -> NDArray[np.float64]:
+    """Return y (N,) = H :func:`mode_parameters` for {k: a_k}; in span by construction."""
+    return H @ mode_parameters(modes, amplitudes)
+
+
+def shape_target(target: SignedDistanceField | ArrayLike, X: ArrayLike, current: ArrayLike) -> NDArray[np.float64]:
+    """Return y (N,) = sdf_target(X) - current: the change that takes the head's SDF ``current`` to the target's.
+
+    ``target`` is a shape (anything with ``signed_distance``, in the model's normalized frame) or
+    its signed distance already evaluated at X (N,). ``current`` is the head's SDF at X (N,),
+    for example :meth:`EditSession.head_output`.
+    """
+    values = target.signed_distance(X) if hasattr(target, "signed_distance") else target
+    f = np.asarray(current, dtype=np.float64)
+    return check_raw_target(np.asarray(values, dtype=np.float64) - f, len(f))
 
 
 def blend_parameters(head_params: NDArray[np.float64], weights: dict[int, float]) -> NDArray[np.float64]:
@@ -69,6 +112,16 @@ def blend_parameters(head_params: NDArray[np.float64], weights: dict[int, float]
         if not 0 <= j < K:
             raise GenieInputError(f"blend names head {j}, but the model has {K} heads (0..{K - 1})")
     return sum((w * head_params[j] for j, w in weights.items()), np.zeros(head_params.shape[1]))
+
+
+def blend_target(
+    H: NDArray[np.float64], head_params: NDArray[np.float64], weights: dict[int, float], head: int
+) -> NDArray[np.float64]:
+    """Return y (N,) = H (sum_j w_j theta_j - theta_head): the change that takes head ``head`` to the blend.
+
+    ``H`` (N, P) holds the features whose columns match the head parameters ``head_params`` (K, P).
+    """
+    return H @ (blend_parameters(head_params, weights) - head_params[head])
 
 
 def check_raw_target(y: ArrayLike, num_points: int) -> NDArray[np.float64]:

@@ -4,11 +4,8 @@ from genie_inr.gram.features import (
     DEFAULT_CHUNK,
     feature_dim,
     feature_matrix,
-    head_parameters,
-    last_layer,
-    trunk_fingerprint,
 )
-from genie_inr.gram.operator import GramOperator, accumulate_gram, gram_matrix
+from genie_inr.gram.operator import GramOperator, accumulate_gram, gram_matrix, gram_operator
 from genie_inr.gram.sampled import sampled_gram
 
 __all__ = [
@@ -18,8 +15,6 @@ __all__ = [
     "feature_dim",
     "feature_matrix",
     "gram_matrix",
-    "head_parameters",
-    "last_layer",
+    "gram_operator",
     "sampled_gram",
-    "trunk_fingerprint",
 ]

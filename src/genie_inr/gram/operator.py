@@ -8,15 +8,16 @@ empirical covariance E[h h^T] of Eq. (4).
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 from tqdm.auto import tqdm
 
 from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix
+from genie_inr.model import EditableModel
 
 
 @dataclass(frozen=True)
@@ -47,8 +48,8 @@ class GramOperator:
         return self.G * self.num_points if self.normalized else self.G
 
 
-def gram_matrix(
-    model: nn.Module, X: ArrayLike, bias: bool = True, normalize: bool = False, chunk_size: int = DEFAULT_CHUNK
+def gram_operator(
+    model: EditableModel, X: ArrayLike, bias: bool = True, normalize: bool = False, chunk_size: int = DEFAULT_CHUNK
 ) -> GramOperator:
     """Return the Gram operator of ``model``'s features at points X (N, 3), chunk by chunk.
 
@@ -57,7 +58,7 @@ def gram_matrix(
     >>> import torch
     >>> from genie_inr.model import Siren, SirenConfig
     >>> m = Siren(SirenConfig(hidden_dim=8, hidden_layers=2, skip_in=()))
-    >>> gram_matrix(m, np.zeros((10, 3))).G.shape
+    >>> gram_operator(m, np.zeros((10, 3))).G.shape
     (9, 9)
     """
     P = np.asarray(X, dtype=np.float64)
@@ -67,7 +68,7 @@ def gram_matrix(
 
 
 def accumulate_gram(
-    model: nn.Module,
+    model: EditableModel,
     chunk_points: Callable[[int], NDArray[np.float64]],
     num_points: int,
     bias: bool = True,
@@ -95,3 +96,13 @@ def accumulate_gram(
     if normalize:
         G /= num_points
     return GramOperator(G, num_points, bias, normalize, t_features, t_gram)
+
+
+def gram_matrix(
+    model: EditableModel, X: ArrayLike, bias: bool = True, normalize: bool = False, chunk_size: int = DEFAULT_CHUNK
+) -> GramOperator:
+    """Deprecated name of :func:`gram_operator` (it returns a :class:`GramOperator`, not a matrix)."""
+    warnings.warn(
+        "gram_matrix is deprecated and will be removed in 0.3: use genie_inr.gram_operator", DeprecationWarning, 2
+    )
+    return gram_operator(model, X, bias, normalize, chunk_size)

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-from torch import nn
 
 from genie_inr.gram.features import DEFAULT_CHUNK
 from genie_inr.gram.operator import GramOperator, accumulate_gram
+from genie_inr.model import EditableModel
 from genie_inr.sampling import Distribution
 from genie_inr.shapes import Shape
 
 
 def sampled_gram(
-    model: nn.Module,
+    model: EditableModel,
     shape: Shape,
     distribution: Distribution,
     num_points: int,

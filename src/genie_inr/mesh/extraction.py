@@ -7,10 +7,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 from skimage import measure
-from torch import nn
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import evaluate_sdf
+from genie_inr.model import EditableModel, evaluate_sdf
 
 MIN_RESOLUTION = 8
 GRID_LOW, GRID_HIGH = -1.0, 1.0
@@ -51,7 +50,7 @@ def extract_field_mesh(
 
 
 def extract_mesh(
-    model: nn.Module, resolution: int = 256, head: int = 0, batch_size: int = 65536
+    model: EditableModel, resolution: int = 256, head: int = 0, batch_size: int = 65536
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Return (V, F) of head ``head``'s zero level set, in the normalized frame.
 

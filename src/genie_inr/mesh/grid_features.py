@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix
 from genie_inr.mesh.extraction import MIN_RESOLUTION, grid_points, marching_cubes_mesh
+from genie_inr.model import EditableModel
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class GridFeatures:
         return marching_cubes_mesh(self.field(theta))
 
 
-def grid_features(model: nn.Module, resolution: int = 96, bias: bool = True) -> GridFeatures:
+def grid_features(model: EditableModel, resolution: int = 96, bias: bool = True) -> GridFeatures:
     """Evaluate and store the model's features on the resolution^3 grid (R^3 x (D + 1) x 4 bytes)."""
     if resolution < MIN_RESOLUTION:
         raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")

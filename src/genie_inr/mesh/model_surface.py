@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from torch import nn
-
 from genie_inr.mesh.extraction import extract_mesh
+from genie_inr.model import EditableModel
 from genie_inr.shapes import Shape
 
 SURFACE_RESOLUTION = 128
 
 
-def model_surface_shape(model: nn.Module, head: int = 0, resolution: int = SURFACE_RESOLUTION) -> Shape:
+def model_surface_shape(model: EditableModel, head: int = 0, resolution: int = SURFACE_RESOLUTION) -> Shape:
     """Return head ``head``'s zero level set (marching cubes at ``resolution``) as a mesh shape.
 
     Its ``signed_distance`` is the distance to that mesh, so surface and band distributions can be

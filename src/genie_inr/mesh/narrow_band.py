@@ -30,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from skimage import measure
-from torch import nn
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
+from genie_inr.model import EditableModel
 
 log = logging.getLogger(__name__)
 
@@ -92,7 +92,7 @@ class NarrowBandMesher:
     Examples
     --------
     >>> import genie_inr as gi
-    >>> from genie_inr.gram import head_parameters
+    >>> from genie_inr.model import head_parameters
     >>> from genie_inr.mesh.narrow_band import NarrowBandMesher
     >>> from genie_inr.demo import bundled_bunny_checkpoint
     >>> model = gi.load_checkpoint(bundled_bunny_checkpoint()).model
@@ -104,7 +104,7 @@ class NarrowBandMesher:
 
     def __init__(
         self,
-        model: nn.Module,
+        model: EditableModel,
         resolution: int = 256,
         bias: bool = True,
         block: int = 4,

@@ -10,6 +10,14 @@ from genie_inr.model.architectures import (
 )
 from genie_inr.model.deepsdf import DeepSDF, DeepSDFConfig, WeightNormLinear
 from genie_inr.model.evaluation import evaluate_sdf, model_device
+from genie_inr.model.last_layer import (
+    EditableModel,
+    check_head,
+    head_parameters,
+    last_layer,
+    trunk_fingerprint,
+    with_head_parameters,
+)
 from genie_inr.model.last_layer_model import LastLayerModel
 from genie_inr.model.relu_pe import ReluPE, ReluPEConfig, positional_encoding
 from genie_inr.model.siren import SineLayer, Siren, SirenConfig
@@ -17,9 +25,11 @@ from genie_inr.model.wrapped import WrappedModel, wrap
 
 __all__ = [
     "ARCHITECTURES",
+    "AnyModel",
     "ArchitectureConfig",
     "DeepSDF",
     "DeepSDFConfig",
+    "EditableModel",
     "LastLayerModel",
     "ReluPE",
     "ReluPEConfig",
@@ -31,9 +41,14 @@ __all__ = [
     "architecture_config",
     "architecture_from_dict",
     "build_model",
+    "check_head",
     "evaluate_sdf",
+    "head_parameters",
+    "last_layer",
     "model_device",
     "parameter_count",
     "positional_encoding",
+    "trunk_fingerprint",
+    "with_head_parameters",
     "wrap",
 ]

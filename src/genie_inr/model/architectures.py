@@ -34,7 +34,7 @@ def architecture_config(name: str, **fields: object) -> ArchitectureConfig:
     _check_name(name)
     cls = ARCHITECTURES[name][0]
     try:
-        return cls(**{k: v for k, v in fields.items() if v is not None})  # type: ignore[no-any-return]
+        return cls(**{k: v for k, v in fields.items() if v is not None})
     except (TypeError, ValueError) as exc:
         raise GenieInputError(f"bad {name} architecture: {exc}") from exc
 
@@ -43,7 +43,7 @@ def architecture_from_dict(data: dict[str, object]) -> ArchitectureConfig:
     """Return the config described by ``data`` (``config.to_dict()``); no name means siren."""
     name = str(data.get("name", SirenConfig.name))
     _check_name(name)
-    return ARCHITECTURES[name][0].from_dict(data)  # type: ignore[no-any-return, attr-defined]
+    return ARCHITECTURES[name][0].from_dict(data)  # type: ignore[attr-defined]
 
 
 def build_model(config: ArchitectureConfig) -> LastLayerModel:
@@ -52,7 +52,7 @@ def build_model(config: ArchitectureConfig) -> LastLayerModel:
     config_cls, model_cls = ARCHITECTURES[config.name]
     if not isinstance(config, config_cls):
         raise GenieInputError(f"config of type {type(config).__name__} does not match architecture '{config.name}'")
-    return model_cls(config)  # type: ignore[call-arg]
+    return model_cls(config)
 
 
 def parameter_count(model: LastLayerModel) -> int:

@@ -83,7 +83,7 @@ class DeepSDFConfig:
         """Inverse of :meth:`to_dict`."""
         d = {k: v for k, v in data.items() if k != "name"}
         if d.get("skip_in") is not None:
-            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[call-overload, arg-type]
+            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[arg-type]
         return DeepSDFConfig(**d)  # type: ignore[arg-type]
 
 

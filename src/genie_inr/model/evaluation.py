@@ -7,14 +7,16 @@ import torch
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
+from genie_inr.model.last_layer import EditableModel
 
-def model_device(model: nn.Module) -> torch.device:
+
+def model_device(model: nn.Module | EditableModel) -> torch.device:
     """Return the device the model's parameters live on."""
     return next(model.parameters()).device
 
 
 @torch.no_grad()
-def evaluate_sdf(model: nn.Module, X: ArrayLike, batch_size: int = 65536) -> NDArray[np.float64]:
+def evaluate_sdf(model: nn.Module | EditableModel, X: ArrayLike, batch_size: int = 65536) -> NDArray[np.float64]:
     """Return the model's output at points X (n, 3) as an (n, K) float64 array.
 
     Points go through the model in batches of ``batch_size`` on the model's device, so

@@ -12,10 +12,10 @@ a linear output layer becomes one with :func:`genie_inr.model.wrap`.
 
 from __future__ import annotations
 
+from typing import Protocol
+
 import torch
 from torch import nn
-
-from genie_inr.errors import GenieInputError
 
 
 class LastLayerModel(nn.Module):
@@ -40,27 +40,41 @@ class LastLayerModel(nn.Module):
         """Number of linear heads K."""
         return int(self.final.out_features)
 
-    def head_weights(self, head: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """Return head ``head``'s last-layer weight (D,) and bias (scalar)."""
-        if not 0 <= head < self.num_heads:
-            raise GenieInputError(
-                f"head {head} out of range: the model has {self.num_heads} heads (0..{self.num_heads - 1})"
-            )
-        return self.final.weight[head], self.final.bias[head]
+
+class MlpConfig(Protocol):
+    """The fields :func:`check_mlp_config` reads and fills (of :class:`ReluPEConfig` and :class:`DeepSDFConfig`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def in_dim(self) -> int: ...
+
+    @property
+    def hidden_dim(self) -> int: ...
+
+    @property
+    def hidden_layers(self) -> int: ...
+
+    @property
+    def out_dim(self) -> int: ...
+
+    @property
+    def skip_in(self) -> tuple[int, ...] | None: ...
 
 
-def check_mlp_config(config: object) -> None:
+def check_mlp_config(config: MlpConfig) -> None:
     """Fill a ReLU MLP config's default skip (the middle layer) and check its dimensions and skips.
 
     Shared by :class:`ReluPEConfig` and :class:`DeepSDFConfig`, frozen dataclasses with ``name``,
     ``in_dim``, ``hidden_dim``, ``hidden_layers``, ``out_dim`` and ``skip_in`` (None: the middle layer).
     """
     c = config
-    layers = c.hidden_layers  # type: ignore[attr-defined]
-    if c.skip_in is None:  # type: ignore[attr-defined]
+    layers = c.hidden_layers
+    if c.skip_in is None:
         object.__setattr__(c, "skip_in", (layers // 2,) if layers > 1 else ())
-    if min(layers, c.hidden_dim, c.out_dim, c.in_dim) < 1:  # type: ignore[attr-defined]
-        raise ValueError(f"{c.name} dimensions must be positive")  # type: ignore[attr-defined]
-    skips = tuple(c.skip_in or ())  # type: ignore[attr-defined]
+    if min(layers, c.hidden_dim, c.out_dim, c.in_dim) < 1:
+        raise ValueError(f"{c.name} dimensions must be positive")
+    skips = tuple(c.skip_in or ())
     if any(i <= 0 or i >= layers for i in skips):
         raise ValueError(f"skip indices must lie in 1..{layers - 1}, got {skips}")

@@ -71,7 +71,7 @@ class ReluPEConfig:
         """Inverse of :meth:`to_dict`."""
         d = {k: v for k, v in data.items() if k != "name"}
         if d.get("skip_in") is not None:
-            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[call-overload, arg-type]
+            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[arg-type]
         return ReluPEConfig(**d)  # type: ignore[arg-type]
 
 

@@ -35,7 +35,7 @@ class WrappedModel(LastLayerModel):
         self.model = model
         self.last_layer_name = last_layer_name
 
-    @property  # type: ignore[override]
+    @property
     def final(self) -> nn.Linear:  # type: ignore[override]
         """The wrapped module's output layer."""
         layer = self.model.get_submodule(self.last_layer_name)

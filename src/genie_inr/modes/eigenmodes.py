@@ -6,10 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from torch import nn
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import GramOperator, feature_matrix
+from genie_inr.model import EditableModel
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ def deformation_modes(gram: GramOperator) -> DeformationModes:
     return DeformationModes(lam, V, gram.num_points, gram.normalized, gram.bias)
 
 
-def mode_field(model: nn.Module, modes: DeformationModes, index: int, X: ArrayLike) -> NDArray[np.float64]:
+def mode_field(model: EditableModel, modes: DeformationModes, index: int, X: ArrayLike) -> NDArray[np.float64]:
     """Return the mode's field Delta f_k(x) = [h(x); 1]^T v_k (or h(x)^T v_k) at X (n, 3)."""
     check_mode_index(index, modes.dim)
     return feature_matrix(model, X, modes.bias) @ modes.vectors[:, index]

@@ -24,12 +24,18 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
-from genie_inr.edit import EditResult, EditSession, mode_target
+from genie_inr.edit import EditResult, EditSession, mode_parameters, mode_target, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
-from genie_inr.model import ARCHITECTURES, ArchitectureConfig, architecture_config, build_model, parameter_count
+from genie_inr.model import (
+    ARCHITECTURES,
+    ArchitectureConfig,
+    architecture_config,
+    build_model,
+    head_parameters,
+    parameter_count,
+)
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.training import FitConfig, fit_sdf
@@ -246,9 +252,7 @@ def run_architecture_study(
         edits = []
         modes = session.modes
         in_span = {
-            "modes 1,3,6": sum(
-                (a / modes.mode_rms(k) * modes.vectors[:, k] for k, a in IN_SPAN_MODES.items()), np.zeros(modes.dim)
-            ),
+            "modes 1,3,6": mode_parameters(modes, IN_SPAN_MODES),
             f"offset {OFFSET:g}": np.eye(modes.dim)[-1] * OFFSET,
         }
         for edit_name, delta_true in in_span.items():
@@ -264,8 +268,8 @@ def run_architecture_study(
             )
         f0 = session.head_output(0)
         for edit_name, _, target_ref in targets:
-            y_def = target_sdf[edit_name] - base_sdf
-            result = session.solve(target_sdf[edit_name] - f0, head=0, y_deformation=y_def)
+            y_def = shape_target(target_sdf[edit_name], X, base_sdf)
+            result = session.solve(shape_target(target_sdf[edit_name], X, f0), head=0, y_deformation=y_def)
             target_mesh = (target_ref.V, target_ref.F)
             edits.append(
                 _outcome(edit_name, False, result, grid.mesh(theta + result.delta), target_mesh, base_mesh, scale, seed)

@@ -26,12 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from genie_inr.edit import EditSession
+from genie_inr.edit import EditSession, shape_target
 from genie_inr.families import DEFAULT_AMPLITUDE, deformation_family, deformed_shape, family_training_shapes
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import GRID_HIGH, grid_features
 from genie_inr.metrics import surface_distances
-from genie_inr.model import LastLayerModel
+from genie_inr.model import LastLayerModel, head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.training import FitConfig, fit_sdf, preset_config
@@ -105,12 +104,12 @@ class ShapeResult:
     pictures: dict[str, str] = field(default_factory=dict)
 
 
-def _edit(model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, samples: int) -> tuple[EditRow, tuple]:  # type: ignore[no-untyped-def]
+def _edit(model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, samples: int) -> tuple[EditRow, tuple]:
     session = EditSession(model, X)
     sdf_t, sdf_b = target.signed_distance(X), base.signed_distance(X)
     full = session.solve(sdf_t, 0).diagnostics.eta
-    deformation = session.solve(sdf_t - sdf_b, 0).diagnostics.eta
-    residual = session.solve(sdf_t - session.head_output(0), 0)
+    deformation = session.solve(shape_target(sdf_t, X, sdf_b), 0).diagnostics.eta
+    residual = session.solve(shape_target(sdf_t, X, session.head_output(0)), 0)
     VE, FE = grid.mesh(head_parameters(model, 0) + residual.delta)
     d = surface_distances(target.V, target.F, VE, FE, n=samples)
     return EditRow(target.name, kind, full, deformation, residual.diagnostics.eta, d.hausdorff, d.chamfer), (VE, FE)

@@ -17,11 +17,11 @@ PAPER_TABLE2 = {
 }
 
 
-def _mean(rows, attr: str, kind: str = "trained") -> float:  # type: ignore[no-untyped-def]
+def _mean(rows, attr: str, kind: str = "trained") -> float:
     return float(np.mean([getattr(r, attr) for r in rows if r.kind == kind]))
 
 
-def _etas(rows, kind: str = "trained", full: bool = True) -> str:  # type: ignore[no-untyped-def]
+def _etas(rows, kind: str = "trained", full: bool = True) -> str:
     parts = [f"{_mean(rows, 'eta_full', kind):.5f}"] if full else []
     parts += [f"{_mean(rows, 'eta_deformation', kind):.3f}", f"{_mean(rows, 'eta_residual', kind):.3f}"]
     return " / ".join(parts)

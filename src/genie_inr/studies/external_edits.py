@@ -24,11 +24,11 @@ from torch import nn
 
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.demo import BUNNY_CAPTION
-from genie_inr.edit import EditSession, blend_parameters
-from genie_inr.gram import head_parameters
+from genie_inr.edit import EditSession, blend_parameters, shape_target
 from genie_inr.interop import load_authors_model
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
+from genie_inr.model import EditableModel, LastLayerModel, head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
@@ -121,7 +121,7 @@ class ExternalStudyResult:
         }
 
 
-def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: ExternalStudyResult) -> nn.Module:
+def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: ExternalStudyResult) -> LastLayerModel:
     fit_config = preset_config(config.preset, steps=config.fit_steps, num_points=config.fit_points, seed=config.seed)
     t0 = time.perf_counter()
     fit = fit_sdf(shapes, fit_config, progress=False)
@@ -138,7 +138,7 @@ def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: Ex
 class _Editor:
     """One model: edit session at fixed samples, grid features, and head 0's mesh."""
 
-    def __init__(self, model: nn.Module, base: Shape, config: ExternalStudyConfig) -> None:
+    def __init__(self, model: EditableModel, base: Shape, config: ExternalStudyConfig) -> None:
         X = sample_points(base, parse_distribution(EDIT_SAMPLING), config.edit_samples, config.seed)
         self.X = X
         self.session = EditSession(model, X)
@@ -149,7 +149,7 @@ class _Editor:
 
     def recover(self, target: Shape) -> tuple[tuple[np.ndarray, np.ndarray], float, float]:
         """Return the mesh of the one-shot edit from head 0 toward ``target``, its eta and solve time."""
-        y = target.signed_distance(self.X) - self.session.head_output(0)
+        y = shape_target(target, self.X, self.session.head_output(0))
         edit = self.session.solve(y, head=0)
         return self.grid.mesh(self.theta + edit.delta), edit.diagnostics.eta, edit.diagnostics.seconds_solve
 

@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.edit import EditDiagnostics, EditSession, apply_last_layer_update, mode_target
-from genie_inr.gram import head_parameters
+from genie_inr.edit import EditDiagnostics, EditSession, edited_copy, mode_parameters, mode_target
 from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
+from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import Volumetric, sample_points
 from genie_inr.shapes import make_shape
@@ -69,13 +69,10 @@ def run_in_span_study(
     for e in range(edits):
         coefficients = random_mode_combination(rng, modes_per_edit, min(max_mode, session.modes.dim), amplitude)
         y = mode_target(session.H, session.modes, coefficients)
-        target_theta = theta + sum(
-            (a / session.modes.mode_rms(k) * session.modes.vectors[:, k] for k, a in coefficients.items()),
-            np.zeros(session.modes.dim),
-        )
+        target_theta = theta + mode_parameters(session.modes, coefficients)
         target_mesh = grid.mesh(target_theta)
         result = session.solve(y, head)
-        edited = apply_last_layer_update(model, head, result.delta)
+        edited = edited_copy(model, head, result.delta)
         edit_mesh = extract_mesh(edited, resolution, head)
         distances = surface_distances(*target_mesh, *edit_mesh)
         results.append(InSpanEdit(coefficients, result.diagnostics, distances))

@@ -29,7 +29,6 @@ from typing import TypeVar
 
 import numpy as np
 import torch
-from torch import nn
 
 from genie_inr.baselines import (
     EDIT_METHODS,
@@ -40,12 +39,11 @@ from genie_inr.baselines import (
     MethodSettings,
     edit_with_method,
 )
-from genie_inr.edit import EditSession
+from genie_inr.edit import EditSession, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters
 from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
 from genie_inr.metrics import surface_distances
-from genie_inr.model import model_device
+from genie_inr.model import EditableModel, head_parameters, model_device
 from genie_inr.render import render_meshes
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape
@@ -211,7 +209,7 @@ class ModelTargets:
     """A model to edit and the target shapes it is edited toward."""
 
     name: str
-    model: nn.Module
+    model: EditableModel
     """The model (on the device the comparison runs on); never modified."""
     targets: list[Shape]
     """Target shapes in the model's normalized frame; their SDF is the ground truth."""
@@ -362,7 +360,7 @@ def _compare_group(
 
 
 def _genie_warm_row(
-    model: nn.Module,
+    model: EditableModel,
     X: np.ndarray,
     values: np.ndarray,
     settings: MethodSettings,
@@ -372,7 +370,7 @@ def _genie_warm_row(
 ) -> ComparisonRow:
     """GENIE with features, Gram and factorization cached: the solve alone (median of 5), same update."""
     session = EditSession(model, X, ridge=settings.ridge)
-    y = values - session.head_output(settings.head)
+    y = shape_target(values, X, session.head_output(settings.head))
     session.solve(y, head=settings.head)  # warm-up
     times = [_timed(lambda: session.solve(y, head=settings.head), device)[1] for _ in range(5)]
     return ComparisonRow(

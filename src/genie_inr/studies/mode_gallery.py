@@ -18,8 +18,9 @@ import numpy as np
 import trimesh
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.gram import feature_matrix, head_parameters, sampled_gram
+from genie_inr.gram import feature_matrix, sampled_gram
 from genie_inr.mesh import grid_features
+from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_index, deformation_modes
 from genie_inr.render import render_meshes
 from genie_inr.sampling import Volumetric, surface_points_with_normals

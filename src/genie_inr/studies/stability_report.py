@@ -11,7 +11,7 @@ from genie_inr.studies.report_files import markdown_table
 from genie_inr.studies.stability import StabilityResults, StabilityScale
 
 
-def _pyplot():  # type: ignore[no-untyped-def]
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")

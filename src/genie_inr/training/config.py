@@ -49,7 +49,7 @@ class FitConfig:
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready description."""
-        d = asdict(self)  # type: ignore[call-overload]
+        d = asdict(self)
         d["architecture"] = self.architecture.to_dict()
         return d
 

@@ -14,21 +14,19 @@ the sample points, as in ``genie-inr edit --modes``). Each change re-meshes thro
 
 from __future__ import annotations
 
-import copy
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import torch
 from numpy.typing import NDArray
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.edit import EditDiagnostics, EditSession
+from genie_inr.edit import EditDiagnostics, EditSession, mode_parameters, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import head_parameters, last_layer
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
 from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import Shape, make_shape, save_mesh
 
 BLEND_RANGE = (-0.5, 1.5)
@@ -103,9 +101,7 @@ class ShapeEditor:
         X = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(num_samples, 3))
         self.session = EditSession(model, X)
         self.num_modes = min(num_modes, self.session.modes.dim)
-        self._mode_directions = np.stack(
-            [self.session.modes.vectors[:, k] / self.session.modes.mode_rms(k) for k in range(self.num_modes)]
-        )
+        self._mode_directions = np.stack([mode_parameters(self.session.modes, {k: 1.0}) for k in range(self.num_modes)])
         self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget)
         self._heads = [_HeadState(head_parameters(model, h)) for h in range(self.num_heads)]
         self._trained = [s.anchor.copy() for s in self._heads]
@@ -180,7 +176,7 @@ class ShapeEditor:
     def propose_target(self, path: str) -> TargetProposal:
         """Solve the one-shot edit from the current parameters toward the mesh at ``path`` (original frame)."""
         target: Shape = make_shape(path, self.checkpoint.normalization)
-        y = target.signed_distance(self.session.X) - self.session.H @ self.theta()
+        y = shape_target(target, self.session.X, self.session.H @ self.theta())
         result = self.session.solve(y, self.head)
         self.proposal = TargetProposal(str(path), result.delta, result.diagnostics)
         return self.proposal
@@ -238,14 +234,11 @@ class ShapeEditor:
 
     def edited_checkpoint(self) -> Checkpoint:
         """Return a checkpoint with every head's current parameters (sliders included) and the edits' records."""
-        model = copy.deepcopy(self.checkpoint.model)
-        final = last_layer(model)
+        model = self.checkpoint.model
         params = [s.anchor for s in self._heads]
         params[self.head] = self.theta()
-        with torch.no_grad():
-            for h, theta in enumerate(params):
-                final.weight[h] = torch.as_tensor(theta[:-1], dtype=final.weight.dtype)
-                final.bias[h] = float(theta[-1])
+        for h, theta in enumerate(params):
+            model = with_head_parameters(model, h, theta)
         records = list(self.applied)
         if np.any(self.coefficients) or self.blend:
             records.append(
