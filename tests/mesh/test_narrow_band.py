@@ -90,11 +90,14 @@ def test_a_basis_gives_the_same_meshes_in_and_out_of_its_span(torus_model, dense
     mode = np.random.default_rng(1).normal(size=len(theta)) * 1e-3
     mesher = NarrowBandMesher(torus_model, R)
     mesher.set_basis(np.stack([theta, mode], axis=1))
-    for t in (theta, theta + 2.0 * mode):  # in the span: the projected features serve it
-        assert mesher._coordinates(t) is not None
+    for t in (theta, theta + 2.0 * mode):  # in the span: the projected features serve it, 2 columns
         assert_same_mesh(*mesher.mesh(t), *dense.mesh(t))
+        assert mesher.last_stats is not None and mesher.last_stats.matvec_columns == 2
     outside = theta + 0.05 * np.eye(len(theta))[-1]
-    assert mesher._coordinates(outside) is None
     assert_same_mesh(*mesher.mesh(outside), *dense.mesh(outside))
+    assert mesher.last_stats.matvec_columns == len(theta)
+    mesher.set_basis(None)
+    assert_same_mesh(*mesher.mesh(theta), *dense.mesh(theta))
+    assert mesher.last_stats.matvec_columns == len(theta)
     with pytest.raises(GenieInputError, match="basis"):
         mesher.set_basis(np.zeros((3, 2)))

@@ -9,9 +9,9 @@ nodes never change. :class:`NarrowBandMesher` keeps them only where the surface 
    ``|f| > lipschitz * half-diagonal`` (no point of the block is then closer to the surface than
    the nearest corner allows, for a field with that Lipschitz bound).
 2. **Fine**: only the nodes of active blocks get their values, a mat-vec with cached float32
-   features. Blocks seen for the first time are evaluated through the network once and cached,
-   least recently used blocks are evicted beyond ``memory_budget`` bytes, so the band follows
-   the surface as sliders move it.
+   features. Blocks seen for the first time are evaluated through the network once and cached
+   (:class:`~genie_inr.mesh.block_cache.BlockFeatureCache`), least recently used blocks are evicted
+   beyond ``memory_budget`` bytes, so the band follows the surface as sliders move it.
 3. **Repair**: an active block whose face has a sign change activates its inactive neighbour,
    until no crossing touches an inactive block; inactive blocks get a constant of their sign.
 
@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import logging
 import time
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +32,7 @@ from skimage import measure
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix
+from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
 from genie_inr.model import EditableModel
 
@@ -60,11 +60,29 @@ class RemeshStats:
     """Network evaluation of blocks not yet cached (part of ``seconds_field``)."""
     seconds_marching_cubes: float
     """Marching cubes of the active cells."""
+    matvec_columns: int
+    """Columns of the band mat-vec: r where theta lies in the span of the basis (see
+    :meth:`NarrowBandMesher.set_basis`) and the projected features serve it, D otherwise."""
 
     @property
     def seconds_total(self) -> float:
         """Field plus marching cubes: the latency from theta to mesh."""
         return self.seconds_field + self.seconds_marching_cubes
+
+
+@dataclass(frozen=True)
+class _FieldPass:
+    """What one evaluation of the grid values found, for marching cubes and :class:`RemeshStats`."""
+
+    computed: NDArray[np.bool_]
+    """Blocks (nb, nb, nb) holding true values (active blocks and their lower neighbours)."""
+    value_range: tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float32]]
+    """(computed blocks (n,), the min (n,) and max (n,) of each one's values) from the last repair pass."""
+    active_blocks: int
+    evaluated_blocks: int
+    seconds: float
+    seconds_network: float
+    matvec_columns: int
 
 
 class NarrowBandMesher:
@@ -91,15 +109,16 @@ class NarrowBandMesher:
 
     Examples
     --------
+    The band's mesh is the dense one:
+
     >>> import genie_inr as gi
     >>> from genie_inr.model import head_parameters
-    >>> from genie_inr.mesh.narrow_band import NarrowBandMesher
     >>> from genie_inr.demo import bundled_bunny_checkpoint
     >>> model = gi.load_checkpoint(bundled_bunny_checkpoint()).model
-    >>> mesher = NarrowBandMesher(model, resolution=64)
-    >>> V, F = mesher.mesh(head_parameters(model, 0))
-    >>> V.shape[1], F.shape[1]
-    (3, 3)
+    >>> V, F = NarrowBandMesher(model, resolution=32).mesh(head_parameters(model, 0))
+    >>> Vd, Fd = gi.extract_mesh(model, 32)
+    >>> V.shape == Vd.shape and F.shape == Fd.shape and bool(np.abs(V - Vd).max() < 1e-5)
+    True
     """
 
     def __init__(
@@ -131,26 +150,21 @@ class NarrowBandMesher:
         corner_index = np.minimum(np.arange(nb + 1) * b, R - 1)
         C = np.stack(np.meshgrid(*(self._axis[corner_index],) * 3, indexing="ij"), axis=-1).reshape(-1, 3)
         self._corner_features = feature_matrix(model, C, bias).astype(np.float32)
-        self._block_bytes = b**3 * self.dim * 4
+        block_bytes = b**3 * self.dim * 4
         self.memory_budget = int(memory_budget)
-        self.capacity = max(0, (self.memory_budget - self._corner_features.nbytes) // self._block_bytes)
+        self.capacity = max(0, (self.memory_budget - self._corner_features.nbytes) // block_bytes)
         if self.capacity == 0:
             raise GenieInputError(
                 f"memory budget {self.memory_budget} bytes is below the coarse level alone "
                 f"({self._corner_features.nbytes} bytes at {R}^3 with block {b}): raise it or the block size"
             )
-        self._store = np.empty((0, b**3, self.dim), dtype=np.float32)
-        self._slot = np.full(nb**3, -1, dtype=np.int64)
-        self._owner = np.empty(0, dtype=np.int64)
-        self._slot_nodes = np.empty((0, b**3), dtype=np.int64)  # flat grid index of each cached node
-        self._lru: OrderedDict[int, None] = OrderedDict()
-        self._volume = np.ones((R, R, R), dtype=np.float32)
-        self._state = np.ones(nb**3, dtype=np.int8)  # +1/-1: constant of that sign written; 0: true values
         local = np.arange(b)
         self._local = np.stack(np.meshgrid(local, local, local, indexing="ij"), axis=-1).reshape(-1, 3)
+        self._cache = BlockFeatureCache(nb**3, b**3, self.dim, self.capacity, self._evaluate_blocks, self._block_nodes)
+        self._volume = np.ones((R, R, R), dtype=np.float32)
+        self._state = np.ones(nb**3, dtype=np.int8)  # +1/-1: constant of that sign written; 0: true values
         self._basis: NDArray[np.float64] | None = None
         self._basis_pinv: NDArray[np.float64] | None = None
-        self._projected = np.empty((0, b**3, 0), dtype=np.float32)
         self._corner_projected = np.empty((len(C), 0), dtype=np.float32)
         self.last_stats: RemeshStats | None = None
 
@@ -162,14 +176,14 @@ class NarrowBandMesher:
         """
         if basis is None:
             self._basis = self._basis_pinv = None
-            self._projected = np.empty((0, self.block**3, 0), dtype=np.float32)
+            self._cache.set_basis(None)
             return
         B = np.asarray(basis, dtype=np.float64)
         if B.ndim != 2 or B.shape[0] != self.dim or B.shape[1] < 1 or not np.all(np.isfinite(B)):
             raise GenieInputError(f"basis must be a finite ({self.dim}, r) array, got shape {B.shape}")
         self._basis, self._basis_pinv = B, np.asarray(np.linalg.pinv(B), dtype=np.float64)
         B32 = B.astype(np.float32)
-        self._projected = (self._store.reshape(-1, self.dim) @ B32).reshape(len(self._store), self.block**3, B.shape[1])
+        self._cache.set_basis(B32)
         self._corner_projected = self._corner_features @ B32
 
     def _coordinates(self, t: NDArray[np.float64]) -> NDArray[np.float32] | None:
@@ -184,7 +198,7 @@ class NarrowBandMesher:
     @property
     def cache_bytes(self) -> int:
         """Bytes of cached features held now."""
-        return int(self._corner_features.nbytes + len(self._lru) * self._block_bytes)
+        return int(self._corner_features.nbytes + self._cache.nbytes)
 
     def _block_nodes(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
         """Return flat grid indices (n, block^3) of the nodes each block owns (clipped at the border)."""
@@ -195,12 +209,12 @@ class NarrowBandMesher:
 
     def _nodes_of(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
         """Return flat node indices (n, block^3) of blocks, looked up for cached ones."""
-        slots = self._slot[blocks]
+        slots = self._cache.slots(blocks)
         cached = slots >= 0
         if cached.all():
-            return self._slot_nodes[slots]
+            return self._cache.slot_nodes(slots)
         nodes = np.empty((len(blocks), self.block**3), dtype=np.int64)
-        nodes[cached] = self._slot_nodes[slots[cached]]
+        nodes[cached] = self._cache.slot_nodes(slots[cached])
         nodes[~cached] = self._block_nodes(blocks[~cached])
         return nodes
 
@@ -212,61 +226,6 @@ class NarrowBandMesher:
         X = np.stack([self._axis[i], self._axis[j], self._axis[k]], axis=-1)
         H = feature_matrix(self.model, X, self.bias, chunk_size=self.batch_size).astype(np.float32)
         return H.reshape(len(blocks), self.block**3, self.dim)
-
-    def _cache(self, needed: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
-        """Make the needed blocks cached where the budget allows; return (cached, uncached, evaluated)."""
-        for blk in needed[self._slot[needed] >= 0].tolist():
-            self._lru.move_to_end(blk)
-        missing = needed[self._slot[needed] < 0]
-        if len(missing) == 0:
-            return needed, missing, 0
-        keep = set(needed.tolist())
-        free = self.capacity - len(self._lru)
-        while free < len(missing) and self._lru:
-            oldest = next(iter(self._lru))
-            if oldest in keep:
-                break
-            self._lru.popitem(last=False)
-            self._slot[oldest] = -1
-            free += 1
-        room = max(0, min(free, len(missing)))
-        fit, overflow = missing[:room], missing[room:]
-        if len(fit):
-            self._insert(fit, self._evaluate_blocks(fit))
-        if len(overflow):
-            log.warning("narrow band needs %d blocks beyond the memory budget; evaluating them uncached", len(overflow))
-        return needed[self._slot[needed] >= 0], overflow, len(missing)
-
-    def _insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32]) -> None:
-        """Put features of new blocks into free slots, growing the store geometrically."""
-        used = np.zeros(len(self._store), dtype=bool)
-        live = self._owner[: len(self._store)]
-        used[(live >= 0) & (self._slot[np.maximum(live, 0)] == np.arange(len(self._store)))] = True
-        free_slots = np.flatnonzero(~used)
-        if len(free_slots) < len(blocks):
-            grow = max(len(blocks) - len(free_slots), len(self._store) // 2, 64)
-            grow = min(grow, self.capacity - len(self._store)) if len(self._store) + grow > self.capacity else grow
-            old = len(self._store)
-            # Zeros, not empty: slots not filled yet take part in the whole-store mat-vec (their values are unused).
-            store = np.zeros((old + grow, self.block**3, self.dim), dtype=np.float32)
-            store[:old] = self._store
-            self._store = store
-            if self._basis is not None:
-                projected = np.zeros((old + grow, self.block**3, self._basis.shape[1]), dtype=np.float32)
-                projected[:old] = self._projected
-                self._projected = projected
-            self._owner = np.concatenate([self._owner, np.full(grow, -1, dtype=np.int64)])
-            self._slot_nodes = np.concatenate([self._slot_nodes, np.zeros((grow, self.block**3), dtype=np.int64)])
-            free_slots = np.concatenate([free_slots, np.arange(old, old + grow)])
-        slots = free_slots[: len(blocks)]
-        self._store[slots] = features
-        if self._basis is not None:
-            self._projected[slots] = features @ self._basis.astype(np.float32)
-        self._owner[slots] = blocks
-        self._slot_nodes[slots] = self._block_nodes(blocks)
-        self._slot[blocks] = slots
-        for blk in blocks.tolist():
-            self._lru[blk] = None
 
     def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
         """Return (active (nb, nb, nb), sign of each block's corners) from the coarse level's values."""
@@ -288,6 +247,11 @@ class NarrowBandMesher:
 
         The array is the mesher's own buffer, overwritten by the next call.
         """
+        self._fill_field(theta)
+        return self._volume
+
+    def _fill_field(self, theta: ArrayLike) -> _FieldPass:
+        """Write theta's grid values into the mesher's buffer (see :meth:`field`); return what the pass found."""
         t = np.asarray(theta, dtype=np.float64)
         if t.shape != (self.dim,):
             raise GenieInputError(f"parameter vector has {t.size} entries, the features have {self.dim}")
@@ -314,22 +278,22 @@ class NarrowBandMesher:
             todo = np.flatnonzero(needed_mask & ~computed)
             if len(todo):
                 tn = time.perf_counter()
-                cached, overflow, n_eval = self._cache(todo)
+                cached, overflow, n_eval = self._cache.fetch(todo)
                 evaluated += n_eval
                 if len(cached):
                     if all_values is None or n_eval:
-                        # One contiguous mat-vec over the whole store beats gathering the needed blocks first.
-                        if coords is None:
-                            all_values = self._store.reshape(-1, self.dim) @ theta32
-                        else:
-                            all_values = self._projected.reshape(-1, len(coords)) @ coords
-                    slots = self._slot[cached]
-                    flat[self._slot_nodes[slots]] = all_values.reshape(len(self._store), -1)[slots]
+                        # One contiguous mat-vec over the whole cache beats gathering the needed blocks first.
+                        all_values = self._cache.slot_values(theta32, coords)
+                    slots = self._cache.slots(cached)
+                    flat[self._cache.slot_nodes(slots)] = all_values[slots]
                 if len(overflow):
+                    log.warning(
+                        "narrow band needs %d blocks beyond the memory budget; evaluating them uncached", len(overflow)
+                    )
                     flat[self._block_nodes(overflow)] = self._evaluate_blocks(overflow) @ theta32
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
                 computed.reshape(-1)[todo] = True
-            grown = self._repair(active, computed)
+            grown, value_range = self._repair(active, computed)
             if not grown:
                 break
         # Blocks that were true values before but are not now, or whose constant flipped sign, get a constant.
@@ -338,21 +302,29 @@ class NarrowBandMesher:
         if len(stale):
             flat[self._block_nodes(stale)] = state[stale][:, None].astype(np.float32)
         self._state = state
-        self._computed = computed
-        self._active = active
-        self._last = (time.perf_counter() - t0, seconds_network, int(active.sum()), evaluated)
-        return self._volume
+        return _FieldPass(
+            computed=computed,
+            value_range=value_range,
+            active_blocks=int(active.sum()),
+            evaluated_blocks=evaluated,
+            seconds=time.perf_counter() - t0,
+            seconds_network=seconds_network,
+            matvec_columns=self.dim if coords is None else len(coords),
+        )
 
-    def _repair(self, active: NDArray[np.bool_], computed: NDArray[np.bool_]) -> bool:
-        """Activate inactive neighbours across faces with a sign change; return whether any were added.
+    def _repair(
+        self, active: NDArray[np.bool_], computed: NDArray[np.bool_]
+    ) -> tuple[bool, tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float32]]]:
+        """Activate inactive neighbours across faces with a sign change; return (whether any were added, value range).
 
         The face between blocks k - e and k (along axis e) is block k's lowest layer of owned nodes,
         so its sign range comes from k's own values; k is computed whenever either side is active.
+        The value range is (computed blocks (n,), the min (n,) and max (n,) of each one's values).
         """
         nb, b = self.num_blocks, self.block
         blocks = np.flatnonzero(computed)
         flat_vals = self._volume.reshape(-1)[self._nodes_of(blocks)]
-        self._value_range = (blocks, flat_vals.min(axis=1, initial=np.inf), flat_vals.max(axis=1, initial=-np.inf))
+        value_range = (blocks, flat_vals.min(axis=1, initial=np.inf), flat_vals.max(axis=1, initial=-np.inf))
         vals = flat_vals.reshape(-1, b, b, b)
         grown = False
         for axis in range(3):
@@ -371,16 +343,16 @@ class NarrowBandMesher:
                 active[tuple(lower)] |= add_lower
                 active[tuple(upper)] |= add_upper
                 grown = True
-        return grown
+        return grown, value_range
 
-    def _crossing_blocks(self) -> NDArray[np.bool_]:
+    def _crossing_blocks(self, field: _FieldPass) -> NDArray[np.bool_]:
         """Return blocks (nb, nb, nb) whose cells can hold a sign change, for marching cubes' mask.
 
         Block k's cells use the nodes owned by k and by its upper neighbours k + e, e in {0, 1}^3,
         so it is needed only if the value range over those 8 blocks straddles zero.
         """
         nb = self.num_blocks
-        blocks, block_lo, block_hi = self._value_range  # from the last (unchanged) repair pass
+        blocks, block_lo, block_hi = field.value_range  # from the last (unchanged) repair pass
         lo = np.full(nb**3, np.inf, dtype=np.float32)
         hi = np.full(nb**3, -np.inf, dtype=np.float32)
         lo[blocks], hi[blocks] = block_lo, block_hi
@@ -389,7 +361,7 @@ class NarrowBandMesher:
         for di, dj, dk in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
             lo8[: nb - di, : nb - dj, : nb - dk] = np.minimum(lo8[: nb - di, : nb - dj, : nb - dk], lo3[di:, dj:, dk:])
             hi8[: nb - di, : nb - dj, : nb - dk] = np.maximum(hi8[: nb - di, : nb - dj, : nb - dk], hi3[di:, dj:, dk:])
-        return self._computed & (lo8 <= 0) & (hi8 >= 0)
+        return field.computed & (lo8 <= 0) & (hi8 >= 0)
 
     def mesh(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """Return (V, F) of the zero level set of theta (D,), in the normalized frame.
@@ -399,27 +371,27 @@ class NarrowBandMesher:
         GenieInputError
             If theta has the wrong size or the field has no zero crossing on the grid.
         """
-        volume = self.field(theta)
-        seconds_field, seconds_network, n_active, evaluated = self._last
+        field = self._fill_field(theta)
         t0 = time.perf_counter()
         b, R = self.block, self.resolution
-        if n_active == 0:
+        if field.active_blocks == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
-        cells = np.repeat(np.repeat(np.repeat(self._crossing_blocks(), b, 0), b, 1), b, 2)
+        cells = np.repeat(np.repeat(np.repeat(self._crossing_blocks(field), b, 0), b, 1), b, 2)
         # skimage reads mask[i, j, k] for the cell whose upper corner is node (i, j, k).
         mask = np.zeros((R, R, R), dtype=bool)
         mask[1:, 1:, 1:] = cells[: R - 1, : R - 1, : R - 1]
         h = self.step
-        V, F, _, _ = measure.marching_cubes(volume, level=0.0, spacing=(h, h, h), mask=mask)
+        V, F, _, _ = measure.marching_cubes(self._volume, level=0.0, spacing=(h, h, h), mask=mask)
         seconds_mc = time.perf_counter() - t0
         self.last_stats = RemeshStats(
-            active_blocks=n_active,
-            evaluated_blocks=evaluated,
-            cached_blocks=len(self._lru),
+            active_blocks=field.active_blocks,
+            evaluated_blocks=field.evaluated_blocks,
+            cached_blocks=len(self._cache),
             cache_bytes=self.cache_bytes,
-            seconds_field=seconds_field,
-            seconds_network=seconds_network,
+            seconds_field=field.seconds,
+            seconds_network=field.seconds_network,
             seconds_marching_cubes=seconds_mc,
+            matvec_columns=field.matvec_columns,
         )
         if len(F) == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
