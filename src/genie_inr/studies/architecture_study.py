@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from genie_inr.edit import EditResult, EditSession, mode_parameters, mode_target, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import grid_features
+from genie_inr.mesh import GridFeatures, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import (
     ARCHITECTURES,
@@ -38,7 +38,7 @@ from genie_inr.model import (
 )
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
-from genie_inr.training import FitConfig, fit_sdf
+from genie_inr.training import FitConfig, FitResult, fit_sdf
 
 log = logging.getLogger(__name__)
 
@@ -208,6 +208,14 @@ def run_architecture_study(
     results : one :class:`ArchitectureResult` per architecture, in the order given.
     setup : the resolved study configuration (scale, shapes, edits), JSON-ready.
     """
+    scale = _resolve_scale(scale, architectures)
+    inputs = _study_inputs(shape_name, scale, seed)
+    results = [_study_architecture(name, inputs, scale, device, seed, progress) for name in architectures]
+    return results, _study_setup(inputs, scale, architectures, seed, device)
+
+
+def _resolve_scale(scale: ArchitectureScale | str, architectures: Sequence[str]) -> ArchitectureScale:
+    """Return the scale (looked up by name), refusing unknown scales and architectures."""
     if isinstance(scale, str):
         if scale not in ARCHITECTURE_SCALES:
             raise GenieInputError(f"unknown study scale '{scale}': use one of {', '.join(ARCHITECTURE_SCALES)}")
@@ -215,6 +223,29 @@ def run_architecture_study(
     for name in architectures:
         if name not in ARCHITECTURES:
             raise GenieInputError(f"unknown architecture '{name}': use one of {', '.join(ARCHITECTURES)}")
+    return scale
+
+
+@dataclass(frozen=True)
+class _StudyInputs:
+    """What every architecture is fitted to and edited from: the shape, the edit samples and the targets."""
+
+    shape_name: str
+    shape: Shape
+    reference: Shape
+    """The shape the fit and the edits are measured against."""
+    X: NDArray[np.float64]
+    """(N, 3) edit samples."""
+    base_sdf: NDArray[np.float64]
+    """(N,) the shape's SDF at X."""
+    targets: list[tuple[str, Shape, Shape]]
+    """Out-of-span targets: (name, transformed shape, transformed reference)."""
+    target_sdf: dict[str, NDArray[np.float64]]
+    """Name -> (N,) the transformed shape's SDF at X."""
+
+
+def _study_inputs(shape_name: str, scale: ArchitectureScale, seed: int) -> _StudyInputs:
+    """Make the shape, its reference, the edit samples X and the out-of-span targets with their SDF at X."""
     shape = make_shape(shape_name)
     # The open bunny scan trains (winding-number sign) but is measured against its closed copy.
     reference = make_shape("bunny-closed") if shape_name == "bunny" else shape
@@ -222,75 +253,126 @@ def run_architecture_study(
     base_sdf = shape.signed_distance(X)
     targets = [(n, _transformed(shape, n, t), _transformed(reference, n, t)) for n, t in _out_of_span_targets()]
     target_sdf = {n: s.signed_distance(X) for n, s, _ in targets}
+    return _StudyInputs(shape_name, shape, reference, X, base_sdf, targets, target_sdf)
 
-    results = []
-    for name in architectures:
-        extra: dict[str, object] = {"w0": scale.siren_w0, "w0_hidden": scale.siren_w0} if name == "siren" else {}
-        if name == "deepsdf":
-            extra["latent_dim"] = 8
-        arch = matched_architecture(name, scale.parameter_budget, scale.hidden_layers, **extra)
-        lr = scale.learning_rates.get(name, 1e-3)
-        config = FitConfig(
-            steps=scale.steps,
-            batch_size=scale.batch_size,
-            num_points=scale.num_points,
-            lr=lr,
-            seed=seed,
-            architecture=arch,
-        )
-        log.info("study: fitting %s (%s)", name, arch)
-        fit = fit_sdf([shape], config, device=device, progress=progress)
-        model = fit.model.cpu()
-        grid = grid_features(model, scale.resolution)
-        theta = head_parameters(model, 0)
-        base_mesh = grid.mesh(theta)
-        fit_cd = surface_distances(reference.V, reference.F, *base_mesh, n=scale.chamfer_samples, seed=seed).chamfer
 
-        session = EditSession(model, X)
-        g = session.gram
-        seconds_setup = g.seconds_features + g.seconds_gram + session.seconds_factorization
-        edits = []
-        modes = session.modes
-        in_span = {
-            "modes 1,3,6": mode_parameters(modes, IN_SPAN_MODES),
-            f"offset {OFFSET:g}": np.eye(modes.dim)[-1] * OFFSET,
-        }
-        for edit_name, delta_true in in_span.items():
-            y = (
-                mode_target(session.H, modes, IN_SPAN_MODES)
-                if edit_name.startswith("modes")
-                else session.H @ delta_true
-            )
-            result = session.solve(y, head=0)
-            target_mesh = grid.mesh(theta + delta_true)
-            edits.append(
-                _outcome(edit_name, True, result, grid.mesh(theta + result.delta), target_mesh, base_mesh, scale, seed)
-            )
-        f0 = session.head_output(0)
-        for edit_name, _, target_ref in targets:
-            y_def = shape_target(target_sdf[edit_name], X, base_sdf)
-            result = session.solve(shape_target(target_sdf[edit_name], X, f0), head=0, y_deformation=y_def)
-            target_mesh = (target_ref.V, target_ref.F)
-            edits.append(
-                _outcome(edit_name, False, result, grid.mesh(theta + result.delta), target_mesh, base_mesh, scale, seed)
-            )
-        results.append(
-            ArchitectureResult(
-                architecture=arch.to_dict(),
-                parameters=parameter_count(model),
-                learning_rate=lr,
-                fit_seconds=fit.seconds,
-                final_loss=fit.final_loss,
-                fit_chamfer=fit_cd,
-                eigenvalues=modes.eigenvalues.copy(),
-                seconds_setup=seconds_setup,
-                edits=edits,
-            )
+def _study_architecture(
+    name: str,
+    inputs: _StudyInputs,
+    scale: ArchitectureScale,
+    device: str | torch.device,
+    seed: int,
+    progress: bool,
+) -> ArchitectureResult:
+    """Fit architecture ``name`` at the scale's budget; measure its fit, its spectrum and every edit."""
+    arch, lr, fit = _fit_architecture(name, inputs.shape, scale, device, seed, progress)
+    model = fit.model.cpu()
+    grid = grid_features(model, scale.resolution)
+    theta = head_parameters(model, 0)
+    base_mesh = grid.mesh(theta)
+    reference = inputs.reference
+    fit_cd = surface_distances(reference.V, reference.F, *base_mesh, n=scale.chamfer_samples, seed=seed).chamfer
+
+    session = EditSession(model, inputs.X)
+    g = session.gram
+    seconds_setup = g.seconds_features + g.seconds_gram + session.seconds_factorization
+    editable = _EditableModel(session, grid, theta, base_mesh, scale, seed)
+    edits = _in_span_edits(editable) + _out_of_span_edits(editable, inputs)
+    return ArchitectureResult(
+        architecture=arch.to_dict(),
+        parameters=parameter_count(model),
+        learning_rate=lr,
+        fit_seconds=fit.seconds,
+        final_loss=fit.final_loss,
+        fit_chamfer=fit_cd,
+        eigenvalues=session.modes.eigenvalues.copy(),
+        seconds_setup=seconds_setup,
+        edits=edits,
+    )
+
+
+def _fit_architecture(
+    name: str, shape: Shape, scale: ArchitectureScale, device: str | torch.device, seed: int, progress: bool
+) -> tuple[ArchitectureConfig, float, FitResult]:
+    """Fit ``shape`` with architecture ``name`` at the scale's budget; return (architecture, learning rate, fit)."""
+    extra: dict[str, object] = {"w0": scale.siren_w0, "w0_hidden": scale.siren_w0} if name == "siren" else {}
+    if name == "deepsdf":
+        extra["latent_dim"] = 8
+    arch = matched_architecture(name, scale.parameter_budget, scale.hidden_layers, **extra)
+    lr = scale.learning_rates.get(name, 1e-3)
+    config = FitConfig(
+        steps=scale.steps,
+        batch_size=scale.batch_size,
+        num_points=scale.num_points,
+        lr=lr,
+        seed=seed,
+        architecture=arch,
+    )
+    log.info("study: fitting %s (%s)", name, arch)
+    return arch, lr, fit_sdf([shape], config, device=device, progress=progress)
+
+
+@dataclass(frozen=True)
+class _EditableModel:
+    """A fitted architecture ready to edit: its edit session on X, grid features and unedited mesh."""
+
+    session: EditSession
+    grid: GridFeatures
+    theta: NDArray[np.float64]
+    """Head 0's last-layer parameters."""
+    base_mesh: tuple[NDArray[np.float64], NDArray[np.int64]]
+    scale: ArchitectureScale
+    seed: int
+
+    def outcome(
+        self, name: str, in_span: bool, result: EditResult, target_mesh: tuple[NDArray[np.float64], NDArray[np.int64]]
+    ) -> EditOutcome:
+        """Mesh the edit ``result`` and measure it against ``target_mesh``."""
+        edit_mesh = self.grid.mesh(self.theta + result.delta)
+        return _outcome(name, in_span, result, edit_mesh, target_mesh, self.base_mesh, self.scale, self.seed)
+
+
+def _in_span_edits(model: _EditableModel) -> list[EditOutcome]:
+    """Edit toward modes 1, 3 and 6 and toward a uniform offset; each target mesh is that of the exact parameters."""
+    edits = []
+    session = model.session
+    modes = session.modes
+    in_span = {
+        "modes 1,3,6": mode_parameters(modes, IN_SPAN_MODES),
+        f"offset {OFFSET:g}": np.eye(modes.dim)[-1] * OFFSET,
+    }
+    for edit_name, delta_true in in_span.items():
+        y = mode_target(session.H, modes, IN_SPAN_MODES) if edit_name.startswith("modes") else session.H @ delta_true
+        result = session.solve(y, head=0)
+        target_mesh = model.grid.mesh(model.theta + delta_true)
+        edits.append(model.outcome(edit_name, True, result, target_mesh))
+    return edits
+
+
+def _out_of_span_edits(model: _EditableModel, inputs: _StudyInputs) -> list[EditOutcome]:
+    """Edit toward the transformed shapes' SDF; each target mesh is the transformed reference mesh."""
+    edits = []
+    f0 = model.session.head_output(0)
+    for edit_name, _, target_ref in inputs.targets:
+        y_def = shape_target(inputs.target_sdf[edit_name], inputs.X, inputs.base_sdf)
+        result = model.session.solve(
+            shape_target(inputs.target_sdf[edit_name], inputs.X, f0), head=0, y_deformation=y_def
         )
-        del grid, session
-    setup: dict[str, object] = {
-        "shape": shape_name,
-        "reference": reference.name,
+        edits.append(model.outcome(edit_name, False, result, (target_ref.V, target_ref.F)))
+    return edits
+
+
+def _study_setup(
+    inputs: _StudyInputs,
+    scale: ArchitectureScale,
+    architectures: Sequence[str],
+    seed: int,
+    device: str | torch.device,
+) -> dict[str, object]:
+    """Return the resolved study configuration (scale, shapes, edits), JSON-ready."""
+    return {
+        "shape": inputs.shape_name,
+        "reference": inputs.reference.name,
         "scale": asdict(scale),
         "architectures": list(architectures),
         "seed": seed,
@@ -300,7 +382,6 @@ def run_architecture_study(
         "out_of_span_edits": {"squeeze": list(SQUEEZE), "shift": list(SHIFT), "scale": SCALE},
         "torch": torch.__version__,
     }
-    return results, setup
 
 
 def _outcome(

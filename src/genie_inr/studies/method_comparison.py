@@ -41,7 +41,7 @@ from genie_inr.baselines import (
 )
 from genie_inr.edit import EditSession, shape_target
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
+from genie_inr.mesh import GridFeatures, extract_mesh, grid_features, model_surface_shape
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, head_parameters, model_device
 from genie_inr.render import render_meshes
@@ -269,94 +269,182 @@ def _compare_group(
     on_target: Callable[[ComparisonResult], object] | None,
 ) -> None:
     """Add the rows of ``group``'s targets to ``result``; the first target of the comparison fills ``figure``."""
+    first_overall = not result.rows
+    inputs = _group_inputs(group, config)
+    for index, target in enumerate(group.targets):
+        show = first_overall and index == 0
+        values = _measure_unedited(inputs, target, config, result, figure if show else None)
+        for method in config.methods:
+            searched = SAME_ITERATES.get(method, method)
+            grid_run = method in GRADIENT_METHODS and searched not in learning_rates
+            if grid_run:
+                _search_learning_rate(inputs, method, target, values, config, result, learning_rates, figure)
+            if method in GRADIENT_METHODS:
+                learning_rates[method] = learning_rates[searched]
+            if index == 0:
+                _warm_up(inputs, method, target, values, learning_rates, warmed=grid_run and searched == method)
+            row, mesh = _timed_row(inputs, method, target, values, learning_rates.get(method), config)
+            result.rows.append(row)
+            if show:
+                figure.panels.append(mesh)
+                figure.titles.append(f"{METHOD_LABELS[method]} (CD {row.chamfer:.4f})")
+            if method == "genie":
+                result.rows.append(
+                    _genie_warm_row(group.model, inputs.X, values, inputs.settings, target, row, inputs.device)
+                )
+        result.seconds = time.perf_counter() - t_start
+        if on_target is not None:
+            on_target(result)
+
+
+@dataclass(frozen=True)
+class _GroupInputs:
+    """What every edit of one group starts from: the model, the shared samples X and the unedited mesh."""
+
+    group: ModelTargets
+    X: np.ndarray
+    """(N, 3) sample points around the model's zero level set."""
+    settings: MethodSettings
+    grid: GridFeatures
+    """The model's cached grid features, for meshing last-layer results."""
+    mesh0: tuple[np.ndarray, np.ndarray]
+    """The unedited head's mesh."""
+    device: torch.device
+    resolution: int
+
+    def edit(
+        self, method: str, lr: float | None, target: Shape, values: np.ndarray, settings: MethodSettings | None = None
+    ) -> EditOutcome:
+        """Edit the group's model with ``method`` toward ``target`` (its SDF ``values`` (N,) at X)."""
+        return edit_with_method(
+            method,
+            self.group.model,
+            self.X,
+            values,
+            target.signed_distance,
+            self.settings if settings is None else settings,
+            lr,
+        )
+
+    def mesh_of(self, outcome: EditOutcome) -> tuple[np.ndarray, np.ndarray]:
+        """Return the edited mesh: from the cached grid for a last-layer result, by dense extraction otherwise."""
+        if outcome.theta is not None:
+            return self.grid.mesh(outcome.theta)
+        assert outcome.model is not None
+        return extract_mesh(outcome.model, self.resolution, self.settings.head)
+
+
+def _group_inputs(group: ModelTargets, config: ComparisonConfig) -> _GroupInputs:
+    """Sample X around ``group``'s model's zero level set, cache its grid features and mesh the unedited head."""
     model, head = group.model, config.head
     device = model_device(model)
-    first_overall = not result.rows
     surface = model_surface_shape(model, head, min(config.resolution, 128))
     X = sample_points(surface, parse_distribution(config.sampling), config.edit_samples, config.seed)
     settings = MethodSettings(head=head, surface_points=config.surface_points, steps=config.steps, seed=config.seed)
     grid = grid_features(model, config.resolution)
     mesh0 = grid.mesh(head_parameters(model, head))
+    return _GroupInputs(group, X, settings, grid, mesh0, device, config.resolution)
 
-    def mesh_of(outcome: EditOutcome) -> tuple[np.ndarray, np.ndarray]:
-        if outcome.theta is not None:
-            return grid.mesh(outcome.theta)
-        assert outcome.model is not None
-        return extract_mesh(outcome.model, config.resolution, head)
 
-    for index, target in enumerate(group.targets):
-        values, seconds = _timed(lambda t=target: t.signed_distance(X), device)  # type: ignore[misc]
-        result.target_query_seconds[target.name] = seconds
-        d0 = surface_distances(target.V, target.F, *mesh0, n=config.metric_samples, seed=config.seed)
-        result.unedited[target.name] = {"chamfer": d0.chamfer, "hausdorff": d0.hausdorff}
-        show = first_overall and index == 0
-        if show:
-            figure.panels += [(target.V, target.F), mesh0]
-            figure.titles += ["target", f"unedited (CD {d0.chamfer:.4f})"]
+def _measure_unedited(
+    inputs: _GroupInputs, target: Shape, config: ComparisonConfig, result: ComparisonResult, figure: _Figure | None
+) -> np.ndarray:
+    """Return the target's SDF (N,) at X (timed into ``result``); record the unedited mesh's distances to it.
 
-        def run(method: str, lr: float | None, t: Shape = target, v: np.ndarray = values) -> EditOutcome:
-            return edit_with_method(method, model, X, v, t.signed_distance, settings, lr)
+    With a ``figure``, add the target's and the unedited mesh's panels.
+    """
+    values, seconds = _timed(lambda: target.signed_distance(inputs.X), inputs.device)
+    result.target_query_seconds[target.name] = seconds
+    d0 = surface_distances(target.V, target.F, *inputs.mesh0, n=config.metric_samples, seed=config.seed)
+    result.unedited[target.name] = {"chamfer": d0.chamfer, "hausdorff": d0.hausdorff}
+    if figure is not None:
+        figure.panels += [(target.V, target.F), inputs.mesh0]
+        figure.titles += ["target", f"unedited (CD {d0.chamfer:.4f})"]
+    return values
 
-        for method in config.methods:
-            searched = SAME_ITERATES.get(method, method)
-            grid_run = method in GRADIENT_METHODS and searched not in learning_rates
-            if grid_run:
-                grid_lrs = (
-                    config.all_parameter_learning_rates if method == "gd-bs-all" else config.last_layer_learning_rates
+
+def _search_learning_rate(
+    inputs: _GroupInputs,
+    method: str,
+    target: Shape,
+    values: np.ndarray,
+    config: ComparisonConfig,
+    result: ComparisonResult,
+    learning_rates: dict[str, float],
+    figure: _Figure,
+) -> None:
+    """Run the learning-rate grid of ``method`` (through its same-iterates implementation) on ``target``; keep the best.
+
+    The trials go into ``result``, the chosen rate into ``learning_rates``; for GD-BS (all) the
+    rates not chosen are added to ``figure``, so fracturing, if any, is visible.
+    """
+    searched = SAME_ITERATES.get(method, method)
+    grid_lrs = config.all_parameter_learning_rates if method == "gd-bs-all" else config.last_layer_learning_rates
+    trials: list[dict[str, float]] = []
+    trial_meshes = []
+    for lr in grid_lrs:  # the first of these runs is the method's warm-up
+        outcome = inputs.edit(searched, lr, target, values)
+        trial_meshes.append(inputs.mesh_of(outcome))
+        d = surface_distances(target.V, target.F, *trial_meshes[-1], n=config.metric_samples, seed=config.seed)
+        loss = float("nan") if outcome.final_loss is None else outcome.final_loss
+        trials.append({"learning_rate": lr, "final_loss": loss, "chamfer": d.chamfer})
+        log.info("%s lr %g: loss %.3e, CD %.4f", searched, lr, loss, d.chamfer)
+    result.learning_rate_trials[searched] = trials
+    learning_rates[searched] = best_learning_rate(trials)
+    if method == "gd-bs-all":
+        for trial, trial_mesh in zip(trials, trial_meshes, strict=True):
+            if trial["learning_rate"] != learning_rates[searched]:
+                figure.extra_panels.append(trial_mesh)
+                figure.extra_titles.append(
+                    f"{METHOD_LABELS[method]}, lr {trial['learning_rate']:g} (CD {trial['chamfer']:.4f})"
                 )
-                trials: list[dict[str, float]] = []
-                trial_meshes = []
-                for lr in grid_lrs:  # the first of these runs is the method's warm-up
-                    outcome = run(searched, lr)
-                    trial_meshes.append(mesh_of(outcome))
-                    d = surface_distances(
-                        target.V, target.F, *trial_meshes[-1], n=config.metric_samples, seed=config.seed
-                    )
-                    loss = float("nan") if outcome.final_loss is None else outcome.final_loss
-                    trials.append({"learning_rate": lr, "final_loss": loss, "chamfer": d.chamfer})
-                    log.info("%s lr %g: loss %.3e, CD %.4f", searched, lr, loss, d.chamfer)
-                result.learning_rate_trials[searched] = trials
-                learning_rates[searched] = best_learning_rate(trials)
-                if method == "gd-bs-all":  # show the whole-network runs not chosen: fracturing, if any, is visible
-                    for trial, trial_mesh in zip(trials, trial_meshes, strict=True):
-                        if trial["learning_rate"] != learning_rates[searched]:
-                            figure.extra_panels.append(trial_mesh)
-                            figure.extra_titles.append(
-                                f"{METHOD_LABELS[method]}, lr {trial['learning_rate']:g} (CD {trial['chamfer']:.4f})"
-                            )
-            if method in GRADIENT_METHODS:
-                learning_rates[method] = learning_rates[searched]
-            if index == 0 and method in GRADIENT_METHODS and not (grid_run and searched == method):
-                # warm-up on this model, short: the learning rate is known
-                short = replace(settings, steps=min(settings.steps, WARMUP_STEPS))
-                edit_with_method(method, model, X, values, target.signed_distance, short, learning_rates[method])
-            elif index == 0 and method not in GRADIENT_METHODS:
-                run(method, None)  # warm-up
-            outcome, seconds = _timed(lambda m=method: run(m, learning_rates.get(m)), device)  # type: ignore[misc]
-            mesh = mesh_of(outcome)
-            d = surface_distances(target.V, target.F, *mesh, n=config.metric_samples, seed=config.seed)
-            row = ComparisonRow(
-                target.name,
-                method,
-                METHOD_LABELS[method],
-                seconds,
-                d.chamfer,
-                d.hausdorff,
-                outcome.learning_rate,
-                outcome.final_loss,
-                outcome.num_surface_points,
-                group.name,
-            )
-            result.rows.append(row)
-            log.info("%s / %s: %.3f s, CD %.4f, HD %.4f", target.name, method, seconds, d.chamfer, d.hausdorff)
-            if show:
-                figure.panels.append(mesh)
-                figure.titles.append(f"{METHOD_LABELS[method]} (CD {d.chamfer:.4f})")
-            if method == "genie":
-                result.rows.append(_genie_warm_row(model, X, values, settings, target, row, device))
-        result.seconds = time.perf_counter() - t_start
-        if on_target is not None:
-            on_target(result)
+
+
+def _warm_up(
+    inputs: _GroupInputs,
+    method: str,
+    target: Shape,
+    values: np.ndarray,
+    learning_rates: dict[str, float],
+    warmed: bool,
+) -> None:
+    """Run ``method`` once untimed on the group's model, unless its learning-rate search already did (``warmed``).
+
+    A gradient method's warm-up is short: its learning rate is known.
+    """
+    if method not in GRADIENT_METHODS:
+        inputs.edit(method, None, target, values)
+    elif not warmed:
+        short = replace(inputs.settings, steps=min(inputs.settings.steps, WARMUP_STEPS))
+        inputs.edit(method, learning_rates[method], target, values, short)
+
+
+def _timed_row(
+    inputs: _GroupInputs,
+    method: str,
+    target: Shape,
+    values: np.ndarray,
+    lr: float | None,
+    config: ComparisonConfig,
+) -> tuple[ComparisonRow, tuple[np.ndarray, np.ndarray]]:
+    """Time ``method``'s edit toward ``target``; return its row (time, CD, HD) and the edited mesh."""
+    outcome, seconds = _timed(lambda: inputs.edit(method, lr, target, values), inputs.device)
+    mesh = inputs.mesh_of(outcome)
+    d = surface_distances(target.V, target.F, *mesh, n=config.metric_samples, seed=config.seed)
+    row = ComparisonRow(
+        target.name,
+        method,
+        METHOD_LABELS[method],
+        seconds,
+        d.chamfer,
+        d.hausdorff,
+        outcome.learning_rate,
+        outcome.final_loss,
+        outcome.num_surface_points,
+        inputs.group.name,
+    )
+    log.info("%s / %s: %.3f s, CD %.4f, HD %.4f", target.name, method, seconds, d.chamfer, d.hausdorff)
+    return row, mesh
 
 
 def _genie_warm_row(
