@@ -1,6 +1,8 @@
-"""Shared fixtures: small meshes and a tiny trained model."""
+"""Shared fixtures: small meshes, a tiny trained model, and where the authors' released models are."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -41,3 +43,69 @@ def closed_form_model() -> Siren:
         model.final.weight.copy_(torch.from_numpy(theta[:-1].T).float())
         model.final.bias.copy_(torch.from_numpy(theta[-1]).float())
     return model.eval()
+
+
+@pytest.fixture(scope="session")
+def shared_models() -> Path:
+    """The folder of the authors' released models: ``shared/models`` beside the checkout (absent elsewhere)."""
+    return Path(__file__).resolve().parents[2] / "shared" / "models"
+
+
+@pytest.fixture(scope="session")
+def authors_model(shared_models: Path) -> Path | None:
+    """The authors' released two-head bunny model (JSON), or None where ``shared/models`` does not hold it."""
+    path = shared_models / "bunny_ear_movement_two_head.json"
+    return path if path.is_file() else None
+
+
+def _png(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    with Image.open(path) as img:
+        return np.asarray(img.convert("RGB"), dtype=np.int64)
+
+
+@pytest.fixture(scope="session")
+def assert_mesh_picture():
+    """Return ``check(path, panels, panel_size, columns=None)`` for a PNG of :func:`genie_inr.render.render_meshes`.
+
+    It asserts the picture is the grid of ``panels`` square panels (``columns`` per row, default all
+    in one row) and that every panel shows a mesh: between 8% and 92% of its pixels differ from
+    the background.
+    """
+    from matplotlib.colors import to_rgb
+
+    from genie_inr.render.pictures import BACKGROUND
+
+    background = np.round(np.asarray(to_rgb(BACKGROUND)) * 255).astype(np.int64)
+
+    def check(path: Path, panels: int, panel_size: int, columns: int | None = None) -> None:
+        img = _png(path)
+        cols = panels if columns is None else min(columns, panels)
+        rows = -(-panels // cols)
+        assert img.shape == (rows * panel_size, cols * panel_size, 3), path
+        for i in range(panels):
+            r, c = divmod(i, cols)
+            panel = img[r * panel_size : (r + 1) * panel_size, c * panel_size : (c + 1) * panel_size]
+            covered = float(np.mean(np.any(np.abs(panel - background) > 8, axis=-1)))
+            assert 0.08 < covered < 0.92, f"{path.name} panel {i}: {covered:.1%} of it is not background"
+
+    return check
+
+
+@pytest.fixture(scope="session")
+def assert_chart_picture():
+    """Return ``check(path, width, height)`` for a matplotlib chart saved as PNG.
+
+    It asserts the size in pixels and that the chart is not blank: at least 2% of its pixels differ
+    from the corner's (the figure's background) and it holds at least 4 colours (axes, text, lines).
+    """
+
+    def check(path: Path, width: int, height: int) -> None:
+        img = _png(path)
+        assert img.shape == (height, width, 3), path
+        drawn = float(np.mean(np.any(np.abs(img - img[0, 0]) > 8, axis=-1)))
+        assert drawn > 0.02, f"{path.name}: only {drawn:.1%} of it is drawn"
+        assert len(np.unique(img.reshape(-1, 3), axis=0)) >= 4, path
+
+    return check

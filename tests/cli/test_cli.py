@@ -6,10 +6,13 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import trimesh
 
+from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
+from genie_inr.shapes import Normalization, load_mesh
 
 
 @pytest.fixture(scope="module")
@@ -39,13 +42,23 @@ def test_fit_mesh_metrics_pipeline_on_a_sphere(sphere_model, tmp_path, capsys):
     assert "chamfer" in out and "wrote" in out
 
 
-def test_mesh_frames(sphere_model, tmp_path):
-    # The sphere's frame is the identity, so both frames agree; a scaled mesh file's would not.
-    assert (
-        main(["mesh", str(sphere_model), "-o", str(tmp_path / "a.obj"), "--resolution", "24", "--frame", "normalized"])
-        == 0
-    )
-    assert trimesh.load(tmp_path / "a.obj").bounds.max() <= 1.0
+def test_mesh_frames(closed_form_model, tmp_path):
+    # Head 1 is fitted to a sphere of radius 0.6 about the origin of the normalized frame (to about 0.1);
+    # the checkpoint says the original frame is that one scaled by 1 / 0.02 about (100, -20, 5).
+    frame = Normalization(center=(100.0, -20.0, 5.0), scale=0.02)
+    center, scale = np.asarray(frame.center), frame.scale
+    model = save_checkpoint(tmp_path / "m.safetensors", Checkpoint(closed_form_model, frame))
+    meshes = {}
+    for frame in ("normalized", "original"):
+        out = tmp_path / f"{frame}.ply"
+        assert main(["mesh", str(model), "-o", str(out), "--resolution", "32", "--head", "1", "--frame", frame]) == 0
+        meshes[frame] = load_mesh(out)
+    (V, F), (Vo, Fo) = meshes["normalized"], meshes["original"]
+    np.testing.assert_allclose(np.linalg.norm(V, axis=1), 0.6, atol=0.1)
+    np.testing.assert_allclose(np.linalg.norm(Vo - center, axis=1), 0.6 / scale, atol=0.1 / scale)
+    # The same mesh, mapped vertex by vertex (to the float32 precision of PLY files).
+    np.testing.assert_array_equal(Fo, F)
+    np.testing.assert_allclose(Vo, V / scale + center, rtol=0, atol=1e-4)
 
 
 def test_fit_in_the_original_frame_of_a_mesh_file(tmp_path):
@@ -61,9 +74,9 @@ def test_fit_in_the_original_frame_of_a_mesh_file(tmp_path):
     assert (hi - lo).max() == pytest.approx(100.0, rel=0.1)
 
 
-def test_render_and_demo(tmp_path, capsys):
+def test_render_and_demo(tmp_path, capsys, assert_mesh_picture):
     assert main(["render", "sphere", "torus", "-o", str(tmp_path / "p.png"), "--size", "160"]) == 0
-    assert (tmp_path / "p.png").stat().st_size > 1000
+    assert_mesh_picture(tmp_path / "p.png", panels=2, panel_size=160)
     assert main(["demo", "--out", str(tmp_path / "demo"), "--resolution", "64", "--no-edits"]) == 0
     out = capsys.readouterr().out
     assert "picture:" in out

@@ -34,7 +34,7 @@ def two_head_model(tmp_path_factory):
     return model
 
 
-def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path):
+def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path, assert_mesh_picture):
     report = tmp_path / "modes.json"
     picture = tmp_path / "modes.png"
     args = ["modes", str(two_head_model), "--n", "3000", "--k", "10", "--json", str(report)]
@@ -43,7 +43,7 @@ def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path
     assert len(m["eigenvalues"]) == 10 and m["dim"] == 65
     assert all(a >= b for a, b in zip(m["eigenvalues"], m["eigenvalues"][1:], strict=False))
     assert len(m["explained_fraction"]) == 2 and all(0 <= f <= 1 for f in m["explained_fraction"])
-    assert picture.stat().st_size > 1000
+    assert_mesh_picture(picture, panels=3, panel_size=400)  # the head, modes 0 and 5
     assert main(["modes", str(two_head_model), "--n", "3000", "--k", "64", "--no-bias", "--sampling", "band:0.05"]) == 0
 
 

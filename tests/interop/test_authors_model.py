@@ -16,9 +16,12 @@ from genie_inr.modes import deformation_modes, explained_fraction
 from genie_inr.sampling import Volumetric
 from genie_inr.shapes import make_shape
 
-MODELS = Path(__file__).resolve().parents[2].parent / "shared" / "models"
-RELEASED = MODELS / "bunny_ear_movement_two_head.json"
-needs_release = pytest.mark.skipif(not RELEASED.is_file(), reason="the authors' model is in ../shared/models only")
+
+@pytest.fixture(scope="module")
+def released_path(authors_model: Path | None) -> Path:
+    if authors_model is None:
+        pytest.skip("the authors' model is in ../shared/models only")
+    return authors_model
 
 
 def reference_forward(data: dict, X: np.ndarray) -> np.ndarray:
@@ -32,22 +35,20 @@ def reference_forward(data: dict, X: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def released():
-    return json.loads(RELEASED.read_text())
+def released(released_path: Path) -> dict:
+    return json.loads(released_path.read_text())
 
 
-@needs_release
-def test_imported_json_model_gives_the_authors_outputs(released):
-    model = load_authors_model(RELEASED)
+def test_imported_json_model_gives_the_authors_outputs(released, released_path):
+    model = load_authors_model(released_path)
     assert model.num_heads == 2 and model.config.skip_in == (4,)
     X = np.random.default_rng(0).uniform(-1, 1, size=(2000, 3))
     ours = model(torch.from_numpy(X.astype(np.float32))).detach().double().numpy()
     np.testing.assert_allclose(ours, reference_forward(released, X.astype(np.float32).astype(np.float64)), atol=2e-5)
 
 
-@needs_release
-def test_state_dict_import_matches_the_json_import(tmp_path):
-    model = load_authors_model(RELEASED)
+def test_state_dict_import_matches_the_json_import(released_path, tmp_path):
+    model = load_authors_model(released_path)
     path = tmp_path / "multihead.pth"
     torch.save(model.state_dict(), path)
     again = load_authors_model(path)
@@ -56,10 +57,9 @@ def test_state_dict_import_matches_the_json_import(tmp_path):
     assert torch.equal(again(x), model(x))
 
 
-@needs_release
-def test_reference_explained_fractions_are_reproduced():
-    model = load_authors_model(RELEASED)
-    reference = json.loads((MODELS / "bunny_ear.meta.json").read_text())
+def test_reference_explained_fractions_are_reproduced(released_path, shared_models):
+    model = load_authors_model(released_path)
+    reference = json.loads((shared_models / "bunny_ear.meta.json").read_text())
     gram = sampled_gram(model, make_shape("sphere"), Volumetric(), 120_000, seed=0, bias=False, progress=False)
     modes = deformation_modes(gram)
     for head, key in ((0, "expl_source_topk"), (1, "expl_target_topk")):

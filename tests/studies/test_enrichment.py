@@ -48,14 +48,16 @@ def test_fit_family_heads_and_per_head_meshes(tmp_path):
     assert main(["fit", "sphere", "--family", "torus", "--preset", "test", "-o", str(tmp_path / "x.safetensors")]) == 2
 
 
-def test_enrichment_machinery_on_a_tiny_torus(tmp_path):
+def test_enrichment_machinery_on_a_tiny_torus(tmp_path, assert_mesh_picture):
     r = run_enrichment_shape("torus", SCALES["test"], tmp_path)
     assert len(r.single) == len(r.multi) == 4 and [row.kind for row in r.multi] == ["trained"] * 3 + ["untrained"]
     for row in r.single + r.multi:
         assert 0.0 <= row.eta_residual <= 1.0 and 0.0 <= row.eta_deformation <= 1.0
         assert row.eta_full > 0.9  # the base shape is (nearly) in span
         assert row.hausdorff > 0
-    assert (tmp_path / r.pictures["fig6"]).exists() and (tmp_path / r.pictures["fig7"]).exists()
+    assert_mesh_picture(tmp_path / r.pictures["fig6"], panels=len(r.head_names), panel_size=300)  # one per head
+    # Targets, single-head edits and multi-head edits, one row each.
+    assert_mesh_picture(tmp_path / r.pictures["fig7"], panels=3 * 4, panel_size=260, columns=4)
     md = enrichment_markdown([r], "tiny")
     assert "Table 2" in md and "0.99542" in md  # the paper's torus row is printed beside ours
     # The torus targets leave the meshing box (R + r grows past 1 in x); the report says by how much.

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -17,8 +15,6 @@ from genie_inr.studies import (
     run_external_study,
     write_external_report,
 )
-
-AUTHORS_MODEL = Path(__file__).resolve().parents[3] / "shared" / "models" / "bunny_ear_movement_two_head.json"
 
 
 def test_ear_sequences_keep_faces_and_end_where_they_should():
@@ -35,7 +31,7 @@ def test_ear_sequences_keep_faces_and_end_where_they_should():
         assert moved[ears].max() > 0.1 and moved[feet].max() < 0.05 * moved[ears].max()
 
 
-def test_external_study_at_toy_size(tmp_path):
+def test_external_study_at_toy_size(tmp_path, authors_model, assert_mesh_picture):
     config = ExternalStudyConfig(
         preset="test",
         fit_steps=40,
@@ -46,7 +42,7 @@ def test_external_study_at_toy_size(tmp_path):
         edit_samples=2000,
         resolution=20,
         metric_samples=1000,
-        authors_model=str(AUTHORS_MODEL) if AUTHORS_MODEL.is_file() else None,
+        authors_model=None if authors_model is None else str(authors_model),
         panel_size=80,
     )
     result = run_external_study(tmp_path, config)
@@ -63,8 +59,17 @@ def test_external_study_at_toy_size(tmp_path):
         assert 0 < r.chamfer <= r.hausdorff and 0 < r.chamfer_unedited <= r.hausdorff_unedited
         assert 0 <= r.eta <= 1 + 1e-9
     assert set(result.fits) == {"single", "ear lift", "ear pull"}
-    for figure in result.figures:
-        assert (tmp_path / figure).stat().st_size > 0
+    panels = {
+        "ear-lift-targets.png": 3,  # every step
+        "ear-lift-recovered.png": 3,  # head 0, the edit toward step 1, head 1
+        "ear-pull-targets.png": 4,
+        "ear-pull-recovered.png": 3,  # head 0 and the edits toward the withheld steps 2 and 3
+    }
+    if authors_model is not None:
+        panels["authors-blends.png"] = 6  # t = 0, 0.25, ..., 1.25
+    assert result.figures == list(panels)
+    for figure, count in panels.items():
+        assert_mesh_picture(tmp_path / figure, count, config.panel_size)
     report = write_external_report(tmp_path / "report.md", result, "pytest").read_text()
     assert "ear pull extrap." in report and "point-to-surface" in report and "does not define" in report
     assert f"{PAPER_TABLE3_EXTERNAL['ear lift interp. 1'][0]:.2e}" in report

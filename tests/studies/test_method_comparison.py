@@ -34,7 +34,7 @@ def sphere_checkpoint(tmp_path_factory):
     return save_checkpoint(folder / "sphere.safetensors", Checkpoint(fit.model)), folder / "targets"
 
 
-def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_path, capsys):
+def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_path, capsys, assert_mesh_picture):
     ckpt, targets = sphere_checkpoint
     out = tmp_path / "out"
     args = ["study", "compare", str(ckpt), "--targets", str(targets), "--out", str(out), "--samples", "1500"]
@@ -63,7 +63,11 @@ def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_
     assert "GD-BS (all) at its chosen lr" in report
     assert ("did not fracture" in report) != ("fractured (" in report)
     assert f"{PAPER_TABLE4['gd-bs-all'][1]:.4f}" in report
-    assert (out / results["figure"]).stat().st_size > 0
+    # The target, the unedited mesh, each method's result, then GD-BS (all) at the two rates not chosen.
+    assert results["figure"] == "compare-first-target.png"
+    panels = 2 + len(results["config"]["methods"]) + len(results["learning_rate_trials"]["gd-bs-all"]) - 1
+    assert panels == 10
+    assert_mesh_picture(out / results["figure"], panels, results["config"]["panel_size"], columns=5)
 
 
 def test_ear_edit_targets_are_the_six_withheld_shapes():
