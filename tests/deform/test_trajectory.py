@@ -90,3 +90,19 @@ def test_bad_strokes_are_refused():
         Deformation("smear", (0, 0, 0), 0.1)
     with pytest.raises(GenieInputError, match="at least 2"):
         trajectory_times(1)
+
+
+@pytest.mark.parametrize(
+    "stroke",
+    [
+        Deformation("grab", (0.1, 0.2, 0.0), 0.3, move=(0.0, 0.1, 0.05), biscale=True),
+        Deformation("twist", (0.0, 0.1, 0.0), 0.4, angle_degrees=30.0, axis=(0.0, 1.0, 0.0)),
+        Deformation("scale", (0.0, 0.0, 0.1), 0.5, factor=1.2),
+        Deformation("bend", (0.0, 0.5, 0.0), 0.3, angle_degrees=20.0, axis=(0, 0, 1), hinge=(0.0, 0.3, 0.0)),
+    ],
+)
+def test_strokes_are_covariant_under_a_similarity(stroke):
+    V = np.random.default_rng(0).uniform(-1, 1, size=(200, 3))
+    origin, scale = np.array([0.3, -0.2, 0.1]), 2.5
+    moved = stroke.in_frame(origin, scale).deformed_vertices((V - origin) * scale, 0.7)
+    np.testing.assert_allclose(moved, (stroke.deformed_vertices(V, 0.7) - origin) * scale, atol=1e-12)

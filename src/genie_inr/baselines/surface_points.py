@@ -11,11 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import EditableModel, model_device
+from genie_inr.model import EditableModel, newton_projection, sdf_and_gradient
 
 
 @dataclass(frozen=True)
@@ -33,23 +32,6 @@ class SurfacePoints:
     def gradient_norms(self) -> NDArray[np.float64]:
         """(M,) |grad_x f|."""
         return np.asarray(np.linalg.norm(self.gradients, axis=1))
-
-
-def sdf_and_gradient(
-    model: EditableModel, X: ArrayLike, head: int = 0, batch_size: int = 32768
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return head ``head``'s SDF (n,) and its spatial gradient (n, 3) at points X (n, 3), by autograd."""
-    P = np.asarray(X, dtype=np.float32)
-    device = model_device(model)
-    values = np.empty(len(P))
-    grads = np.empty((len(P), 3))
-    for start in range(0, len(P), batch_size):
-        x = torch.from_numpy(np.ascontiguousarray(P[start : start + batch_size])).to(device).requires_grad_(True)
-        f = model(x)[:, head]
-        (g,) = torch.autograd.grad(f.sum(), x)
-        values[start : start + len(x)] = f.detach().double().cpu().numpy()
-        grads[start : start + len(x)] = g.double().cpu().numpy()
-    return values, grads
 
 
 def zero_level_set_points(
@@ -85,10 +67,7 @@ def zero_level_set_points(
     rng = np.random.default_rng(seed)
     # Twice the requested number of candidates leaves room for the ones that do not converge.
     keep = rng.permutation(keep)[: 2 * num_points]
-    P, f, g = P[keep], f[keep], g[keep]
-    for _ in range(newton_steps):
-        P = P - (f / np.maximum(np.sum(g * g, axis=1), 1e-12))[:, None] * g
-        f, g = sdf_and_gradient(model, P, head)
+    P, f, g = newton_projection(model, P[keep], head, newton_steps, start=(f[keep], g[keep]))
     ok = np.flatnonzero((np.abs(f) < tolerance) & np.all(np.abs(P) <= 1.0, axis=1))[:num_points]
     if len(ok) == 0:
         raise GenieInputError(f"no sample point within |f| < {band} converged onto the zero level set of head {head}")

@@ -6,32 +6,10 @@ import argparse
 
 import numpy as np
 
-from genie_inr.deform import (
-    BRUSHES,
-    DEFAULT_POISSON_RATIO,
-    Deformation,
-    deformation_sequence,
-    load_vertex_selection,
-    selection_weights,
-    trajectory_times,
-)
-from genie_inr.errors import GenieInputError
+from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
+from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
-
-
-def vector3(text: str) -> tuple[float, float, float]:
-    """argparse type: ``X,Y,Z`` as three finite floats."""
-    parts = text.split(",")
-    try:
-        if len(parts) != 3:
-            raise ValueError
-        x, y, z = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got '{text}'") from None
-    if not all(np.isfinite((x, y, z))):
-        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{text}'")
-    return (x, y, z)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -45,31 +23,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj .ply .stl .off) or a shape name")
-    p.add_argument("--brush", required=True, choices=BRUSHES, help="grab, twist, scale (Kelvinlets) or bend")
-    p.add_argument("--center", type=vector3, metavar="X,Y,Z", help="brush centre (default: the selection's centroid)")
-    p.add_argument(
-        "--radius",
-        type=float,
-        help="Kelvinlet radius eps, or the bent ball's radius (default: the selection's rms radius)",
-    )
-    p.add_argument("--move", type=vector3, metavar="DX,DY,DZ", help="grab: displacement of the centre")
-    p.add_argument("--angle", type=float, metavar="DEG", help="twist, bend: rotation angle in degrees")
-    p.add_argument("--axis", type=vector3, metavar="AX,AY,AZ", help="twist, bend: rotation axis")
-    p.add_argument("--factor", type=float, metavar="S", help="scale: scale factor at the centre")
-    p.add_argument("--hinge", type=vector3, metavar="X,Y,Z", help="bend: a point of the hinge line (default: centre)")
-    p.add_argument("--falloff", type=float, help="bend and selections: width of the smooth falloff (default radius/2)")
-    p.add_argument(
-        "--poisson-ratio",
-        type=float,
-        default=DEFAULT_POISSON_RATIO,
-        help=f"grab, scale: the material's Poisson ratio in (-1, 0.5] (default {DEFAULT_POISSON_RATIO})",
-    )
-    p.add_argument("--biscale", action="store_true", help="Kelvinlets: bi-scale field, decaying as 1/r^3 (more local)")
-    p.add_argument(
-        "--selection",
-        metavar="FILE",
-        help="vertex selection file (0-based indices): the brush acts on these vertices, with a smooth falloff",
-    )
+    add_brush_options(p, brush_required=True)
     p.add_argument(
         "--steps", type=int, default=5, help="meshes to write, input and full deformation included (default 5)"
     )
@@ -82,32 +36,8 @@ def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.output)
     times = trajectory_times(args.steps)
     V, F = shape_mesh_in_original_frame(make_shape(args.mesh))
-    weights = None
-    selected = None
-    center, radius = args.center, args.radius
-    if args.selection:
-        selected = load_vertex_selection(args.selection, len(V))
-        if center is None:
-            center = tuple(float(c) for c in V[selected].mean(axis=0))
-        if radius is None:
-            radius = float(np.sqrt(np.mean(np.sum((V[selected] - np.asarray(center)) ** 2, axis=1)))) or 1e-3
-    if center is None or radius is None:
-        raise GenieInputError("give --center and --radius, or a --selection file")
-    deformation = Deformation(
-        brush=args.brush,
-        center=center,
-        radius=radius,
-        move=args.move,
-        angle_degrees=args.angle,
-        axis=args.axis,
-        factor=args.factor,
-        poisson_ratio=args.poisson_ratio,
-        biscale=args.biscale,
-        hinge=args.hinge,
-        falloff=args.falloff if args.brush == "bend" else None,
-    )
-    if selected is not None:
-        weights = selection_weights(V, selected, args.falloff if args.falloff is not None else radius / 2.0)
+    deformation, selected, falloff = brush_from_arguments(args, V)
+    weights = None if selected is None else selection_weights(V, selected, falloff)
     sequence = deformation_sequence(V, deformation, args.steps, weights)
     out.mkdir(exist_ok=True)
     width = len(str(args.steps - 1))

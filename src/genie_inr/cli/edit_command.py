@@ -12,11 +12,20 @@ import numpy as np
 
 from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.edit_direct import (
+    add_direct_options,
+    check_direct_flags,
+    is_direct,
+    locality_lines,
+    parse_direct_request,
+    run_direct_edit,
+)
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.edit import (
     DEFAULT_RIDGE,
     RIDGE_SCALES,
     SOLVE_METHODS,
+    EditResult,
     EditSession,
     blend_parameters,
     blend_target,
@@ -44,12 +53,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="one-shot closed-form edit of a head",
         description=(
             "Edit one head's last layer in closed form, dtheta = (G + gamma I)^-1 H^T y, toward a target given as "
-            "mode amplitudes, a mesh, a blend of heads, or raw y. Reports the editability ratio eta and the residual, "
-            "and writes a new checkpoint; every other head is left bit-identical."
+            "mode amplitudes, a mesh, a blend of heads, raw y, drags of surface points or a brush (both as "
+            "displacement-field targets y = -grad f . u, with optional keep regions, fixed points and volume). "
+            "Reports the editability ratio eta, the residual and the locality of the edit, and writes a new "
+            "checkpoint; every other head is left bit-identical."
         ),
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
-    target = p.add_mutually_exclusive_group(required=True)
+    target = p.add_mutually_exclusive_group()
     target.add_argument(
         "--modes", metavar="K=A,...", help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01"
     )
@@ -60,6 +71,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     target.add_argument(
         "--y", metavar="FILE", help="raw y: .npy (N,) on this sampling, or .npz with 'points' (N, 3) and 'y'"
     )
+    add_direct_options(p, target)
     p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
     add_sampling_options(p, default_n=100_000)
     p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help=f"relative ridge (default {DEFAULT_RIDGE:g})")
@@ -79,6 +91,10 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     if args.json:
         check_output_path(args.json)
+    given = [args.modes, args.target, args.blend, args.y, args.drag, args.brush]
+    if sum(g is not None for g in given) != 1:
+        raise GenieInputError("give exactly one target: --modes, --target, --blend, --y, --drag or --brush")
+    check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head)
     model, K = ckpt.model, ckpt.model.num_heads
     coefficients = parse_mode_coefficients(args.modes) if args.modes else None
@@ -94,6 +110,7 @@ def run(args: argparse.Namespace) -> None:
 
     distribution = parse_sampling(args)
     base = checkpoint_base_shape(ckpt, args.head, args.base)
+    direct = parse_direct_request(args, ckpt, base) if is_direct(args) else None
     if raw_points is not None:
         X = raw_points
     else:
@@ -102,7 +119,12 @@ def run(args: argparse.Namespace) -> None:
     session = EditSession(model, X, args.bias, args.ridge, args.ridge_scale, args.method)
 
     y_def = None
-    if coefficients is not None:
+    extra: dict[str, object] = {}
+    if direct is not None:
+        constrained, described, extra = run_direct_edit(args, direct, session)
+        result = EditResult(constrained.delta, constrained.diagnostics)
+        warnings = constrained.warnings()
+    elif coefficients is not None:
         y = mode_target(session.H, session.modes, coefficients)
         described = f"modes {args.modes}"
     elif target_shape is not None:
@@ -120,7 +142,9 @@ def run(args: argparse.Namespace) -> None:
         assert raw_y is not None
         y = check_raw_target(raw_y, len(X))
         described = f"raw y from {args.y}"
-    result = session.solve(y, args.head, y_def)
+    if direct is None:
+        result = session.solve(y, args.head, y_def)
+        warnings = result.diagnostics.warnings()
     d = result.diagnostics
     edited = edited_copy(model, args.head, result.delta, args.bias)
     record = {
@@ -134,7 +158,8 @@ def run(args: argparse.Namespace) -> None:
         "ridge_scale": args.ridge_scale,
         "method": d.method,
         "diagnostics": d.to_dict(),
-        "warnings": d.warnings(),
+        **extra,
+        "warnings": warnings,
     }
     save_checkpoint(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
@@ -155,7 +180,9 @@ def run(args: argparse.Namespace) -> None:
         f"Gram {d.seconds_gram * 1e3:.1f} ms, factorization {d.seconds_factorization * 1e3:.1f} ms, "
         f"solve {d.seconds_solve * 1e3:.2f} ms, diagnostics {d.seconds_diagnostics * 1e3:.2f} ms\nwrote {out}"
     )
-    for warning in d.warnings():
+    if direct is not None:
+        print("\n".join(locality_lines(constrained)))
+    for warning in warnings:
         print(f"genie-inr: warning: {warning}", file=sys.stderr)
     if args.json:
         write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})

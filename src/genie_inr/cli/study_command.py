@@ -11,6 +11,7 @@ import argparse
 from genie_inr.cli import (
     study_architectures,
     study_compare,
+    study_constrained,
     study_enrichment,
     study_external,
     study_in_span,
@@ -26,6 +27,7 @@ STUDIES = {
     "external": study_external,
     "architectures": study_architectures,
     "compare": study_compare,
+    "constrained": study_constrained,
 }
 
 

@@ -8,7 +8,7 @@ from genie_inr.deform.kelvinlets import (
     scale_displacement,
     twist_angles,
 )
-from genie_inr.deform.region import ball_weights, load_vertex_selection, selection_weights, smoothstep
+from genie_inr.deform.region import anchor_weights, ball_weights, load_vertex_selection, selection_weights, smoothstep
 from genie_inr.deform.rotation import rotated_points, unit_axis
 from genie_inr.deform.trajectory import BRUSHES, Deformation, deformation_sequence, trajectory_times
 
@@ -17,6 +17,7 @@ __all__ = [
     "BRUSHES",
     "DEFAULT_POISSON_RATIO",
     "Deformation",
+    "anchor_weights",
     "ball_weights",
     "bent_points",
     "deformation_sequence",

@@ -38,9 +38,17 @@ def selection_weights(V: ArrayLike, selected: ArrayLike, falloff: float) -> NDAr
     idx = np.asarray(selected, dtype=np.int64)
     if len(idx) == 0:
         raise GenieInputError("the vertex selection is empty")
+    return anchor_weights(P, P[idx], falloff)
+
+
+def anchor_weights(X: ArrayLike, anchors: ArrayLike, falloff: float) -> NDArray[np.float64]:
+    """Return weights (n,) at points X (n, 3): 1 at the anchor points (k, 3), falling smoothly to 0 at ``falloff``.
+
+    A vertex selection's region evaluated anywhere in space (at an edit's sample points, say).
+    """
     if not (falloff > 0.0 and np.isfinite(falloff)):
         raise GenieInputError(f"falloff must be a positive number, got {falloff}")
-    d, _ = cKDTree(P[idx]).query(P)
+    d, _ = cKDTree(np.asarray(anchors, dtype=np.float64)).query(np.asarray(X, dtype=np.float64))
     return 1.0 - smoothstep(np.asarray(d) / falloff)
 
 

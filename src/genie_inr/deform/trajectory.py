@@ -9,7 +9,7 @@ correspondence holds along the sequence. Step k of T is at t_k = k / (T - 1):
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -116,9 +116,36 @@ class Deformation:
             )
         return bent_points(P, self.center if self.hinge is None else self.hinge, self.axis, angle, w)
 
+    def in_frame(self, origin: ArrayLike, scale: float) -> Deformation:
+        """Return the same stroke seen in the frame x' = (x - origin) * scale (a translation and uniform scale).
+
+        Points (centre, hinge) map like x, lengths (radius, move, falloff) scale by ``scale``; angles,
+        axes, the scale factor and the material stay. Every brush is covariant under such a map, so
+        ``d.in_frame(o, s).deformed_vertices((V - o) * s, t) == (d.deformed_vertices(V, t) - o) * s``.
+        """
+        if not (np.isfinite(scale) and scale > 0.0):
+            raise GenieInputError(f"frame scale must be a positive number, got {scale}")
+        o = np.asarray(origin, dtype=np.float64)
+
+        def point(p: Vec3 | None) -> Vec3 | None:
+            return None if p is None else _vec3((np.asarray(p, dtype=np.float64) - o) * scale)
+
+        return replace(
+            self,
+            center=_vec3((np.asarray(self.center, dtype=np.float64) - o) * scale),
+            radius=self.radius * scale,
+            move=None if self.move is None else _vec3(np.asarray(self.move, dtype=np.float64) * scale),
+            hinge=point(self.hinge),
+            falloff=None if self.falloff is None else self.falloff * scale,
+        )
+
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict of the stroke."""
         return asdict(self)
+
+
+def _vec3(a: NDArray[np.float64]) -> Vec3:
+    return (float(a[0]), float(a[1]), float(a[2]))
 
 
 def trajectory_times(steps: int) -> list[float]:

@@ -9,7 +9,16 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
   normalized frame minus the head's current SDF;
 - blend (:func:`blend_parameters`, :func:`blend_target`): y = sum_j w_j f_j(x) - f(x), any real
   weights over the model's heads (interpolation, extrapolation);
-- raw (:func:`check_raw_target`): y given directly.
+- raw (:func:`check_raw_target`): y given directly;
+- displacement: a displacement field u (a drag, a brush of :mod:`genie_inr.deform`) moves the zero
+  level set with it; to first order the SDF of the moved shape at x is f(x - u(x)) ~ f(x) - grad f . u,
+  so y = -grad f(x) . u(x) (:func:`displacement_target`) needs no target mesh, no mesh distance
+  queries and no meshing, only the gradients at the samples (once per session);
+- transported: for strokes larger than the features they move (an ear pulled by three brush radii)
+  the first order breaks down; :func:`transported_target` carries the SDF along the stroke instead:
+  sample j moves to x_j + u_j with its value and gradient, and the new SDF at a sample x is the
+  inverse-distance blend of the first-order extrapolations f(x_j) + grad f(x_j) . (x - x_j - u_j)
+  from its k nearest moved samples (a k-d tree, no network pass).
 """
 
 from __future__ import annotations
@@ -18,9 +27,15 @@ from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
 from genie_inr.errors import GenieInputError
 from genie_inr.modes import DeformationModes, check_mode_index
+
+#: Neighbours blended by :func:`transported_target`.
+TRANSPORT_NEIGHBOURS = 4
+#: Samples that move less than this fraction of the largest move count as unmoved (their y stays 0).
+UNMOVED = 1e-6
 
 
 def parse_mode_coefficients(text: str) -> dict[int, float]:
@@ -134,3 +149,59 @@ def check_raw_target(y: ArrayLike, num_points: int) -> NDArray[np.float64]:
     if not np.all(np.isfinite(arr)):
         raise GenieInputError(f"y holds {int(np.sum(~np.isfinite(arr)))} NaN or Inf values")
     return arr
+
+
+def displacement_target(gradients: ArrayLike, displacement: ArrayLike) -> NDArray[np.float64]:
+    """Return y (N,) = -grad f . u for gradients (N, 3) and a displacement field u (N, 3) at the same samples."""
+    g = np.asarray(gradients, dtype=np.float64)
+    u = np.asarray(displacement, dtype=np.float64)
+    if g.ndim != 2 or g.shape[1] != 3 or u.shape != g.shape:
+        raise GenieInputError(f"gradients {g.shape} and displacements {u.shape} must both be (N, 3)")
+    if not np.all(np.isfinite(u)):
+        raise GenieInputError("the displacement field holds NaN or Inf values")
+    return -np.einsum("ij,ij->i", g, u)
+
+
+def transported_target(
+    X: ArrayLike,
+    values: ArrayLike,
+    gradients: ArrayLike,
+    displacement: ArrayLike,
+    neighbours: int = TRANSPORT_NEIGHBOURS,
+) -> NDArray[np.float64]:
+    """Return y (N,) = f_new(x) - f(x) with f_new carried along by the displacement u (large strokes).
+
+    Parameters
+    ----------
+    X : (N, 3) samples; values (N,) f and gradients (N, 3) grad f there.
+    displacement : (N, 3) u at the samples; sample j moves to x_j + u_j.
+    neighbours : k, moved samples blended (inverse-distance weights) per evaluated sample.
+
+    Only the samples that can see a moved sample are evaluated: those that move themselves, and
+    those inside the box around the moved samples' old and new positions; y is 0 elsewhere.
+    """
+    P = np.asarray(X, dtype=np.float64)
+    f = np.asarray(values, dtype=np.float64)
+    g = np.asarray(gradients, dtype=np.float64)
+    u = np.asarray(displacement, dtype=np.float64)
+    if u.shape != P.shape or g.shape != P.shape or f.shape != (len(P),):
+        raise GenieInputError(f"samples {P.shape}, values {f.shape}, gradients {g.shape}, moves {u.shape} differ")
+    if not np.all(np.isfinite(u)):
+        raise GenieInputError("the displacement field holds NaN or Inf values")
+    size = np.linalg.norm(u, axis=1)
+    y = np.zeros(len(P))
+    if size.max() == 0.0:
+        return y
+    moving = size > UNMOVED * size.max()
+    moved = P + u
+    ends = np.concatenate([P[moving], moved[moving]])
+    lo, hi = ends.min(axis=0), ends.max(axis=0)
+    evaluated = np.flatnonzero(moving | np.all((P >= lo) & (P <= hi), axis=1))
+    k = min(neighbours, len(P))
+    dist, idx = cKDTree(moved).query(P[evaluated], k=k)
+    dist, idx = dist.reshape(len(evaluated), k), idx.reshape(len(evaluated), k)
+    offset = P[evaluated][:, None, :] - moved[idx]
+    guesses = f[idx] + np.einsum("ikj,ikj->ik", g[idx], offset)
+    w = 1.0 / np.maximum(dist, 1e-12) ** 2
+    y[evaluated] = np.sum(w * guesses, axis=1) / np.sum(w, axis=1) - f[evaluated]
+    return y

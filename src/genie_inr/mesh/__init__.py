@@ -10,6 +10,7 @@ from genie_inr.mesh.extraction import (
     marching_cubes_mesh,
 )
 from genie_inr.mesh.grid_features import GridFeatures, grid_features
+from genie_inr.mesh.mesh_measures import enclosed_volume, vertex_areas
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
 
@@ -24,8 +25,10 @@ __all__ = [
     "MIN_RESOLUTION",
     "SURFACE_RESOLUTION",
     "model_surface_shape",
+    "enclosed_volume",
     "extract_field_mesh",
     "extract_mesh",
     "grid_points",
     "marching_cubes_mesh",
+    "vertex_areas",
 ]

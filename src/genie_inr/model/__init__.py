@@ -21,6 +21,7 @@ from genie_inr.model.last_layer import (
 from genie_inr.model.last_layer_model import LastLayerModel
 from genie_inr.model.relu_pe import ReluPE, ReluPEConfig, positional_encoding
 from genie_inr.model.siren import SineLayer, Siren, SirenConfig
+from genie_inr.model.surface_projection import newton_projection, sdf_and_gradient
 from genie_inr.model.wrapped import WrappedModel, wrap
 
 __all__ = [
@@ -47,7 +48,9 @@ __all__ = [
     "last_layer",
     "model_device",
     "parameter_count",
+    "newton_projection",
     "positional_encoding",
+    "sdf_and_gradient",
     "trunk_fingerprint",
     "with_head_parameters",
     "wrap",

@@ -42,6 +42,8 @@ def render_meshes(
     backend: str = "auto",
     shared_view: bool = True,
     columns: int | None = None,
+    vertex_values: Sequence[NDArray[np.float64] | None] | None = None,
+    value_range: tuple[float, float] | None = None,
 ) -> Path:
     """Render meshes side by side (one panel each, left to right) into a PNG.
 
@@ -57,6 +59,8 @@ def render_meshes(
     shared_view : frame every panel on the union of all meshes' bounding boxes, so sizes and
         positions compare across panels (before/after); False frames each mesh on its own.
     columns : panels per row (default: all in one row); more panels wrap onto further rows.
+    vertex_values : one (n,) array per mesh (or None for the plain colour): colours the surface by value.
+    value_range : (low, high) of the colour scale; None: the values' own range.
 
     Returns
     -------
@@ -70,20 +74,46 @@ def render_meshes(
         raise GenieInputError(f"up axis must be x, y or z, got '{up}'")
     for i, (V, F) in enumerate(meshes):
         check_mesh(V, F, f"mesh {i}")
+    values: list[NDArray[np.float64] | None] = (
+        list(vertex_values) if vertex_values is not None else [None] * len(meshes)
+    )
+    if len(values) != len(meshes) or any(
+        v is not None and np.shape(v) != (len(m[0]),) for v, m in zip(values, meshes, strict=True)
+    ):
+        raise GenieInputError("vertex_values needs one (n,) array (or None) per mesh")
+    colours = _colour_scale(values, value_range)
     out = Path(path)
     if out.suffix.lower() != ".png":
         raise GenieInputError(f"picture path must end in .png, got {out.name}")
     with atomic_output_path(out) as tmp:
         if backend in ("auto", "pyvista"):
             try:
-                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns)
+                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
                 if backend == "pyvista":
                     raise
                 log.warning("pyvista rendering failed (%s); falling back to matplotlib", exc)
-        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view, columns)
+        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
     return out
+
+
+#: Colour map of vertex values.
+VALUE_COLORMAP = "viridis"
+
+
+def _colour_scale(
+    values: list[NDArray[np.float64] | None], value_range: tuple[float, float] | None
+) -> tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None:
+    """Return the per-mesh values and the colour range, or None when no mesh is coloured."""
+    given = [np.asarray(v, dtype=np.float64) for v in values if v is not None]
+    if not given:
+        return None
+    if value_range is None:
+        low, high = min(float(v.min()) for v in given), max(float(v.max()) for v in given)
+    else:
+        low, high = value_range
+    return [None if v is None else np.asarray(v, dtype=np.float64) for v in values], (low, max(high, low + 1e-12))
 
 
 def _grid_shape(n: int, columns: int | None) -> tuple[int, int]:
@@ -115,6 +145,7 @@ def _render_pyvista(
     up: str,
     shared: bool,
     columns: int | None,
+    colours: tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None = None,
 ) -> None:
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
@@ -128,7 +159,19 @@ def _render_pyvista(
             plotter.set_background(BACKGROUND)  # type: ignore[arg-type]  # pyvista stub quirk
             faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
             surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
-            plotter.add_mesh(surface, color=MESH_COLOR, smooth_shading=True, specular=0.3, specular_power=20)
+            value = None if colours is None else colours[0][i]
+            if value is None:
+                plotter.add_mesh(surface, color=MESH_COLOR, smooth_shading=True, specular=0.3, specular_power=20)
+            else:
+                assert colours is not None
+                plotter.add_mesh(
+                    surface,
+                    scalars=value,
+                    cmap=VALUE_COLORMAP,  # type: ignore[arg-type]  # pyvista's stub lists the names
+                    clim=colours[1],
+                    smooth_shading=True,
+                    scalar_bar_args={"color": TEXT_COLOR, "title": "", "n_labels": 3, "fmt": "%.3g"},
+                )
             centre, direction, radius = _camera(_framing(meshes, i, shared), up)
             distance = radius / np.tan(np.radians(15.0)) * 1.05  # 30 degree view angle
             plotter.camera_position = [tuple(centre + direction * distance), tuple(centre), _UP_VECTORS[up]]
@@ -152,6 +195,7 @@ def _render_matplotlib(
     up: str,
     shared: bool,
     columns: int | None,
+    colours: tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None = None,
 ) -> None:
     import matplotlib
 
@@ -171,7 +215,14 @@ def _render_matplotlib(
         normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
         shade = 0.35 + 0.65 * np.clip(np.abs(normals @ light), 0.0, 1.0)
-        base = np.array(matplotlib.colors.to_rgb(MESH_COLOR))
+        value = None if colours is None else colours[0][i]
+        if value is None:
+            base = np.array(matplotlib.colors.to_rgb(MESH_COLOR))[None, :]
+        else:
+            assert colours is not None
+            low, high = colours[1]
+            face_value = np.clip((value[np.asarray(F)].mean(axis=1) - low) / (high - low), 0.0, 1.0)
+            base = matplotlib.colormaps[VALUE_COLORMAP](face_value)[:, :3]
         ax.add_collection3d(Poly3DCollection(tri, facecolors=shade[:, None] * base, edgecolors="none"))
         centre, _, radius = _camera(_framing(meshes, i, shared), up)
         for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):

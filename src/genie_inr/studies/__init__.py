@@ -10,6 +10,12 @@ from genie_inr.studies.architecture_study import (
     run_architecture_study,
 )
 from genie_inr.studies.comparison_report import PAPER_TABLE4, ordering_sentences, write_comparison_report
+from genie_inr.studies.constrained_study import (
+    ConstrainedStudyConfig,
+    ConstrainedStudyResult,
+    constrained_report,
+    run_constrained_study,
+)
 from genie_inr.studies.ear_models import EarEditModel, ear_edit_models, ear_edit_targets
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
 from genie_inr.studies.external_edits import ExternalStudyConfig, ExternalStudyResult, run_external_study
@@ -31,6 +37,10 @@ __all__ = [
     "PAPER_TABLE4",
     "ComparisonConfig",
     "ComparisonResult",
+    "ConstrainedStudyConfig",
+    "ConstrainedStudyResult",
+    "constrained_report",
+    "run_constrained_study",
     "ComparisonRow",
     "ModelTargets",
     "compare_methods",

@@ -1,0 +1,249 @@
+"""Benchmark: drags with keep regions and volume on the bundled bunny; brush (displacement-field) vs mesh-target edits.
+
+    python bench/constrained_edits.py --ear-models DIR [--out docs/constrained-edits/results.json]
+
+Part 1 (issue 14, acceptance 1-2), the bundled bunny in its normalized frame, N = 50,000 samples of
+``0.5*band:0.05+0.5*volumetric`` around the model's own zero level set (128^3 marching cubes):
+drag the topmost point of the ear (the highest vertex, Newton-projected) by 0.05 along +x, radius
+0.15, without and with a keep region beyond 0.45 and with --keep-volume. Every number is measured
+on 128^3 meshes of the edited field: the handle miss (distance from q to the edited mesh), the mean
+and largest motion of base vertices farther than 0.45 from the handle (distance to the edited mesh),
+the enclosed volumes. Then 50 warm drags with the keep region fixed and new handle targets, timed. ``--enriched-drag``
+runs the same drags (untimed) on head 0 of the span-enriched ear-pull model, to see what its
+extra heads buy in locality.
+
+Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study compare``
+(``genie_inr.studies.ear_edit_models``; DIR holds or receives ``ear-lift.safetensors`` and
+``ear-pull.safetensors``), head 0 edited toward each of the three withheld targets, two ways:
+
+- mesh target: y = sdf_target(X) - f_0(X), the target mesh's exact signed distance at the N samples;
+- brush (linear): y = -grad f_0 . u with u the brush stroke that makes the target (ear pull: the grab
+  at t = k/6, exactly the sequence's stroke; ear lift: the bend from the lowered pose by +30 k/4
+  degrees, its ball weights evaluated at the lowered points, where the sequence evaluates them at
+  the scan's);
+- brush (transported): the same stroke, with the SDF carried along it (``order="transported"``).
+
+CD/HD (point-to-surface, 100,000 samples, normalized frame) of each 128^3 mesh to the target mesh,
+and the time of each route per edit (target construction plus solve), with the one-off gradient pass
+of the brush route reported beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import igl
+import numpy as np
+import torch
+
+from genie_inr.checkpoint import load_checkpoint
+from genie_inr.deform import Deformation
+from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.edit import TARGET_ORDERS, ConstrainedEditor, Drag, EditSession
+from genie_inr.mesh import NarrowBandMesher, enclosed_volume
+from genie_inr.metrics import surface_distances
+from genie_inr.model import head_parameters, newton_projection
+from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.shapes import Shape, make_shape
+from genie_inr.studies import ear_edit_models
+from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL
+from genie_inr.studies.external_edits import EDIT_SAMPLING
+
+
+def _distance_to_mesh(P, V, F):
+    sq, _, _ = igl.point_mesh_squared_distance(np.ascontiguousarray(P, dtype=np.float64), V, F)
+    return np.sqrt(np.maximum(np.asarray(sq), 0.0))
+
+
+def bunny_drags(model: torch.nn.Module, resolution: int, n: int, warm: int) -> dict[str, object]:
+    theta = head_parameters(model, 0)
+    mesher = NarrowBandMesher(model, resolution)
+    V0, F0 = mesher.mesh(theta)
+    volume0 = enclosed_volume(V0, F0)
+    top = V0[np.argmax(V0[:, 1])]
+    projected, _, _ = newton_projection(model, top[None])
+    p = projected[0]
+    q = p + np.array([0.05, 0.0, 0.0])
+    X = sample_points(Shape("head 0", V0, F0), parse_distribution(EDIT_SAMPLING), n, 0)
+    t0 = time.perf_counter()
+    session = EditSession(model, X)
+    seconds_session = time.perf_counter() - t0
+    editor = ConstrainedEditor(session)
+    far = np.linalg.norm(V0 - p, axis=1) > 0.45
+    cases = {
+        "drag": {},
+        "drag + keep-beyond 0.45": {"keep_beyond": 0.45},
+        "drag + keep-volume": {"keep_volume": True},
+        "drag + keep-beyond 0.45 + keep-volume": {"keep_beyond": 0.45, "keep_volume": True},
+    }
+    rows = []
+    for name, kwargs in cases.items():
+        t = time.perf_counter()
+        result = editor.drag([Drag(tuple(p), tuple(q))], 0.15, far_distance=0.45, **kwargs)
+        seconds_call = time.perf_counter() - t
+        V1, F1 = mesher.mesh(theta + result.delta)
+        motion = _distance_to_mesh(V0[far], V1, F1)
+        volume = enclosed_volume(V1, F1)
+        rows.append(
+            {
+                "case": name,
+                "handle_miss_mesh": float(_distance_to_mesh(q[None], V1, F1)[0]),
+                "far_mean_motion_mesh": float(motion.mean()),
+                "far_max_motion_mesh": float(motion.max()),
+                "volume_change_mesh": volume - volume0,
+                "volume_change_relative": (volume - volume0) / volume0,
+                "seconds_first_call": seconds_call,
+                **result.to_dict(),
+            }
+        )
+        print(
+            f"{name:40s} miss {rows[-1]['handle_miss_mesh']:.2e}  far mean {motion.mean():.4f} max {motion.max():.4f}"
+            f"  dV {volume - volume0:+.3e} ({(volume - volume0) / volume0:+.3%})  first call {seconds_call:.2f} s",
+            flush=True,
+        )
+    solve, total = [], []
+    for k in range(warm):  # no warm drags when warm = 0
+        target = q + np.array([0.0, 0.001 * (k + 1), 0.0])
+        t = time.perf_counter()
+        result = editor.drag([Drag(tuple(p), tuple(target))], 0.15, keep_beyond=0.45, far_distance=0.45)
+        total.append(time.perf_counter() - t)
+        solve.append(result.diagnostics.seconds_solve + result.seconds_target)
+    warm_record = None
+    if warm:
+        warm_record = {
+            "drags": warm,
+            "median_seconds_target_and_solve": statistics.median(solve),
+            "median_seconds_call_with_diagnostics": statistics.median(total),
+        }
+        print(
+            f"warm drag (keep region fixed, new target), N = {n}: target + solve "
+            f"{statistics.median(solve) * 1e3:.2f} ms, whole call with diagnostics "
+            f"{statistics.median(total) * 1e3:.2f} ms (medians of {warm})",
+            flush=True,
+        )
+    return {
+        "handle": p.tolist(),
+        "handle_projection_distance": float(np.linalg.norm(p - top)),
+        "target": q.tolist(),
+        "volume_base_mesh": volume0,
+        "far_base_vertices": int(far.sum()),
+        "seconds_session": seconds_session,
+        "seconds_gradients": editor.seconds_gradients,
+        "seconds_base_surface": editor.surface.seconds,
+        "cases": rows,
+        "warm": warm_record,
+    }
+
+
+def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> list[dict[str, object]]:
+    base = make_shape("bunny-closed")
+    models = ear_edit_models(base, folder, progress=False)
+    rows = []
+    for m in models:
+        model = m.checkpoint.model
+        theta = head_parameters(model, 0)
+        X = sample_points(base, parse_distribution(EDIT_SAMPLING), n, 0)
+        session = EditSession(model, X)
+        editor = ConstrainedEditor(session)
+        _ = editor.gradients  # the one-off gradient pass of the brush route
+        mesher = NarrowBandMesher(model, resolution)
+        f0 = session.head_output(0)
+        for k, target in enumerate(m.targets):
+            if m.name == "ear lift":
+                step = k + 1  # lift[1..3]; head 0 is lift[0] (ears lowered by 30 degrees)
+                brush = Deformation(
+                    "bend",
+                    center=EAR_LIFT.center,
+                    radius=EAR_LIFT.radius,
+                    angle_degrees=-EAR_LIFT.angle_degrees * step / 4,
+                    axis=EAR_LIFT.axis,
+                    hinge=EAR_LIFT.hinge,
+                    falloff=EAR_LIFT.falloff,
+                )
+            else:
+                step = (2, 4, 6)[k]
+                assert EAR_PULL.move is not None
+                brush = Deformation(
+                    "grab",
+                    center=EAR_PULL.center,
+                    radius=EAR_PULL.radius,
+                    move=tuple(float(c) * step / 6 for c in EAR_PULL.move),
+                    poisson_ratio=EAR_PULL.poisson_ratio,
+                    biscale=EAR_PULL.biscale,
+                )
+            t = time.perf_counter()
+            y_mesh = target.signed_distance(X) - f0
+            mesh_result = session.solve(y_mesh, head=0)
+            seconds_mesh = time.perf_counter() - t
+            routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta)]
+            for order in TARGET_ORDERS:
+                t = time.perf_counter()
+                brush_result = editor.brush(brush, order=order)
+                seconds = time.perf_counter() - t
+                routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta))
+            record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
+            for route, delta, seconds, eta in routes:
+                V, F = mesher.mesh(theta + delta)
+                d = surface_distances(target.V, target.F, V, F, n=metric_samples, seed=0)
+                record[route] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff, "seconds": seconds, "eta": eta}
+            record["seconds_gradients_once"] = editor.seconds_gradients
+            rows.append(record)
+            line = " | ".join(
+                f"{route} CD {record[route]['chamfer']:.4f} HD {record[route]['hausdorff']:.4f} "
+                f"{record[route]['seconds']:.3f} s"
+                for route, *_ in routes
+            )
+            print(f"{target.name:20s} {line} (+ {editor.seconds_gradients:.2f} s gradients once)", flush=True)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--ear-models", type=Path, required=True, help="folder of the ear-lift and ear-pull models")
+    parser.add_argument("--out", type=Path, default=Path("docs/constrained-edits/results.json"))
+    parser.add_argument("--resolution", type=int, default=128)
+    parser.add_argument("--n", type=int, default=50_000, help="samples of the bunny drags")
+    parser.add_argument("--ear-n", type=int, default=100_000, help="samples of the ear edits (the study's)")
+    parser.add_argument("--warm", type=int, default=50)
+    parser.add_argument("--metric-samples", type=int, default=100_000)
+    parser.add_argument("--skip-ears", action="store_true")
+    parser.add_argument("--skip-bunny", action="store_true")
+    parser.add_argument(
+        "--enriched-drag", action="store_true", help="also drag head 0 of the span-enriched ear-pull model"
+    )
+    args = parser.parse_args()
+    load = os.getloadavg()
+    machine = (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}, "
+        f"threads {torch.get_num_threads()}, load average at start {load[0]:.1f}"
+    )
+    print(machine, flush=True)
+    record: dict[str, object] = {
+        "machine": machine,
+        "command": "python bench/constrained_edits.py "
+        + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items() if k not in ("skip_ears",)),
+    }
+    if not args.skip_bunny:
+        print("the bundled bunny (one head):", flush=True)
+        bunny = load_checkpoint(bundled_bunny_checkpoint()).model
+        record["bunny"] = bunny_drags(bunny, args.resolution, args.n, args.warm)
+    if args.enriched_drag:
+        print("the span-enriched ear-pull model, head 0 (the scan):", flush=True)
+        models = ear_edit_models(make_shape("bunny-closed"), args.ear_models, progress=False)
+        record["enriched_drag"] = bunny_drags(models[1].checkpoint.model, args.resolution, args.n, 0)
+    if not args.skip_ears:
+        record["ears"] = ear_brushes(args.ear_models, args.resolution, args.ear_n, args.metric_samples)
+    record["load_average_at_end"] = os.getloadavg()[0]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(record, indent=2, default=float))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

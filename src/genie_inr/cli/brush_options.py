@@ -1,0 +1,103 @@
+"""The brush flags of ``deform`` and ``edit --brush``, parsed in this one place."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from numpy.typing import NDArray
+
+from genie_inr.deform import BRUSHES, DEFAULT_POISSON_RATIO, Deformation, load_vertex_selection
+from genie_inr.errors import GenieInputError
+
+
+def vector3(text: str) -> tuple[float, float, float]:
+    """argparse type: ``X,Y,Z`` as three finite floats."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        x, y, z = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got '{text}'") from None
+    if not all(np.isfinite((x, y, z))):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{text}'")
+    return (x, y, z)
+
+
+def add_brush_options(parser: argparse.ArgumentParser, brush_required: bool, radius_help: str | None = None) -> None:
+    """Add --brush, --center, --radius, --move, --angle, --axis, --factor, --hinge, --falloff,
+    --poisson-ratio, --biscale and --selection."""
+    parser.add_argument(
+        "--brush", required=brush_required, metavar="|".join(BRUSHES), help="grab, twist, scale (Kelvinlets) or bend"
+    )
+    parser.add_argument(
+        "--center", type=vector3, metavar="X,Y,Z", help="brush centre (default: the selection's centroid)"
+    )
+    parser.add_argument(
+        "--radius",
+        type=float,
+        help=radius_help or "Kelvinlet radius eps, or the bent ball's radius (default: the selection's rms radius)",
+    )
+    parser.add_argument("--move", type=vector3, metavar="DX,DY,DZ", help="grab: displacement of the centre")
+    parser.add_argument("--angle", type=float, metavar="DEG", help="twist, bend: rotation angle in degrees")
+    parser.add_argument("--axis", type=vector3, metavar="AX,AY,AZ", help="twist, bend: rotation axis")
+    parser.add_argument("--factor", type=float, metavar="S", help="scale: scale factor at the centre")
+    parser.add_argument(
+        "--hinge", type=vector3, metavar="X,Y,Z", help="bend: a point of the hinge line (default: centre)"
+    )
+    parser.add_argument(
+        "--falloff", type=float, help="bend and selections: width of the smooth falloff (default radius/2)"
+    )
+    parser.add_argument(
+        "--poisson-ratio",
+        type=float,
+        default=DEFAULT_POISSON_RATIO,
+        help=f"grab, scale: the material's Poisson ratio in (-1, 0.5] (default {DEFAULT_POISSON_RATIO})",
+    )
+    parser.add_argument(
+        "--biscale", action="store_true", help="Kelvinlets: bi-scale field, decaying as 1/r^3 (more local)"
+    )
+    parser.add_argument(
+        "--selection",
+        metavar="FILE",
+        help="vertex selection file (0-based indices): the brush acts on these vertices, with a smooth falloff",
+    )
+
+
+def brush_from_arguments(
+    args: argparse.Namespace, V: NDArray[np.float64] | None
+) -> tuple[Deformation, NDArray[np.int64] | None, float]:
+    """Return the stroke, the selected vertex indices (None without --selection) and the selection's falloff.
+
+    ``V`` (n, 3) are the vertices a --selection indexes (None: no mesh to select on), in the frame
+    the flags are given in. Without --center or --radius a selection supplies them: its centroid
+    and its rms radius about it.
+    """
+    selected = None
+    center, radius = args.center, args.radius
+    if args.selection:
+        if V is None:
+            raise GenieInputError("--selection needs a mesh whose vertices it indexes (give --base)")
+        selected = load_vertex_selection(args.selection, len(V))
+        if center is None:
+            center = tuple(float(c) for c in V[selected].mean(axis=0))
+        if radius is None:
+            radius = float(np.sqrt(np.mean(np.sum((V[selected] - np.asarray(center)) ** 2, axis=1)))) or 1e-3
+    if center is None or radius is None:
+        raise GenieInputError("give --center and --radius, or a --selection file")
+    deformation = Deformation(
+        brush=args.brush,
+        center=center,
+        radius=radius,
+        move=args.move,
+        angle_degrees=args.angle,
+        axis=args.axis,
+        factor=args.factor,
+        poisson_ratio=args.poisson_ratio,
+        biscale=args.biscale,
+        hinge=args.hinge,
+        falloff=args.falloff if args.brush == "bend" else None,
+    )
+    falloff = args.falloff if args.falloff is not None else radius / 2.0
+    return deformation, selected, falloff

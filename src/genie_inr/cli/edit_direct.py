@@ -1,0 +1,285 @@
+"""``genie-inr edit --drag`` and ``--brush``: displacement-field targets with keep regions and constraints."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from genie_inr.checkpoint import Checkpoint
+from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
+from genie_inr.deform import Deformation, anchor_weights
+from genie_inr.edit import (
+    DEFAULT_KEEP_WEIGHT,
+    TARGET_ORDERS,
+    ConstrainedEditor,
+    ConstrainedEditResult,
+    Drag,
+    EditSession,
+    domain_points,
+)
+from genie_inr.errors import GenieInputError
+from genie_inr.model import newton_projection
+from genie_inr.shapes import Shape, shape_mesh_in_original_frame
+
+#: Drag radius when --radius is not given, in the normalized frame.
+DEFAULT_DRAG_RADIUS = 0.15
+#: Far-surface motion is measured beyond this many drag radii when no --keep-beyond is given.
+FAR_RADII = 3.0
+#: A projected handle counts as on the surface below this |f|.
+PROJECTION_TOLERANCE = 1e-4
+FRAMES = ("original", "normalized")
+
+
+def add_direct_options(parser: argparse.ArgumentParser, target: argparse._MutuallyExclusiveGroup) -> None:
+    """Add --drag (to the target group), the brush flags, --keep-beyond, --keep-weight, --keep-volume,
+    --fix-points, --far-distance and --frame."""
+    target.add_argument(
+        "--drag",
+        action="append",
+        metavar="PX,PY,PZ:QX,QY,QZ",
+        help="move the surface point p by q - p (p is first projected onto the surface); repeat for several",
+    )
+    add_brush_options(
+        parser,
+        brush_required=False,
+        radius_help=f"drag: falloff radius (default {DEFAULT_DRAG_RADIUS} in the normalized frame); brush: its radius",
+    )
+    parser.add_argument(
+        "--keep-beyond",
+        type=float,
+        metavar="K",
+        help="keep the SDF at samples farther than K from every handle (brush: its centre), with --keep-weight",
+    )
+    parser.add_argument(
+        "--keep-weight",
+        type=float,
+        default=DEFAULT_KEEP_WEIGHT,
+        help=f"weight of a keep-region sample (default {DEFAULT_KEEP_WEIGHT:g}; the others weigh 1)",
+    )
+    parser.add_argument(
+        "--keep-volume", action="store_true", help="hold the enclosed volume fixed (first order, exactly)"
+    )
+    parser.add_argument(
+        "--fix-points", metavar="FILE", help="points (k, 3) whose SDF must not change: .npy, or text X Y Z per line"
+    )
+    parser.add_argument(
+        "--far-distance",
+        type=float,
+        help=f"measure the base surface's motion beyond this distance from the handles (default: --keep-beyond, "
+        f"else {FAR_RADII:g} radii)",
+    )
+    parser.add_argument(
+        "--brush-target",
+        choices=TARGET_ORDERS,
+        default="linear",
+        help="brush: y = -grad f . u (linear, default) or the SDF carried along the stroke (transported)",
+    )
+    parser.add_argument(
+        "--frame", choices=FRAMES, default="original", help="frame of every coordinate and length (default original)"
+    )
+
+
+def is_direct(args: argparse.Namespace) -> bool:
+    """Whether the edit is a drag or a brush."""
+    return bool(args.drag) or args.brush is not None
+
+
+@dataclass(frozen=True)
+class DirectRequest:
+    """The parsed drags or brush, every length and point in the normalized frame."""
+
+    drags: list[Drag] | None
+    deformation: Deformation | None
+    selected_anchors: NDArray[np.float64] | None
+    selection_falloff: float
+    radius: float | None
+    keep_beyond: float | None
+    far_distance: float | None
+    fixed_points: NDArray[np.float64] | None
+    scale: float
+    """Normalized length per unit of the user's frame."""
+
+
+def check_direct_flags(args: argparse.Namespace) -> None:
+    """Raise GenieInputError when a brush or direct-edit flag is given to an edit it does not apply to."""
+    brush_only = ("center", "move", "angle", "axis", "factor", "hinge", "falloff", "selection")
+    if args.brush is None:
+        given = [name for name in brush_only if getattr(args, name) is not None] + (["biscale"] if args.biscale else [])
+        if given:
+            raise GenieInputError(f"--{given[0].replace('_', '-')} applies to --brush only")
+    if not is_direct(args):
+        direct_only = ("radius", "keep_beyond", "fix_points", "far_distance")
+        given = [name for name in direct_only if getattr(args, name) is not None]
+        given += ["keep_volume"] if args.keep_volume else []
+        if given:
+            raise GenieInputError(f"--{given[0].replace('_', '-')} applies to --drag and --brush only")
+
+
+def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape | None) -> DirectRequest:
+    """Read and check every direct-edit flag before any work; raise GenieInputError on bad input."""
+    if args.drag and args.brush is not None:
+        raise GenieInputError("give --drag or --brush, not both")
+    original = args.frame == "original"
+    norm = ckpt.normalization
+    scale = norm.scale if original else 1.0
+
+    def to_normalized(points: NDArray[np.float64]) -> NDArray[np.float64]:
+        return norm.to_normalized(points) if original else points
+
+    def length(value: float | None, flag: str) -> float | None:
+        if value is None:
+            return None
+        if not (np.isfinite(value) and value > 0.0):
+            raise GenieInputError(f"{flag} must be a positive number, got {value}")
+        return value * scale
+
+    keep = length(args.keep_beyond, "--keep-beyond")
+    far = length(args.far_distance, "--far-distance")
+    fixed = None
+    if args.fix_points:
+        fixed = domain_points(to_normalized(_read_points(Path(args.fix_points))), "fixed point")
+    if args.drag:
+        P, Q = zip(*(_parse_drag(text) for text in args.drag), strict=True)
+        Pn = domain_points(to_normalized(np.array(P)), "handle")
+        Qn = domain_points(to_normalized(np.array(Q)), "handle target")
+        drags = [Drag(_tuple(p), _tuple(q)) for p, q in zip(Pn, Qn, strict=True)]
+        radius = length(args.radius, "--radius") if args.radius is not None else DEFAULT_DRAG_RADIUS
+        return DirectRequest(drags, None, None, 0.0, radius, keep, far, fixed, scale)
+    V = None
+    if args.selection:
+        if base is None:
+            raise GenieInputError("--selection indexes the base mesh's vertices: give --base")
+        V = shape_mesh_in_original_frame(base)[0] if original else base.V
+    deformation, selected, falloff = brush_from_arguments(args, V)
+    anchors = None if selected is None or V is None else to_normalized(V[selected])
+    if original:
+        deformation = deformation.in_frame(norm.center, norm.scale)
+    domain_points(np.array([deformation.center]), "brush centre")
+    return DirectRequest(None, deformation, anchors, falloff * scale, None, keep, far, fixed, scale)
+
+
+def run_direct_edit(
+    args: argparse.Namespace, request: DirectRequest, session: EditSession
+) -> tuple[ConstrainedEditResult, str, dict[str, object]]:
+    """Return the edit, a description and the record fields (projections, frame) of a drag or brush."""
+    editor = ConstrainedEditor(session, args.head)
+    record: dict[str, object] = {"frame": args.frame, "lengths_in_diagnostics": "normalized frame"}
+    if request.drags is not None:
+        assert request.radius is not None
+        P = np.array([d.point for d in request.drags])
+        projected, f, _ = newton_projection(session.model, P, args.head)
+        bad = np.flatnonzero(~(np.abs(f) < PROJECTION_TOLERANCE) | np.any(np.abs(projected) > 1.0, axis=1))
+        if len(bad):
+            i = int(bad[0])
+            raise GenieInputError(
+                f"handle {i} did not project onto the surface (|f| = {abs(f[i]):.3g} after Newton steps): "
+                "give a point closer to the surface"
+            )
+        moved = np.linalg.norm(projected - P, axis=1)
+        drags = [Drag(_tuple(p), _tuple(p + d.move)) for p, d in zip(projected, request.drags, strict=True)]
+        far = request.far_distance or request.keep_beyond or FAR_RADII * request.radius
+        result = editor.drag(
+            drags,
+            request.radius,
+            keep_beyond=request.keep_beyond,
+            keep_weight=args.keep_weight,
+            keep_volume=args.keep_volume,
+            fixed_points=request.fixed_points,
+            far_distance=far,
+        )
+        record["drags"] = [{"point": d.point, "target": d.target} for d in drags]
+        record["handle_projection_distance"] = (moved / request.scale).tolist()
+        record["drag_radius"] = request.radius
+        described = f"{len(drags)} drag{'s' if len(drags) > 1 else ''} (radius {request.radius:.4g})"
+    else:
+        deformation = request.deformation
+        assert deformation is not None
+        weights = None
+        if request.selected_anchors is not None:
+            weights = anchor_weights(session.X, request.selected_anchors, request.selection_falloff)
+        far = request.far_distance or request.keep_beyond or FAR_RADII * deformation.radius
+        result = editor.brush(
+            deformation,
+            weights,
+            keep_beyond=request.keep_beyond,
+            keep_weight=args.keep_weight,
+            keep_volume=args.keep_volume,
+            fixed_points=request.fixed_points,
+            far_distance=far,
+            order=args.brush_target,
+        )
+        record["brush"] = deformation.to_dict()
+        record["brush_target"] = args.brush_target
+        described = f"{deformation.brush} brush (displacement-field target)"
+    record.update(
+        keep_beyond=request.keep_beyond,
+        keep_weight=args.keep_weight if request.keep_beyond is not None else None,
+        keep_volume=args.keep_volume,
+        fixed_points=None if request.fixed_points is None else len(request.fixed_points),
+        seconds_gradients=editor.seconds_gradients,
+        seconds_base_surface=editor.surface.seconds,
+        locality=result.locality.to_dict(),
+        seconds_target=result.seconds_target,
+    )
+    return result, described, record
+
+
+def locality_lines(result: ConstrainedEditResult) -> list[str]:
+    """Return the locality numbers as printable lines."""
+    L = result.locality
+    lines = []
+    if L.handle_miss:
+        lines.append("handle miss |f'(q)| = " + ", ".join(f"{m:.2e}" for m in L.handle_miss))
+    if L.keep_rms_change is not None:
+        lines.append(f"keep region: {L.keep_samples} samples, rms SDF change {L.keep_rms_change:.3g}")
+    if L.far_mean_normal_motion is not None:
+        lines.append(
+            f"base surface farther than {L.far_distance:.3g} ({L.far_surface_points} points): normal motion mean "
+            f"{L.far_mean_normal_motion:.3g}, max {L.far_max_normal_motion:.3g} (first order)"
+        )
+    if L.volume_change is not None and L.volume_base:
+        lines.append(
+            f"volume change {L.volume_change:.3g} ({L.volume_change / L.volume_base:.3%} of {L.volume_base:.4g}, "
+            "first order)"
+        )
+    if L.constraint_names:
+        worst = max(abs(r) for r in L.constraint_residuals)
+        lines.append(f"{len(L.constraint_names)} exact constraints, largest residual {worst:.2e}")
+    return lines
+
+
+def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    usage = "--drag expects PX,PY,PZ:QX,QY,QZ (the surface point, then where it goes)"
+    p, found, q = text.partition(":")
+    try:
+        if not found:
+            raise ValueError
+        P, Q = (np.array([float(c) for c in part.split(",")]) for part in (p, q))
+    except ValueError:
+        raise GenieInputError(f"cannot read '{text}': {usage}") from None
+    if P.shape != (3,) or Q.shape != (3,):
+        raise GenieInputError(f"cannot read '{text}': {usage}")
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(Q))):
+        raise GenieInputError(f"'{text}' holds NaN or Inf coordinates: {usage}")
+    return P, Q
+
+
+def _read_points(path: Path) -> NDArray[np.float64]:
+    if not path.is_file():
+        raise GenieInputError(f"points file not found: {path}")
+    try:
+        P = np.load(path, allow_pickle=False) if path.suffix == ".npy" else np.loadtxt(path, delimiter=None, ndmin=2)
+    except (OSError, ValueError) as exc:
+        raise GenieInputError(f"cannot read points from {path}: .npy, or text with X Y Z per line ({exc})") from None
+    P = np.asarray(P, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise GenieInputError(f"{path} must hold points of shape (k, 3), got {P.shape}")
+    return P
+
+
+def _tuple(p: NDArray[np.float64]) -> tuple[float, float, float]:
+    return (float(p[0]), float(p[1]), float(p[2]))

@@ -1,0 +1,430 @@
+"""Direct manipulation in closed form: drags, brushes, keep regions, fixed points and the volume, on one session.
+
+A :class:`ConstrainedEditor` sits on an :class:`EditSession` (features H, Gram G at N samples) and
+adds what direct manipulation needs, each computed once and reused by every edit after it:
+
+- the SDF gradients at the samples (autograd), for displacement-field targets y = -grad f . u;
+- weighted factorizations, one per keep region (:class:`WeightedRidgeCache`), so dragging with a
+  fixed keep region costs no new Gram;
+- the base surface (:class:`BaseSurface`), meshed only when the volume or the far-surface motion
+  is asked for.
+
+One edit then solves min sum_i w_i (h_i^T dtheta - y_i)^2 + gamma |dtheta|^2 subject to exact
+constraints C dtheta = d (handles, fixed points, the volume), and reports eta, the residual and
+the locality numbers next to each other.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from genie_inr.deform import Deformation
+from genie_inr.edit.constraints import (
+    LinearConstraints,
+    check_constraints,
+    combined_constraints,
+    constrained_solve,
+    domain_points,
+    fixed_point_constraints,
+    handle_constraints,
+    no_constraints,
+)
+from genie_inr.edit.displacement import brush_displacement, check_drag, drag_falloff
+from genie_inr.edit.locality import (
+    DEFAULT_SURFACE_RESOLUTION,
+    BaseSurface,
+    LocalityDiagnostics,
+    base_surface,
+    nearest_distance,
+)
+from genie_inr.edit.session import EditDiagnostics, EditSession
+from genie_inr.edit.targets import displacement_target, transported_target
+from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
+from genie_inr.errors import GenieInputError
+from genie_inr.model import head_parameters, sdf_and_gradient
+
+#: Brush targets: first order in u, or the SDF transported along u.
+TARGET_ORDERS = ("linear", "transported")
+#: Weight of a keep-region sample relative to the others (the drag's own samples have weight 1).
+DEFAULT_KEEP_WEIGHT = 100.0
+
+
+@dataclass(frozen=True)
+class Drag:
+    """Move the surface point ``point`` (p) to ``target`` (q), in the model's normalized frame."""
+
+    point: tuple[float, float, float]
+    target: tuple[float, float, float]
+
+    @property
+    def move(self) -> NDArray[np.float64]:
+        """d = q - p (3,)."""
+        return np.asarray(self.target, dtype=np.float64) - np.asarray(self.point, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class ConstrainedEditResult:
+    """The update of one constrained edit and everything measured about it."""
+
+    delta: NDArray[np.float64]
+    """(D,) dtheta."""
+    diagnostics: EditDiagnostics
+    """eta of the target (the paper's, from the session's unweighted projection: how much of y the span
+    holds), the relative residual of this edit over the target's support (samples with y != 0;
+    constraints and keep weights trade it away), the weighted factorization's conditioning, the
+    update's size and the timings."""
+    locality: LocalityDiagnostics
+    seconds_target: float
+    """Time to build y, the weights and the constraints of this edit."""
+
+    def warnings(self) -> list[str]:
+        """Return the edit's warnings (large update, low eta) and the locality's (leakage)."""
+        return self.diagnostics.warnings() + self.locality.warnings()
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready dict of every diagnostic."""
+        return {
+            "diagnostics": self.diagnostics.to_dict(),
+            "locality": self.locality.to_dict(),
+            "seconds_target": self.seconds_target,
+            "warnings": self.warnings(),
+        }
+
+
+class ConstrainedEditor:
+    """Drags, brushes and constrained edits of one head, on an :class:`EditSession`.
+
+    Parameters
+    ----------
+    session : the features and Gram of the samples (normalized frame).
+    head : the head to edit.
+    surface_resolution : marching-cubes resolution of the base surface (volume, far-surface motion).
+    cache_size : weighted factorizations kept.
+    """
+
+    def __init__(
+        self,
+        session: EditSession,
+        head: int = 0,
+        surface_resolution: int = DEFAULT_SURFACE_RESOLUTION,
+        cache_size: int = DEFAULT_CACHE_SIZE,
+    ) -> None:
+        self.session = session
+        self.head = head
+        self.theta = head_parameters(session.model, head, session.bias)
+        self.surface_resolution = surface_resolution
+        self.cache = WeightedRidgeCache(session, cache_size)
+        self._gradients: NDArray[np.float64] | None = None
+        self._surface: BaseSurface | None = None
+        self._drag_geometry: _DragGeometry | None = None
+        self._values: NDArray[np.float64] | None = None
+        self._far: tuple[tuple[bytes, float], NDArray[np.bool_]] | None = None
+        self.seconds_gradients = 0.0
+
+    @property
+    def gradients(self) -> NDArray[np.float64]:
+        """(N, 3) grad f of the head at the samples, by autograd on first use."""
+        if self._gradients is None:
+            t0 = time.perf_counter()
+            _, self._gradients = sdf_and_gradient(self.session.model, self.session.X, self.head)
+            self.seconds_gradients = time.perf_counter() - t0
+        return self._gradients
+
+    @property
+    def surface(self) -> BaseSurface:
+        """The head's base surface, meshed on first use."""
+        if self._surface is None:
+            self._surface = base_surface(self.session.model, self.head, self.session.bias, self.surface_resolution)
+        return self._surface
+
+    # --- building blocks -------------------------------------------------------------------
+
+    def keep_weights(
+        self, centers: ArrayLike, keep_beyond: float, keep_weight: float = DEFAULT_KEEP_WEIGHT
+    ) -> NDArray[np.float64]:
+        """Return weights (N,): ``keep_weight`` farther than ``keep_beyond`` from every centre, 1 elsewhere."""
+        if not (np.isfinite(keep_beyond) and keep_beyond > 0.0):
+            raise GenieInputError(f"keep-beyond distance must be a positive number, got {keep_beyond}")
+        if not (np.isfinite(keep_weight) and keep_weight > 0.0):
+            raise GenieInputError(f"keep weight must be a positive number, got {keep_weight}")
+        far = nearest_distance(self.session.X, centers) > keep_beyond
+        if not np.any(far):
+            raise GenieInputError(f"no sample point lies farther than {keep_beyond:g} from the handles: no keep region")
+        return np.where(far, keep_weight, 1.0)
+
+    def drag_target(self, drags: Sequence[Drag], radius: float) -> NDArray[np.float64]:
+        """Return y (N,) = -grad f . sum_j d_j phi(|x - p_j| / r), the drags' displacement-field target."""
+        return self._drag_target(drags, self._geometry(drags, radius, None, DEFAULT_KEEP_WEIGHT))
+
+    def _geometry(
+        self, drags: Sequence[Drag], radius: float, keep_beyond: float | None, keep_weight: float
+    ) -> _DragGeometry:
+        """Return what depends on the handle points only (samples in each ball, falloff, keep weights), cached."""
+        key = (tuple(d.point for d in drags), float(radius), keep_beyond, float(keep_weight))
+        if self._drag_geometry is not None and self._drag_geometry.key == key:
+            return self._drag_geometry
+        X = self.session.X
+        inside, phi = [], []
+        for i, drag in enumerate(drags):
+            p, _ = check_drag(drag.point, drag.move, radius)
+            s = np.linalg.norm(X - p, axis=1) / radius
+            idx = np.flatnonzero(s < 1.0)
+            if len(idx) == 0:
+                raise GenieInputError(
+                    f"the drag radius {radius:g} around handle {i} holds no sample point: give a larger --radius"
+                )
+            inside.append(idx)
+            phi.append(drag_falloff(s[idx]))
+        ridge = None
+        if keep_beyond is not None:
+            ridge = self.cache.get(self.keep_weights([d.point for d in drags], keep_beyond, keep_weight))
+        self._drag_geometry = _DragGeometry(key, inside, phi, ridge)
+        return self._drag_geometry
+
+    def _drag_target(self, drags: Sequence[Drag], geometry: _DragGeometry) -> NDArray[np.float64]:
+        g = self.gradients
+        y = np.zeros(self.session.num_points)
+        for drag, idx, phi in zip(drags, geometry.inside, geometry.phi, strict=True):
+            y[idx] -= phi * (g[idx] @ drag.move)
+        return y
+
+    def brush_target(
+        self, deformation: Deformation, weights: ArrayLike | None = None, order: str = "linear"
+    ) -> NDArray[np.float64]:
+        """Return y (N,) for the brush's full stroke u at the samples (``weights``: a selection).
+
+        ``order="linear"``: y = -grad f . u; ``"transported"``: the SDF carried along by u
+        (:func:`transported_target`), for strokes larger than the features they move.
+        """
+        return self._brush_target(brush_displacement(deformation, self.session.X, weights), order)
+
+    def _brush_target(self, u: NDArray[np.float64], order: str) -> NDArray[np.float64]:
+        if order == "linear":
+            return displacement_target(self.gradients, u)
+        if order == "transported":
+            if self._values is None:
+                self._values = self.session.head_output(self.head)
+            return transported_target(self.session.X, self._values, self.gradients, u)
+        raise GenieInputError(f"unknown target order '{order}': use one of {', '.join(TARGET_ORDERS)}")
+
+    def handle_constraints(self, targets: ArrayLike) -> LinearConstraints:
+        """Return the constraints that the edited surface passes through each target (k, 3)."""
+        return handle_constraints(self.session.model, targets, self.theta, self.session.bias)
+
+    def fixed_point_constraints(self, points: ArrayLike) -> LinearConstraints:
+        """Return the constraints that the SDF does not change at each point (k, 3)."""
+        return fixed_point_constraints(self.session.model, points, self.session.bias)
+
+    def volume_constraint(self, change: float = 0.0) -> LinearConstraints:
+        """Return the constraint that the first-order volume change is ``change``."""
+        if not np.isfinite(change):
+            raise GenieInputError(f"volume change must be a finite number, got {change}")
+        return LinearConstraints(self.surface.volume_row[None, :], np.array([float(change)]), ("volume",))
+
+    # --- solves ----------------------------------------------------------------------------
+
+    def solve(
+        self,
+        y: ArrayLike,
+        weights: ArrayLike | WeightedRidge | None = None,
+        constraints: LinearConstraints | None = None,
+        handles: ArrayLike | None = None,
+        handle_rows: LinearConstraints | None = None,
+        far_distance: float | None = None,
+        largest_move: float = 0.0,
+        seconds_target: float = 0.0,
+    ) -> ConstrainedEditResult:
+        """Return the weighted, constrained update for target y (N,) with its diagnostics.
+
+        Parameters
+        ----------
+        y : (N,) the wanted SDF change at the samples.
+        weights : (N,) per-sample weights (their factorization is cached), or a :class:`WeightedRidge`
+            already made for them; None: all 1.
+        constraints : exact constraints; None: none.
+        handles : (k, 3) where the edit is meant to act (drag points, brush centres): far-surface
+            motion is measured farther than ``far_distance`` from all of them.
+        handle_rows : the handle constraints (rows h(q), values -f(q)), for the handle miss
+            |f'(q)| = |h(q)^T (theta + dtheta)|; None: no handles.
+        far_distance : None skips the far-surface numbers (and the base surface, unless the
+            constraints already needed it).
+        largest_move : the scale the leakage warning compares with.
+        """
+        t0 = time.perf_counter()
+        session = self.session
+        g = session.gram
+        D = session.H.shape[1]
+        if isinstance(weights, WeightedRidge):
+            ridge = weights
+        else:
+            ridge = self.cache.get(np.ones(session.num_points) if weights is None else weights)
+        C = no_constraints(D) if constraints is None else constraints
+        check_constraints(C)
+        yv = np.asarray(y, dtype=np.float64)
+        support = np.flatnonzero(yv)
+        b = ridge.right_hand_side(yv, support)
+        delta = constrained_solve(ridge.solver.solve, b, C)
+        t1 = time.perf_counter()
+        ys = yv[support]
+        yy = float(ys @ ys)
+        # Rows of the support only when it is small (a drag); a copy of most of H would cost more than H itself.
+        Hs = session.H[support] if len(support) < session.num_points // 4 else session.H
+        ys_or_y = ys if Hs is not session.H else yv
+        # eta as in the paper: the share of y in the span, from the session's own (unweighted) projection.
+        d0 = session.solver.solve(Hs.T @ ys_or_y)
+        eta = float(d0 @ g.G @ d0) / yy if yy > 0 else 1.0
+        misfit = (Hs @ delta - ys_or_y)[support] if Hs is session.H else Hs @ delta - ys
+        residual = float(np.sqrt(misfit @ misfit / yy)) if yy > 0 else 0.0
+        locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
+        t2 = time.perf_counter()
+        norm = float(np.linalg.norm(delta))
+        diagnostics = EditDiagnostics(
+            eta=eta,
+            relative_residual=residual,
+            eta_deformation=None,
+            condition_number=ridge.solver.condition_number,
+            gram_condition_number=ridge.solver.gram_condition_number,
+            gamma=ridge.solver.gamma,
+            update_norm=norm,
+            update_relative=norm / max(float(np.linalg.norm(self.theta)), 1e-300),
+            rms_change=float(np.sqrt(max(float(delta @ g.G @ delta), 0.0) / session.num_points)),
+            target_rms=float(np.sqrt(yy / session.num_points)),
+            num_points=session.num_points,
+            dim=D,
+            method=ridge.solver.method,
+            seconds_features=g.seconds_features + self.seconds_gradients,
+            seconds_gram=g.seconds_gram + ridge.seconds_gram,
+            seconds_factorization=session.seconds_factorization + ridge.seconds_factorization,
+            seconds_solve=t1 - t0,
+            seconds_diagnostics=t2 - t1,
+        )
+        return ConstrainedEditResult(delta, diagnostics, locality, seconds_target)
+
+    def _locality(self, ridge, C, delta, handles, handle_rows, far_distance, largest_move) -> LocalityDiagnostics:
+        miss: list[float] = []
+        if handle_rows is not None:
+            miss = np.abs(handle_rows.rows @ (self.theta + delta)).tolist()
+        far_n, far_max, far_mean = 0, None, None
+        if far_distance is not None and handles is not None:
+            mask = self._far_mask(handles, far_distance)
+            far_n = int(np.sum(mask))
+            if far_n:
+                motion = np.abs(self.surface.normal_motion(delta)[mask])
+                far_max, far_mean = float(motion.max()), float(motion.mean())
+        volume_base = volume_change = None
+        if self._surface is not None:
+            volume_base = self._surface.volume
+            volume_change = float(self._surface.volume_row @ delta)
+        keep = len(ridge.reweighted)
+        return LocalityDiagnostics(
+            handle_miss=miss,
+            keep_samples=keep,
+            keep_rms_change=ridge.reweighted_rms(delta) if keep else None,
+            far_distance=far_distance,
+            far_surface_points=far_n,
+            far_max_normal_motion=far_max,
+            far_mean_normal_motion=far_mean,
+            volume_base=volume_base,
+            volume_change=volume_change,
+            constraint_names=list(C.names),
+            constraint_residuals=C.residuals(delta).tolist(),
+            largest_move=float(largest_move),
+        )
+
+    def _far_mask(self, handles: ArrayLike, far_distance: float) -> NDArray[np.bool_]:
+        """Return the base-surface points farther than ``far_distance`` from every handle (the last one cached)."""
+        H = np.asarray(handles, dtype=np.float64)
+        key = (H.tobytes(), float(far_distance))
+        if self._far is None or self._far[0] != key:
+            self._far = (key, self.surface.farther_than(H, far_distance))
+        return self._far[1]
+
+    def _constraints(
+        self,
+        parts: list[LinearConstraints],
+        keep_volume: bool,
+        volume_change: float | None,
+        fixed_points: ArrayLike | None,
+    ) -> LinearConstraints:
+        if fixed_points is not None:
+            parts.append(self.fixed_point_constraints(fixed_points))
+        if keep_volume or volume_change is not None:
+            parts.append(self.volume_constraint(0.0 if volume_change is None else volume_change))
+        return combined_constraints(parts) if parts else no_constraints(self.session.H.shape[1])
+
+    def drag(
+        self,
+        drags: Sequence[Drag],
+        radius: float,
+        keep_beyond: float | None = None,
+        keep_weight: float = DEFAULT_KEEP_WEIGHT,
+        keep_volume: bool = False,
+        volume_change: float | None = None,
+        fixed_points: ArrayLike | None = None,
+        far_distance: float | None = None,
+    ) -> ConstrainedEditResult:
+        """Return the edit that moves each drag's point p to its target q exactly, the rest by the falloff.
+
+        Target y = -grad f . sum_j d_j phi(|x - p_j| / radius); a handle constraint per drag
+        (f'(q_j) = 0); samples farther than ``keep_beyond`` from every p_j weigh ``keep_weight``
+        (with y = 0 there); ``keep_volume`` (or ``volume_change``) adds the volume constraint;
+        ``fixed_points`` (k, 3) keep their SDF. Far-surface motion is measured beyond
+        ``far_distance`` (default ``keep_beyond``) from the points p_j.
+        """
+        t0 = time.perf_counter()
+        if not drags:
+            raise GenieInputError("no drag given")
+        P = domain_points([d.point for d in drags], "handle")
+        Q = domain_points([d.target for d in drags], "handle target")
+        geometry = self._geometry(drags, radius, keep_beyond, keep_weight)
+        y = self._drag_target(drags, geometry)
+        handles = self.handle_constraints(Q)
+        C = self._constraints([handles], keep_volume, volume_change, fixed_points)
+        far = keep_beyond if far_distance is None else far_distance
+        largest = float(max(np.linalg.norm(d.move) for d in drags))
+        seconds_target = time.perf_counter() - t0
+        return self.solve(y, geometry.ridge, C, P, handles, far, largest, seconds_target)
+
+    def brush(
+        self,
+        deformation: Deformation,
+        region_weights: ArrayLike | None = None,
+        keep_beyond: float | None = None,
+        keep_weight: float = DEFAULT_KEEP_WEIGHT,
+        keep_volume: bool = False,
+        volume_change: float | None = None,
+        fixed_points: ArrayLike | None = None,
+        far_distance: float | None = None,
+        order: str = "linear",
+    ) -> ConstrainedEditResult:
+        """Return the edit toward a brush's displacement-field target (no target mesh).
+
+        ``region_weights`` (N,) restrict the stroke (a selection's falloff at the samples);
+        ``order`` is the target of :meth:`brush_target`. Keep region, volume and fixed points as
+        for :meth:`drag`, measured from the brush centre.
+        """
+        t0 = time.perf_counter()
+        u = brush_displacement(deformation, self.session.X, region_weights)
+        y = self._brush_target(u, order)
+        center = np.asarray(deformation.center, dtype=np.float64)[None]
+        weights = None if keep_beyond is None else self.keep_weights(center, keep_beyond, keep_weight)
+        C = self._constraints([], keep_volume, volume_change, fixed_points)
+        far = keep_beyond if far_distance is None else far_distance
+        largest = float(np.max(np.linalg.norm(u, axis=1)))
+        seconds_target = time.perf_counter() - t0
+        return self.solve(y, weights, C, center, None, far, largest, seconds_target)
+
+
+@dataclass(frozen=True)
+class _DragGeometry:
+    """What a drag's cost depends on besides the targets: the samples in each ball, the falloff there, the weights."""
+
+    key: tuple[object, ...]
+    inside: list[NDArray[np.int64]]
+    phi: list[NDArray[np.float64]]
+    ridge: WeightedRidge | None

@@ -1,0 +1,148 @@
+"""Weighted ridge: minimize sum_i w_i (h_i^T dtheta - y_i)^2 + gamma |dtheta|^2 for per-sample weights w >= 0.
+
+The normal equations are (H^T W H + gamma I) dtheta = H^T W y. For one weight vector the matrix
+is formed and factorized once (:class:`WeightedRidge`); every target after that costs H^T W y over
+the target's support (the samples where y != 0) and a back-substitution. An :class:`EditSession`'s
+own unweighted factorization is left as it is.
+
+Only the samples whose weight differs from 1 cost anything to form:
+H^T W H = G + H_c^T diag(w_c - 1) H_c over those samples c, so a keep region of K samples costs
+O(K D^2) once. The Gram of those samples, H_c^T H_c, is kept too: the rms change there (the
+leakage into a keep region) is then sqrt(dtheta^T H_c^T H_c dtheta / K), an O(D^2) number.
+
+gamma follows the session's ``ridge`` and ``ridge_scale`` relative to the weighted Gram, so a
+ridge means the same thing with or without weights.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections import OrderedDict
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from genie_inr.edit.ridge_solver import RidgeSolver
+from genie_inr.edit.session import EditSession
+from genie_inr.edit.targets import check_raw_target
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import GramOperator
+from genie_inr.modes import deformation_modes
+
+#: Weighted factorizations a :class:`WeightedRidgeCache` keeps by default (each is a few D x D arrays).
+DEFAULT_CACHE_SIZE = 8
+
+
+def check_weights(weights: ArrayLike, num_points: int) -> NDArray[np.float64]:
+    """Return the weights as a float64 (N,) vector, or raise unless they are N finite numbers >= 0, not all 0."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (num_points,):
+        raise GenieInputError(f"weights have shape {w.shape}, expected ({num_points},): one per sample point")
+    if not np.all(np.isfinite(w)) or np.any(w < 0.0):
+        raise GenieInputError("weights must be finite and non-negative")
+    if not np.any(w > 0.0):
+        raise GenieInputError("every weight is 0: the weighted edit has no data")
+    return w
+
+
+def weights_key(weights: NDArray[np.float64]) -> str:
+    """Return a digest of a weight vector, the key of its cached factorization."""
+    return hashlib.blake2b(np.ascontiguousarray(weights).tobytes(), digest_size=16).hexdigest()
+
+
+class WeightedRidge:
+    """H^T W H + gamma I for one weight vector, factorized once, on top of a session's H and G.
+
+    Parameters
+    ----------
+    session : the edit session (features H (N, D) and Gram G).
+    weights : (N,) w_i >= 0.
+    """
+
+    def __init__(self, session: EditSession, weights: ArrayLike) -> None:
+        t0 = time.perf_counter()
+        self.session = session
+        self.weights = check_weights(weights, session.num_points)
+        self.reweighted = np.flatnonzero(self.weights != 1.0)
+        """(K,) indices of the samples whose weight is not 1 (a keep region, say)."""
+        H = session.H
+        G = session.gram.G
+        if len(self.reweighted):
+            Hc = H[self.reweighted]
+            self.reweighted_gram = Hc.T @ Hc
+            scale = self.weights[self.reweighted] - 1.0
+            if np.all(scale == scale[0]):
+                Gw = G + scale[0] * self.reweighted_gram
+            else:
+                Gw = G + Hc.T @ (scale[:, None] * Hc)
+        else:
+            self.reweighted_gram = np.zeros_like(G)
+            Gw = G.copy()
+        Gw = (Gw + Gw.T) / 2.0
+        t1 = time.perf_counter()
+        self.gram = GramOperator(Gw, session.num_points, session.bias, False, 0.0, t1 - t0)
+        self.modes = deformation_modes(self.gram)
+        base = session.solver
+        method = "eigh" if base.method == "cholesky" else base.method  # eigh: see ridge_solver's docstring
+        self.solver = RidgeSolver(Gw, self.modes, base.ridge, base.ridge_scale, method)
+        self.seconds_gram = t1 - t0
+        self.seconds_factorization = time.perf_counter() - t1
+
+    @property
+    def G(self) -> NDArray[np.float64]:
+        """(D, D) the weighted Gram H^T W H."""
+        return self.gram.G
+
+    def right_hand_side(self, y: ArrayLike, support: NDArray[np.int64] | None = None) -> NDArray[np.float64]:
+        """Return H^T W y (D,), summed over the samples where y != 0 only (``support``, when known)."""
+        yv = check_raw_target(y, self.session.num_points)
+        if support is None:
+            support = np.flatnonzero(yv)
+        if len(support) >= len(yv) // 4:  # a copy of most rows of H would cost more than H itself
+            return self.session.H.T @ (self.weights * yv)
+        return self.session.H[support].T @ (self.weights[support] * yv[support])
+
+    def solve(self, y: ArrayLike) -> NDArray[np.float64]:
+        """Return the weighted ridge update dtheta = (H^T W H + gamma I)^-1 H^T W y (D,)."""
+        return self.solver.solve(self.right_hand_side(y))
+
+    def reweighted_rms(self, delta: ArrayLike) -> float:
+        """Return the rms of the SDF change H dtheta over the reweighted samples (0 when there are none)."""
+        if len(self.reweighted) == 0:
+            return 0.0
+        d = np.asarray(delta, dtype=np.float64)
+        return float(np.sqrt(max(float(d @ self.reweighted_gram @ d), 0.0) / len(self.reweighted)))
+
+
+class WeightedRidgeCache:
+    """The most recently used weighted factorizations of one session, by weight vector.
+
+    ``get(weights)`` returns the cached :class:`WeightedRidge` for an equal weight vector (found by
+    a digest of its bytes, about 0.5 ms for N = 50,000) or builds one, dropping the least recently
+    used beyond ``size``.
+    """
+
+    def __init__(self, session: EditSession, size: int = DEFAULT_CACHE_SIZE) -> None:
+        if size < 1:
+            raise GenieInputError(f"cache size must be at least 1, got {size}")
+        self.session = session
+        self.size = size
+        self._entries: OrderedDict[str, WeightedRidge] = OrderedDict()
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def get(self, weights: ArrayLike) -> WeightedRidge:
+        """Return the factorization for ``weights`` (N,), cached."""
+        w = check_weights(weights, self.session.num_points)
+        key = weights_key(w)
+        found = self._entries.get(key)
+        if found is not None:
+            self._entries.move_to_end(key)
+            return found
+        made = WeightedRidge(self.session, w)
+        self._entries[key] = made
+        while len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+        return made

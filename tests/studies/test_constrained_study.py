@@ -1,0 +1,25 @@
+"""The constrained-edit study on a small closed-form model: every case, both baselines, report and figure."""
+
+from __future__ import annotations
+
+from genie_inr.studies import (
+    ConstrainedStudyConfig,
+    constrained_report,
+    run_constrained_study,
+)
+from genie_inr.studies.constrained_study import CASES
+
+
+def test_constrained_study_runs_every_case(closed_form_model, tmp_path):
+    config = ConstrainedStudyConfig(samples=3000, resolution=48, gd_steps=20, radius=0.3, panel_size=120)
+    result = run_constrained_study([("torus", closed_form_model)], tmp_path, config)
+    assert [r.case for r in result.rows] == [c for c in CASES for _ in range(3)]
+    genie = [r for r in result.rows if r.method == "GENIE"]
+    for r in genie:
+        if r.constraint_residual_max is not None:
+            assert r.constraint_residual_max < 1e-9  # exact constraints
+    gd = [r for r in result.rows if r.method.endswith("20 steps")]
+    assert all(r.steps == 20 for r in gd)
+    assert (tmp_path / result.figures[0]).is_file()
+    text = constrained_report(result, "genie-inr study constrained", "test machine")
+    assert "GD-SDF (last), equal time" in text and "torus" in text
