@@ -9,12 +9,15 @@ __version__ = "0.1.0"
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.edit import (
+    ConstrainedEditor,
+    Drag,
     EditDiagnostics,
     EditResult,
     EditSession,
     blend_parameters,
     blend_target,
     check_raw_target,
+    displacement_target,
     edited_copy,
     mode_parameters,
     mode_target,
@@ -56,6 +59,8 @@ from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config
 __all__ = [
     "Band",
     "Checkpoint",
+    "ConstrainedEditor",
+    "Drag",
     "DeepSDF",
     "DeepSDFConfig",
     "DeformationModes",
@@ -85,6 +90,7 @@ __all__ = [
     "check_raw_target",
     "compare_meshes",
     "deformation_modes",
+    "displacement_target",
     "edited_copy",
     "evaluate_sdf",
     "extract_mesh",
