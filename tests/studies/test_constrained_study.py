@@ -10,7 +10,7 @@ from genie_inr.studies import (
 from genie_inr.studies.constrained_study import CASES
 
 
-def test_constrained_study_runs_every_case(closed_form_model, tmp_path):
+def test_constrained_study_runs_every_case(closed_form_model, tmp_path, assert_mesh_picture):
     config = ConstrainedStudyConfig(samples=3000, resolution=48, gd_steps=20, radius=0.3, panel_size=120)
     result = run_constrained_study([("torus", closed_form_model)], tmp_path, config)
     assert [r.case for r in result.rows] == [c for c in CASES for _ in range(3)]
@@ -20,6 +20,6 @@ def test_constrained_study_runs_every_case(closed_form_model, tmp_path):
             assert r.constraint_residual_max < 1e-9  # exact constraints
     gd = [r for r in result.rows if r.method.endswith("20 steps")]
     assert all(r.steps == 20 for r in gd)
-    assert (tmp_path / result.figures[0]).is_file()
+    assert_mesh_picture(tmp_path / result.figures[0], panels=3, panel_size=120)  # base, drag, drag + keep + volume
     text = constrained_report(result, "genie-inr study constrained", "test machine")
     assert "GD-SDF (last), equal time" in text and "torus" in text
