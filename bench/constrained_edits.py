@@ -42,18 +42,16 @@ import igl
 import numpy as np
 import torch
 
-from genie_inr.checkpoint import load_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.deform import Deformation
-from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.edit import TARGET_ORDERS, ConstrainedEditor, Drag, EditSession
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies import ear_edit_models
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL
-from genie_inr.studies.external_edits import EDIT_SAMPLING
 
 
 def _distance_to_mesh(P, V, F):

@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
 import time
 from dataclasses import replace
@@ -34,13 +32,12 @@ from dataclasses import replace
 import torch
 
 from genie_inr.baselines import GRADIENT_METHODS, METHOD_LABELS, SAME_ITERATES, MethodSettings, edit_with_method
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.mesh import extract_mesh, grid_features, model_surface_shape
 from genie_inr.metrics import surface_distances
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import make_shape
-from genie_inr.studies import ear_edit_targets
+from genie_inr.studies import ear_edit_targets, machine_description
 from genie_inr.studies.method_comparison import (
     ALL_PARAMETER_LEARNING_RATES,
     LAST_LAYER_LEARNING_RATES,
@@ -64,7 +61,7 @@ def main() -> None:
 
     model = load_checkpoint(args.model or bundled_bunny_checkpoint(), device=device).model
     target = {t.name: t for t in ear_edit_targets(make_shape("bunny-closed"))}[args.target]
-    X = sample_points(model_surface_shape(model), parse_distribution("0.5*band:0.05+0.5*volumetric"), args.n, 0)
+    X = sample_points(model_surface_shape(model), parse_distribution(EDIT_SAMPLING), args.n, 0)
     values = target.signed_distance(X)
     settings = MethodSettings(surface_points=args.surface_points)
     methods = [m.strip() for m in args.methods.split(",")]
@@ -113,7 +110,7 @@ def main() -> None:
                 "hausdorff": d.hausdorff,
             }
         )
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
+    machine = machine_description(device)
     genie = next((r for r in rows if r["method"] == "genie"), rows[0])
     name = args.model or "bundled bunny"
     print(f"machine: {machine}; device {device}; model {name}; N = {args.n}; target '{args.target}'; ")

@@ -27,24 +27,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
 import time
 
 import numpy as np
 import torch
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
-from genie_inr.demo.edit_demo import IN_SPAN_MODES, SQUEEZE, SQUEEZE_SAMPLING, squeezed
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.demo.edit_demo import IN_SPAN_MODES, SQUEEZE, squeezed
 from genie_inr.edit import EditSession, mode_target
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import make_shape
+from genie_inr.studies import machine_description
 
 GD_STEPS = 400
 GD_LEARNING_RATES = (1e-3, 1e-2, 1e-1)
@@ -75,7 +73,7 @@ def main() -> None:
 
     model = load_checkpoint(bundled_bunny_checkpoint()).model
     scan = make_shape("bunny")
-    X = sample_points(scan, parse_distribution(SQUEEZE_SAMPLING), args.n, seed=0)
+    X = sample_points(scan, parse_distribution(EDIT_SAMPLING), args.n, seed=0)
     theta = head_parameters(model, 0)
     grid = grid_features(model, 128)
 
@@ -137,9 +135,9 @@ def main() -> None:
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
+    machine = machine_description("cpu")
     print(
-        f"\nmachine: {machine}; N = {args.n}; {SQUEEZE_SAMPLING}; medians of {args.repeats} runs; "
+        f"\nmachine: {machine}; N = {args.n}; {EDIT_SAMPLING}; medians of {args.repeats} runs; "
         f"features (shared, not in the times below): {seconds_features:.3f} s\n"
     )
     print("| target | method | time (s) | speed-up vs GD | CD | HD |")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import statistics
 import time
@@ -21,7 +20,8 @@ import torch
 from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import surface_distances
 from genie_inr.shapes import make_shape
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.studies import machine_description
+from genie_inr.training import fit_sdf, resolve_fit_config
 
 
 def main() -> None:
@@ -35,7 +35,7 @@ def main() -> None:
     scan, closed = make_shape("bunny"), make_shape("bunny-closed")
     rows = []
     for seed in args.seeds:
-        config = preset_config(args.preset, seed=seed)
+        config = resolve_fit_config(args.preset, overrides={"seed": seed})
         result = fit_sdf([scan], config, progress=False)
         t0 = time.perf_counter()
         V, F = extract_mesh(result.model, args.resolution)
@@ -54,10 +54,7 @@ def main() -> None:
         )
         print(json.dumps(rows[-1]), flush=True)
 
-    machine = (
-        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}, "
-        f"{torch.get_num_threads()} threads, python {platform.python_version()}"
-    )
+    machine = f"{machine_description()}, {torch.get_num_threads()} threads, python {platform.python_version()}"
     print(f"\nmachine: {machine}; preset {args.preset}; mesh {args.resolution}^3; CD/HD vs bunny-closed\n")
     print("| seed | fit (s) | sampling (s) | mesh (s) | final loss | CD | HD |")
     print("|---|---|---|---|---|---|---|")

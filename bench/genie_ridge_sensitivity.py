@@ -21,8 +21,7 @@ import json
 import numpy as np
 
 from genie_inr.baselines import MethodSettings, edit_with_method
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.edit import EditSession
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import grid_features, model_surface_shape

@@ -11,19 +11,15 @@ similarity to the largest N's Gram.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import resource
 import time
 
-import torch
-
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.gram import sampled_gram
 from genie_inr.modes import deformation_modes, subspace_similarity
 from genie_inr.sampling import Volumetric
 from genie_inr.shapes import make_shape
+from genie_inr.studies import machine_description
 
 
 def peak_rss_mib() -> float:
@@ -46,7 +42,7 @@ def main() -> None:
         seconds = time.perf_counter() - t0
         runs.append((n, seconds, peak_rss_mib(), deformation_modes(gram)))
     reference = runs[-1][3].top(10)
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
+    machine = machine_description("cpu")
     print(f"machine: {machine}; chunk {args.chunk}; peak RSS before the first Gram: {baseline:.0f} MiB\n")
     print("| N | seconds | points/s | peak RSS (MiB) | top-10 similarity to largest N |")
     print("|---|---|---|---|---|")

@@ -25,8 +25,7 @@ import time
 import numpy as np
 import torch
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.edit import EditSession, edited_copy
 from genie_inr.mesh import NarrowBandMesher, extract_mesh
 from genie_inr.metrics import surface_distances

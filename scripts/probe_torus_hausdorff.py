@@ -2,7 +2,7 @@
 
     python scripts/probe_torus_hausdorff.py        # about 4 minutes on 2 cores
 
-Refits the study's single- and multi-head torus models (scale ``cpu``, seed 0; the same fits as
+Refits the study's single- and multi-head torus models (scale ``quick``, formerly ``cpu``, seed 0; the same fits as
 ``genie-inr study enrichment --shapes torus``), makes the same one-shot edits toward the four
 targets, and for each edit prints the point-to-surface Hausdorff distance, where its maximum lies
 (on the target or on the edit), the number of connected components of the edit, and the largest
@@ -22,8 +22,8 @@ from genie_inr.families import deformed_shape, family_training_shapes
 from genie_inr.mesh import GRID_HIGH, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
-from genie_inr.sampling import parse_distribution, sample_points
-from genie_inr.studies.enrichment import EDIT_SAMPLING, SCALES, target_combinations
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
+from genie_inr.studies.enrichment import ENRICHMENT_SCALES, target_combinations
 from genie_inr.training import fit_sdf
 
 
@@ -33,14 +33,14 @@ def _distances(P: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 
 def main() -> None:
-    scale = SCALES["cpu"]
+    scale = ENRICHMENT_SCALES["quick"]
     training = family_training_shapes("torus", scale.num_heads)
     config = replace(scale.fit, seed=0)
     models = {
         "single": fit_sdf(training[:1], config, progress=False).model,
         "multi": fit_sdf(training, config, progress=False).model,
     }
-    X = sample_points(training[0], parse_distribution(EDIT_SAMPLING), scale.n, 0)
+    X = sample_points(training[0], parse_distribution(EDIT_SAMPLING), scale.edit_samples, 0)
     trained, untrained = target_combinations("torus")
     for kind, model in models.items():
         grid = grid_features(model, scale.resolution)
@@ -49,7 +49,7 @@ def main() -> None:
             target = deformed_shape("torus", combination)
             edit = session.solve(target.signed_distance(X) - session.head_output(0), 0)
             V, F = grid.mesh(head_parameters(model, 0) + edit.delta)
-            d = surface_distances(target.V, target.F, V, F, n=scale.samples)
+            d = surface_distances(target.V, target.F, V, F, n=scale.metric_samples)
             PT, _ = trimesh.sample.sample_surface(trimesh.Trimesh(target.V, target.F), 50_000, seed=0)
             PE, _ = trimesh.sample.sample_surface(trimesh.Trimesh(V, F), 50_000, seed=0)
             to_edit, to_target = _distances(PT, V, F), _distances(PE, target.V, target.F)

@@ -11,8 +11,7 @@ from __future__ import annotations
 import argparse
 import tempfile
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.view import EditorServer, ShapeEditor
 
 FLAGS = [

@@ -25,7 +25,7 @@ def test_bring_your_own_model_example_runs(capsys):
 
 
 def test_edit_session_example_runs(tmp_path, monkeypatch, capsys):
-    from genie_inr.demo import model_path
+    from genie_inr.checkpoint import model_path
 
     shutil.copy(model_path("bunny"), tmp_path / "bunny.safetensors")
     monkeypatch.chdir(tmp_path)

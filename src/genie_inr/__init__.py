@@ -54,7 +54,7 @@ from genie_inr.sampling import (
     sample_points_with_sdf,
 )
 from genie_inr.shapes import Normalization, Shape, load_mesh, make_shape, mesh_signed_distance, save_mesh
-from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config
+from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config, resolve_fit_config
 
 __all__ = [
     "Band",
@@ -109,6 +109,7 @@ __all__ = [
     "parse_distribution",
     "preset_config",
     "render_meshes",
+    "resolve_fit_config",
     "sample_points",
     "sample_points_with_sdf",
     "sampled_gram",

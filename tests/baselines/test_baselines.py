@@ -27,7 +27,7 @@ from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.training import fit_sdf, resolve_fit_config
 
 SHRUNK = 0.85  # the target sphere's radius; the trained one has 0.9
 
@@ -38,7 +38,11 @@ def _shrunk_sdf(X):
 
 @pytest.fixture(scope="module")
 def sphere_model():
-    fit = fit_sdf([make_shape("sphere")], preset_config("test", steps=200, num_points=8000, seed=0), progress=False)
+    fit = fit_sdf(
+        [make_shape("sphere")],
+        resolve_fit_config("test", overrides={"steps": 200, "num_points": 8000, "seed": 0}),
+        progress=False,
+    )
     return fit.model
 
 

@@ -57,7 +57,7 @@ def test_an_old_siren_checkpoint_without_a_name_still_loads(tmp_path):
 
 
 def test_the_bundled_siren_checkpoint_loads():
-    from genie_inr.demo import bundled_bunny_checkpoint
+    from genie_inr.checkpoint import bundled_bunny_checkpoint
 
     model = load_checkpoint(bundled_bunny_checkpoint()).model
     assert isinstance(model, Siren) and model.config == SirenConfig()

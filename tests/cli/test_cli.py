@@ -34,7 +34,7 @@ def test_fit_mesh_metrics_pipeline_on_a_sphere(sphere_model, tmp_path, capsys):
     mesh = tmp_path / "sphere.ply"
     assert main(["mesh", str(sphere_model), "-o", str(mesh), "--resolution", "48"]) == 0
     report = tmp_path / "metrics.json"
-    assert main(["metrics", "sphere", str(mesh), "--samples", "20000", "--json", str(report)]) == 0
+    assert main(["metrics", "sphere", str(mesh), "--metric-samples", "20000", "--json", str(report)]) == 0
     m = json.loads(report.read_text())
     assert set(m) >= {"chamfer", "chamfer_squared", "hausdorff"}
     assert m["chamfer"] < 0.1

@@ -22,7 +22,7 @@ def sphere_file(tmp_path, sphere_mesh):
 def test_deform_writes_a_sequence_with_the_input_faces(sphere_file, tmp_path, capsys):
     out = tmp_path / "grab"
     args = ["deform", str(sphere_file), "--brush", "grab", "--center=0,0.9,0", "--radius", "0.3"]
-    assert main([*args, "--move", "0.2,0,0", "--steps", "6", "-o", str(out)]) == 0
+    assert main([*args, "--move", "0.2,0,0", "--steps", "6", "--out", str(out)]) == 0
     info = json.loads((out / "deformation.json").read_text())
     assert info["files"] == [f"step-{k}.ply" for k in range(6)] and info["times"][-1] == 1.0
     V0, F0 = load_mesh(sphere_file)
@@ -41,7 +41,7 @@ def test_bend_with_a_selection_file(sphere_file, tmp_path):
     sel.write_text(" ".join(map(str, np.flatnonzero(V0[:, 1] > 0.7))))
     out = tmp_path / "bend"
     argv = ["deform", str(sphere_file), "--brush", "bend", "--selection", str(sel), "--hinge", "0,0.5,0"]
-    assert main([*argv, "--angle", "20", "--axis", "1,0,0", "--steps", "3", "-o", str(out)]) == 0
+    assert main([*argv, "--angle", "20", "--axis", "1,0,0", "--steps", "3", "--out", str(out)]) == 0
     V2, _ = load_mesh(out / "step-2.ply")
     assert np.abs(V2[V0[:, 1] > 0.7] - V0[V0[:, 1] > 0.7]).max() > 0.05
     np.testing.assert_allclose(V2[V0[:, 1] < 0.0], V0[V0[:, 1] < 0.0], atol=1e-6)
@@ -67,7 +67,7 @@ def test_bend_with_a_selection_file(sphere_file, tmp_path):
 )
 def test_bad_input_gives_a_one_line_error_and_exit_2(sphere_file, tmp_path, capsys, extra, message):
     out = tmp_path / "out"
-    assert main(["deform", str(sphere_file), *extra, "-o", str(out)]) == 2
+    assert main(["deform", str(sphere_file), *extra, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("genie-inr: error:") and message in err
     assert not out.exists()

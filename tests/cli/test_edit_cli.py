@@ -37,14 +37,17 @@ def two_head_model(tmp_path_factory):
 def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path, assert_mesh_picture):
     report = tmp_path / "modes.json"
     picture = tmp_path / "modes.png"
-    args = ["modes", str(two_head_model), "--n", "3000", "--k", "10", "--json", str(report)]
-    assert main(args + ["--render", str(picture), "--resolution", "32", "--render-modes", "0,5"]) == 0
+    args = ["modes", str(two_head_model), "--n", "3000", "--num-modes", "10", "--json", str(report)]
+    assert main(args + ["--render", str(picture), "--resolution", "32", "--modes", "0,5"]) == 0
     m = json.loads(report.read_text())
     assert len(m["eigenvalues"]) == 10 and m["dim"] == 65
     assert all(a >= b for a, b in zip(m["eigenvalues"], m["eigenvalues"][1:], strict=False))
     assert len(m["explained_fraction"]) == 2 and all(0 <= f <= 1 for f in m["explained_fraction"])
     assert_mesh_picture(picture, panels=3, panel_size=400)  # the head, modes 0 and 5
-    assert main(["modes", str(two_head_model), "--n", "3000", "--k", "64", "--no-bias", "--sampling", "band:0.05"]) == 0
+    assert (
+        main(["modes", str(two_head_model), "--n", "3000", "--num-modes", "64", "--no-bias", "--sampling", "band:0.05"])
+        == 0
+    )
 
 
 def test_edit_by_modes_then_mesh(two_head_model, tmp_path, capsys):
@@ -52,7 +55,7 @@ def test_edit_by_modes_then_mesh(two_head_model, tmp_path, capsys):
     args = [
         "edit",
         str(two_head_model),
-        "--modes",
+        "--amplitudes",
         "0=0.02,4=-0.01",
         "--n",
         "5000",
@@ -160,16 +163,16 @@ def test_bad_edit_inputs(two_head_model, tmp_path, capsys):
     np.save(tmp_path / "nan.npy", nan)
     (tmp_path / "broken.obj").write_text("v 0 0 0\n")
     cases = [
-        (["edit", m, "--modes", "65=0.01", "-o", out], "mode index 65 out of range"),
+        (["edit", m, "--amplitudes", "65=0.01", "-o", out], "mode index 65 out of range"),
         (["edit", m, "--blend", "0:0.5,2:0.5", "-o", out], "names head 2"),
         (["edit", m, "--target", str(tmp_path / "missing.obj"), "-o", out], "not found"),
         (["edit", m, "--target", str(tmp_path / "broken.obj"), "-o", out], "empty"),
         (["edit", m, "--y", str(tmp_path / "short.npy"), "--n", "1000", "-o", out], "10 values"),
         (["edit", m, "--y", str(tmp_path / "nan.npy"), "--n", "1000", "-o", out], "NaN"),
-        (["edit", m, "--modes", "1=0.01", "--n", "20", "--ridge", "0", "-o", out], "rank-deficient"),
-        (["edit", m, "--modes", "1=0.01", "--head", "2", "-o", out], "out of range"),
-        (["modes", m, "--k", "66"], "k = 66"),
-        (["modes", m, "--render", str(tmp_path / "x.png"), "--render-modes", "70"], "mode index 70"),
+        (["edit", m, "--amplitudes", "1=0.01", "--n", "20", "--ridge", "0", "-o", out], "rank-deficient"),
+        (["edit", m, "--amplitudes", "1=0.01", "--head", "2", "-o", out], "out of range"),
+        (["modes", m, "--num-modes", "66"], "k = 66"),
+        (["modes", m, "--render", str(tmp_path / "x.png"), "--modes", "70"], "mode index 70"),
         (["import", str(tmp_path / "short.npy"), "-o", out], "unsupported"),
     ]
     for argv, message in cases:
@@ -179,7 +182,7 @@ def test_bad_edit_inputs(two_head_model, tmp_path, capsys):
 
 def test_too_few_samples_warn_and_continue_with_the_ridge(two_head_model, tmp_path, capsys):
     out = tmp_path / "few.safetensors"
-    assert main(["edit", str(two_head_model), "--modes", "1=0.01", "--n", "20", "-o", str(out)]) == 0
+    assert main(["edit", str(two_head_model), "--amplitudes", "1=0.01", "--n", "20", "-o", str(out)]) == 0
     assert "rank-deficient" in capsys.readouterr().err
     assert out.exists()
 

@@ -102,7 +102,7 @@ def test_fixed_points_file(sphere_model, tmp_path):
         (["--drag=0.88,0,0:0.93,0,0", "--keep-beyond", "-1"], "--keep-beyond must be a positive"),
         (["--drag=0,0,0:0.1,0,0"], "did not project onto the surface"),
         (["--drag=0.88,0,0:0.93,0,0", "--move", "0,0.1,0"], "--move applies to --brush only"),
-        (["--modes", "1=0.01", "--keep-volume"], "--keep-volume applies to --drag and --brush only"),
+        (["--amplitudes", "1=0.01", "--keep-volume"], "--keep-volume applies to --drag and --brush only"),
     ],
 )
 def test_bad_direct_edits(sphere_model, tmp_path, capsys, flags, message):

@@ -22,7 +22,7 @@ def test_fit_relu_pe_with_the_test_preset_then_mesh(tmp_path):
     assert isinstance(loaded, ReluPE) and (loaded.config.hidden_dim, loaded.config.hidden_layers) == (64, 4)
     report = tmp_path / "metrics.json"
     assert main(["mesh", str(model), "-o", str(tmp_path / "s.ply"), "--resolution", "40"]) == 0
-    assert main(["metrics", "sphere", str(tmp_path / "s.ply"), "--samples", "5000", "--json", str(report)]) == 0
+    assert main(["metrics", "sphere", str(tmp_path / "s.ply"), "--metric-samples", "5000", "--json", str(report)]) == 0
     assert json.loads(report.read_text())["chamfer"] < 0.05
 
 
@@ -33,7 +33,7 @@ def test_fit_deepsdf_then_edit_keeps_its_code(tmp_path, capsys):
     base = load_checkpoint(model).model
     assert isinstance(base, DeepSDF) and base.latent.shape == (4,)
     edited_path = tmp_path / "edited.safetensors"
-    assert main(["edit", str(model), "--modes", "1=0.01", "--n", "4000", "-o", str(edited_path)]) == 0
+    assert main(["edit", str(model), "--amplitudes", "1=0.01", "--n", "4000", "-o", str(edited_path)]) == 0
     edited = load_checkpoint(edited_path).model
     assert torch.equal(edited.latent, base.latent)
     assert not torch.equal(edited.final.weight, base.final.weight)

@@ -4,7 +4,7 @@ import trimesh
 
 from genie_inr.errors import GenieInputError
 from genie_inr.families import (
-    DEFAULT_AMPLITUDE,
+    DEFAULT_FAMILY_AMPLITUDE,
     FAMILIES,
     deformed_shape,
     family_training_shapes,
@@ -56,7 +56,7 @@ def test_mode_displacements_have_unit_maximum():
 
 def _combinations(family):
     trained, untrained = target_combinations(family)
-    return [{m: DEFAULT_AMPLITUDE} for m in FAMILIES[family].modes] + trained + [untrained]
+    return [{m: DEFAULT_FAMILY_AMPLITUDE} for m in FAMILIES[family].modes] + trained + [untrained]
 
 
 def overlaps_itself(s) -> bool:  # type: ignore[no-untyped-def]

@@ -18,7 +18,17 @@ from genie_inr.studies import (
 )
 
 TINY = ArchitectureScale(
-    "tiny", 1_500, 2, 40, 512, 3_000, 2_000, 24, 2_000, {"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}, 15.0
+    name="tiny",
+    parameter_budget=1_500,
+    hidden_layers=2,
+    steps=40,
+    batch_size=512,
+    num_points=3_000,
+    edit_samples=2_000,
+    resolution=24,
+    metric_samples=2_000,
+    learning_rates={"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3},
+    siren_w0=15.0,
 )
 
 

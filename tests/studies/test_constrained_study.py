@@ -11,7 +11,7 @@ from genie_inr.studies.constrained_study import CASES
 
 
 def test_constrained_study_runs_every_case(closed_form_model, tmp_path, assert_mesh_picture):
-    config = ConstrainedStudyConfig(samples=3000, resolution=48, gd_steps=20, radius=0.3, panel_size=120)
+    config = ConstrainedStudyConfig(edit_samples=3000, resolution=48, gd_steps=20, radius=0.3, panel_size=120)
     result = run_constrained_study([("torus", closed_form_model)], tmp_path, config)
     assert [r.case for r in result.rows] == [c for c in CASES for _ in range(3)]
     genie = [r for r in result.rows if r.method == "GENIE"]

@@ -11,7 +11,7 @@ import trimesh
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli import main
 from genie_inr.families import deformed_shape
-from genie_inr.studies.enrichment import SCALES, run_enrichment_shape, target_combinations
+from genie_inr.studies.enrichment import ENRICHMENT_SCALES, run_enrichment_shape, target_combinations
 from genie_inr.studies.enrichment_report import enrichment_markdown
 
 
@@ -49,7 +49,7 @@ def test_fit_family_heads_and_per_head_meshes(tmp_path):
 
 
 def test_enrichment_machinery_on_a_tiny_torus(tmp_path, assert_mesh_picture):
-    r = run_enrichment_shape("torus", SCALES["test"], tmp_path)
+    r = run_enrichment_shape("torus", ENRICHMENT_SCALES["test"], tmp_path)
     assert len(r.single) == len(r.multi) == 4 and [row.kind for row in r.multi] == ["trained"] * 3 + ["untrained"]
     for row in r.single + r.multi:
         assert 0.0 <= row.eta_residual <= 1.0 and 0.0 <= row.eta_deformation <= 1.0
@@ -79,10 +79,10 @@ def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(tmp_path,
 
     real = command.run_enrichment_shape
 
-    def first_only(shape, *args):
+    def first_only(shape, *args, **kwargs):
         if shape != "sheet":
             raise RuntimeError("stopped")
-        return real(shape, *args)
+        return real(shape, *args, **kwargs)
 
     monkeypatch.setattr(command, "run_enrichment_shape", first_only)
     args = ["study", "enrichment", "--shapes", "sheet,sphere", "--scale", "test", "--out", str(tmp_path)]

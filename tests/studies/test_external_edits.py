@@ -9,7 +9,7 @@ from genie_inr.cli import main
 from genie_inr.shapes import make_shape
 from genie_inr.studies import (
     PAPER_TABLE3_EXTERNAL,
-    ExternalStudyConfig,
+    ExternalScale,
     ear_lift_sequence,
     ear_pull_sequence,
     run_external_study,
@@ -32,7 +32,7 @@ def test_ear_sequences_keep_faces_and_end_where_they_should():
 
 
 def test_external_study_at_toy_size(tmp_path, authors_model, assert_mesh_picture):
-    config = ExternalStudyConfig(
+    config = ExternalScale(
         preset="test",
         fit_steps=40,
         fit_points=3000,
@@ -42,10 +42,10 @@ def test_external_study_at_toy_size(tmp_path, authors_model, assert_mesh_picture
         edit_samples=2000,
         resolution=20,
         metric_samples=1000,
-        authors_model=None if authors_model is None else str(authors_model),
         panel_size=80,
     )
-    result = run_external_study(tmp_path, config)
+    authors = None if authors_model is None else str(authors_model)
+    result = run_external_study(tmp_path, config, authors_model=authors)
     names = [(r.row, r.model) for r in result.rows]
     assert names == [
         ("ear lift interp. 1", "two-head"),
@@ -73,7 +73,7 @@ def test_external_study_at_toy_size(tmp_path, authors_model, assert_mesh_picture
     report = write_external_report(tmp_path / "report.md", result, "pytest").read_text()
     assert "ear pull extrap." in report and "point-to-surface" in report and "does not define" in report
     assert f"{PAPER_TABLE3_EXTERNAL['ear lift interp. 1'][0]:.2e}" in report
-    if config.authors_model is None:
+    if authors is None:
         pytest.skip("the authors' model is not in ../shared/models")
     # Head blends lie in the span of the features: the one-shot edit reproduces them.
     assert [a["t"] for a in result.authors] == [0.0, 0.25, 0.5, 0.75, 1.0, 1.25]

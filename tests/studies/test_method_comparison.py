@@ -21,12 +21,16 @@ from genie_inr.studies import (
     ear_edit_targets,
     ordering_sentences,
 )
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.training import fit_sdf, resolve_fit_config
 
 
 @pytest.fixture(scope="module")
 def sphere_checkpoint(tmp_path_factory):
-    fit = fit_sdf([make_shape("sphere")], preset_config("test", steps=120, num_points=4000, seed=0), progress=False)
+    fit = fit_sdf(
+        [make_shape("sphere")],
+        resolve_fit_config("test", overrides={"steps": 120, "num_points": 4000, "seed": 0}),
+        progress=False,
+    )
     folder = tmp_path_factory.mktemp("compare")
     sphere = make_shape("sphere")
     (folder / "targets").mkdir()
@@ -37,7 +41,7 @@ def sphere_checkpoint(tmp_path_factory):
 def test_compare_runs_every_method_and_writes_the_report(sphere_checkpoint, tmp_path, capsys, assert_mesh_picture):
     ckpt, targets = sphere_checkpoint
     out = tmp_path / "out"
-    args = ["study", "compare", str(ckpt), "--targets", str(targets), "--out", str(out), "--samples", "1500"]
+    args = ["study", "compare", str(ckpt), "--targets", str(targets), "--out", str(out), "--n", "1500"]
     args += ["--surface-points", "200", "--steps", "20", "--resolution", "20", "--metric-samples", "500"]
     assert main(args) == 0
     results = json.loads((out / "results.json").read_text())

@@ -6,12 +6,12 @@ import torch
 
 from genie_inr.model import evaluate_sdf
 from genie_inr.shapes import make_shape
-from genie_inr.training import FitConfig, fit_sdf, preset_config, training_samples
+from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config, training_samples
 
 
 @pytest.fixture(scope="module")
 def sphere_fit():
-    return fit_sdf([make_shape("sphere")], preset_config("test"), progress=False)
+    return fit_sdf([make_shape("sphere")], resolve_fit_config("test"), progress=False)
 
 
 def test_test_preset_fits_a_sphere(sphere_fit):
@@ -22,7 +22,7 @@ def test_test_preset_fits_a_sphere(sphere_fit):
 
 
 def test_seeded_fits_are_bit_identical(sphere_fit):
-    cfg = preset_config("test")
+    cfg = resolve_fit_config("test")
     again = fit_sdf([make_shape("sphere")], cfg, progress=False)
     assert again.losses == sphere_fit.losses
     for a, b in zip(again.model.state_dict().values(), sphere_fit.model.state_dict().values(), strict=True):
@@ -35,13 +35,13 @@ def test_fit_leaves_global_random_state_alone():
     torch.manual_seed(123)
     expected = torch.rand(3)
     torch.manual_seed(123)
-    fit_sdf([make_shape("sphere")], replace(preset_config("test"), steps=3), progress=False)
+    fit_sdf([make_shape("sphere")], replace(resolve_fit_config("test"), steps=3), progress=False)
     torch.testing.assert_close(torch.rand(3), expected, rtol=0, atol=0)
 
 
 def test_multi_head_fit_gives_each_head_its_own_shape():
     shapes = [make_shape("sphere"), make_shape("torus")]
-    result = fit_sdf(shapes, preset_config("test"), progress=False)
+    result = fit_sdf(shapes, resolve_fit_config("test"), progress=False)
     assert result.model.num_heads == 2
     X = np.random.default_rng(0).uniform(-1, 1, size=(4000, 3))
     pred = evaluate_sdf(result.model, X)
@@ -61,7 +61,7 @@ def test_training_samples_cover_every_shape_and_supervise_every_head():
 
 
 def test_eikonal_term_is_added_when_asked():
-    cfg = replace(preset_config("test"), steps=1)
+    cfg = replace(resolve_fit_config("test"), steps=1)
     plain = fit_sdf([make_shape("sphere")], cfg, progress=False)
     eik = fit_sdf([make_shape("sphere")], replace(cfg, eikonal_weight=0.5), progress=False)
     assert eik.losses[0] > plain.losses[0]

@@ -49,7 +49,19 @@ def viewer(tmp_path):
     fit = run_cli("fit", "sphere", "-o", str(model), "--preset", "test", "--steps", "60", "--no-progress", timeout=300)
     assert fit.returncode == 0, fit.stderr
     proc = subprocess.Popen(
-        [sys.executable, "-m", "genie_inr", "view", str(model), "--port", "0", "--resolution", "48", "--modes", "3"],
+        [
+            sys.executable,
+            "-m",
+            "genie_inr",
+            "view",
+            str(model),
+            "--port",
+            "0",
+            "--resolution",
+            "48",
+            "--num-modes",
+            "3",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,

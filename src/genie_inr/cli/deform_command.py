@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from genie_inr.cli.arguments import add_renamed_option
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
 from genie_inr.io import check_output_folder, write_json
@@ -25,15 +26,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj .ply .stl .off) or a shape name")
     add_brush_options(p, brush_required=True)
     p.add_argument(
-        "--steps", type=int, default=5, help="meshes to write, input and full deformation included (default 5)"
+        "--steps",
+        type=int,
+        default=5,
+        help="meshes to write, input and full deformation included (default %(default)s)",
     )
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for step-K meshes and deformation.json")
-    p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default ply)")
+    add_renamed_option(
+        p,
+        ["--out"],
+        ["-o", "--output"],
+        required=True,
+        metavar="DIR",
+        help="folder for step-K meshes and deformation.json",
+    )
+    p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default %(default)s)")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
-    out = check_output_folder(args.output)
+    out = check_output_folder(args.out)
     times = trajectory_times(args.steps)
     V, F = shape_mesh_in_original_frame(make_shape(args.mesh))
     deformation, selected, falloff = brush_from_arguments(args, V)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import resolution
+from genie_inr.cli.arguments import add_device_option, add_out_folder_option, resolution
 from genie_inr.demo import DEMO_RESOLUTION, run_bunny_demo
 
 
@@ -17,16 +17,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "bunny (point-to-surface CD/HD), and render a picture."
         ),
     )
-    p.add_argument("--out", default="genie-demo", metavar="DIR", help="output folder (default ./genie-demo)")
+    add_out_folder_option(p, "genie-demo")
     p.add_argument(
-        "--resolution", type=resolution, default=DEMO_RESOLUTION, help=f"grid resolution (default {DEMO_RESOLUTION})"
+        "--resolution", type=resolution, default=DEMO_RESOLUTION, help="grid resolution (default %(default)s)"
     )
     p.add_argument("--no-edits", action="store_true", help="only mesh, measure and render; skip the editing part")
+    add_device_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
-    r = run_bunny_demo(args.out, args.resolution, edits=not args.no_edits)
+    r = run_bunny_demo(args.out, args.resolution, edits=not args.no_edits, device=args.device)
     d = r.distances
     print(
         f"bunny model meshed at {args.resolution}^3 in {r.mesh_seconds:.1f} s ({r.num_faces} faces)\n"

@@ -11,7 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
-from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_head_option,
+    add_json_option,
+    add_renamed_option,
+    load_checkpoint_head,
+)
 from genie_inr.cli.edit_direct import (
     add_direct_options,
     check_direct_flags,
@@ -61,8 +67,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
     target = p.add_mutually_exclusive_group()
-    target.add_argument(
-        "--modes", metavar="K=A,...", help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01"
+    add_renamed_option(
+        target,
+        ["--amplitudes"],
+        ["--modes"],
+        metavar="K=A,...",
+        help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01",
     )
     target.add_argument(
         "--target", metavar="MESH", help="target mesh (file or shape name) in the model's original frame"
@@ -72,14 +82,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--y", metavar="FILE", help="raw y: .npy (N,) on this sampling, or .npz with 'points' (N, 3) and 'y'"
     )
     add_direct_options(p, target)
-    p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
+    add_head_option(p, "head to edit")
     add_sampling_options(p, default_n=100_000)
-    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help=f"relative ridge (default {DEFAULT_RIDGE:g})")
+    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help="relative ridge (default %(default)g)")
     p.add_argument(
-        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default lambda_max)"
+        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
     )
-    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default eigh)")
+    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default %(default)s)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
+    add_device_option(p)
     add_json_option(p)
     p.set_defaults(run=run)
 
@@ -91,13 +102,13 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     if args.json:
         check_output_path(args.json)
-    given = [args.modes, args.target, args.blend, args.y, args.drag, args.brush]
+    given = [args.amplitudes, args.target, args.blend, args.y, args.drag, args.brush]
     if sum(g is not None for g in given) != 1:
-        raise GenieInputError("give exactly one target: --modes, --target, --blend, --y, --drag or --brush")
+        raise GenieInputError("give exactly one target: --amplitudes, --target, --blend, --y, --drag or --brush")
     check_direct_flags(args)
-    ckpt = load_checkpoint_head(args.model, args.head)
+    ckpt = load_checkpoint_head(args.model, args.head, args.device)
     model, K = ckpt.model, ckpt.model.num_heads
-    coefficients = parse_mode_coefficients(args.modes) if args.modes else None
+    coefficients = parse_mode_coefficients(args.amplitudes) if args.amplitudes else None
     for k in coefficients or {}:
         check_mode_index(k, feature_dim(model, args.bias))
     weights = parse_blend(args.blend) if args.blend else None
@@ -126,7 +137,7 @@ def run(args: argparse.Namespace) -> None:
         warnings = constrained.warnings()
     elif coefficients is not None:
         y = mode_target(session.H, session.modes, coefficients)
-        described = f"modes {args.modes}"
+        described = f"modes {args.amplitudes}"
     elif target_shape is not None:
         sdf_target = target_shape.signed_distance(X)
         y = shape_target(sdf_target, X, session.head_output(args.head))

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from genie_inr.cli.arguments import add_seed_option
 from genie_inr.errors import GenieInputError
-from genie_inr.sampling import Distribution, parse_distribution
+from genie_inr.sampling import EDIT_SAMPLING, Distribution, parse_distribution
 
 
 def add_sampling_options(parser: argparse.ArgumentParser, default_n: int) -> None:
@@ -14,10 +15,10 @@ def add_sampling_options(parser: argparse.ArgumentParser, default_n: int) -> Non
         "--sampling",
         default="volumetric",
         help="sampling distribution mu: volumetric (default), surface, band:W, thin-band, thick-band, or a mixture "
-        "like 0.5*band:0.05+0.5*volumetric",
+        f"like {EDIT_SAMPLING}",
     )
-    parser.add_argument("--n", type=int, default=default_n, help=f"number of sample points N (default {default_n})")
-    parser.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    parser.add_argument("--n", type=int, default=default_n, help="number of sample points N (default %(default)s)")
+    add_seed_option(parser, "sampling seed")
     parser.add_argument(
         "--base",
         metavar="MESH",

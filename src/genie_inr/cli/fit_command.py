@@ -6,13 +6,32 @@ import argparse
 import time
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
-from genie_inr.cli.arguments import add_json_option, resolve_device
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_device_option,
+    add_json_option,
+    add_seed_option,
+    field_doc,
+    field_help,
+)
 from genie_inr.errors import GenieInputError
-from genie_inr.families import DEFAULT_AMPLITUDE, FAMILIES, family_training_shapes
+from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILIES, family_training_shapes
 from genie_inr.io import check_output_path, write_json
-from genie_inr.model import ARCHITECTURES
+from genie_inr.model import ARCHITECTURES, DeepSDFConfig, ReluPEConfig, SirenConfig
 from genie_inr.shapes import make_shape
-from genie_inr.training import PRESETS, fit_sdf, preset_architecture, preset_config, preset_learning_rate
+from genie_inr.training import PRESETS, FitConfig, fit_sdf, resolve_fit_config
+
+
+def _preset_values(name: str) -> str:
+    """Return what field ``name`` of FitConfig is in each preset, for the help: ``test 300, quick 2000, ...``."""
+    return ", ".join(f"{p} {getattr(preset.config, name):g}" for p, preset in PRESETS.items())
+
+
+def _learning_rates() -> str:
+    """Return each preset's learning rate for SIREN and for the ReLU networks, for the help."""
+    siren = ", ".join(f"{p} {resolve_fit_config(p, SirenConfig.name).lr:g}" for p in PRESETS)
+    relu = ", ".join(f"{p} {resolve_fit_config(p, ReluPEConfig.name).lr:g}" for p in PRESETS)
+    return f"the preset's: siren {siren}; relu-pe and deepsdf {relu}"
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -27,31 +46,40 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("shape", metavar="SHAPE", help="mesh file (OBJ/PLY/STL/OFF) or shape name (sphere, torus, ...)")
     p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
-    p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default: quick)")
-    p.add_argument("--arch", choices=list(ARCHITECTURES), default="siren", help="network architecture (default: siren)")
-    p.add_argument("--frequencies", type=int, metavar="L", help="relu-pe: number of encoding frequencies (default 6)")
-    p.add_argument("--latent-dim", type=int, metavar="N", help="deepsdf: length of the latent code (default 0)")
+    p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default %(default)s)")
+    p.add_argument(
+        "--arch",
+        choices=list(ARCHITECTURES),
+        default=SirenConfig.name,
+        help="network architecture (default %(default)s)",
+    )
+    p.add_argument(
+        "--frequencies", type=int, metavar="L", help="relu-pe: " + field_help(ReluPEConfig, "num_frequencies")
+    )
+    p.add_argument("--latent-dim", type=int, metavar="N", help="deepsdf: " + field_help(DeepSDFConfig, "latent_dim"))
     p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
     p.add_argument(
         "--family",
         choices=sorted(FAMILIES),
         help="add heads on deformed copies of SHAPE from this deformation family (SHAPE must be the family's base)",
     )
-    p.add_argument("--num-heads", type=int, default=6, help="with --family: heads in all, base included (default 6)")
+    p.add_argument(
+        "--num-heads", type=int, default=6, help="with --family: heads in all, base included (default %(default)s)"
+    )
     p.add_argument(
         "--amplitude",
         type=float,
-        default=DEFAULT_AMPLITUDE,
-        help=f"with --family: mode amplitude in units of the shape's size (default {DEFAULT_AMPLITUDE})",
+        default=DEFAULT_FAMILY_AMPLITUDE,
+        help="with --family: mode amplitude in units of the shape's size (default %(default)s)",
     )
-    p.add_argument("--steps", type=int, help="override the preset's number of steps")
-    p.add_argument("--batch-size", type=int, help="override the preset's batch size")
-    p.add_argument(
-        "--lr", type=float, help="override the learning rate (default: the preset's, 1e-3 or so for the ReLU networks)"
+    add_config_option(p, "--steps", FitConfig, "steps", f"the preset's: {_preset_values('steps')}", type=int)
+    add_config_option(
+        p, "--batch-size", FitConfig, "batch_size", f"the preset's: {_preset_values('batch_size')}", type=int
     )
-    p.add_argument("--eikonal", type=float, metavar="WEIGHT", help="eikonal term weight (default 0: off)")
-    p.add_argument("--seed", type=int, help="seed for points, initialization and batches (default 0)")
-    p.add_argument("--device", default="auto", help="torch device: auto (cuda if available), cpu, cuda, cuda:1")
+    add_config_option(p, "--lr", FitConfig, "lr", _learning_rates(), type=float)
+    add_config_option(p, "--eikonal", FitConfig, "eikonal_weight", type=float, metavar="WEIGHT")
+    add_seed_option(p, field_doc(FitConfig, "seed"))
+    add_device_option(p, "where the network trains")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     add_json_option(p)
     p.set_defaults(run=run)
@@ -61,22 +89,23 @@ def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
     if args.json:
         check_output_path(args.json)
-    device = resolve_device(args.device)
-    if args.frequencies is not None and args.arch != "relu-pe":
+    device = args.device
+    if args.frequencies is not None and args.arch != ReluPEConfig.name:
         raise GenieInputError("--frequencies applies to --arch relu-pe only")
-    if args.latent_dim is not None and args.arch != "deepsdf":
+    if args.latent_dim is not None and args.arch != DeepSDFConfig.name:
         raise GenieInputError("--latent-dim applies to --arch deepsdf only")
-    architecture = preset_architecture(
-        args.preset, args.arch, num_frequencies=args.frequencies, latent_dim=args.latent_dim
-    )
-    config = preset_config(
+    config = resolve_fit_config(
         args.preset,
-        architecture=architecture,
-        steps=args.steps,
-        batch_size=args.batch_size,
-        lr=args.lr if args.lr is not None else preset_learning_rate(args.preset, args.arch),
-        eikonal_weight=args.eikonal,
-        seed=args.seed,
+        args.arch,
+        {
+            "steps": args.steps,
+            "batch_size": args.batch_size,
+            "lr": args.lr,
+            "eikonal_weight": args.eikonal,
+            "seed": args.seed,
+            "num_frequencies": args.frequencies,
+            "latent_dim": args.latent_dim,
+        },
     )
     if args.family:
         if args.shape != args.family:

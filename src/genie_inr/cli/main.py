@@ -21,6 +21,7 @@ from genie_inr.cli import (
     study_command,
     view_command,
 )
+from genie_inr.cli.arguments import resolve_device
 from genie_inr.errors import GenieInputError
 
 _COMMANDS = (
@@ -74,8 +75,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the run records of the reports
     _configure_logging(args.verbose)
     try:
+        if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
+            args.device = resolve_device(args.device)
         args.run(args)
     except GenieInputError as exc:
         print(f"genie-inr: error: {exc}", file=sys.stderr)

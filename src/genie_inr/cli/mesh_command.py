@@ -5,10 +5,18 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_head_option,
+    add_json_option,
+    add_memory_budget_option,
+    load_checkpoint_head,
+    memory_budget_bytes,
+    resolution,
+)
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_path, write_json
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, extract_mesh
+from genie_inr.mesh import NarrowBandMesher, extract_mesh
 from genie_inr.model import head_parameters
 from genie_inr.shapes import save_mesh
 
@@ -21,8 +29,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.ply", help="mesh to write (.ply or .obj)")
-    p.add_argument("--resolution", type=resolution, default=256, help="grid nodes per axis (default 256, at least 8)")
-    p.add_argument("--head", type=int, default=0, help="head index (default 0)")
+    p.add_argument(
+        "--resolution", type=resolution, default=256, help="grid nodes per axis (default %(default)s, at least 8)"
+    )
+    add_head_option(p, "head to mesh")
     p.add_argument(
         "--frame",
         choices=("original", "normalized"),
@@ -37,13 +47,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "the surface, refined coarse to fine (same mesh, far less work); auto (default): band for checkpoints "
         "with recorded edits, dense otherwise",
     )
-    p.add_argument(
-        "--memory-budget",
-        type=float,
-        default=DEFAULT_MEMORY_BUDGET / 1024**3,
-        metavar="GIB",
-        help=f"most GiB of cached features for --method band (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
-    )
+    add_memory_budget_option(p, " for --method band")
+    add_device_option(p)
     add_json_option(p)
     p.set_defaults(run=run)
 
@@ -54,13 +59,12 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"mesh output must end in .ply or .obj, got {out.name}")
     if args.json:
         check_output_path(args.json)
-    ckpt = load_checkpoint_head(args.model, args.head)
+    memory_budget = memory_budget_bytes(args)
+    ckpt = load_checkpoint_head(args.model, args.head, args.device)
     method = args.method if args.method != "auto" else ("band" if ckpt.edits else "dense")
-    if not args.memory_budget > 0:
-        raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
     t0 = time.perf_counter()
     if method == "band":
-        mesher = NarrowBandMesher(ckpt.model, args.resolution, memory_budget=int(args.memory_budget * 1024**3))
+        mesher = NarrowBandMesher(ckpt.model, args.resolution, memory_budget=memory_budget)
         V, F = mesher.mesh(head_parameters(ckpt.model, args.head))
     else:
         V, F = extract_mesh(ckpt.model, args.resolution, args.head)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import add_json_option
+from genie_inr.cli.arguments import add_json_option, add_renamed_option, add_seed_option
 from genie_inr.io import check_output_path, write_json
 from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
 from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
@@ -22,10 +22,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("reference", metavar="A", help="reference mesh file, or a shape name (e.g. bunny-closed)")
     p.add_argument("other", metavar="B", help="mesh file or shape name to measure")
-    p.add_argument(
-        "--samples", type=int, default=DEFAULT_SAMPLES, help=f"points per surface (default {DEFAULT_SAMPLES})"
+    add_renamed_option(
+        p,
+        ["--metric-samples"],
+        ["--samples"],
+        type=int,
+        default=DEFAULT_SAMPLES,
+        metavar="N",
+        help="points per surface (default %(default)s)",
     )
-    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    add_seed_option(p, "seed of the surface samples")
     add_json_option(p)
     p.set_defaults(run=run)
 
@@ -35,7 +41,7 @@ def run(args: argparse.Namespace) -> None:
         check_output_path(args.json)
     VA, FA = shape_mesh_in_original_frame(make_shape(args.reference))
     VB, FB = shape_mesh_in_original_frame(make_shape(args.other))
-    d = compare_meshes(VA, FA, VB, FB, n=args.samples, seed=args.seed)
+    d = compare_meshes(VA, FA, VB, FB, n=args.metric_samples, seed=args.seed)
     print(
         f"chamfer {d.chamfer:.6f}  chamfer_squared {d.chamfer_squared:.3e}  hausdorff {d.hausdorff:.6f}  "
         f"({d.num_samples} points per surface, in {args.reference}'s normalized frame)"

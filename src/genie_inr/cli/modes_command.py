@@ -7,7 +7,15 @@ import logging
 import time
 
 from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
-from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_head_option,
+    add_json_option,
+    add_renamed_option,
+    load_checkpoint_head,
+    parse_mode_indices,
+    resolution,
+)
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
@@ -30,17 +38,31 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
-    p.add_argument("--k", type=int, default=20, help="number of top modes to report (default 20)")
+    add_renamed_option(
+        p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="top modes to report (default %(default)s)"
+    )
     add_sampling_options(p, default_n=120_000)
     p.add_argument("--normalize", action="store_true", help="divide G by N (eigenvalues become mean squares)")
     p.add_argument("--render", metavar="OUT.png", help="also draw the base shape deformed along some modes")
-    p.add_argument("--render-modes", default="0,1,2", help="modes to draw with --render (default 0,1,2)")
-    p.add_argument(
-        "--amplitude", type=float, default=0.05, help="mode amplitude in SDF units for --render (default 0.05)"
+    add_renamed_option(
+        p,
+        ["--modes"],
+        ["--render-modes"],
+        default="0,1,2",
+        metavar="I,J,...",
+        help="mode indices to draw with --render (default %(default)s)",
     )
-    p.add_argument("--resolution", type=resolution, default=96, help="grid resolution for --render (default 96)")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up in --render (default y)")
-    p.add_argument("--head", type=int, default=0, help="head whose surface is sampled and drawn (default 0)")
+    p.add_argument(
+        "--amplitude", type=float, default=0.05, help="mode amplitude in SDF units for --render (default %(default)s)"
+    )
+    p.add_argument(
+        "--resolution", type=resolution, default=96, help="grid resolution for --render (default %(default)s)"
+    )
+    p.add_argument(
+        "--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up in --render (default %(default)s)"
+    )
+    add_head_option(p, "head whose surface is sampled and drawn")
+    add_device_option(p)
     add_json_option(p)
     p.set_defaults(run=run)
 
@@ -50,12 +72,13 @@ def run(args: argparse.Namespace) -> None:
         check_output_path(args.json)
     if args.render:
         check_output_path(args.render)
-    ckpt = load_checkpoint_head(args.model, args.head)
+    ckpt = load_checkpoint_head(args.model, args.head, args.device)
     model = ckpt.model
     K = model.num_heads
     D = feature_dim(model, args.bias)
-    check_mode_count(args.k, D)
-    render_modes = [int(i) for i in args.render_modes.split(",")] if args.render else []
+    k = args.num_modes
+    check_mode_count(k, D)
+    render_modes = parse_mode_indices(args.modes) if args.render else []
     for i in render_modes:
         check_mode_index(i, D)
     distribution = parse_sampling(args)
@@ -67,20 +90,20 @@ def run(args: argparse.Namespace) -> None:
     t1 = time.perf_counter()
     modes = deformation_modes(gram)
     seconds_eigh = time.perf_counter() - t1
-    fractions = [explained_fraction(modes, head_parameters(model, h, args.bias), args.k) for h in range(K)]
+    fractions = [explained_fraction(modes, head_parameters(model, h, args.bias), k) for h in range(K)]
     lam = modes.eigenvalues
     print(
         f"Gram of {D} features ({'with' if args.bias else 'without'} bias) over N = {args.n} points of "
         f"{distribution.describe()} in {t1 - t0:.2f} s; eigendecomposition {seconds_eigh * 1e3:.1f} ms"
     )
-    print(f"top eigenvalues: {', '.join(f'{v:.4g}' for v in lam[: min(args.k, 8)])}{' ...' if args.k > 8 else ''}")
+    print(f"top eigenvalues: {', '.join(f'{v:.4g}' for v in lam[: min(k, 8)])}{' ...' if k > 8 else ''}")
     print(
-        f"lambda_1 / lambda_{args.k} = {lam[0] / lam[args.k - 1]:.3g}; cond(G) = {lam[0] / lam[-1]:.3g}"
+        f"lambda_1 / lambda_{k} = {lam[0] / lam[k - 1]:.3g}; cond(G) = {lam[0] / lam[-1]:.3g}"
         if lam[-1] > 0
-        else f"lambda_1 / lambda_{args.k} = {lam[0] / max(lam[args.k - 1], 1e-300):.3g}; G is singular"
+        else f"lambda_1 / lambda_{k} = {lam[0] / max(lam[k - 1], 1e-300):.3g}; G is singular"
     )
     for h, f in enumerate(fractions):
-        print(f"head {h} ({ckpt.head_names[h]}): top-{args.k} modes explain {f:.5f} of its weights")
+        print(f"head {h} ({ckpt.head_names[h]}): top-{k} modes explain {f:.5f} of its weights")
     if args.render:
         _render_modes(args, ckpt.model, modes, render_modes)
         print(f"wrote {args.render}")
@@ -94,9 +117,9 @@ def run(args: argparse.Namespace) -> None:
                 "seed": args.seed,
                 "bias": args.bias,
                 "normalized": args.normalize,
-                "k": args.k,
+                "k": k,
                 "dim": D,
-                "eigenvalues": lam[: args.k].tolist(),
+                "eigenvalues": lam[:k].tolist(),
                 "all_eigenvalues": lam.tolist(),
                 "explained_fraction": fractions,
                 "head_names": ckpt.head_names,

@@ -20,8 +20,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="picture to write")
     p.add_argument("--titles", nargs="+", metavar="TITLE", help="one title per mesh")
     p.add_argument("--caption", help="a line of text under the pictures")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
-    p.add_argument("--size", type=int, default=800, help="pixels per panel side (default 800)")
+    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
+    p.add_argument("--size", type=int, default=800, help="pixels per panel side (default %(default)s)")
     p.add_argument(
         "--separate-views",
         action="store_true",

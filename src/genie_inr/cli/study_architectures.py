@@ -3,34 +3,31 @@
 from __future__ import annotations
 
 import argparse
-import shlex
-import sys
 import time
 from pathlib import Path
 
-from genie_inr.cli.arguments import resolve_device
+from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
 from genie_inr.errors import GenieInputError
 from genie_inr.model import ARCHITECTURES
-from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, write_architecture_report
+from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, run_record, write_architecture_report
 
 HELP = "fit and edit each architecture at a matched budget: which is most editable"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--shape", default="bunny", help="shape name or mesh file to fit (default: bunny)")
-    p.add_argument("--out", default="study-architectures", metavar="DIR", help="output folder (default: %(default)s)")
-    p.add_argument(
-        "--scale",
-        choices=list(ARCHITECTURE_SCALES),
-        default="cpu",
-        help="cpu: ~35k parameters, a few minutes on 2 cores (default); paper: the 8 x 128 budget, for a GPU; "
+    p.add_argument("--shape", default="bunny", help="shape name or mesh file to fit (default %(default)s)")
+    add_out_folder_option(p, "study-architectures")
+    add_scale_option(
+        p,
+        ARCHITECTURE_SCALES,
+        "quick: ~35k parameters, a few minutes on 2 cores (default); paper: the 8 x 128 budget, for a GPU; "
         "test: a tiny run, for smoke tests",
     )
     p.add_argument(
         "--arch", nargs="+", choices=list(ARCHITECTURES), default=list(ARCHITECTURES), help="architectures to compare"
     )
-    p.add_argument("--seed", type=int, default=0, help="seed for points, initializations and batches (default 0)")
-    p.add_argument("--device", default="auto", help="torch device for training: auto (cuda if available), cpu, cuda")
+    add_seed_option(p, "seed for points, initializations and batches")
+    add_device_option(p, "where the networks train")
     p.add_argument("--progress", action="store_true", help="show training progress bars")
 
 
@@ -40,12 +37,10 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"--out exists and is not a folder: {out}")
     if not out.parent.is_dir():
         raise GenieInputError(f"folder of --out does not exist: {out.parent}")
-    device = resolve_device(args.device)
     t0 = time.perf_counter()
-    results, setup = run_architecture_study(args.shape, args.scale, args.arch, device, args.seed, args.progress)
+    results, setup = run_architecture_study(args.shape, args.scale, args.arch, args.device, args.seed, args.progress)
     setup["seconds"] = time.perf_counter() - t0
-    command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
-    paths = write_architecture_report(results, setup, out, command)
+    paths = write_architecture_report(results, setup, out, run_record(args.argv, args.device).command)
     for r in results:
         ins = [e for e in r.edits if e.in_span]
         outs = [e for e in r.edits if not e.in_span]

@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import shlex
-import sys
 from pathlib import Path
 
-import torch
-
 from genie_inr.baselines import EDIT_METHODS
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli.arguments import resolution, resolve_device
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_device_option,
+    add_head_option,
+    add_out_folder_option,
+    add_renamed_option,
+    add_seed_option,
+    field_default,
+    field_help,
+    resolution,
+)
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import Shape, make_shape
@@ -25,6 +28,7 @@ from genie_inr.studies import (
     compare_methods,
     ear_edit_models,
     ear_edit_targets,
+    run_record,
     write_comparison_report,
 )
 
@@ -66,15 +70,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=",".join(EDIT_METHODS),
         help="comma-separated subset of %(default)s",
     )
-    p.add_argument("--out", default="genie-study-compare", metavar="DIR", help="output folder (default %(default)s)")
-    p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
-    p.add_argument("--samples", type=int, default=50_000, help="N shared sample points (default %(default)s)")
-    p.add_argument("--surface-points", type=int, default=4_000, help="M for boundary sensitivity (default %(default)s)")
-    p.add_argument("--steps", type=int, default=400, help="Adam steps of the gradient methods (default %(default)s)")
-    p.add_argument("--resolution", type=resolution, default=128, help="mesh grid per axis (default %(default)s)")
-    p.add_argument("--metric-samples", type=int, default=100_000, help="points per surface for CD/HD")
-    p.add_argument("--device", default="cpu", help="cpu, cuda or auto (default cpu)")
-    p.add_argument("--seed", type=int, default=0, help="seed of samples and metrics (default 0)")
+    add_out_folder_option(p, "genie-study-compare")
+    add_head_option(p, "head to edit")
+    add_renamed_option(
+        p,
+        ["--n"],
+        ["--samples"],
+        type=int,
+        default=field_default(ComparisonConfig, "edit_samples"),
+        help=field_help(ComparisonConfig, "edit_samples"),
+    )
+    add_config_option(p, "--surface-points", ComparisonConfig, "surface_points", type=int)
+    add_config_option(p, "--steps", ComparisonConfig, "steps", type=int)
+    add_config_option(p, "--resolution", ComparisonConfig, "resolution", type=resolution)
+    add_config_option(p, "--metric-samples", ComparisonConfig, "metric_samples", type=int)
+    add_device_option(p, "where the methods run and are timed")
+    add_seed_option(p, "seed of samples and metrics")
 
 
 def _target_files(items: list[str]) -> list[Path]:
@@ -93,21 +104,12 @@ def _target_files(items: list[str]) -> list[Path]:
     return files
 
 
-def machine_description(device: torch.device) -> str:
-    """Return a one-line description of this machine and the torch device."""
-    cpu = platform.processor() or platform.machine()
-    text = f"{platform.system()} {cpu}, {os.cpu_count()} logical cores, torch {torch.__version__}"
-    if device.type == "cuda":
-        text += f", {torch.cuda.get_device_name(device)}"
-    return text
-
-
 def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.out)
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     config = ComparisonConfig(
         methods=methods,
-        edit_samples=args.samples,
+        edit_samples=args.n,
         surface_points=args.surface_points,
         steps=args.steps,
         resolution=args.resolution,
@@ -115,7 +117,7 @@ def run(args: argparse.Namespace) -> None:
         head=args.head,
         seed=args.seed,
     )
-    device = resolve_device(args.device)
+    device = args.device
     if args.model == EAR_MODELS:
         if args.targets not in (None, [EAR_EDITS]):
             raise GenieInputError(f"{EAR_MODELS} is edited toward its own targets: leave out --targets")
@@ -166,13 +168,11 @@ def run(args: argparse.Namespace) -> None:
             {"name": g.name, "path": str(m.path), "fit_seconds": m.fit_seconds, "training": m.checkpoint.training}
             for g, m in zip(groups, ear, strict=True)
         ]
-    command = "genie-inr " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "genie-inr study"
-    machine = machine_description(device)
+    run = run_record(args.argv, device)
 
     def save(result: ComparisonResult) -> Path:
-        record = {"command": command, "machine": machine, "models": models, **result.to_dict()}
-        write_json(out / "results.json", record)
-        return write_comparison_report(out / "report.md", result, command, machine)
+        write_json(out / "results.json", {**run.to_dict(), "models": models, **result.to_dict()})
+        return write_comparison_report(out / "report.md", result, run.command, run.machine)
 
     result = compare_methods(groups, config, out, on_target=save)  # partial results after each target
     report = save(result)

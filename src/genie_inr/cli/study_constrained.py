@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import argparse
 import os
-import shlex
-import sys
 from pathlib import Path
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli.study_compare import machine_description
-from genie_inr.demo import bundled_bunny_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_out_folder_option,
+    add_seed_option,
+    field_default,
+    field_help,
+    resolution,
+)
 from genie_inr.shapes import make_shape
 from genie_inr.studies import (
     ConstrainedStudyConfig,
@@ -18,6 +22,7 @@ from genie_inr.studies import (
     ear_edit_models,
     prepare_output_folder,
     run_constrained_study,
+    run_record,
     write_report,
 )
 
@@ -25,34 +30,41 @@ HELP = "constrained edits: drag, keep region, volume, brush; GD-SDF (last) with 
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--out", default="genie-study-constrained", metavar="DIR", help="output folder (default %(default)s)"
-    )
+    add_out_folder_option(p, "genie-study-constrained")
     p.add_argument(
         "--ear-models",
         metavar="DIR",
         help="folder with (or for) the span-enriched ear models of study compare; the ear-pull model's head 0 is "
         "studied too (fitting them takes about 15 minutes on 2 cores when they are not there)",
     )
-    p.add_argument("--n", type=int, default=50_000, help="edit samples (default 50,000)")
-    p.add_argument("--resolution", type=int, default=128, help="marching-cubes resolution (default 128)")
-    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    p.add_argument(
+        "--n",
+        type=int,
+        default=field_default(ConstrainedStudyConfig, "edit_samples"),
+        help=field_help(ConstrainedStudyConfig, "edit_samples"),
+    )
+    p.add_argument("--resolution", type=resolution, default=128, help="marching-cubes resolution (default %(default)s)")
+    add_seed_option(p, "sampling seed")
+    add_device_option(p, "where the models are edited")
 
 
 def run(args: argparse.Namespace) -> None:
     out = prepare_output_folder(args.out)
-    config = ConstrainedStudyConfig(samples=args.n, resolution=args.resolution, seed=args.seed)
-    models = [("bundled bunny (1 head)", load_checkpoint(bundled_bunny_checkpoint()).model)]
+    config = ConstrainedStudyConfig(edit_samples=args.n, resolution=args.resolution, seed=args.seed)
+    models = [("bundled bunny (1 head)", load_checkpoint(bundled_bunny_checkpoint(), device=args.device).model)]
     if args.ear_models:
-        ear = ear_edit_models(make_shape("bunny-closed"), Path(args.ear_models), progress=False)
+        ear = ear_edit_models(
+            make_shape("bunny-closed"), Path(args.ear_models), progress=False, device=str(args.device)
+        )
         pull = ear[1].checkpoint.model
         models.append((f"span-enriched ear-pull model ({pull.num_heads} heads)", pull))
     result = run_constrained_study(models, out, config)
-    command = "genie-inr study constrained " + " ".join(shlex.quote(a) for a in sys.argv[3:])
-    machine = machine_description(next(models[0][1].parameters()).device)
-    machine += f", load average {os.getloadavg()[0]:.1f} at the end (the machine is shared)"
+    run = run_record(args.argv, args.device)
+    machine = f"{run.machine}, load average {os.getloadavg()[0]:.1f} at the end (the machine is shared)"
     report, _ = write_report(
-        out, constrained_report(result, command, machine), {"command": command, "machine": machine, **result.to_dict()}
+        out,
+        constrained_report(result, run.command, machine),
+        {**run.to_dict(), "machine": machine, **result.to_dict()},
     )
     for r in result.rows:
         print(

@@ -6,20 +6,33 @@ import argparse
 import time
 from dataclasses import asdict
 
+from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
 from genie_inr.errors import GenieInputError
 from genie_inr.families import FAMILIES
-from genie_inr.studies import prepare_output_folder, write_report
-from genie_inr.studies.enrichment import SCALES, run_enrichment_shape
-from genie_inr.studies.enrichment_report import enrichment_markdown, enrichment_verdict
+from genie_inr.studies import (
+    ENRICHMENT_SCALES,
+    enrichment_markdown,
+    enrichment_settings,
+    enrichment_verdict,
+    prepare_output_folder,
+    run_enrichment_shape,
+    run_record,
+    write_report,
+)
 
 HELP = "span enrichment: single-head vs multi-head one-shot edits on five shapes (Table 2)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--shapes", default="ellipsoid,cylinder,sheet,sphere,torus", help="comma-separated base shapes")
-    p.add_argument("--scale", choices=sorted(SCALES), default="cpu", help="cpu (minutes per shape) or paper (GPU)")
-    p.add_argument("--seed", type=int, default=0, help="seed of training and samples (default 0)")
-    p.add_argument("--out", default="study-enrichment", metavar="DIR", help="output folder (default study-enrichment)")
+    p.add_argument(
+        "--shapes", default="ellipsoid,cylinder,sheet,sphere,torus", help="comma-separated base shapes (default all)"
+    )
+    add_scale_option(
+        p, ENRICHMENT_SCALES, "test (seconds), quick (minutes per shape on 2 CPU cores, default) or paper (GPU)"
+    )
+    add_seed_option(p, "seed of training and samples")
+    add_out_folder_option(p, "study-enrichment")
+    add_device_option(p, "where the models train and are edited")
 
 
 def run(args: argparse.Namespace) -> None:
@@ -28,18 +41,13 @@ def run(args: argparse.Namespace) -> None:
     if unknown or not shapes:
         raise GenieInputError(f"unknown shape(s) {', '.join(unknown) or '(none)'}: use {', '.join(FAMILIES)}")
     out = prepare_output_folder(args.out)
-    scale = SCALES[args.scale]
-    c = scale.fit
-    settings = (
-        f"scale `{args.scale}`: {c.steps} Adam steps, batch {c.batch_size}, {c.num_points:,} training points"
-        f" ({c.sampling}), {scale.num_heads} heads (base + {scale.num_heads - 1} trained modes at amplitude 0.1),"
-        f" seed {args.seed}; edits on N = {scale.n:,} samples of 0.5*band:0.05+0.5*volumetric around the base,"
-        f" meshes at {scale.resolution}³, distances on {scale.samples:,} points per mesh."
-    )
+    scale = ENRICHMENT_SCALES[args.scale]
+    settings = enrichment_settings(args.scale, scale, args.seed)
+    record = run_record(args.argv, args.device).to_dict()
     results = []
     for shape in shapes:
         t0 = time.perf_counter()
-        r = run_enrichment_shape(shape, scale, out, args.seed)
+        r = run_enrichment_shape(shape, scale, out, args.seed, device=args.device)
         results.append(r)
         print(
             f"{shape}: multi-head {'better' if enrichment_verdict(r) else 'NOT better'} "
@@ -51,6 +59,12 @@ def run(args: argparse.Namespace) -> None:
         report, data = write_report(
             out,
             enrichment_markdown(results, settings + partial),
-            {"scale": args.scale, "seed": args.seed, "shapes": [asdict(r) for r in results], "planned": shapes},
+            {
+                "scale": args.scale,
+                "seed": args.seed,
+                "run": record,
+                "shapes": [asdict(r) for r in results],
+                "planned": shapes,
+            },
         )
     print(f"wrote {report}, {data} and figures in {out}")

@@ -3,67 +3,69 @@
 from __future__ import annotations
 
 import argparse
-from dataclasses import asdict
 
-from genie_inr.cli.arguments import load_checkpoint_head, resolution
-from genie_inr.demo import BUNNY_CAPTION, model_path
-from genie_inr.studies import DEFAULT_AMPLITUDE, markdown_table, prepare_output_folder, run_mode_gallery, write_report
-from genie_inr.studies.mode_gallery import __doc__ as GALLERY_DOC
+from genie_inr.checkpoint import model_caption, model_path
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_head_option,
+    add_out_folder_option,
+    add_seed_option,
+    load_checkpoint_head,
+    parse_mode_indices,
+    resolution,
+)
+from genie_inr.studies import (
+    DEFAULT_GALLERY_AMPLITUDE,
+    prepare_output_folder,
+    run_mode_gallery,
+    run_record,
+    write_gallery_report,
+)
 
 HELP = "mode gallery: the shape deformed along chosen Gram modes (Fig. 3)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    p.add_argument("--modes", default="0,10,39", help="comma-separated mode indices (default 0,10,39)")
+    p.add_argument(
+        "--modes", default="0,10,39", metavar="I,J,...", help="comma-separated mode indices (default %(default)s)"
+    )
     p.add_argument(
         "--amplitude",
         type=float,
-        default=DEFAULT_AMPLITUDE,
-        help=f"rms normal displacement of the surface, SDF units (default {DEFAULT_AMPLITUDE})",
+        default=DEFAULT_GALLERY_AMPLITUDE,
+        help="rms normal displacement of the surface, SDF units (default %(default)s)",
     )
-    p.add_argument("--out", default="study-modes", metavar="DIR", help="output folder (default study-modes)")
-    p.add_argument("--head", type=int, default=0, help="head to deform (default 0)")
-    p.add_argument("--n", type=int, default=100_000, help="volumetric samples of the Gram (default 100000)")
-    p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default 128)")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
+    add_out_folder_option(p, "study-modes")
+    add_head_option(p, "head to deform")
+    p.add_argument(
+        "--n", type=int, default=100_000, help="volumetric sample points N of the Gram (default %(default)s)"
+    )
+    p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default %(default)s)")
+    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
+    add_seed_option(p, "seed of the Gram and surface samples")
+    add_device_option(p)
 
 
 def run(args: argparse.Namespace) -> None:
     path = model_path(args.model)
-    ckpt = load_checkpoint_head(str(path), args.head)
+    ckpt = load_checkpoint_head(str(path), args.head, args.device)
+    modes = parse_mode_indices(args.modes)
     out = prepare_output_folder(args.out)
-    try:
-        modes = [int(k) for k in args.modes.split(",")]
-    except ValueError:
-        from genie_inr.errors import GenieInputError
-
-        raise GenieInputError(f"--modes must be comma-separated integers, got '{args.modes}'") from None
-    caption = BUNNY_CAPTION if "bunny" in path.name else None
     entries, picture = run_mode_gallery(
-        ckpt, modes, out, args.amplitude, args.head, args.n, args.resolution, caption=caption, up=args.up
+        ckpt,
+        modes,
+        out,
+        amplitude=args.amplitude,
+        head=args.head,
+        n=args.n,
+        resolution=args.resolution,
+        seed=args.seed,
+        caption=model_caption(path),
+        up=args.up,
     )
-    rows = [
-        [e.mode, e.eigenvalue, e.requested_amplitude, e.amplitude, e.alpha, "yes" if e.clean else "no"] for e in entries
-    ]
-    md = "\n".join(
-        [
-            f"# Mode gallery: {path.name}",
-            "",
-            "Reproduces the paper's Fig. 3 with `genie-inr study modes`. Modes are eigenvectors of the Gram of the"
-            f" penultimate features (with the bias column) over N = {args.n:,} volumetric samples, largest first.",
-            "",
-            "## How the amplitude is set",
-            "",
-            (GALLERY_DOC or "").split("\n\n", 1)[1].strip(),
-            "",
-            markdown_table(["mode", "eigenvalue", "requested rms", "used rms", "alpha (on v_k)", "clean"], rows),
-            "",
-            f"![mode gallery]({picture.name})",
-        ]
-    )
-    report, data = write_report(
-        out, md, {"model": str(path), "n": args.n, "resolution": args.resolution, "modes": [asdict(e) for e in entries]}
+    report, data = write_gallery_report(
+        out, path, args.n, args.resolution, entries, picture, run_record(args.argv, args.device)
     )
     for e in entries:
         print(f"mode {e.mode}: eigenvalue {e.eigenvalue:.4g}, rms displacement {e.amplitude:g}, alpha {e.alpha:.4g}")

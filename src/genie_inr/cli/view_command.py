@@ -6,9 +6,14 @@ import argparse
 import time
 
 from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli.arguments import resolution
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_memory_budget_option,
+    add_renamed_option,
+    memory_budget_bytes,
+    resolution,
+)
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -20,17 +25,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "the address can drive the editor and read and write files as this process.",
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
-    p.add_argument("--port", type=int, default=8080, help="port to listen on (default 8080; 0 picks a free one)")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
-    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default 128)")
-    p.add_argument("--modes", type=int, default=10, help="mode sliders (default 10)")
-    p.add_argument(
-        "--memory-budget",
-        type=float,
-        default=DEFAULT_MEMORY_BUDGET / 1024**3,
-        metavar="GIB",
-        help=f"most GiB of cached band features (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default %(default)s, this machine only)")
+    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
+    add_renamed_option(
+        p, ["--num-modes"], ["--modes"], type=int, default=10, metavar="K", help="mode sliders (default %(default)s)"
     )
+    add_memory_budget_option(p)
+    add_device_option(p)
     p.set_defaults(run=run)
 
 
@@ -39,11 +41,10 @@ def run(args: argparse.Namespace) -> None:
 
     if not 0 <= args.port <= 65535:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
-    if not args.memory_budget > 0:
-        raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
-    ckpt = load_checkpoint(args.model)
+    memory_budget = memory_budget_bytes(args)
+    ckpt = load_checkpoint(args.model, device=args.device)
     t0 = time.perf_counter()
-    editor = ShapeEditor(ckpt, args.resolution, args.modes, memory_budget=int(args.memory_budget * 1024**3))
+    editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget)
     try:
         server = EditorServer(editor, args.host, args.port)
     except OSError as exc:

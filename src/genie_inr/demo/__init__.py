@@ -1,15 +1,17 @@
-"""The demo behind ``genie-inr demo``."""
+"""The demo behind ``genie-inr demo``.
 
-from genie_inr.demo.bunny_demo import (
+The bundled-model names re-exported here moved to :mod:`genie_inr.checkpoint`; they stay importable
+from here for one release.
+"""
+
+from genie_inr.checkpoint.bundled import (
     BUNDLED_MODELS,
     BUNNY_CAPTION,
-    DEMO_RESOLUTION,
-    DemoResult,
     bundled_bunny_checkpoint,
     bundled_checkpoint,
     model_path,
-    run_bunny_demo,
 )
+from genie_inr.demo.bunny_demo import DEMO_RESOLUTION, DemoResult, run_bunny_demo
 
 __all__ = [
     "BUNDLED_MODELS",

@@ -5,10 +5,11 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
-from genie_inr.checkpoint import load_checkpoint
+import torch
+
+from genie_inr.checkpoint import BUNNY_CAPTION, bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.demo.edit_demo import EditDemoResult, run_edit_demo
 from genie_inr.errors import GenieInputError
 from genie_inr.io import write_json
@@ -17,29 +18,7 @@ from genie_inr.metrics import SurfaceDistances, compare_meshes
 from genie_inr.render import render_meshes
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
-BUNNY_CAPTION = "Stanford Bunny: Stanford 3D Scanning Repository (Turk & Levoy 1994)"
 DEMO_RESOLUTION = 192
-
-
-#: Bundled checkpoints by shape name; each has a .md beside it with the command that made it.
-BUNDLED_MODELS = {"bunny": "bunny-quick.safetensors", "double-torus": "double-torus-quick.safetensors"}
-
-
-def bundled_checkpoint(name: str) -> Path:
-    """Return the path of a bundled checkpoint: ``bunny`` or ``double-torus`` (see demo/data/*.md)."""
-    return Path(str(resources.files("genie_inr.demo") / "data" / BUNDLED_MODELS[name]))
-
-
-def bundled_bunny_checkpoint() -> Path:
-    """Return the path of the bundled bunny checkpoint (see demo/data/bunny-quick.md)."""
-    return bundled_checkpoint("bunny")
-
-
-def model_path(name_or_path: str) -> Path:
-    """Return a checkpoint path: a bundled model's name (``bunny``, ``double-torus``) or a file path."""
-    if name_or_path in BUNDLED_MODELS and not Path(name_or_path).exists():
-        return bundled_checkpoint(name_or_path)
-    return Path(name_or_path)
 
 
 @dataclass(frozen=True)
@@ -56,14 +35,17 @@ class DemoResult:
 
 
 def run_bunny_demo(
-    out_dir: str | os.PathLike[str], resolution: int = DEMO_RESOLUTION, edits: bool = True
+    out_dir: str | os.PathLike[str],
+    resolution: int = DEMO_RESOLUTION,
+    edits: bool = True,
+    device: str | torch.device = "cpu",
 ) -> DemoResult:
     """Mesh the bundled bunny model, measure it against the closed bunny, render both, then edit it.
 
     Writes ``bunny.ply`` (original frame), ``bunny.png`` (reference beside fit) and
     ``metrics.json`` into ``out_dir``, which is created if missing. With ``edits``, also
     ``modes.png``, ``edit-in-span.png`` and ``edit-squeeze.png`` (see :mod:`edit_demo`), and
-    their figures in ``metrics.json``.
+    their figures in ``metrics.json``. The network runs on ``device``.
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -71,7 +53,7 @@ def run_bunny_demo(
     if not out.parent.is_dir():
         raise GenieInputError(f"output folder does not exist: {out.parent}")
     out.mkdir(exist_ok=True)
-    ckpt = load_checkpoint(bundled_bunny_checkpoint())
+    ckpt = load_checkpoint(bundled_bunny_checkpoint(), device=device)
     t0 = time.perf_counter()
     V, F = extract_mesh(ckpt.model, resolution)
     mesh_seconds = time.perf_counter() - t0

@@ -14,15 +14,13 @@ from genie_inr.mesh import grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import Volumetric, parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 
 #: The in-span target: amplitudes (SDF units, rms over the samples) of three modes.
 IN_SPAN_MODES = {1: 0.01, 3: -0.008, 6: 0.008}
 #: The out-of-span target: the bunny squeezed to 90% of its height (y) about its centre.
 SQUEEZE = (1.0, 0.9, 1.0)
-#: Samples for the squeeze edit: half near the surface, half in the volume.
-SQUEEZE_SAMPLING = "0.5*band:0.05+0.5*volumetric"
 #: Amplitude (SDF units) of each mode in modes.png.
 MODE_PICTURE_AMPLITUDE = 0.02
 EDIT_SAMPLES = 100_000
@@ -93,7 +91,7 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
     # Out of span: a squeezed bunny, which the features cannot represent exactly.
     scan = make_shape("bunny")
     target = squeezed(scan, SQUEEZE)
-    Xs = sample_points(scan, parse_distribution(SQUEEZE_SAMPLING), EDIT_SAMPLES, seed)
+    Xs = sample_points(scan, parse_distribution(EDIT_SAMPLING), EDIT_SAMPLES, seed)
     squeeze_session = EditSession(model, Xs)
     sdf_target = target.signed_distance(Xs)
     squeeze = squeeze_session.solve(

@@ -1,7 +1,7 @@
 """Deformation families for span enrichment: spherical harmonics and low-order trigonometric modes."""
 
 from genie_inr.families.deformation_families import (
-    DEFAULT_AMPLITUDE,
+    DEFAULT_FAMILY_AMPLITUDE,
     FAMILIES,
     SIZE,
     DeformationFamily,
@@ -13,7 +13,7 @@ from genie_inr.families.deformation_families import (
 from genie_inr.families.spherical_harmonics import laplace_beltrami_eigenpairs, real_spherical_harmonic
 
 __all__ = [
-    "DEFAULT_AMPLITUDE",
+    "DEFAULT_FAMILY_AMPLITUDE",
     "FAMILIES",
     "SIZE",
     "DeformationFamily",

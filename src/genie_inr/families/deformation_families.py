@@ -45,7 +45,7 @@ from genie_inr.shapes import Shape, make_shape
 
 SIZE = 0.9
 #: Default amplitude, in units of the shape's size (0.1 moves the surface by at most 0.09).
-DEFAULT_AMPLITUDE = 0.1
+DEFAULT_FAMILY_AMPLITUDE = 0.1
 
 Displacement = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
@@ -240,7 +240,7 @@ def deformed_shape(family: str, combination: dict[str, float]) -> Shape:
     return Shape(describe_combination(family, combination), V + D, F)
 
 
-def family_training_shapes(family: str, num_heads: int, amplitude: float = DEFAULT_AMPLITUDE) -> list[Shape]:
+def family_training_shapes(family: str, num_heads: int, amplitude: float = DEFAULT_FAMILY_AMPLITUDE) -> list[Shape]:
     """Return the base shape and its first ``num_heads - 1`` trained modes at ``amplitude``: one shape per head."""
     fam = deformation_family(family)
     if not 1 <= num_heads <= len(fam.trained) + 1:

@@ -1,6 +1,7 @@
 """Sampling distributions over the normalized domain: surface, band, volumetric, mixtures."""
 
 from genie_inr.sampling.distributions import (
+    EDIT_SAMPLING,
     Band,
     Distribution,
     Mixture,
@@ -14,6 +15,7 @@ from genie_inr.sampling.distributions import (
 )
 
 __all__ = [
+    "EDIT_SAMPLING",
     "Band",
     "Distribution",
     "Mixture",

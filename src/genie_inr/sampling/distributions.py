@@ -26,6 +26,10 @@ from genie_inr.shapes import Shape
 
 DOMAIN_LOW, DOMAIN_HIGH = -1.0, 1.0
 
+#: The edit samples of the paper's studies and the demo: half in a Gaussian band of width 0.05 around
+#: the surface, half uniform in the box (syntax of :func:`parse_distribution`).
+EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+
 
 def _generator(seed: int | np.random.SeedSequence) -> np.random.Generator:
     return np.random.default_rng(seed)

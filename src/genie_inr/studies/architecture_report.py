@@ -66,7 +66,7 @@ def _markdown(results: Sequence[ArchitectureResult], setup: dict[str, object], c
         f"{scale['steps']:,} Adam steps of {scale['batch_size']:,} points from the same {scale['num_points']:,} "
         f"training points, seed {setup['seed']}, device {setup['device']}, torch {setup['torch']}. "
         f"Every edit uses the same N = {scale['edit_samples']:,} samples ({setup['edit_sampling']}), "
-        f"meshes are marching cubes at {scale['resolution']}^3, Chamfer from {scale['chamfer_samples']:,} "
+        f"meshes are marching cubes at {scale['resolution']}^3, Chamfer from {scale['metric_samples']:,} "
         "points per surface.",
         "",
         f"Command: `{command}`",

@@ -36,7 +36,7 @@ from genie_inr.model import (
     head_parameters,
     parameter_count,
 )
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.training import FitConfig, FitResult, fit_sdf
 
@@ -47,28 +47,32 @@ OFFSET = -0.02
 SQUEEZE = (1.0, 0.9, 1.0)
 SHIFT = (0.05, 0.0, 0.0)
 SCALE = 1.1
-EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
 #: Eigenvalues above this fraction of lambda_1 count towards the numerical rank (dead ReLUs give zeros).
 NUMERICAL_RANK_TOLERANCE = 1e-12
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ArchitectureScale:
     """How big the study is: budget, training, sampling and measurement sizes."""
 
     name: str
+    """The scale's name in :data:`ARCHITECTURE_SCALES`."""
     parameter_budget: int
     """Target number of trainable parameters; each architecture's width is chosen to come closest."""
     hidden_layers: int
     """Depth of every architecture."""
     steps: int
+    """Adam steps of every fit."""
     batch_size: int
+    """Points per Adam step."""
     num_points: int
+    """Size of the fixed training set."""
     edit_samples: int
-    """N, the sample points of every edit (EDIT_SAMPLING around the shape)."""
+    """N, the sample points of every edit (:data:`genie_inr.sampling.EDIT_SAMPLING` around the shape)."""
     resolution: int
     """Marching-cubes grid for every mesh."""
-    chamfer_samples: int
+    metric_samples: int
+    """Points per surface for Chamfer distances."""
     learning_rates: dict[str, float] = field(default_factory=dict)
     """Adam learning rate per architecture (ReLU networks train with a larger one than SIREN)."""
     siren_w0: float = 30.0
@@ -81,17 +85,49 @@ _GPU_LR = {"siren": 1e-4, "relu-pe": 1e-3, "deepsdf": 1e-3}
 ARCHITECTURE_SCALES: dict[str, ArchitectureScale] = {
     # A tiny run for smoke tests (about a minute on 2 busy cores).
     "test": ArchitectureScale(
-        "test", 4_000, 3, 200, 2048, 20_000, 5_000, 40, 5_000, {"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}, 15.0
+        name="test",
+        parameter_budget=4_000,
+        hidden_layers=3,
+        steps=200,
+        batch_size=2048,
+        num_points=20_000,
+        edit_samples=5_000,
+        resolution=40,
+        metric_samples=5_000,
+        learning_rates={"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3},
+        siren_w0=15.0,
     ),
     # A few minutes on 2 CPU cores.
-    "cpu": ArchitectureScale("cpu", 35_000, 4, 1500, 4096, 100_000, 50_000, 96, 30_000, _CPU_LR),
+    "quick": ArchitectureScale(
+        name="quick",
+        parameter_budget=35_000,
+        hidden_layers=4,
+        steps=1500,
+        batch_size=4096,
+        num_points=100_000,
+        edit_samples=50_000,
+        resolution=96,
+        metric_samples=30_000,
+        learning_rates=_CPU_LR,
+    ),
     # The authors' 8 x 128 SIREN budget, for a GPU.
-    "paper": ArchitectureScale("paper", 133_000, 8, 20_000, 16_384, 500_000, 200_000, 192, 100_000, _GPU_LR),
+    "paper": ArchitectureScale(
+        name="paper",
+        parameter_budget=133_000,
+        hidden_layers=8,
+        steps=20_000,
+        batch_size=16_384,
+        num_points=500_000,
+        edit_samples=200_000,
+        resolution=192,
+        metric_samples=100_000,
+        learning_rates=_GPU_LR,
+    ),
 }
 
 
 @dataclass(frozen=True)
-class EditOutcome:
+class ArchitectureEdit:
     """One edit on one architecture."""
 
     name: str
@@ -120,7 +156,7 @@ class ArchitectureResult:
     """Descending eigenvalues of the (unnormalized) Gram on the edit samples, with the bias column."""
     seconds_setup: float
     """Features, Gram and eigendecomposition of the edit session: the cost shared by every edit."""
-    edits: list[EditOutcome]
+    edits: list[ArchitectureEdit]
 
     @property
     def name(self) -> str:
@@ -195,7 +231,7 @@ def _out_of_span_targets() -> list[tuple[str, Callable[[NDArray[np.float64]], ND
 
 def run_architecture_study(
     shape_name: str = "bunny",
-    scale: ArchitectureScale | str = "cpu",
+    scale: ArchitectureScale | str = "quick",
     architectures: Sequence[str] = tuple(ARCHITECTURES),
     device: str | torch.device = "cpu",
     seed: int = 0,
@@ -271,7 +307,7 @@ def _study_architecture(
     theta = head_parameters(model, 0)
     base_mesh = grid.mesh(theta)
     reference = inputs.reference
-    fit_cd = surface_distances(reference.V, reference.F, *base_mesh, n=scale.chamfer_samples, seed=seed).chamfer
+    fit_cd = surface_distances(reference.V, reference.F, *base_mesh, n=scale.metric_samples, seed=seed).chamfer
 
     session = EditSession(model, inputs.X)
     g = session.gram
@@ -326,13 +362,13 @@ class _EditableModel:
 
     def outcome(
         self, name: str, in_span: bool, result: EditResult, target_mesh: tuple[NDArray[np.float64], NDArray[np.int64]]
-    ) -> EditOutcome:
+    ) -> ArchitectureEdit:
         """Mesh the edit ``result`` and measure it against ``target_mesh``."""
         edit_mesh = self.grid.mesh(self.theta + result.delta)
         return _outcome(name, in_span, result, edit_mesh, target_mesh, self.base_mesh, self.scale, self.seed)
 
 
-def _in_span_edits(model: _EditableModel) -> list[EditOutcome]:
+def _in_span_edits(model: _EditableModel) -> list[ArchitectureEdit]:
     """Edit toward modes 1, 3 and 6 and toward a uniform offset; each target mesh is that of the exact parameters."""
     edits = []
     session = model.session
@@ -349,7 +385,7 @@ def _in_span_edits(model: _EditableModel) -> list[EditOutcome]:
     return edits
 
 
-def _out_of_span_edits(model: _EditableModel, inputs: _StudyInputs) -> list[EditOutcome]:
+def _out_of_span_edits(model: _EditableModel, inputs: _StudyInputs) -> list[ArchitectureEdit]:
     """Edit toward the transformed shapes' SDF; each target mesh is the transformed reference mesh."""
     edits = []
     f0 = model.session.head_output(0)
@@ -393,10 +429,10 @@ def _outcome(
     base_mesh: tuple[NDArray[np.float64], NDArray[np.int64]],
     scale: ArchitectureScale,
     seed: int,
-) -> EditOutcome:
+) -> ArchitectureEdit:
     d = result.diagnostics
-    n = scale.chamfer_samples
-    return EditOutcome(
+    n = scale.metric_samples
+    return ArchitectureEdit(
         name=name,
         in_span=in_span,
         eta=d.eta,

@@ -36,9 +36,8 @@ from genie_inr.edit import ConstrainedEditor, Drag, EditSession, combined_constr
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.model import EditableModel, head_parameters, newton_projection
 from genie_inr.render import render_meshes
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape
-from genie_inr.studies.external_edits import EDIT_SAMPLING
 from genie_inr.studies.method_comparison import LAST_LAYER_LEARNING_RATES
 from genie_inr.studies.report_files import markdown_table
 
@@ -51,7 +50,7 @@ CASES = ("drag", "drag + keep", "drag + keep + volume", "grab brush", "grab brus
 class ConstrainedStudyConfig:
     """Sizes of the constrained-edit study."""
 
-    samples: int = 50_000
+    edit_samples: int = 50_000
     """N, edit samples of ``EDIT_SAMPLING`` around each head's own mesh."""
     resolution: int = 128
     """Marching-cubes resolution of every measured mesh."""
@@ -181,7 +180,7 @@ def run_constrained_study(
     result = ConstrainedStudyResult(config)
     for name, model in models:
         m = _Measure(model, config)
-        X = sample_points(Shape(name, m.V0, m.F0), parse_distribution(EDIT_SAMPLING), config.samples, config.seed)
+        X = sample_points(Shape(name, m.V0, m.F0), parse_distribution(EDIT_SAMPLING), config.edit_samples, config.seed)
         editor = ConstrainedEditor(EditSession(model, X))
         _ = editor.gradients, editor.surface
         learning_rate = None
@@ -204,7 +203,7 @@ def run_constrained_study(
                 trials = [(fine_tune_last_layer(A, b, lr, config.gd_steps), lr) for lr in LAST_LAYER_LEARNING_RATES]
                 finite = [(fit.final_loss, lr) for fit, lr in trials if np.isfinite(fit.final_loss)]
                 learning_rate = min(finite)[1]
-                result.models[name] = {"learning_rate": learning_rate, "samples": config.samples}
+                result.models[name] = {"learning_rate": learning_rate, "samples": config.edit_samples}
             t0 = time.perf_counter()
             long = fine_tune_last_layer(A, b, learning_rate, config.gd_steps)
             seconds_long = time.perf_counter() - t0
@@ -248,8 +247,9 @@ def constrained_report(result: ConstrainedStudyResult, command: str, machine: st
         f"Command: `{command}`. Machine: {machine}. Total {result.seconds:.0f} s.",
         "",
         f"Each model's head 0: the highest vertex of its {c.resolution}^3 mesh (Newton-projected) dragged by "
-        f"{c.move} along +x, radius {c.radius}; keep region and far surface beyond {c.keep_beyond}; N = {c.samples} "
-        f"samples of `{EDIT_SAMPLING}`. GD-SDF (last): Adam on the same weighted objective, each constraint a "
+        f"{c.move} along +x, radius {c.radius}; keep region and far surface beyond {c.keep_beyond}; "
+        f"N = {c.edit_samples} samples of `{EDIT_SAMPLING}`. GD-SDF (last): Adam on the same weighted objective, "
+        "each constraint a "
         f"penalty row weighing {c.penalty:g} x all samples. Miss: distance from the target point to the edited "
         f"mesh; far motion: distance of base vertices farther than {c.keep_beyond} from the handle to the edited "
         "mesh; dV/V: change of the enclosed volume; residual: largest |C dtheta - d| (constraints of the case).",

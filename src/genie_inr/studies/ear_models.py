@@ -19,7 +19,7 @@ from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.shapes import Shape
 from genie_inr.studies.ear_sequences import ear_lift_sequence, ear_pull_sequence
-from genie_inr.training import FitConfig, fit_sdf, preset_config
+from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config
 
 log = logging.getLogger(__name__)
 
@@ -73,7 +73,7 @@ def ear_edit_models(
         already there is reused when its heads and training settings are the requested ones; one
         with other heads or settings is refused (both are checked before anything is fitted), so
         nothing there is overwritten.
-    preset, steps, num_points, seed : the training (:func:`genie_inr.training.preset_config`); the
+    preset, steps, num_points, seed : the training (:func:`genie_inr.training.resolve_fit_config`); the
         defaults are the external study's quick scale. New fits are saved atomically.
     device, progress : where to train, and whether to show a progress bar.
     """
@@ -81,7 +81,7 @@ def ear_edit_models(
     lift = ear_lift_sequence(base, LIFT_STEPS)
     pull = ear_pull_sequence(base, PULL_STEPS)
     targets = ear_edit_targets(base)
-    config = preset_config(preset, steps=steps, num_points=num_points, seed=seed)
+    config = resolve_fit_config(preset, overrides={"steps": steps, "num_points": num_points, "seed": seed})
     plans = [
         ("ear lift", [lift[0], lift[-1]], targets[:3]),
         ("ear pull", [pull[k] for k in PULL_TRAINED], targets[3:]),

@@ -25,41 +25,56 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from genie_inr.edit import EditSession, shape_target
-from genie_inr.families import DEFAULT_AMPLITUDE, deformation_family, deformed_shape, family_training_shapes
+from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, deformation_family, deformed_shape, family_training_shapes
 from genie_inr.mesh import GRID_HIGH, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import LastLayerModel, head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import parse_distribution, sample_points
-from genie_inr.training import FitConfig, fit_sdf, preset_config
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
+from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config
 
 log = logging.getLogger(__name__)
 
-EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
 
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class EnrichmentScale:
     """Training and measurement sizes of the enrichment study."""
 
     fit: FitConfig
+    """Training of both models (its seed is replaced by the study's)."""
     num_heads: int = 6
-    n: int = 50_000
+    """Heads of the multi-head model: the base and its trained modes."""
+    edit_samples: int = 50_000
+    """N, the sample points of every edit (:data:`genie_inr.sampling.EDIT_SAMPLING` around the base)."""
     resolution: int = 96
-    samples: int = 50_000
+    """Marching-cubes grid for every mesh."""
+    metric_samples: int = 50_000
+    """Points per surface for Chamfer / Hausdorff."""
 
 
-SCALES = {
-    "test": EnrichmentScale(preset_config("test", steps=150), num_heads=3, n=4_000, resolution=32, samples=5_000),
-    "cpu": EnrichmentScale(preset_config("quick", steps=1500, num_points=200_000)),
-    "paper": EnrichmentScale(preset_config("paper"), n=200_000, resolution=256, samples=100_000),
+ENRICHMENT_SCALES = {
+    # Seconds: for tests of the machinery only.
+    "test": EnrichmentScale(
+        fit=resolve_fit_config("test", overrides={"steps": 150}),
+        num_heads=3,
+        edit_samples=4_000,
+        resolution=32,
+        metric_samples=5_000,
+    ),
+    # Minutes per shape on 2 CPU cores.
+    "quick": EnrichmentScale(fit=resolve_fit_config("quick", overrides={"steps": 1500, "num_points": 200_000})),
+    # The paper's training, for a GPU.
+    "paper": EnrichmentScale(
+        fit=resolve_fit_config("paper"), edit_samples=200_000, resolution=256, metric_samples=100_000
+    ),
 }
 
 
 def target_combinations(
-    shape: str, amplitude: float = DEFAULT_AMPLITUDE
+    shape: str, amplitude: float = DEFAULT_FAMILY_AMPLITUDE
 ) -> tuple[list[dict[str, float]], dict[str, float]]:
     """Return the three trained-mode targets and the untrained-mode target for a family."""
     fam = deformation_family(shape)
@@ -73,7 +88,7 @@ def target_combinations(
 
 
 @dataclass
-class EditRow:
+class EnrichmentEditRow:
     """One target edited on one model."""
 
     target: str
@@ -96,15 +111,17 @@ class ShapeResult:
     """How far each target's mesh reaches beyond the meshing box [-1, 1]^3 (0 when inside): the edits are
     meshed inside the box, so a target poking out adds up to about this much, or more where the cut leaves
     a hole, to d_H whatever the edit does."""
-    single: list[EditRow] = field(default_factory=list)
-    multi: list[EditRow] = field(default_factory=list)
+    single: list[EnrichmentEditRow] = field(default_factory=list)
+    multi: list[EnrichmentEditRow] = field(default_factory=list)
     single_fit_chamfer: float = float("nan")
     multi_fit_chamfer: float = float("nan")
     fit_seconds: dict[str, float] = field(default_factory=dict)
     pictures: dict[str, str] = field(default_factory=dict)
 
 
-def _edit(model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, samples: int) -> tuple[EditRow, tuple]:
+def _edit(
+    model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, samples: int
+) -> tuple[EnrichmentEditRow, tuple]:
     session = EditSession(model, X)
     sdf_t, sdf_b = target.signed_distance(X), base.signed_distance(X)
     full = session.solve(sdf_t, 0).diagnostics.eta
@@ -112,33 +129,43 @@ def _edit(model: LastLayerModel, X: np.ndarray, target, base, grid, kind: str, s
     residual = session.solve(shape_target(sdf_t, X, session.head_output(0)), 0)
     VE, FE = grid.mesh(head_parameters(model, 0) + residual.delta)
     d = surface_distances(target.V, target.F, VE, FE, n=samples)
-    return EditRow(target.name, kind, full, deformation, residual.diagnostics.eta, d.hausdorff, d.chamfer), (VE, FE)
+    return EnrichmentEditRow(target.name, kind, full, deformation, residual.diagnostics.eta, d.hausdorff, d.chamfer), (
+        VE,
+        FE,
+    )
 
 
 def run_enrichment_shape(
-    shape: str, scale: EnrichmentScale, out: Path, seed: int = 0, progress: bool = False
+    shape: str,
+    scale: EnrichmentScale,
+    out: Path,
+    seed: int = 0,
+    progress: bool = False,
+    device: str | torch.device = "cpu",
 ) -> ShapeResult:
-    """Fit both models for one shape, edit them toward the targets, measure and render."""
+    """Fit both models for one shape on ``device``, edit them toward the targets, measure and render."""
     training = family_training_shapes(shape, scale.num_heads)
     base = training[0]
     config = replace(scale.fit, seed=seed)
-    single_fit = fit_sdf([base], config, progress=progress)
-    multi_fit = fit_sdf(training, config, progress=progress)
+    single_fit = fit_sdf([base], config, device=device, progress=progress)
+    multi_fit = fit_sdf(training, config, device=device, progress=progress)
     single, multi = single_fit.model, multi_fit.model
     result = ShapeResult(shape, [s.name for s in training])
     result.fit_seconds = {"single": single_fit.seconds, "multi": multi_fit.seconds}
-    X = sample_points(base, parse_distribution(EDIT_SAMPLING), scale.n, seed)
+    X = sample_points(base, parse_distribution(EDIT_SAMPLING), scale.edit_samples, seed)
     grid_s, grid_m = grid_features(single, scale.resolution), grid_features(multi, scale.resolution)
     VS, FS = grid_s.mesh(head_parameters(single, 0))
-    result.single_fit_chamfer = surface_distances(base.V, base.F, VS, FS, n=scale.samples).chamfer
+    result.single_fit_chamfer = surface_distances(base.V, base.F, VS, FS, n=scale.metric_samples).chamfer
     VM, FM = grid_m.mesh(head_parameters(multi, 0))
-    result.multi_fit_chamfer = surface_distances(base.V, base.F, VM, FM, n=scale.samples).chamfer
+    result.multi_fit_chamfer = surface_distances(base.V, base.F, VM, FM, n=scale.metric_samples).chamfer
 
     trained, untrained = target_combinations(shape)
     targets_meshes, single_meshes, multi_meshes = [], [], []
     for combination, kind in [(c, "trained") for c in trained] + [(untrained, "untrained")]:
         target = deformed_shape(shape, combination)
-        result.base_to_target_hausdorff.append(surface_distances(target.V, target.F, VM, FM, n=scale.samples).hausdorff)
+        result.base_to_target_hausdorff.append(
+            surface_distances(target.V, target.F, VM, FM, n=scale.metric_samples).hausdorff
+        )
         outside = max(0.0, float(np.abs(target.V).max()) - GRID_HIGH)
         result.target_outside_box.append(outside)
         if outside > 0:
@@ -147,8 +174,8 @@ def run_enrichment_shape(
                 target.name,
                 outside,
             )
-        row_s, mesh_s = _edit(single, X, target, base, grid_s, kind, scale.samples)
-        row_m, mesh_m = _edit(multi, X, target, base, grid_m, kind, scale.samples)
+        row_s, mesh_s = _edit(single, X, target, base, grid_s, kind, scale.metric_samples)
+        row_m, mesh_m = _edit(multi, X, target, base, grid_m, kind, scale.metric_samples)
         result.single.append(row_s)
         result.multi.append(row_m)
         targets_meshes.append((target.V, target.F))

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from genie_inr.studies.enrichment import ShapeResult
+from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE
+from genie_inr.sampling import EDIT_SAMPLING
+from genie_inr.studies.enrichment import EnrichmentScale, ShapeResult
 from genie_inr.studies.report_files import markdown_table
 
 #: The paper's Table 2: eta_s, d_H^s, eta_m, d_H^m, averaged over three target edits per shape.
@@ -15,6 +17,17 @@ PAPER_TABLE2 = {
     "sphere": (0.99543, 6.35e-2, 0.99996, 2.62e-2),
     "torus": (0.99542, 1.52e-1, 0.99952, 9.51e-2),
 }
+
+
+def enrichment_settings(scale_name: str, scale: EnrichmentScale, seed: int) -> str:
+    """Return the settings sentence of report.md for a run at ``scale`` (named ``scale_name``) with ``seed``."""
+    c = scale.fit
+    return (
+        f"scale `{scale_name}`: {c.steps} Adam steps, batch {c.batch_size}, {c.num_points:,} training points"
+        f" ({c.sampling}), {scale.num_heads} heads (base + {scale.num_heads - 1} trained modes at amplitude"
+        f" {DEFAULT_FAMILY_AMPLITUDE:g}), seed {seed}; edits on N = {scale.edit_samples:,} samples of {EDIT_SAMPLING}"
+        f" around the base, meshes at {scale.resolution}³, distances on {scale.metric_samples:,} points per mesh."
+    )
 
 
 def _mean(rows, attr: str, kind: str = "trained") -> float:

@@ -7,7 +7,8 @@
 - the same targets from a single-head model of the undeformed bunny, to show what the extra heads add.
 - the authors' released two-head model: head blends t = 0 .. 1.25 as one-shot edits from head 0.
 
-Every edit target is y = sdf_target(X) - f_0(X) on sample points X from :data:`EDIT_SAMPLING` of the
+Every edit target is y = sdf_target(X) - f_0(X) on sample points X from
+:data:`genie_inr.sampling.EDIT_SAMPLING` of the
 undeformed bunny; every distance is the point-to-surface Chamfer / Hausdorff of
 :func:`genie_inr.metrics.surface_distances` in the normalized frame.
 """
@@ -20,33 +21,32 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import torch
 from torch import nn
 
-from genie_inr.checkpoint import load_checkpoint
-from genie_inr.demo import BUNNY_CAPTION
+from genie_inr.checkpoint import BUNNY_CAPTION, bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.edit import EditSession, blend_parameters, shape_target
 from genie_inr.interop import load_authors_model
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, LastLayerModel, head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import Volumetric, parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.training import fit_sdf, resolve_fit_config
 
 log = logging.getLogger(__name__)
 
-EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
 AUTHORS_BLEND_TIMES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
 
 
-@dataclass(frozen=True)
-class ExternalStudyConfig:
+@dataclass(frozen=True, kw_only=True)
+class ExternalScale:
     """Sizes of the external-edit study."""
 
     preset: str = "quick"
-    """Training preset of every model (see :func:`genie_inr.training.preset_config`)."""
+    """Training preset of every model (see :func:`genie_inr.training.resolve_fit_config`)."""
     fit_steps: int | None = None
     """Adam steps per fit; None keeps the preset's."""
     fit_points: int | None = None
@@ -63,12 +63,8 @@ class ExternalStudyConfig:
     """Grid nodes per axis for every mesh of a model."""
     metric_samples: int = 100_000
     """Points per surface for Chamfer / Hausdorff."""
-    single_head_checkpoint: str | None = None
-    """A single-head bunny checkpoint to reuse; None trains one with ``preset``."""
-    authors_model: str | None = None
-    """The authors' two-head JSON model; None skips that part."""
-    seed: int = 0
-    """Seed of training, edit samples and metric samples."""
+    reuse_bundled_bunny: bool = False
+    """Edit the bundled quick bunny fit as the single-head model instead of training one."""
     panel_size: int = 400
     """Pixels per picture panel (the caption is drawn in the first panel, so it must fit in one)."""
 
@@ -76,8 +72,19 @@ class ExternalStudyConfig:
         return asdict(self)
 
 
+#: The scales of ``genie-inr study external --scale``.
+EXTERNAL_SCALES = {
+    # 2 CPU cores: quick fits shortened to 1,500 steps; the single-head model is the bundled quick bunny fit.
+    "quick": ExternalScale(
+        preset="quick", fit_steps=1500, edit_samples=100_000, resolution=128, reuse_bundled_bunny=True
+    ),
+    # A GPU: the paper's training preset (single head trained too), more samples, finer meshes.
+    "paper": ExternalScale(preset="paper", edit_samples=500_000, resolution=256),
+}
+
+
 @dataclass
-class EditRow:
+class ExternalEditRow:
     """One recovered shape: its distances to the target, and the unedited head 0's."""
 
     experiment: str
@@ -99,8 +106,14 @@ class EditRow:
 class ExternalStudyResult:
     """Everything the study measured, ready for results.json and report.md."""
 
-    config: ExternalStudyConfig
-    rows: list[EditRow] = field(default_factory=list)
+    scale: ExternalScale
+    single_head_checkpoint: str | None = None
+    """The single-head bunny checkpoint edited, or None when it was trained."""
+    authors_model: str | None = None
+    """The authors' two-head model edited, or None when that part was skipped."""
+    seed: int = 0
+    device: str = "cpu"
+    rows: list[ExternalEditRow] = field(default_factory=list)
     reference: dict[str, dict[str, float]] = field(default_factory=dict)
     fits: dict[str, dict[str, object]] = field(default_factory=dict)
     authors: list[dict[str, float]] = field(default_factory=list)
@@ -109,7 +122,13 @@ class ExternalStudyResult:
 
     def to_dict(self) -> dict[str, object]:
         return {
-            "config": self.config.to_dict(),
+            "config": {
+                **self.scale.to_dict(),
+                "single_head_checkpoint": self.single_head_checkpoint,
+                "authors_model": self.authors_model,
+                "seed": self.seed,
+                "device": self.device,
+            },
             "ear_lift": EAR_LIFT.to_dict(),
             "ear_pull": EAR_PULL.to_dict(),
             "rows": [r.to_dict() for r in self.rows],
@@ -121,10 +140,12 @@ class ExternalStudyResult:
         }
 
 
-def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: ExternalStudyResult) -> LastLayerModel:
-    fit_config = preset_config(config.preset, steps=config.fit_steps, num_points=config.fit_points, seed=config.seed)
+def _fit(shapes: list[Shape], scale: ExternalScale, name: str, result: ExternalStudyResult) -> LastLayerModel:
+    fit_config = resolve_fit_config(
+        scale.preset, overrides={"steps": scale.fit_steps, "num_points": scale.fit_points, "seed": result.seed}
+    )
     t0 = time.perf_counter()
-    fit = fit_sdf(shapes, fit_config, progress=False)
+    fit = fit_sdf(shapes, fit_config, device=result.device, progress=False)
     result.fits[name] = {
         "heads": [s.name for s in shapes],
         "seconds": time.perf_counter() - t0,
@@ -138,11 +159,11 @@ def _fit(shapes: list[Shape], config: ExternalStudyConfig, name: str, result: Ex
 class _Editor:
     """One model: edit session at fixed samples, grid features, and head 0's mesh."""
 
-    def __init__(self, model: EditableModel, base: Shape, config: ExternalStudyConfig) -> None:
-        X = sample_points(base, parse_distribution(EDIT_SAMPLING), config.edit_samples, config.seed)
+    def __init__(self, model: EditableModel, base: Shape, scale: ExternalScale, seed: int) -> None:
+        X = sample_points(base, parse_distribution(EDIT_SAMPLING), scale.edit_samples, seed)
         self.X = X
         self.session = EditSession(model, X)
-        self.grid = grid_features(model, config.resolution)
+        self.grid = grid_features(model, scale.resolution)
         self.theta = head_parameters(model, 0)
         self.head0 = self.grid.mesh(self.theta)
         self.model = model
@@ -154,57 +175,74 @@ class _Editor:
         return self.grid.mesh(self.theta + edit.delta), edit.diagnostics.eta, edit.diagnostics.seconds_solve
 
 
-def _row(experiment: str, row: str, step: int, model: str, editor: _Editor, target: Shape, cfg: ExternalStudyConfig):
+def _row(
+    experiment: str, row: str, step: int, model: str, editor: _Editor, target: Shape, cfg: ExternalScale, seed: int
+):
     mesh, eta, seconds = editor.recover(target)
-    d = surface_distances(target.V, target.F, *mesh, n=cfg.metric_samples, seed=cfg.seed)
-    d0 = surface_distances(target.V, target.F, *editor.head0, n=cfg.metric_samples, seed=cfg.seed)
-    return EditRow(experiment, row, step, model, d.chamfer, d.hausdorff, d0.chamfer, d0.hausdorff, eta, seconds), mesh
+    d = surface_distances(target.V, target.F, *mesh, n=cfg.metric_samples, seed=seed)
+    d0 = surface_distances(target.V, target.F, *editor.head0, n=cfg.metric_samples, seed=seed)
+    return ExternalEditRow(
+        experiment, row, step, model, d.chamfer, d.hausdorff, d0.chamfer, d0.hausdorff, eta, seconds
+    ), mesh
 
 
-def run_external_study(out: Path, config: ExternalStudyConfig) -> ExternalStudyResult:
+def run_external_study(
+    out: Path,
+    scale: ExternalScale,
+    authors_model: str | None = None,
+    single_head_checkpoint: str | None = None,
+    seed: int = 0,
+    device: str | torch.device = "cpu",
+) -> ExternalStudyResult:
     """Run the ear lift, the ear pull, the single-head comparison and the authors' blends into ``out``.
 
-    Writes the PNG figures into ``out`` and returns the measurements (the caller writes the report).
+    ``authors_model`` is the authors' two-head JSON model (None skips that part); ``single_head_checkpoint``
+    a single-head bunny checkpoint to edit instead of training one (the bundled one when the scale says
+    so); ``seed`` seeds training, edit samples and metric samples; every network trains and runs on
+    ``device``. Writes the PNG figures into ``out`` and returns the measurements (the caller writes the
+    report).
     """
     t_start = time.perf_counter()
-    result = ExternalStudyResult(config)
+    if single_head_checkpoint is None and scale.reuse_bundled_bunny:
+        single_head_checkpoint = str(bundled_bunny_checkpoint())
+    result = ExternalStudyResult(scale, single_head_checkpoint, authors_model, seed, str(device))
     base = make_shape("bunny-closed")
-    lift = ear_lift_sequence(base, config.ear_lift_steps)
-    pull = ear_pull_sequence(base, config.ear_pull_steps)
-    pull_targets = [k for k in range(config.ear_pull_steps) if k not in config.ear_pull_trained]
-    last_trained = max(config.ear_pull_trained)
+    lift = ear_lift_sequence(base, scale.ear_lift_steps)
+    pull = ear_pull_sequence(base, scale.ear_pull_steps)
+    pull_targets = [k for k in range(scale.ear_pull_steps) if k not in scale.ear_pull_trained]
+    last_trained = max(scale.ear_pull_trained)
 
     single: nn.Module
-    if config.single_head_checkpoint:
-        single = load_checkpoint(config.single_head_checkpoint).model
-        result.fits["single"] = {"checkpoint": config.single_head_checkpoint}
+    if single_head_checkpoint:
+        single = load_checkpoint(single_head_checkpoint, device=device).model
+        result.fits["single"] = {"checkpoint": single_head_checkpoint}
     else:
-        single = _fit([base], config, "single", result)
-    single_editor = _Editor(single, base, config)
-    d = surface_distances(base.V, base.F, *single_editor.head0, n=config.metric_samples, seed=config.seed)
+        single = _fit([base], scale, "single", result)
+    single_editor = _Editor(single, base, scale, seed)
+    d = surface_distances(base.V, base.F, *single_editor.head0, n=scale.metric_samples, seed=seed)
     result.reference["single head 0 vs original"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
 
     # Ear lift: endpoints only.
-    lift_model = _fit([lift[0], lift[-1]], config, "ear lift", result)
-    lift_editor = _Editor(lift_model, base, config)
+    lift_model = _fit([lift[0], lift[-1]], scale, "ear lift", result)
+    lift_editor = _Editor(lift_model, base, scale, seed)
     recovered = [lift_editor.head0]
-    for k in range(1, config.ear_lift_steps - 1):
-        row, mesh = _row("ear lift", f"ear lift interp. {k}", k, "two-head", lift_editor, lift[k], config)
+    for k in range(1, scale.ear_lift_steps - 1):
+        row, mesh = _row("ear lift", f"ear lift interp. {k}", k, "two-head", lift_editor, lift[k], scale, seed)
         result.rows.append(row)
         recovered.append(mesh)
-        row, _ = _row("ear lift", f"ear lift interp. {k}", k, "single-head", single_editor, lift[k], config)
+        row, _ = _row("ear lift", f"ear lift interp. {k}", k, "single-head", single_editor, lift[k], scale, seed)
         result.rows.append(row)
     recovered.append(lift_editor.grid.mesh(head_parameters(lift_model, 1)))
-    d = surface_distances(lift[0].V, lift[0].F, *lift_editor.head0, n=config.metric_samples, seed=config.seed)
+    d = surface_distances(lift[0].V, lift[0].F, *lift_editor.head0, n=scale.metric_samples, seed=seed)
     result.reference["ear lift head 0 vs step 0"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
     result.figures += _render_sequence(
-        out, "ear-lift", lift, recovered, list(range(1, config.ear_lift_steps - 1)), config
+        out, "ear-lift", lift, recovered, list(range(1, scale.ear_lift_steps - 1)), scale
     )
     del lift_editor, lift_model  # free the grid features before the next model
 
     # Ear pull: original plus intermediates; the rest, the final mesh included, withheld.
-    pull_model = _fit([pull[k] for k in config.ear_pull_trained], config, "ear pull", result)
-    pull_editor = _Editor(pull_model, base, config)
+    pull_model = _fit([pull[k] for k in scale.ear_pull_trained], scale, "ear pull", result)
+    pull_editor = _Editor(pull_model, base, scale, seed)
     recovered = []
     interp = 0
     for k in pull_targets:
@@ -212,19 +250,19 @@ def run_external_study(out: Path, config: ExternalStudyConfig) -> ExternalStudyR
             interp += 1
             name = f"ear pull interp. {interp}"
         else:
-            name = "ear pull extrap." if k == config.ear_pull_steps - 1 else f"ear pull extrap. step {k}"
-        row, mesh = _row("ear pull", name, k, "multi-head", pull_editor, pull[k], config)
+            name = "ear pull extrap." if k == scale.ear_pull_steps - 1 else f"ear pull extrap. step {k}"
+        row, mesh = _row("ear pull", name, k, "multi-head", pull_editor, pull[k], scale, seed)
         result.rows.append(row)
         recovered.append(mesh)
-        row, _ = _row("ear pull", name, k, "single-head", single_editor, pull[k], config)
+        row, _ = _row("ear pull", name, k, "single-head", single_editor, pull[k], scale, seed)
         result.rows.append(row)
-    d = surface_distances(base.V, base.F, *pull_editor.head0, n=config.metric_samples, seed=config.seed)
+    d = surface_distances(base.V, base.F, *pull_editor.head0, n=scale.metric_samples, seed=seed)
     result.reference["reference head 0"] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff}
     panels = [pull_editor.head0, *recovered]
-    result.figures += _render_sequence(out, "ear-pull", pull, panels, pull_targets, config)
+    result.figures += _render_sequence(out, "ear-pull", pull, panels, pull_targets, scale)
 
-    if config.authors_model:
-        result.authors, figure = _authors_blends(Path(config.authors_model), out, config)
+    if authors_model:
+        result.authors, figure = _authors_blends(Path(authors_model), out, scale, seed, device)
         result.figures.append(figure)
     result.seconds = time.perf_counter() - t_start
     return result
@@ -251,10 +289,12 @@ def _render_sequence(out: Path, name: str, sequence: list[Shape], recovered: lis
     return [target_picture.name, recovered_picture.name]
 
 
-def _authors_blends(path: Path, out: Path, cfg: ExternalStudyConfig) -> tuple[list[dict[str, float]], str]:
+def _authors_blends(
+    path: Path, out: Path, cfg: ExternalScale, seed: int, device: str | torch.device
+) -> tuple[list[dict[str, float]], str]:
     """One-shot edits from head 0 toward head blends (1 - t) f_0 + t f_1 of the authors' model."""
-    model = load_authors_model(path)
-    X = sample_points(make_shape("sphere"), Volumetric(), cfg.edit_samples, cfg.seed)
+    model = load_authors_model(path).to(device)
+    X = sample_points(make_shape("sphere"), Volumetric(), cfg.edit_samples, seed)
     session = EditSession(model, X)
     grid = grid_features(model, cfg.resolution)
     K = model.num_heads
@@ -266,7 +306,7 @@ def _authors_blends(path: Path, out: Path, cfg: ExternalStudyConfig) -> tuple[li
         edit = session.solve(y, head=0)
         mesh = grid.mesh(params[0] + edit.delta)
         exact = grid.mesh(target_theta)
-        d = surface_distances(*exact, *mesh, n=cfg.metric_samples, seed=cfg.seed)
+        d = surface_distances(*exact, *mesh, n=cfg.metric_samples, seed=seed)
         rows.append(
             {"t": t, "eta": edit.diagnostics.eta, "chamfer_to_blend": d.chamfer, "hausdorff_to_blend": d.hausdorff}
         )

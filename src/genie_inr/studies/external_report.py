@@ -33,7 +33,7 @@ def _f(x: float | None) -> str:
 
 def write_external_report(path: Path, result: ExternalStudyResult, command: str) -> Path:
     """Write report.md for ``result``; ``command`` is the command line that produced it."""
-    cfg = result.config
+    cfg = result.scale
     rows = {(r.row, r.model): r for r in result.rows}
     multi = [r for r in result.rows if r.model != "single-head"]
     lines = [

@@ -45,7 +45,7 @@ from genie_inr.mesh import GridFeatures, extract_mesh, grid_features, model_surf
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, head_parameters, model_device
 from genie_inr.render import render_meshes
-from genie_inr.sampling import parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape
 
 log = logging.getLogger(__name__)
@@ -75,7 +75,7 @@ class ComparisonConfig:
     """Methods to run (``genie`` adds the ``genie-warm`` row)."""
     edit_samples: int = 50_000
     """N, the shared sample points."""
-    sampling: str = "0.5*band:0.05+0.5*volumetric"
+    sampling: str = EDIT_SAMPLING
     """Their distribution around the model's zero level set."""
     surface_points: int = 4_000
     """M, surface points of the boundary-sensitivity methods."""

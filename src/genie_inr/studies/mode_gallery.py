@@ -26,7 +26,7 @@ from genie_inr.render import render_meshes
 from genie_inr.sampling import Volumetric, surface_points_with_normals
 from genie_inr.shapes import make_shape
 
-DEFAULT_AMPLITUDE = 0.03
+DEFAULT_GALLERY_AMPLITUDE = 0.03
 HALVINGS = 4
 
 
@@ -55,7 +55,7 @@ def run_mode_gallery(
     ckpt: Checkpoint,
     modes: list[int],
     out: Path,
-    amplitude: float = DEFAULT_AMPLITUDE,
+    amplitude: float = DEFAULT_GALLERY_AMPLITUDE,
     head: int = 0,
     n: int = 100_000,
     resolution: int = 128,

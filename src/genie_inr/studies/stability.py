@@ -26,7 +26,7 @@ from genie_inr.sampling import Band, Distribution, Volumetric
 from genie_inr.shapes import Shape
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class StabilityScale:
     """Sample counts of the stability study."""
 
@@ -44,13 +44,13 @@ class StabilityScale:
     """Modes compared in the band sweep."""
 
 
-SCALES = {
+STABILITY_SCALES = {
     # Seconds: for tests of the machinery only.
     "test": StabilityScale(
         band_widths=(0.01, 0.1), draw_sizes=(500, 4_000), reference_size=8_000, n_sweep=(300, 1_000, 8_000), ks=(5, 10)
     ),
     # Minutes on 2 CPU cores.
-    "cpu": StabilityScale(),
+    "quick": StabilityScale(),
     "paper": StabilityScale(
         draw_sizes=(10_000, 100_000, 1_000_000),
         reference_size=10_000_000,

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+import warnings
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields, replace
 
 from genie_inr.errors import GenieInputError
 from genie_inr.model import ArchitectureConfig, SirenConfig, architecture_config
@@ -58,57 +60,89 @@ class FitConfig:
 # (sphere and torus: CD ~0.003, HD ~0.008 at a 48^3 mesh).
 _TEST_ARCH = SirenConfig(hidden_dim=64, hidden_layers=4, skip_in=(2,), w0=15.0, w0_hidden=15.0)
 
-PRESETS: dict[str, FitConfig] = {
-    # Seconds on a CPU: for tests and smoke runs.
-    "test": FitConfig(steps=300, batch_size=2048, num_points=20_000, lr=5e-4, architecture=_TEST_ARCH),
-    # Minutes on 2 CPU cores: the authors' 8 x 128 network.
-    "quick": FitConfig(),
-    # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
-    # (two batches per epoch, so 40,000 steps).
-    "paper": FitConfig(
-        steps=20_000 * math.ceil(60_000 / 40_960),
-        batch_size=40_960,
-        num_points=60_000,
-        sampling="volumetric",
-        lr=1e-4,
-    ),
-}
 
+@dataclass(frozen=True)
+class FitPreset:
+    """A named training setting: the SIREN configuration, and the step the ReLU networks train with."""
 
-def preset_config(name: str, **overrides: object) -> FitConfig:
-    """Return the named preset with the given fields replaced (None values are ignored)."""
-    if name not in PRESETS:
-        raise GenieInputError(f"unknown preset '{name}': use one of {', '.join(PRESETS)}")
-    changes = {k: v for k, v in overrides.items() if v is not None}
-    return replace(PRESETS[name], **changes)  # type: ignore[arg-type]
-
-
-def preset_architecture(preset: str, name: str, **fields: object) -> ArchitectureConfig:
-    """Return architecture ``name`` at the width and depth of the preset's SIREN, with ``fields`` replaced.
-
-    ``siren`` gives the preset's own network; ``relu-pe`` and ``deepsdf`` get the same width, depth
-    and (for relu-pe) skip layers, so they have about as many parameters. None values are ignored.
-    """
-    if preset not in PRESETS:
-        raise GenieInputError(f"unknown preset '{preset}': use one of {', '.join(PRESETS)}")
-    siren = PRESETS[preset].architecture
-    assert isinstance(siren, SirenConfig)
-    if name == SirenConfig.name:
-        return replace(siren, **{k: v for k, v in fields.items() if v is not None})  # type: ignore[arg-type]
-    base: dict[str, object] = {"hidden_dim": siren.hidden_dim, "hidden_layers": siren.hidden_layers}
-    if name == "relu-pe":
-        base["skip_in"] = siren.skip_in
-    return architecture_config(name, **{**base, **fields})
+    config: FitConfig
+    """The configuration, with the authors' SIREN at this preset's width and depth."""
+    relu_lr: float
+    """Adam learning rate of the ReLU networks (``relu-pe``, ``deepsdf``), which need a larger step than SIREN's."""
 
 
 # ReLU networks (relu-pe, deepsdf) train with a larger Adam step than SIREN's. Measured on the bunny
 # at the test preset's width and depth, 1,500 steps: lr 3e-3 gave CD 0.007 (relu-pe) and 0.017
 # (deepsdf), against 0.012 and 0.027 at 1e-3. Deeper networks get a smaller step.
-RELU_LEARNING_RATES = {"test": 3e-3, "quick": 1e-3, "paper": 5e-4}
+PRESETS: dict[str, FitPreset] = {
+    # Seconds on a CPU: for tests and smoke runs.
+    "test": FitPreset(
+        FitConfig(steps=300, batch_size=2048, num_points=20_000, lr=5e-4, architecture=_TEST_ARCH), relu_lr=3e-3
+    ),
+    # Minutes on 2 CPU cores: the authors' 8 x 128 network.
+    "quick": FitPreset(FitConfig(), relu_lr=1e-3),
+    # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
+    # (two batches per epoch, so 40,000 steps).
+    "paper": FitPreset(
+        FitConfig(
+            steps=20_000 * math.ceil(60_000 / 40_960),
+            batch_size=40_960,
+            num_points=60_000,
+            sampling="volumetric",
+            lr=1e-4,
+        ),
+        relu_lr=5e-4,
+    ),
+}
 
 
-def preset_learning_rate(preset: str, architecture: str) -> float:
-    """Return the Adam learning rate of ``preset`` for ``architecture``: the preset's own for siren."""
+def resolve_fit_config(
+    preset: str, arch: str = SirenConfig.name, overrides: Mapping[str, object] | None = None
+) -> FitConfig:
+    """Return the training configuration of ``preset`` for architecture ``arch``, with ``overrides`` applied.
+
+    ``siren`` gets the preset's own network and learning rate. ``relu-pe`` and ``deepsdf`` get the
+    same width, depth and (relu-pe) skip layers, so about as many parameters, and the preset's
+    ``relu_lr``. ``overrides`` replaces fields of :class:`FitConfig` (``steps``, ``lr``, ``seed``, ...)
+    or of the architecture's config (``num_frequencies``, ``latent_dim``, ``hidden_dim``, ...);
+    None values are ignored.
+
+    Examples
+    --------
+    >>> resolve_fit_config("quick", "relu-pe", {"steps": 10}).lr
+    0.001
+    >>> resolve_fit_config("quick", "relu-pe", {"steps": 10}).architecture.hidden_layers
+    8
+    """
     if preset not in PRESETS:
         raise GenieInputError(f"unknown preset '{preset}': use one of {', '.join(PRESETS)}")
-    return PRESETS[preset].lr if architecture == SirenConfig.name else RELU_LEARNING_RATES[preset]
+    chosen = PRESETS[preset]
+    siren = chosen.config.architecture
+    assert isinstance(siren, SirenConfig)
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
+    fit_fields = {f.name for f in fields(FitConfig)} - {"architecture"}
+    fit_changes = {k: v for k, v in given.items() if k in fit_fields}
+    arch_changes = {k: v for k, v in given.items() if k not in fit_fields}
+    if arch == SirenConfig.name:
+        architecture: ArchitectureConfig = architecture_config(arch, **{**asdict(siren), **arch_changes})
+        lr = chosen.config.lr
+    else:
+        base: dict[str, object] = {"hidden_dim": siren.hidden_dim, "hidden_layers": siren.hidden_layers}
+        if arch == "relu-pe":
+            base["skip_in"] = siren.skip_in
+        architecture = architecture_config(arch, **{**base, **arch_changes})
+        lr = chosen.relu_lr
+    try:
+        return replace(chosen.config, **{"lr": lr, **fit_changes, "architecture": architecture})  # type: ignore[arg-type]
+    except TypeError as exc:
+        raise GenieInputError(f"bad training setting: {exc}") from exc
+
+
+def preset_config(name: str, **overrides: object) -> FitConfig:
+    """Deprecated: ``resolve_fit_config(name, "siren", overrides)``; kept for one release."""
+    warnings.warn(
+        "preset_config is deprecated and will be removed in 0.3: use genie_inr.resolve_fit_config",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return resolve_fit_config(name, SirenConfig.name, overrides)

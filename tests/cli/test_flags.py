@@ -1,0 +1,139 @@
+"""One flag per meaning: shared definitions, --device on every compute command, and the deprecated spellings."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+import torch
+
+from genie_inr.cli import build_parser, main
+from genie_inr.cli.arguments import field_default, field_help
+from genie_inr.studies import ComparisonConfig
+from genie_inr.training import FitConfig
+
+#: Every command that trains or evaluates a network, with the fewest arguments it parses with.
+COMPUTE_COMMANDS = {
+    "fit": ["fit", "sphere", "-o", "{out}/m.safetensors"],
+    "mesh": ["mesh", "{out}/m.safetensors", "-o", "{out}/m.ply"],
+    "modes": ["modes", "{out}/m.safetensors"],
+    "edit": ["edit", "{out}/m.safetensors", "--amplitudes", "1=0.01", "-o", "{out}/e.safetensors"],
+    "view": ["view", "{out}/m.safetensors"],
+    "demo": ["demo", "--out", "{out}/demo"],
+    "study stability": ["study", "stability", "bunny", "--out", "{out}/s"],
+    "study modes": ["study", "modes", "bunny", "--out", "{out}/s"],
+    "study in-span": ["study", "in-span", "--out", "{out}/s"],
+    "study enrichment": ["study", "enrichment", "--out", "{out}/s"],
+    "study external": ["study", "external", "--out", "{out}/s"],
+    "study architectures": ["study", "architectures", "--out", "{out}/s"],
+    "study compare": ["study", "compare", "bunny", "--targets", "ear-edits", "--out", "{out}/s"],
+    "study constrained": ["study", "constrained", "--out", "{out}/s"],
+}
+
+
+def _subparsers(parser: argparse.ArgumentParser, prefix: str = "") -> dict[str, argparse.ArgumentParser]:
+    found = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                found[f"{prefix}{name}"] = sub
+                found.update(_subparsers(sub, f"{prefix}{name} "))
+    return found
+
+
+def _option(parser: argparse.ArgumentParser, flag: str) -> argparse.Action | None:
+    return next((a for a in parser._actions if flag in a.option_strings), None)
+
+
+def test_every_compute_command_and_only_those_take_device_with_default_auto():
+    commands = _subparsers(build_parser())
+    with_device = {name for name, p in commands.items() if _option(p, "--device") is not None}
+    assert with_device == set(COMPUTE_COMMANDS)
+    assert {_option(commands[name], "--device").default for name in with_device} == {"auto"}
+
+
+@pytest.mark.parametrize("flag", ["--head", "--seed", "--memory-budget", "--json"])
+def test_shared_options_have_one_default_everywhere(flag):
+    defaults = {
+        name: _option(p, flag).default
+        for name, p in _subparsers(build_parser()).items()
+        if _option(p, flag) is not None
+    }
+    assert len(defaults) >= 2
+    expected = {"--head": {0}, "--seed": {0}, "--memory-budget": {2.0}, "--json": {None}}[flag]
+    assert set(defaults.values()) == expected
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine without CUDA")
+@pytest.mark.parametrize("command", sorted(COMPUTE_COMMANDS))
+def test_device_cuda_without_a_gpu_is_one_line_and_exit_2_with_nothing_written(command, tmp_path, capsys):
+    argv = [a.format(out=tmp_path) for a in COMPUTE_COMMANDS[command]] + ["--device", "cuda"]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.err == "genie-inr: error: device 'cuda' asked for, but no CUDA device is available\n"
+    assert captured.out == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+#: (old command line, new command line): each pair must parse to the same values.
+RENAMED = [
+    (["edit", "m", "--modes", "1=0.1", "-o", "e"], ["edit", "m", "--amplitudes", "1=0.1", "-o", "e"]),
+    (["view", "m", "--modes", "3"], ["view", "m", "--num-modes", "3"]),
+    (["modes", "m", "--k", "7"], ["modes", "m", "--num-modes", "7"]),
+    (["modes", "m", "--render-modes", "4,5"], ["modes", "m", "--modes", "4,5"]),
+    (["metrics", "a", "b", "--samples", "99"], ["metrics", "a", "b", "--metric-samples", "99"]),
+    (["study", "compare", "m", "--samples", "99"], ["study", "compare", "m", "--n", "99"]),
+    (["deform", "x", "--brush", "grab", "-o", "d"], ["deform", "x", "--brush", "grab", "--out", "d"]),
+    (["deform", "x", "--brush", "grab", "--output", "d"], ["deform", "x", "--brush", "grab", "--out", "d"]),
+    (["study", "stability", "m", "--scale", "cpu"], ["study", "stability", "m", "--scale", "quick"]),
+    (["study", "enrichment", "--scale", "cpu"], ["study", "enrichment", "--scale", "quick"]),
+    (["study", "architectures", "--scale", "cpu"], ["study", "architectures", "--scale", "quick"]),
+]
+
+
+def _parsed(argv: list[str]) -> dict[str, object]:
+    return {k: v for k, v in vars(build_parser().parse_args(argv)).items() if k != "run"}
+
+
+@pytest.mark.parametrize(("old", "new"), RENAMED, ids=[" ".join(o[:3]) for o, _ in RENAMED])
+def test_old_spellings_parse_as_the_new_ones_with_one_deprecation_line(old, new, capsys):
+    assert _parsed(new) == _parsed(old)
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("genie-inr: warning: ") and "deprecated" in err[0]
+    old_flag = next(a for a in old if a not in new)
+    assert old_flag in err[0] or f"--scale {old_flag}" in err[0]
+
+
+def test_old_spellings_are_left_out_of_help_but_named_in_it(capsys):
+    with pytest.raises(SystemExit):
+        main(["edit", "--help"])
+    out = capsys.readouterr().out
+    assert "--amplitudes K=A,..." in out and "--modes K=A" not in out and "formerly --modes (deprecated)" in out
+
+
+def test_deprecated_spelling_works_end_to_end(tmp_path, capsys):
+    assert main(["metrics", "sphere", "sphere", "--samples", "2000"]) == 0
+    captured = capsys.readouterr()
+    assert "(2000 points per surface" in captured.out
+    assert "--samples is deprecated" in captured.err and "use --metric-samples" in captured.err
+
+
+def test_config_help_comes_from_the_dataclass_docstrings_and_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["study", "compare", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert (
+        field_help(ComparisonConfig, "surface_points")
+        == "M, surface points of the boundary-sensitivity methods (default 4000)"
+    )
+    assert "M, surface points of the boundary-sensitivity methods (default 4000)" in out
+    assert (
+        field_default(ComparisonConfig, "edit_samples") == 50_000
+        and "N, the shared sample points (default 50000)" in out
+    )
+    with pytest.raises(SystemExit):
+        main(["fit", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "Number of Adam steps (one batch each) (default the preset's: test 300, quick 2000, paper 40000)" in out
+    eikonal = "Weight of the eikonal term mean (|grad f| - 1)^2 per head; 0 turns it off"
+    assert f"{eikonal} (default {FitConfig.eikonal_weight})" in out
