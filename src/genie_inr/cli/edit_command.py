@@ -27,6 +27,8 @@ from genie_inr.cli.edit_direct import (
     run_direct_edit,
 )
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.process_group import mark_distributed
+from genie_inr.distributed import current_group
 from genie_inr.edit import (
     DEFAULT_RIDGE,
     RIDGE_SCALES,
@@ -92,6 +94,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
     add_device_option(p)
     add_json_option(p)
+    mark_distributed(p)
     p.set_defaults(run=run)
 
 
@@ -172,6 +175,8 @@ def run(args: argparse.Namespace) -> None:
         **extra,
         "warnings": warnings,
     }
+    if not current_group().is_main:
+        return  # rank 0 writes the outputs
     save_checkpoint(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
     )

@@ -14,6 +14,8 @@ from genie_inr.cli.arguments import (
     field_doc,
     field_help,
 )
+from genie_inr.cli.process_group import mark_distributed
+from genie_inr.distributed import current_group
 from genie_inr.errors import GenieInputError
 from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILIES, family_training_shapes
 from genie_inr.io import check_output_path, write_json
@@ -82,6 +84,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_device_option(p, "where the network trains")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     add_json_option(p)
+    mark_distributed(p)
     p.set_defaults(run=run)
 
 
@@ -89,7 +92,8 @@ def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
     if args.json:
         check_output_path(args.json)
-    device = args.device
+    group = current_group()
+    device = group.device(args.device)
     if args.frequencies is not None and args.arch != ReluPEConfig.name:
         raise GenieInputError("--frequencies applies to --arch relu-pe only")
     if args.latent_dim is not None and args.arch != DeepSDFConfig.name:
@@ -117,7 +121,7 @@ def run(args: argparse.Namespace) -> None:
         base = make_shape(args.shape)
         shapes = [base]
     shapes += [make_shape(s, base.normalization) for s in args.heads]
-    result = fit_sdf(shapes, config, device=device, progress=not args.no_progress)
+    result = fit_sdf(shapes, config, device=device, progress=not args.no_progress, group=group)
     training = {
         "preset": args.preset,
         "architecture": args.arch,
@@ -127,9 +131,13 @@ def run(args: argparse.Namespace) -> None:
         "seconds": result.seconds,
         "sampling_seconds": result.sampling_seconds,
         "device": str(device),
+        "world_size": group.world_size,
+        "backend": group.backend,
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     names = [s.name for s in shapes]
+    if not group.is_main:
+        return  # rank 0 writes the checkpoint
     save_checkpoint(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
     print(
         f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "

@@ -22,6 +22,8 @@ from genie_inr.cli import (
     view_command,
 )
 from genie_inr.cli.arguments import resolve_device
+from genie_inr.cli.process_group import join_process_group
+from genie_inr.distributed import PeerLostError, shutdown
 from genie_inr.errors import GenieInputError
 
 _COMMANDS = (
@@ -80,10 +82,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
             args.device = resolve_device(args.device)
+        join_process_group(args)
         args.run(args)
     except GenieInputError as exc:
         print(f"genie-inr: error: {exc}", file=sys.stderr)
         return 2
+    except PeerLostError as exc:
+        print(f"genie-inr: error: {exc}; no output was written", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("genie-inr: interrupted; no output was written for the unfinished step", file=sys.stderr)
         return 130
@@ -94,6 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"genie-inr: failed: {type(exc).__name__}: {exc} (set GENIE_INR_DEBUG=1 for a traceback)", file=sys.stderr
         )
         return 1
+    finally:
+        shutdown()
     return 0
 
 

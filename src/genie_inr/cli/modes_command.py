@@ -17,6 +17,8 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.process_group import mark_distributed
+from genie_inr.distributed import current_group
 from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
 from genie_inr.io import check_output_path, write_json
@@ -64,6 +66,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_head_option(p, "head whose surface is sampled and drawn")
     add_device_option(p)
     add_json_option(p)
+    mark_distributed(p)
     p.set_defaults(run=run)
 
 
@@ -104,6 +107,8 @@ def run(args: argparse.Namespace) -> None:
     )
     for h, f in enumerate(fractions):
         print(f"head {h} ({ckpt.head_names[h]}): top-{k} modes explain {f:.5f} of its weights")
+    if not current_group().is_main:
+        return  # rank 0 writes the outputs
     if args.render:
         _render_modes(args, ckpt.model, modes, render_modes)
         print(f"wrote {args.render}")

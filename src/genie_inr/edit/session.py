@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
+from genie_inr.distributed import ProcessGroup, current_group
 from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RidgeSolver
 from genie_inr.edit.targets import check_raw_target
 from genie_inr.errors import GenieInputError
@@ -134,6 +135,8 @@ class EditSession:
     ridge, ridge_scale, method : the solve, see :mod:`genie_inr.edit.ridge_solver`.
     features : optional precomputed H = feature_matrix(model, X, bias) (N, D), reused as is
         (column-major is fastest); then the session's feature time is 0.
+    group : the ``torchrun`` process group (default: :func:`genie_inr.distributed.current_group`): every
+        rank passes the same X, evaluates its share of the feature chunks, and holds the whole H.
     """
 
     def __init__(
@@ -145,6 +148,7 @@ class EditSession:
         ridge_scale: str = "lambda_max",
         method: str = "eigh",
         features: NDArray[np.float64] | None = None,
+        group: ProcessGroup | None = None,
     ) -> None:
         self.model = model
         self.X = np.asarray(X, dtype=np.float64)
@@ -153,7 +157,8 @@ class EditSession:
         self.bias = bias
         t0 = time.perf_counter()
         if features is None:
-            self.H = feature_matrix(model, self.X, bias, order="F")
+            group = current_group() if group is None else group
+            self.H = feature_matrix(model, self.X, bias, order="F", group=group)
         else:
             expected = (len(self.X), feature_dim(model, bias))
             if features.shape != expected:

@@ -13,11 +13,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import torch
 from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
-from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix
-from genie_inr.model import EditableModel
+from genie_inr.distributed import ProcessGroup, current_group
+from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix, feature_tensor
+from genie_inr.model import EditableModel, model_device
 
 
 @dataclass(frozen=True)
@@ -49,9 +51,17 @@ class GramOperator:
 
 
 def gram_operator(
-    model: EditableModel, X: ArrayLike, bias: bool = True, normalize: bool = False, chunk_size: int = DEFAULT_CHUNK
+    model: EditableModel,
+    X: ArrayLike,
+    bias: bool = True,
+    normalize: bool = False,
+    chunk_size: int = DEFAULT_CHUNK,
+    group: ProcessGroup | None = None,
 ) -> GramOperator:
     """Return the Gram operator of ``model``'s features at points X (N, 3), chunk by chunk.
+
+    Under ``torchrun`` the chunks are shared out over the ranks (see :func:`accumulate_gram`);
+    every rank must pass the same X.
 
     Examples
     --------
@@ -63,7 +73,14 @@ def gram_operator(
     """
     P = np.asarray(X, dtype=np.float64)
     return accumulate_gram(
-        model, lambda i: P[i * chunk_size : (i + 1) * chunk_size], len(P), bias, normalize, chunk_size, progress=False
+        model,
+        lambda i: P[i * chunk_size : (i + 1) * chunk_size],
+        len(P),
+        bias,
+        normalize,
+        chunk_size,
+        progress=False,
+        group=group,
     )
 
 
@@ -75,23 +92,46 @@ def accumulate_gram(
     normalize: bool = False,
     chunk_size: int = DEFAULT_CHUNK,
     progress: bool = True,
+    group: ProcessGroup | None = None,
 ) -> GramOperator:
     """Accumulate G over ``ceil(num_points / chunk_size)`` chunks; chunk i's points are ``chunk_points(i)``.
 
     This is how very large N (10^7 and more) stays within memory: the caller draws each chunk's
     points on demand (see :func:`genie_inr.gram.sampled_gram`).
+
+    Under ``torchrun`` (``group`` defaults to :func:`genie_inr.distributed.current_group`), rank r
+    takes chunks r, r + W, r + 2W, ... of W ranks, sums its own H^T H in float64, and one
+    ``all_reduce`` adds the W partial sums (D x D: 130 KB at D = 129). Only the order of the
+    summation depends on W, so G agrees with a single process to round-off. On CUDA the features
+    stay on the device and H^T H accumulates there in float64; only G comes back to the host.
     """
+    group = current_group() if group is None else group
     D = feature_dim(model, bias)
+    device = model_device(model)
+    on_device = device.type == "cuda"
+    G_device = torch.zeros((D, D), dtype=torch.float64, device=device) if on_device else None
     G = np.zeros((D, D), dtype=np.float64)
     t_features = t_gram = 0.0
     chunks = -(-num_points // chunk_size)
-    for i in tqdm(range(chunks), desc="gram", disable=not progress or chunks < 8, dynamic_ncols=True):
+    mine = group.owned_chunks(chunks)
+    show = progress and group.is_main and len(mine) >= 8
+    for i in tqdm(mine, desc="gram", disable=not show, dynamic_ncols=True):
         t0 = time.perf_counter()
-        H = feature_matrix(model, chunk_points(i), bias, chunk_size)
-        t1 = time.perf_counter()
-        G += H.T @ H
+        if G_device is not None:
+            Ht = feature_tensor(model, chunk_points(i), bias, chunk_size)
+            torch.cuda.synchronize(device)
+            t1 = time.perf_counter()
+            G_device += Ht.T @ Ht
+            torch.cuda.synchronize(device)
+        else:
+            H = feature_matrix(model, chunk_points(i), bias, chunk_size)
+            t1 = time.perf_counter()
+            G += H.T @ H
         t_features += t1 - t0
         t_gram += time.perf_counter() - t1
+    t0 = time.perf_counter()
+    G = group.sum(G if G_device is None else G_device.cpu().numpy())
+    t_gram += time.perf_counter() - t0
     G = (G + G.T) / 2.0  # exact symmetry for the eigensolver
     if normalize:
         G /= num_points

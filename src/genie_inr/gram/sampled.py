@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from genie_inr.distributed import ProcessGroup
 from genie_inr.gram.features import DEFAULT_CHUNK
 from genie_inr.gram.operator import GramOperator, accumulate_gram
 from genie_inr.model import EditableModel
@@ -21,12 +22,15 @@ def sampled_gram(
     normalize: bool = False,
     chunk_size: int = DEFAULT_CHUNK,
     progress: bool = True,
+    group: ProcessGroup | None = None,
 ) -> GramOperator:
     """Return G for ``num_points`` points of ``distribution`` around ``shape``, never holding them all.
 
     Chunk i draws its points from its own child seed of ``seed``, so the result is reproducible
     for a given (seed, chunk_size) and memory stays O(chunk_size x D) for any N (10^7 runs on a
-    2-core, 24 GB machine).
+    2-core, 24 GB machine). Chunk i's seed depends on (seed, i) alone, so under ``torchrun`` (where
+    the chunks are shared out over the ranks, see :func:`accumulate_gram`) the points summed over
+    are the same for every world size.
     """
     chunks = -(-num_points // chunk_size)
     seeds = np.random.SeedSequence(seed).spawn(chunks)
@@ -35,4 +39,4 @@ def sampled_gram(
         size = min(chunk_size, num_points - i * chunk_size)
         return distribution.sample(shape, size, seeds[i])
 
-    return accumulate_gram(model, chunk_points, num_points, bias, normalize, chunk_size, progress)
+    return accumulate_gram(model, chunk_points, num_points, bias, normalize, chunk_size, progress, group)

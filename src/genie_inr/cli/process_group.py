@@ -1,0 +1,35 @@
+"""Joining a ``torchrun`` launch from the command line: which commands run distributed, and rank 0 alone speaks."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from genie_inr.cli.arguments import resolve_device
+from genie_inr.distributed import ProcessGroup, init_from_environment
+from genie_inr.errors import GenieInputError
+
+
+def mark_distributed(parser: argparse.ArgumentParser) -> None:
+    """Declare that a subcommand runs under ``torchrun`` (its Gram, features or training split over the ranks)."""
+    parser.set_defaults(distributed=True)
+
+
+def join_process_group(args: argparse.Namespace) -> ProcessGroup:
+    """Join the ``torchrun`` process group when there is one; on ranks other than 0, silence stdout.
+
+    A command not marked with :func:`mark_distributed` is refused under ``torchrun``: running W copies
+    of it would do the same work W times and race on its outputs.
+    """
+    if int(os.environ.get("WORLD_SIZE", "1") or 1) <= 1:
+        return ProcessGroup()
+    if not getattr(args, "distributed", False):
+        raise GenieInputError(
+            f"'genie-inr {args.command}' does not run under torchrun; run it as one process "
+            "(distributed: fit, modes, edit, study stability, study modes, study in-span)"
+        )
+    group = init_from_environment(resolve_device(getattr(args, "device", None) or "cpu"))
+    if not group.is_main:
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the life of the process
+    return group
