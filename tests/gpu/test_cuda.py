@@ -68,3 +68,18 @@ def test_a_fit_runs_a_few_steps_on_the_device():
     result = fit_sdf([make_shape("sphere")], config, device="cuda", progress=False)
     assert next(result.model.parameters()).device.type == "cuda"
     assert len(result.losses) == 20 and np.isfinite(result.losses).all() and result.losses[-1] < result.losses[0]
+
+
+def test_the_narrow_band_mesher_on_the_device_equals_the_cpu(models):
+    from genie_inr.mesh import NarrowBandMesher
+    from genie_inr.model import head_parameters
+
+    cpu, gpu = models
+    theta = head_parameters(cpu, 0)
+    theta[-1] -= 0.05  # a surface inside the box whatever the random network does
+    on_cpu, on_gpu = NarrowBandMesher(cpu, 64), NarrowBandMesher(gpu, 64)
+    assert on_gpu._cache.device.type == "cuda"
+    for edit in (np.zeros_like(theta), np.eye(len(theta))[-1] * 0.01):
+        (Vc, Fc), (Vg, Fg) = on_cpu.mesh(theta + edit), on_gpu.mesh(theta + edit)
+        assert Vc.shape == Vg.shape and np.array_equal(Fc, Fg)
+        np.testing.assert_allclose(Vg, Vc, atol=1e-4)

@@ -4,6 +4,7 @@ from genie_inr.gram.features import (
     DEFAULT_CHUNK,
     feature_dim,
     feature_matrix,
+    feature_tensor,
 )
 from genie_inr.gram.operator import GramOperator, accumulate_gram, gram_matrix, gram_operator
 from genie_inr.gram.sampled import sampled_gram
@@ -14,6 +15,7 @@ __all__ = [
     "accumulate_gram",
     "feature_dim",
     "feature_matrix",
+    "feature_tensor",
     "gram_matrix",
     "gram_operator",
     "sampled_gram",

@@ -3,19 +3,24 @@
 :class:`~genie_inr.mesh.NarrowBandMesher` keeps the float32 features of the blocks near the surface
 here. Blocks live in the slots of one contiguous array, so the values of every cached block for a
 parameter vector are one mat-vec over the whole array (cheaper than gathering the needed blocks
-first); a block's slot is reused once the block is evicted.
+first); a block's slot is reused once the block is evicted. On a CUDA ``device`` the features stay
+on the device and the mat-vec runs there; only the values (one float per node) come back.
 """
 
 from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
+import torch
 from numpy.typing import NDArray
 
 #: Evaluate features (n, nodes_per_block, D) of blocks (n,), or flat grid indices (n, nodes_per_block) of their nodes.
 BlockFunction = Callable[[NDArray[np.int64]], NDArray]
+#: Features of blocks: a float32 array on the host, or a float32 tensor on the cache's CUDA device.
+BlockFeatureFunction = Callable[[NDArray[np.int64]], "NDArray[np.float32] | torch.Tensor"]
 
 
 class BlockFeatureCache:
@@ -35,6 +40,9 @@ class BlockFeatureCache:
         Features (n, nodes_per_block, D) float32 of blocks (n,): the network, called for blocks not cached.
     block_nodes : callable
         Flat grid indices (n, nodes_per_block) of the nodes of blocks (n,), kept with each cached block.
+    device : torch.device, optional
+        Where the features live: the host (default, NumPy) or a CUDA device (torch tensors; then
+        ``evaluate`` returns float32 tensors on that device).
 
     Examples
     --------
@@ -49,8 +57,9 @@ class BlockFeatureCache:
         nodes_per_block: int,
         dim: int,
         capacity: int,
-        evaluate: BlockFunction,
+        evaluate: BlockFeatureFunction,
         block_nodes: BlockFunction,
+        device: torch.device | None = None,
     ) -> None:
         self.nodes_per_block = int(nodes_per_block)
         self.dim = int(dim)
@@ -58,9 +67,11 @@ class BlockFeatureCache:
         self.block_bytes = self.nodes_per_block * self.dim * 4
         self._evaluate = evaluate
         self._block_nodes = block_nodes
-        self._features = np.empty((0, self.nodes_per_block, self.dim), dtype=np.float32)
+        self.device = torch.device("cpu") if device is None else torch.device(device)
+        self._on_device = self.device.type == "cuda"
+        self._features = self._zeros((0, self.nodes_per_block, self.dim))
         self._basis: NDArray[np.float32] | None = None
-        self._projected = np.empty((0, self.nodes_per_block, 0), dtype=np.float32)
+        self._projected = self._zeros((0, self.nodes_per_block, 0))
         self._slot = np.full(num_blocks, -1, dtype=np.int64)
         self._owner = np.empty(0, dtype=np.int64)
         self._slot_nodes = np.empty((0, self.nodes_per_block), dtype=np.int64)  # flat grid index of each cached node
@@ -89,18 +100,18 @@ class BlockFeatureCache:
         Slots not holding a block give values that mean nothing; index the result with :meth:`slots`.
         """
         if coords is None:
-            values = self._features.reshape(-1, self.dim) @ theta
+            values = self._features.reshape(-1, self.dim) @ self._stored(theta)
         else:
-            values = self._projected.reshape(-1, len(coords)) @ coords
-        return values.reshape(len(self._features), -1)
+            values = self._projected.reshape(-1, len(coords)) @ self._stored(coords)
+        return self._host(values.reshape(len(self._features), -1))
 
     def set_basis(self, basis: NDArray[np.float32] | None) -> None:
         """Keep the features projected onto ``basis`` (D, r) too, for :meth:`slot_values` with coordinates."""
         self._basis = basis
         if basis is None:
-            self._projected = np.empty((0, self.nodes_per_block, 0), dtype=np.float32)
+            self._projected = self._zeros((0, self.nodes_per_block, 0))
             return
-        projected = self._features.reshape(-1, self.dim) @ basis
+        projected = self._features.reshape(-1, self.dim) @ self._stored(basis)
         self._projected = projected.reshape(len(self._features), self.nodes_per_block, basis.shape[1])
 
     def fetch(self, needed: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
@@ -130,7 +141,7 @@ class BlockFeatureCache:
             self._insert(fit, self._evaluate(fit))
         return needed[self._slot[needed] >= 0], overflow, len(missing)
 
-    def _insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32]) -> None:
+    def _insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32] | torch.Tensor) -> None:
         """Put features of new blocks into free slots, growing the slots geometrically."""
         used = np.zeros(len(self._features), dtype=bool)
         live = self._owner[: len(self._features)]
@@ -139,9 +150,10 @@ class BlockFeatureCache:
         if len(free_slots) < len(blocks):
             free_slots = np.concatenate([free_slots, self._grow(len(blocks) - len(free_slots))])
         slots = free_slots[: len(blocks)]
-        self._features[slots] = features
+        where = torch.from_numpy(slots).to(self.device) if self._on_device else slots
+        self._features[where] = features
         if self._basis is not None:
-            self._projected[slots] = features @ self._basis
+            self._projected[where] = features @ self._stored(self._basis)
         self._owner[slots] = blocks
         self._slot_nodes[slots] = self._block_nodes(blocks)
         self._slot[blocks] = slots
@@ -154,13 +166,29 @@ class BlockFeatureCache:
         grow = max(short, old // 2, 64)
         grow = min(grow, self.capacity - old) if old + grow > self.capacity else grow
         # Zeros, not empty: slots not filled yet take part in the whole-array mat-vec (their values are unused).
-        features = np.zeros((old + grow, self.nodes_per_block, self.dim), dtype=np.float32)
+        features = self._zeros((old + grow, self.nodes_per_block, self.dim))
         features[:old] = self._features
         self._features = features
         if self._basis is not None:
-            projected = np.zeros((old + grow, self.nodes_per_block, self._basis.shape[1]), dtype=np.float32)
+            projected = self._zeros((old + grow, self.nodes_per_block, self._basis.shape[1]))
             projected[:old] = self._projected
             self._projected = projected
         self._owner = np.concatenate([self._owner, np.full(grow, -1, dtype=np.int64)])
         self._slot_nodes = np.concatenate([self._slot_nodes, np.zeros((grow, self.nodes_per_block), dtype=np.int64)])
         return np.arange(old, old + grow)
+
+    def _zeros(self, shape: tuple[int, ...]) -> Any:
+        """Return float32 zeros where the features live (a NumPy array, or a tensor on the CUDA device)."""
+        if self._on_device:
+            return torch.zeros(shape, dtype=torch.float32, device=self.device)
+        return np.zeros(shape, dtype=np.float32)
+
+    def _stored(self, array: NDArray[np.float32]) -> Any:
+        """Return a small host array (theta, coordinates, a basis) where the features live."""
+        if self._on_device:
+            return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32)).to(self.device)
+        return array
+
+    def _host(self, values: Any) -> NDArray[np.float32]:
+        """Return values computed where the features live as a host float32 array."""
+        return values.cpu().numpy() if self._on_device else values

@@ -27,14 +27,15 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import torch
 from numpy.typing import ArrayLike, NDArray
 from skimage import measure
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_dim, feature_matrix
+from genie_inr.gram import feature_dim, feature_matrix, feature_tensor
 from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
-from genie_inr.model import EditableModel
+from genie_inr.model import EditableModel, model_device
 
 log = logging.getLogger(__name__)
 
@@ -160,7 +161,10 @@ class NarrowBandMesher:
             )
         local = np.arange(b)
         self._local = np.stack(np.meshgrid(local, local, local, indexing="ij"), axis=-1).reshape(-1, 3)
-        self._cache = BlockFeatureCache(nb**3, b**3, self.dim, self.capacity, self._evaluate_blocks, self._block_nodes)
+        device = model_device(model)
+        on_device = device.type == "cuda"  # the band's features stay on the GPU, the mat-vec runs there
+        evaluate = self._evaluate_blocks_on_device if on_device else self._evaluate_blocks
+        self._cache = BlockFeatureCache(nb**3, b**3, self.dim, self.capacity, evaluate, self._block_nodes, device)
         self._volume = np.ones((R, R, R), dtype=np.float32)
         self._state = np.ones(nb**3, dtype=np.int8)  # +1/-1: constant of that sign written; 0: true values
         self._basis: NDArray[np.float64] | None = None
@@ -220,12 +224,20 @@ class NarrowBandMesher:
 
     def _evaluate_blocks(self, blocks: NDArray[np.int64]) -> NDArray[np.float32]:
         """Return network features (n, block^3, D) of the blocks' nodes."""
+        H = feature_matrix(self.model, self._block_points(blocks), self.bias, chunk_size=self.batch_size)
+        return H.astype(np.float32).reshape(len(blocks), self.block**3, self.dim)
+
+    def _evaluate_blocks_on_device(self, blocks: NDArray[np.int64]) -> torch.Tensor:
+        """Return network features (n, block^3, D) of the blocks' nodes as a float32 tensor on the model's device."""
+        H = feature_tensor(self.model, self._block_points(blocks), self.bias, chunk_size=self.batch_size)
+        return H.float().reshape(len(blocks), self.block**3, self.dim)
+
+    def _block_points(self, blocks: NDArray[np.int64]) -> NDArray[np.float64]:
+        """Return the grid points (n block^3, 3) of the blocks' nodes, block by block."""
         idx = self._block_nodes(blocks).reshape(-1)
         R = self.resolution
         i, j, k = np.unravel_index(idx, (R, R, R))
-        X = np.stack([self._axis[i], self._axis[j], self._axis[k]], axis=-1)
-        H = feature_matrix(self.model, X, self.bias, chunk_size=self.batch_size).astype(np.float32)
-        return H.reshape(len(blocks), self.block**3, self.dim)
+        return np.stack([self._axis[i], self._axis[j], self._axis[k]], axis=-1)
 
     def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
         """Return (active (nb, nb, nb), sign of each block's corners) from the coarse level's values."""
