@@ -78,7 +78,7 @@ def test_the_narrow_band_mesher_on_the_device_equals_the_cpu(models):
     theta = head_parameters(cpu, 0)
     theta[-1] -= 0.05  # a surface inside the box whatever the random network does
     on_cpu, on_gpu = NarrowBandMesher(cpu, 64), NarrowBandMesher(gpu, 64)
-    assert on_gpu._cache.device.type == "cuda"
+    assert on_gpu.cache_device.type == "cuda" and on_cpu.cache_device.type == "cpu"
     for edit in (np.zeros_like(theta), np.eye(len(theta))[-1] * 0.01):
         (Vc, Fc), (Vg, Fg) = on_cpu.mesh(theta + edit), on_gpu.mesh(theta + edit)
         assert Vc.shape == Vg.shape and np.array_equal(Fc, Fg)

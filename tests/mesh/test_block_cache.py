@@ -80,3 +80,12 @@ def test_projected_features_follow_blocks_inserted_after_the_basis():
     np.testing.assert_array_equal(values_of(cache, [1, 2, 3], [0.0, 0.0], coords), [[3, 4], [5, 6], [7, 8]])
     cache.set_basis(None)
     np.testing.assert_array_equal(values_of(cache, [3], [2.0, 1.0]), [[7, 8]])
+
+
+def test_features_stay_on_the_host_by_default():
+    cache = BlockFeatureCache(4, 1, 2, 4, lambda b: np.ones((len(b), 1, 2), dtype=np.float32), lambda b: b[:, None])
+    cache.fetch(np.array([0, 3]))
+    assert cache.device.type == "cpu"
+    values = cache.slot_values(np.array([1.0, 2.0], dtype=np.float32), None)
+    assert isinstance(values, np.ndarray) and values.dtype == np.float32
+    np.testing.assert_array_equal(values[cache.slots(np.array([0, 3]))], [[3.0], [3.0]])

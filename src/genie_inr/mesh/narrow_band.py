@@ -204,6 +204,11 @@ class NarrowBandMesher:
         """Bytes of cached features held now."""
         return int(self._corner_features.nbytes + self._cache.nbytes)
 
+    @property
+    def cache_device(self) -> torch.device:
+        """Where the band's features live and the mat-vec runs: the model's CUDA device, or the host."""
+        return self._cache.device
+
     def _block_nodes(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
         """Return flat grid indices (n, block^3) of the nodes each block owns (clipped at the border)."""
         nb, R = self.num_blocks, self.resolution
