@@ -40,8 +40,7 @@ def worker(n: int) -> None:
     """One timed Gram; rank 0 prints a JSON line."""
     import torch
 
-    from genie_inr.checkpoint import load_checkpoint
-    from genie_inr.demo import bundled_bunny_checkpoint
+    from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
     from genie_inr.distributed import init_from_environment
     from genie_inr.gram import sampled_gram
     from genie_inr.modes import deformation_modes

@@ -30,7 +30,7 @@ def torchrun(args: list[str], cwd: Path, timeout: float = 300) -> subprocess.Com
 
 @pytest.fixture(scope="module")
 def bundled_bunny_path() -> Path:
-    from genie_inr.demo import model_path
+    from genie_inr.checkpoint import model_path
 
     return model_path("bunny")
 
@@ -90,7 +90,7 @@ def test_gram_and_features_over_two_ranks_equal_one_process(tmp_path):
 
 
 def test_modes_under_torchrun_match_one_process(tmp_path, bundled_bunny_path):
-    args = ["modes", str(bundled_bunny_path), "--n", "20000", "--k", "5"]
+    args = ["modes", str(bundled_bunny_path), "--n", "20000", "--num-modes", "5"]
     proc = torchrun(["-m", "genie_inr", "--", *args, "--json", "two.json"], tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.count("top eigenvalues") == 1  # rank 0 alone prints

@@ -16,7 +16,7 @@ from genie_inr.gram import gram_operator, sampled_gram
 from genie_inr.model import Siren, SirenConfig
 from genie_inr.sampling import parse_distribution
 from genie_inr.shapes import make_shape
-from genie_inr.training import fit_sdf, preset_config
+from genie_inr.training import fit_sdf, resolve_fit_config
 
 pytestmark = [
     pytest.mark.gpu,
@@ -64,7 +64,7 @@ def test_an_edit_on_the_device_equals_the_cpu(models):
 
 
 def test_a_fit_runs_a_few_steps_on_the_device():
-    config = preset_config("test", steps=20)
+    config = resolve_fit_config("test", overrides={"steps": 20})
     result = fit_sdf([make_shape("sphere")], config, device="cuda", progress=False)
     assert next(result.model.parameters()).device.type == "cuda"
     assert len(result.losses) == 20 and np.isfinite(result.losses).all() and result.losses[-1] < result.losses[0]
