@@ -181,3 +181,16 @@ def test_commands_that_do_not_distribute_are_refused_under_torchrun(tmp_path):
     proc = torchrun(["-m", "genie_inr", "--", "metrics", "sphere", "torus"], tmp_path)
     assert proc.returncode != 0
     assert "'genie-inr metrics' does not run under torchrun" in proc.stderr
+
+
+def test_study_stability_under_torchrun_matches_one_process(tmp_path, bundled_bunny_path):
+    args = ["study", "stability", str(bundled_bunny_path), "--scale", "test"]
+    proc = torchrun(["-m", "genie_inr", "--", *args, "--out", "two"], tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert main([*args, "--out", str(tmp_path / "one")]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["one", "two"]
+    assert sorted(p.name for p in (tmp_path / "two").iterdir()) == sorted(p.name for p in (tmp_path / "one").iterdir())
+    two, one = (json.loads((tmp_path / d / "results.json").read_text()) for d in ("two", "one"))
+    for setting, agreement in one["agreement"].items():
+        assert two["agreement"][setting]["similarity"] == pytest.approx(agreement["similarity"], abs=1e-9)
+    assert two["recommended_n"] == one["recommended_n"]

@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import shutil
 import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 from genie_inr.cli.arguments import resolve_device
-from genie_inr.distributed import ProcessGroup, init_from_environment
+from genie_inr.distributed import ProcessGroup, current_group, init_from_environment
 from genie_inr.errors import GenieInputError
 
 
@@ -33,3 +38,21 @@ def join_process_group(args: argparse.Namespace) -> ProcessGroup:
     if not group.is_main:
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the life of the process
     return group
+
+
+@contextlib.contextmanager
+def study_output_folder(path: str, prepare: Callable[[str], Path]) -> Iterator[Path]:
+    """Yield the study's output folder: ``prepare(path)`` on rank 0, a throwaway temporary folder on the others.
+
+    Every rank runs the whole study (the Grams and features inside are shared out over the ranks),
+    and the pictures and reports the other ranks would write go into a folder deleted afterwards, so
+    only rank 0's reach ``path``.
+    """
+    if current_group().is_main:
+        yield prepare(path)
+        return
+    scratch = Path(tempfile.mkdtemp(prefix="genie-inr-rank-"))
+    try:
+        yield scratch
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)

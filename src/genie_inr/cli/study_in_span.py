@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
@@ -12,6 +13,7 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
     resolution,
 )
+from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import PAPER_TABLE3, prepare_output_folder, run_in_span_study, run_record, write_in_span_report
 
 HELP = "in-span one-shot edits and their CD/HD (Fig. 5, Table 3 in-span rows)"
@@ -21,6 +23,7 @@ SETTINGS = ("models", "edits", "modes_per_edit", "max_mode", "amplitude", "n", "
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    mark_distributed(p)
     p.add_argument(
         "models",
         nargs="*",
@@ -42,31 +45,32 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    out = prepare_output_folder(args.out)
-    models = []
-    for name in args.models:
-        path = model_path(name)
-        ckpt = load_checkpoint_head(str(path), 0, args.device)
-        label = name if name in PAPER_TABLE3 else path.stem
-        edits, picture = run_in_span_study(
-            ckpt,
-            out,
-            edits=args.edits,
-            modes_per_edit=args.modes_per_edit,
-            max_mode=args.max_mode,
-            amplitude=args.amplitude,
-            n=args.n,
-            resolution=args.resolution,
-            seed=args.seed,
-            caption=model_caption(path),
-            name=label,
-        )
-        models.append((label, edits, picture))
-        for i, e in enumerate(edits):
-            print(
-                f"{label} edit {i + 1}: eta {e.diagnostics.eta:.10f}, CD {e.distances.chamfer:.3e}, "
-                f"HD {e.distances.hausdorff:.3e}"
+    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
+        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
+        models = []
+        for name in args.models:
+            path = model_path(name)
+            ckpt = load_checkpoint_head(str(path), 0, args.device)
+            label = name if name in PAPER_TABLE3 else path.stem
+            edits, picture = run_in_span_study(
+                ckpt,
+                out,
+                edits=args.edits,
+                modes_per_edit=args.modes_per_edit,
+                max_mode=args.max_mode,
+                amplitude=args.amplitude,
+                n=args.n,
+                resolution=args.resolution,
+                seed=args.seed,
+                caption=model_caption(path),
+                name=label,
             )
-    settings = {k: getattr(args, k) for k in SETTINGS}
-    report, data = write_in_span_report(out, models, settings, run_record(args.argv, args.device))
-    print(f"wrote {report}, {data} and figures in {out}")
+            models.append((label, edits, picture))
+            for i, e in enumerate(edits):
+                print(
+                    f"{label} edit {i + 1}: eta {e.diagnostics.eta:.10f}, CD {e.distances.chamfer:.3e}, "
+                    f"HD {e.distances.hausdorff:.3e}"
+                )
+        settings = {k: getattr(args, k) for k in SETTINGS}
+        report, data = write_in_span_report(out, models, settings, run_record(args.argv, args.device))
+        print(f"wrote {report}, {data} and figures in {out}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
@@ -14,6 +15,7 @@ from genie_inr.cli.arguments import (
     parse_mode_indices,
     resolution,
 )
+from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import (
     DEFAULT_GALLERY_AMPLITUDE,
     prepare_output_folder,
@@ -26,6 +28,7 @@ HELP = "mode gallery: the shape deformed along chosen Gram modes (Fig. 3)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    mark_distributed(p)
     p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
     p.add_argument(
         "--modes", default="0,10,39", metavar="I,J,...", help="comma-separated mode indices (default %(default)s)"
@@ -48,25 +51,28 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    path = model_path(args.model)
-    ckpt = load_checkpoint_head(str(path), args.head, args.device)
-    modes = parse_mode_indices(args.modes)
-    out = prepare_output_folder(args.out)
-    entries, picture = run_mode_gallery(
-        ckpt,
-        modes,
-        out,
-        amplitude=args.amplitude,
-        head=args.head,
-        n=args.n,
-        resolution=args.resolution,
-        seed=args.seed,
-        caption=model_caption(path),
-        up=args.up,
-    )
-    report, data = write_gallery_report(
-        out, path, args.n, args.resolution, entries, picture, run_record(args.argv, args.device)
-    )
-    for e in entries:
-        print(f"mode {e.mode}: eigenvalue {e.eigenvalue:.4g}, rms displacement {e.amplitude:g}, alpha {e.alpha:.4g}")
-    print(f"wrote {picture}, {report}, {data}")
+    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
+        path = model_path(args.model)
+        ckpt = load_checkpoint_head(str(path), args.head, args.device)
+        modes = parse_mode_indices(args.modes)
+        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
+        entries, picture = run_mode_gallery(
+            ckpt,
+            modes,
+            out,
+            amplitude=args.amplitude,
+            head=args.head,
+            n=args.n,
+            resolution=args.resolution,
+            seed=args.seed,
+            caption=model_caption(path),
+            up=args.up,
+        )
+        report, data = write_gallery_report(
+            out, path, args.n, args.resolution, entries, picture, run_record(args.argv, args.device)
+        )
+        for e in entries:
+            print(
+                f"mode {e.mode}: eigenvalue {e.eigenvalue:.4g}, rms displacement {e.amplitude:g}, alpha {e.alpha:.4g}"
+            )
+        print(f"wrote {picture}, {report}, {data}")

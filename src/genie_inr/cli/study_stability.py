@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 from genie_inr.checkpoint import checkpoint_base_shape, model_path
 from genie_inr.cli.arguments import (
@@ -13,6 +14,7 @@ from genie_inr.cli.arguments import (
     add_seed_option,
     load_checkpoint_head,
 )
+from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import (
     STABILITY_SCALES,
     plot_band_sweep,
@@ -28,6 +30,7 @@ HELP = "Gram stability under sampling: band sweep and N sweep (Fig. 4)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    mark_distributed(p)
     p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
     add_out_folder_option(p, "study-stability")
     add_scale_option(
@@ -43,31 +46,33 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    path = model_path(args.model)
-    ckpt = load_checkpoint_head(str(path), args.head, args.device)
-    out = prepare_output_folder(args.out)
-    scale = STABILITY_SCALES[args.scale]
-    base = checkpoint_base_shape(ckpt, args.head, args.base)
-    results = run_stability_study(ckpt, args.head, base, scale, args.bias, args.seed, progress=False)
-    plot_band_sweep(results, out / "fig4a_band_sweep.png")
-    plot_n_sweep(results, out / "fig4b_n_sweep.png")
-    report, data = write_report(
-        out,
-        stability_markdown(results, scale, path.name, args.bias),
-        {
-            "model": str(path),
-            "scale": args.scale,
-            "bias": args.bias,
-            "seed": args.seed,
-            "run": run_record(args.argv, args.device).to_dict(),
-            **results.to_dict(),
-        },
-    )
-    top = max(scale.draw_sizes)
-    print(f"band sweep (top-{scale.k} similarity; agreement with volumetric / reproducibility at N = {top:,}):")
-    for s in results.settings:
-        print(
-            f"  {s:>14}: {results.agreement[s]['similarity']:.3f} / {results.reproducibility[s][top]['similarity']:.3f}"
+    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
+        path = model_path(args.model)
+        ckpt = load_checkpoint_head(str(path), args.head, args.device)
+        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
+        scale = STABILITY_SCALES[args.scale]
+        base = checkpoint_base_shape(ckpt, args.head, args.base)
+        results = run_stability_study(ckpt, args.head, base, scale, args.bias, args.seed, progress=False)
+        plot_band_sweep(results, out / "fig4a_band_sweep.png")
+        plot_n_sweep(results, out / "fig4b_n_sweep.png")
+        report, data = write_report(
+            out,
+            stability_markdown(results, scale, path.name, args.bias),
+            {
+                "model": str(path),
+                "scale": args.scale,
+                "bias": args.bias,
+                "seed": args.seed,
+                "run": run_record(args.argv, args.device).to_dict(),
+                **results.to_dict(),
+            },
         )
-    print(f"recommended: volumetric, N = {results.recommended_n}")
-    print(f"wrote {report}, {data} and figures in {out}")
+        top = max(scale.draw_sizes)
+        print(f"band sweep (top-{scale.k} similarity; agreement with volumetric / reproducibility at N = {top:,}):")
+        for s in results.settings:
+            print(
+                f"  {s:>14}: {results.agreement[s]['similarity']:.3f} / "
+                f"{results.reproducibility[s][top]['similarity']:.3f}"
+            )
+        print(f"recommended: volumetric, N = {results.recommended_n}")
+        print(f"wrote {report}, {data} and figures in {out}")
