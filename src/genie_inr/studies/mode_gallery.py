@@ -15,11 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.gram import feature_matrix, sampled_gram
 from genie_inr.mesh import grid_features
+from genie_inr.mesh.pieces import connected_pieces, largest_clean_step
 from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_index, deformation_modes
 from genie_inr.render import render_meshes
@@ -27,7 +27,6 @@ from genie_inr.sampling import Volumetric, surface_points_with_normals
 from genie_inr.shapes import make_shape
 
 DEFAULT_GALLERY_AMPLITUDE = 0.03
-HALVINGS = 4
 
 
 @dataclass(frozen=True)
@@ -43,12 +42,6 @@ class GalleryEntry:
     """The coefficient on the unit eigenvector v_k."""
     clean: bool
     """Whether the displaced surface has no more connected pieces than the original."""
-
-
-def _pieces(V: np.ndarray, F: np.ndarray) -> int:
-    return len(
-        trimesh.graph.connected_components(trimesh.Trimesh(V, F, process=False).face_adjacency, nodes=np.arange(len(F)))
-    )
 
 
 def run_mode_gallery(
@@ -72,21 +65,15 @@ def run_mode_gallery(
     grid = grid_features(model, resolution)
     theta = head_parameters(model, head)
     V0, F0 = grid.mesh(theta)
-    base_pieces = _pieces(V0, F0)
+    base_pieces = connected_pieces(V0, F0)
     P, _ = surface_points_with_normals(V0, F0, 20_000, seed)
     H_surface = feature_matrix(model, P)
     entries, meshes, titles = [], [(V0, F0)], [f"head {head} ({ckpt.head_names[head]})"]
     for k in modes:
         v = dm.vectors[:, k]
         rms_surface = float(np.sqrt(np.mean((H_surface @ v) ** 2)))
-        used = amplitude
-        for _ in range(HALVINGS + 1):
-            alpha = used / rms_surface
-            V, F = grid.mesh(theta + alpha * v)
-            clean = _pieces(V, F) <= base_pieces
-            if clean:
-                break
-            used /= 2.0
+        step = largest_clean_step(grid.mesh, theta, v, rms_surface, amplitude, base_pieces)
+        used, alpha, clean, V, F = step.amplitude, step.alpha, step.clean, step.V, step.F
         entries.append(GalleryEntry(k, float(dm.eigenvalues[k]), amplitude, used, alpha, clean))
         meshes.append((V, F))
         titles.append(f"mode {k}, rms {used:g}" + ("" if clean else " (not clean)"))
