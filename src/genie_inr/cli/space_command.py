@@ -1,0 +1,87 @@
+"""``genie-inr space``: compute a model's design space (scaled Gram modes) and store it."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
+from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.demo import model_path
+from genie_inr.design import DesignSpace, save_design_space
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import feature_dim
+from genie_inr.io import check_output_path, write_json
+from genie_inr.modes import check_mode_count
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "space",
+        help="design space of a head: its top-k Gram modes in SDF units",
+        description=(
+            "Compute the design space f(x; c) = f0(x) + [h(x); 1]^T V_k S c of one head (c in SDF units: the rms "
+            "change over the Gram's samples) and write its basis, spectrum, sampling, scaling and the trunk's "
+            "fingerprint to a .safetensors file. Loading it needs the same model (checked by the fingerprint)."
+        ),
+    )
+    p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
+    p.add_argument("--k", type=int, default=20, help="number of modes (default 20)")
+    p.add_argument("--head", type=int, default=0, help="head (default 0)")
+    add_sampling_options(p, default_n=100_000)
+    p.add_argument("--bounds", action="store_true", help="also find and print the one-piece range of each c_j")
+    p.add_argument("-o", "--output", required=True, metavar="SPACE.safetensors", help="file to write")
+    add_json_option(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    out = check_output_path(args.output)
+    if out.suffix != ".safetensors":
+        raise GenieInputError(f"design space path must end in .safetensors, got {out.name}")
+    if args.json:
+        check_output_path(args.json)
+    ckpt = load_checkpoint_head(str(model_path(args.model)), args.head)
+    check_mode_count(args.k, feature_dim(ckpt.model, args.bias))
+    distribution = parse_sampling(args)
+    shape = sampling_surface(ckpt, args.head, checkpoint_base_shape(ckpt, args.head, args.base), distribution)
+    t0 = time.perf_counter()
+    space = DesignSpace(ckpt, args.head, args.k, distribution, args.n, args.seed, args.bias, shape)
+    seconds = time.perf_counter() - t0
+    bounds = space.bounds() if args.bounds else None
+    save_design_space(out, space)
+    lam = space.eigenvalues
+    print(
+        f"design space of head {args.head}: k = {args.k} of D = {len(lam)} modes, Gram over N = {args.n} points of "
+        f"{distribution.describe()} in {seconds:.2f} s"
+    )
+    print(
+        f"top-{args.k} modes hold {space.spectrum_fraction:.4f} of the Gram's trace and "
+        f"{space.explained_fraction:.4f} of the head's weights; lambda_1 / lambda_{args.k} = "
+        f"{lam[0] / lam[args.k - 1]:.3g}"
+    )
+    if bounds is not None:
+        for j, (lo, hi) in enumerate(bounds):
+            print(f"c_{j}: one piece for {lo:+.4g} .. {hi:+.4g}")
+    print(f"wrote {out}")
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "output": str(out),
+                "model": args.model,
+                "head": args.head,
+                "k": args.k,
+                "sampling": distribution.describe(),
+                "n": args.n,
+                "seed": args.seed,
+                "eigenvalues": lam.tolist(),
+                "scaling": space.spec.scaling.tolist(),
+                "spectrum_fraction": space.spectrum_fraction,
+                "explained_fraction": space.explained_fraction,
+                "bounds": None if bounds is None else bounds.tolist(),
+                "trunk": space.spec.trunk,
+                "seconds": seconds,
+            },
+        )

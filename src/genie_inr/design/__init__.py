@@ -1,0 +1,22 @@
+"""The design space: a head moved along its Gram modes, its differentiable geometry, optimization and exploration."""
+
+from genie_inr.design.level_set_integrals import LevelSetIntegrals, smoothed_delta, smoothed_heaviside
+from genie_inr.design.optimization import LinearConstraint, OptimizationResult, optimize
+from genie_inr.design.point_distances import PointDistances
+from genie_inr.design.space import DesignSpace, SpaceBasis, compute_space_basis
+from genie_inr.design.space_file import load_design_space, save_design_space
+
+__all__ = [
+    "DesignSpace",
+    "LevelSetIntegrals",
+    "LinearConstraint",
+    "OptimizationResult",
+    "PointDistances",
+    "SpaceBasis",
+    "compute_space_basis",
+    "load_design_space",
+    "optimize",
+    "save_design_space",
+    "smoothed_delta",
+    "smoothed_heaviside",
+]

@@ -1,0 +1,321 @@
+"""The design space: a model's head moved along its top-k Gram modes, f(x; c) = f0(x) + [h(x); 1]^T V_k S c.
+
+c (k,) is in SDF units: S = diag(1 / rms_k) with rms_k = sqrt(lambda_k / N), the scaling of
+:func:`genie_inr.edit.mode_parameters` (column j of V_k S is ``mode_parameters(modes, {j: 1})``:
+:func:`genie_inr.edit.mode_basis`), so c_j = 0.01 changes the SDF by 0.01 in rms over the Gram's
+samples. The parameters of the head are theta(c) = theta0 + B c with B = V_k S (D, k); everything
+downstream of c is linear in c (:meth:`DesignSpace.field_basis`), which is what makes the space
+cheap to evaluate, mesh and differentiate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from numpy.typing import ArrayLike, NDArray
+from torch import nn
+
+from genie_inr.checkpoint import Checkpoint
+from genie_inr.edit import edited_copy, mode_basis
+from genie_inr.errors import GenieInputError
+from genie_inr.gram import feature_dim, feature_matrix, sampled_gram
+from genie_inr.mesh import NarrowBandMesher, connected_pieces, largest_clean_step, model_surface_shape
+from genie_inr.model import EditableModel, head_parameters, last_layer, trunk_fingerprint
+from genie_inr.modes import check_mode_count, deformation_modes, explained_fraction
+from genie_inr.sampling import Distribution, distribution_needs_surface, parse_distribution
+from genie_inr.shapes import Shape, make_shape
+
+#: Start amplitude (SDF units) of the search in :meth:`DesignSpace.bounds`, halved as ``study modes`` does.
+BOUNDS_AMPLITUDE = 0.2
+#: Grid resolution of the meshes that :meth:`DesignSpace.bounds` checks.
+BOUNDS_RESOLUTION = 64
+#: Points per feature evaluation in :meth:`DesignSpace.field_basis` (bounds memory to chunk x D floats).
+FIELD_CHUNK = 32768
+
+
+@dataclass(frozen=True)
+class SpaceBasis:
+    """What defines a design space besides the model: the modes, their scaling and where they came from."""
+
+    eigenvalues: NDArray[np.float64]
+    """(D,) every eigenvalue of the unnormalized Gram H^T H, descending."""
+    vectors: NDArray[np.float64]
+    """(D, k) the top-k unit eigenvectors V_k."""
+    basis: NDArray[np.float64]
+    """(D, k) B = V_k S: column j is the parameter change of c_j = 1 (SDF units)."""
+    num_points: int
+    """N, the Gram's sample count."""
+    sampling: str
+    """The Gram's sampling distribution, in :func:`genie_inr.sampling.parse_distribution` syntax."""
+    seed: int
+    """The Gram's sampling seed."""
+    bias: bool
+    """Whether theta has the bias entry last."""
+    trunk: str
+    """:func:`genie_inr.model.trunk_fingerprint` of the model the Gram was computed for."""
+    head_explained_fraction: float
+    """||V_k V_k^T theta0||^2 / ||theta0||^2 for the head the space was built on."""
+    scaling: NDArray[np.float64] = field(init=False)
+    """(k,) S's diagonal, 1 / rms_j."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "scaling", np.linalg.norm(self.basis, axis=0))
+
+    @property
+    def k(self) -> int:
+        """The number of modes."""
+        return int(self.basis.shape[1])
+
+    @property
+    def spectrum_fraction(self) -> float:
+        """sum_{j<k} lambda_j / sum_j lambda_j: the share of the Gram's energy in the top k modes."""
+        total = float(np.sum(self.eigenvalues))
+        return float(np.sum(self.eigenvalues[: self.k]) / total) if total > 0 else 0.0
+
+
+def compute_space_basis(
+    model: EditableModel,
+    head: int,
+    k: int,
+    distribution: Distribution,
+    n: int,
+    seed: int = 0,
+    bias: bool = True,
+    shape: Shape | None = None,
+) -> SpaceBasis:
+    """Return the top-k scaled modes of the Gram over n points of ``distribution`` (around ``shape``)."""
+    check_mode_count(k, feature_dim(model, bias))
+    if n < 1:
+        raise GenieInputError(f"the Gram needs at least one sample point, got n = {n}")
+    if shape is None:
+        shape = model_surface_shape(model, head) if distribution_needs_surface(distribution) else make_shape("sphere")
+    gram = sampled_gram(model, shape, distribution, n, seed, bias, progress=False)
+    modes = deformation_modes(gram)
+    if modes.eigenvalues[k - 1] <= 0.0:
+        raise GenieInputError(f"mode {k - 1} has eigenvalue 0 on these samples: ask for fewer modes (k < {k})")
+    basis = mode_basis(modes, k)
+    theta = head_parameters(model, head, bias)
+    return SpaceBasis(
+        eigenvalues=modes.eigenvalues.copy(),
+        vectors=modes.top(k).copy(),
+        basis=basis,
+        num_points=n,
+        sampling=distribution.describe(),
+        seed=seed,
+        bias=bias,
+        trunk=trunk_fingerprint(model),  # type: ignore[arg-type]
+        head_explained_fraction=explained_fraction(modes, theta, k),
+    )
+
+
+class DesignSpace(nn.Module):
+    """A head's SDF as a differentiable function of k design coordinates c (SDF units).
+
+    Parameters
+    ----------
+    model : a :class:`~genie_inr.checkpoint.Checkpoint` (kept for :meth:`checkpoint`) or an editable model.
+    head : the head the space moves.
+    k : the number of Gram modes (1..D).
+    sampling : the Gram's distribution, a :class:`~genie_inr.sampling.Distribution` or its text
+        (``volumetric``, ``band:0.05``, mixtures...).
+    n, seed : the Gram's sample count and seed.
+    bias : whether the bias is a parameter of the space (default).
+    shape : the surface that surface and band sampling draw around (default: the head's own zero
+        level set, meshed at 128^3); volumetric sampling ignores it.
+    basis : a stored :class:`SpaceBasis` to use instead of computing the Gram; its trunk
+        fingerprint must be the model's.
+
+    Examples
+    --------
+    >>> import torch, genie_inr as gi
+    >>> from genie_inr.demo import bundled_bunny_checkpoint
+    >>> space = gi.DesignSpace(gi.load_checkpoint(bundled_bunny_checkpoint()), k=4, n=5000)
+    >>> space(torch.zeros(10, 3), torch.zeros(3, 4)).shape  # 3 designs at 10 points
+    torch.Size([3, 10])
+    """
+
+    theta0: torch.Tensor
+    """(D,) the head's own parameters, float64 (a buffer)."""
+    B: torch.Tensor
+    """(D, k) the scaled basis V_k S, float64 (a buffer)."""
+
+    def __init__(
+        self,
+        model: Checkpoint | EditableModel,
+        head: int = 0,
+        k: int = 20,
+        sampling: Distribution | str = "volumetric",
+        n: int = 100_000,
+        seed: int = 0,
+        bias: bool = True,
+        shape: Shape | None = None,
+        basis: SpaceBasis | None = None,
+    ) -> None:
+        super().__init__()
+        self.source = model if isinstance(model, Checkpoint) else None
+        net = model.model if isinstance(model, Checkpoint) else model
+        last_layer(net)
+        theta0 = head_parameters(net, head, bias)  # checks the head
+        if basis is None:
+            distribution = parse_distribution(sampling) if isinstance(sampling, str) else sampling
+            basis = compute_space_basis(net, head, k, distribution, n, seed, bias, shape)
+        elif basis.trunk != trunk_fingerprint(net):  # type: ignore[arg-type]
+            raise GenieInputError(
+                "the design space was computed for another network trunk (fingerprint "
+                f"{basis.trunk[:12]}..., this model's is {trunk_fingerprint(net)[:12]}...)"  # type: ignore[arg-type]
+            )
+        elif basis.basis.shape[0] != len(theta0):
+            raise GenieInputError(f"the space's basis has {basis.basis.shape[0]} rows, the head has {len(theta0)}")
+        self.net = net
+        self.head = head
+        self.spec = basis
+        self.register_buffer("theta0", torch.from_numpy(theta0))
+        self.register_buffer("B", torch.from_numpy(np.ascontiguousarray(basis.basis)))
+        self._meshers: dict[int, NarrowBandMesher] = {}
+        self._bounds: dict[tuple[float, int, int], NDArray[np.float64]] = {}
+
+    # --- what the space is -------------------------------------------------------------------
+
+    @property
+    def k(self) -> int:
+        """The number of design coordinates."""
+        return self.spec.k
+
+    @property
+    def bias(self) -> bool:
+        """Whether the bias is one of the parameters."""
+        return self.spec.bias
+
+    @property
+    def eigenvalues(self) -> NDArray[np.float64]:
+        """(D,) the Gram's spectrum, descending (unnormalized, H^T H)."""
+        return self.spec.eigenvalues
+
+    @property
+    def explained_fraction(self) -> float:
+        """The share of the head's own weights in the top-k modes, ||V_k V_k^T theta0||^2 / ||theta0||^2."""
+        return self.spec.head_explained_fraction
+
+    @property
+    def spectrum_fraction(self) -> float:
+        """The share of the Gram's trace in the top-k modes."""
+        return self.spec.spectrum_fraction
+
+    # --- evaluation ---------------------------------------------------------------------------
+
+    def check_coordinates(self, c: ArrayLike) -> NDArray[np.float64]:
+        """Return c as a finite float64 (k,) or (m, k) array, or raise GenieInputError."""
+        arr = np.asarray(c, dtype=np.float64)
+        if arr.ndim not in (1, 2) or arr.shape[-1] != self.k:
+            raise GenieInputError(f"design coordinates must have shape ({self.k},) or (m, {self.k}), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise GenieInputError("design coordinates hold NaN or Inf values")
+        return arr
+
+    def parameters_of(self, c: ArrayLike) -> NDArray[np.float64]:
+        """Return the head's parameters theta0 + B c (D,) for coordinates c (k,)."""
+        arr = self.check_coordinates(c)
+        if arr.ndim != 1:
+            raise GenieInputError(f"one design at a time: c must have shape ({self.k},), got {arr.shape}")
+        return self.spec.basis @ arr + self.theta0.cpu().numpy()
+
+    def forward(self, x: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        """Return f(x; c): (n,) for c (k,), (m, n) for c (m, k); differentiable in x (n, 3) and in c.
+
+        The trunk runs in its own dtype; the last layer and everything after it in float64.
+        """
+        h = self.net.features(x).double()
+        if self.bias:
+            h = torch.cat([h, torch.ones(len(h), 1, dtype=h.dtype, device=h.device)], dim=1)
+        c = c.to(dtype=torch.float64, device=h.device)
+        f0 = h @ self.theta0
+        return f0 + (c @ self.B.T) @ h.T if c.ndim == 2 else f0 + h @ (self.B @ c)
+
+    def field_basis(self, X: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return (f0 (n,), P (n, k)) at points X (n, 3): f(X; c) = f0 + P c exactly, for every c.
+
+        Features are evaluated in chunks, so memory stays O(chunk x D) for any n.
+        """
+        P_in = np.asarray(X, dtype=np.float64)
+        if P_in.ndim != 2 or P_in.shape[1] != 3:
+            raise GenieInputError(f"points must have shape (n, 3), got {P_in.shape}")
+        theta0 = self.theta0.cpu().numpy()
+        f0 = np.empty(len(P_in))
+        P = np.empty((len(P_in), self.k))
+        for start in range(0, len(P_in), FIELD_CHUNK):
+            H = feature_matrix(self.net, P_in[start : start + FIELD_CHUNK], self.bias)
+            f0[start : start + len(H)] = H @ theta0
+            P[start : start + len(H)] = H @ self.spec.basis
+        return f0, P
+
+    # --- outputs ------------------------------------------------------------------------------
+
+    def mesher(self, resolution: int = 128) -> NarrowBandMesher:
+        """Return the space's narrow-band mesher at ``resolution`` (made once, its band cached between calls)."""
+        if resolution not in self._meshers:
+            mesher = NarrowBandMesher(self.net, resolution, self.bias)
+            mesher.set_basis(np.column_stack([self.theta0.cpu().numpy(), self.spec.basis]))
+            self._meshers[resolution] = mesher
+        return self._meshers[resolution]
+
+    def mesh(self, c: ArrayLike, resolution: int = 128) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """Return (V, F) of the zero level set of f(.; c), in the normalized frame, by the narrow-band mesher."""
+        return self.mesher(resolution).mesh(self.parameters_of(c))
+
+    def edited_model(self, c: ArrayLike) -> Any:
+        """Return a copy of the model whose head holds theta0 + B c (every other head and the trunk bit-identical)."""
+        theta = self.parameters_of(c)
+        return edited_copy(self.net, self.head, theta - self.theta0.cpu().numpy(), self.bias)  # type: ignore[type-var]
+
+    def checkpoint(self, c: ArrayLike) -> Checkpoint:
+        """Return a checkpoint of the design c, with the space's record appended to its edits."""
+        arr = self.check_coordinates(c)
+        record = {
+            "design_space": {
+                "k": self.k,
+                "c": arr.tolist(),
+                "sampling": self.spec.sampling,
+                "n": self.spec.num_points,
+                "seed": self.spec.seed,
+                "bias": self.bias,
+            },
+            "head": self.head,
+            "target": f"design space coordinates c ({self.k} modes)",
+        }
+        model = self.edited_model(arr)
+        if self.source is None:
+            return Checkpoint(model, edits=[record])
+        s = self.source
+        return Checkpoint(model, s.normalization, list(s.head_names), dict(s.training), "", s.edits + [record])
+
+    def bounds(
+        self, amplitude: float = BOUNDS_AMPLITUDE, resolution: int = BOUNDS_RESOLUTION, halvings: int = 4
+    ) -> NDArray[np.float64]:
+        """Return (k, 2) [low, high] per coordinate: the surface stays in one piece along each axis of c.
+
+        For each mode j and each sign, the search of ``study modes``
+        (:func:`genie_inr.mesh.largest_clean_step`) starts at ``amplitude`` and halves it, up to
+        ``halvings`` times, while the mesh of c = +-a e_j at ``resolution`` has more connected
+        pieces than c = 0's; a side where even the last halving breaks gets 0. The box is checked
+        one axis at a time: a combination of several coordinates near their bounds is not.
+        """
+        if not (np.isfinite(amplitude) and amplitude > 0):
+            raise GenieInputError(f"the bounds' start amplitude must be positive, got {amplitude}")
+        key = (float(amplitude), int(resolution), int(halvings))
+        if key not in self._bounds:
+            mesher = self.mesher(resolution)
+            theta0 = self.theta0.cpu().numpy()
+            V0, F0 = mesher.mesh(theta0)
+            base = connected_pieces(V0, F0)
+            out = np.zeros((self.k, 2))
+            for j in range(self.k):
+                for side, sign in ((1, 1.0), (0, -1.0)):
+                    step = largest_clean_step(
+                        mesher.mesh, theta0, sign * self.spec.basis[:, j], 1.0, amplitude, base, halvings
+                    )
+                    out[j, side] = sign * step.amplitude if step.clean else 0.0
+            self._bounds[key] = out
+        return self._bounds[key].copy()
