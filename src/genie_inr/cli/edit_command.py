@@ -26,6 +26,7 @@ from genie_inr.cli.edit_direct import (
     parse_direct_request,
     run_direct_edit,
 )
+from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.edit import (
     DEFAULT_RIDGE,
@@ -83,6 +84,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     add_direct_options(p, target)
     add_head_option(p, "head to edit")
+    add_point_options(p, target)
     add_sampling_options(p, default_n=100_000)
     p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help="relative ridge (default %(default)g)")
     p.add_argument(
@@ -102,11 +104,15 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     if args.json:
         check_output_path(args.json)
-    given = [args.amplitudes, args.target, args.blend, args.y, args.drag, args.brush]
+    given = [args.amplitudes, args.target, args.blend, args.y, args.drag, args.brush, args.points]
     if sum(g is not None for g in given) != 1:
-        raise GenieInputError("give exactly one target: --amplitudes, --target, --blend, --y, --drag or --brush")
+        raise GenieInputError(
+            "give exactly one target: --amplitudes, --target, --blend, --y, --drag, --brush or --points"
+        )
     check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
+    if args.points:
+        return run_point_edit(args, ckpt, out, t_start)
     model, K = ckpt.model, ckpt.model.num_heads
     coefficients = parse_mode_coefficients(args.amplitudes) if args.amplitudes else None
     for k in coefficients or {}:

@@ -19,7 +19,16 @@ from genie_inr.edit.constraints import (
 )
 from genie_inr.edit.displacement import brush_displacement, drag_displacement, drag_falloff
 from genie_inr.edit.locality import BaseSurface, LocalityDiagnostics, base_surface, nearest_distance
+from genie_inr.edit.point_cloud_edit import POINT_TOLERANCE, SMOOTHNESS, PointEditResult, edit_to_points
 from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS, RidgeSolver
+from genie_inr.edit.robust_weights import (
+    RobustFit,
+    huber_ridge,
+    huber_weights,
+    robust_scale,
+    tukey_weights,
+    weighted_ridge_solve,
+)
 from genie_inr.edit.session import (
     EditDiagnostics,
     EditResult,
@@ -28,15 +37,18 @@ from genie_inr.edit.session import (
     edited_copy,
 )
 from genie_inr.edit.targets import (
+    NORMAL_OFFSET,
     SignedDistanceField,
     blend_parameters,
     blend_target,
     check_raw_target,
     displacement_target,
+    mode_basis,
     mode_parameters,
     mode_target,
     parse_blend,
     parse_mode_coefficients,
+    point_cloud_rows,
     shape_target,
     transported_target,
 )
@@ -44,6 +56,17 @@ from genie_inr.edit.weighted import WeightedRidge, WeightedRidgeCache, check_wei
 
 __all__ = [
     "DEFAULT_KEEP_WEIGHT",
+    "NORMAL_OFFSET",
+    "SMOOTHNESS",
+    "POINT_TOLERANCE",
+    "PointEditResult",
+    "RobustFit",
+    "edit_to_points",
+    "huber_ridge",
+    "huber_weights",
+    "robust_scale",
+    "tukey_weights",
+    "weighted_ridge_solve",
     "DEFAULT_RIDGE",
     "RIDGE_SCALES",
     "SOLVE_METHODS",
@@ -78,12 +101,14 @@ __all__ = [
     "edited_copy",
     "fixed_point_constraints",
     "handle_constraints",
+    "mode_basis",
     "mode_parameters",
     "mode_target",
     "nearest_distance",
     "no_constraints",
     "parse_blend",
     "parse_mode_coefficients",
+    "point_cloud_rows",
     "shape_target",
     "transported_target",
 ]

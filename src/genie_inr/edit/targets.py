@@ -9,7 +9,6 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
   normalized frame minus the head's current SDF;
 - blend (:func:`blend_parameters`, :func:`blend_target`): y = sum_j w_j f_j(x) - f(x), any real
   weights over the model's heads (interpolation, extrapolation);
-- raw (:func:`check_raw_target`): y given directly;
 - displacement: a displacement field u (a drag, a brush of :mod:`genie_inr.deform`) moves the zero
   level set with it; to first order the SDF of the moved shape at x is f(x - u(x)) ~ f(x) - grad f . u,
   so y = -grad f(x) . u(x) (:func:`displacement_target`) needs no target mesh, no mesh distance
@@ -18,7 +17,11 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
   the first order breaks down; :func:`transported_target` carries the SDF along the stroke instead:
   sample j moves to x_j + u_j with its value and gradient, and the new SDF at a sample x is the
   inverse-distance blend of the first-order extrapolations f(x_j) + grad f(x_j) . (x - x_j - u_j)
-  from its k nearest moved samples (a k-d tree, no network pass).
+  from its k nearest moved samples (a k-d tree, no network pass);
+- points (:func:`point_cloud_rows`): a scan the edited surface should pass through: rows at the
+  points with wanted SDF 0 and, with normals, rows at p +- t n with wanted SDF +-t; then
+  y = z - f(X) as for a shape (:func:`shape_target` with the values z);
+- raw (:func:`check_raw_target`): y given directly.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from genie_inr.errors import GenieInputError
-from genie_inr.modes import DeformationModes, check_mode_index
+from genie_inr.modes import DeformationModes, check_mode_count, check_mode_index
 
 #: Neighbours blended by :func:`transported_target`.
 TRANSPORT_NEIGHBOURS = 4
@@ -101,6 +104,16 @@ def mode_parameters(modes: DeformationModes, amplitudes: dict[int, float]) -> ND
     return theta
 
 
+def mode_basis(modes: DeformationModes, k: int) -> NDArray[np.float64]:
+    """Return B (D, k) whose column j is :func:`mode_parameters` of {j: 1}: the first k modes in SDF units.
+
+    B^T G B = N I for the Gram G the modes came from: a coordinate vector c changes the SDF by
+    ||c|| in rms over the samples, and the modes do not interfere.
+    """
+    check_mode_count(k, modes.dim)
+    return np.stack([mode_parameters(modes, {j: 1.0}) for j in range(k)], axis=1)
+
+
 def mode_target(H: NDArray[np.float64], modes: DeformationModes, amplitudes: dict[int, float]) -> NDArray[np.float64]:
     """Return y (N,) = H :func:`mode_parameters` for {k: a_k}; in span by construction."""
     return H @ mode_parameters(modes, amplitudes)
@@ -116,6 +129,42 @@ def shape_target(target: SignedDistanceField | ArrayLike, X: ArrayLike, current:
     values = target.signed_distance(X) if hasattr(target, "signed_distance") else target
     f = np.asarray(current, dtype=np.float64)
     return check_raw_target(np.asarray(values, dtype=np.float64) - f, len(f))
+
+
+#: Offset t of the normal rows of :func:`point_cloud_rows` (normalized units); keep it above the scan's noise.
+NORMAL_OFFSET = 0.05
+
+
+def point_cloud_rows(
+    points: ArrayLike, normals: ArrayLike | None = None, offset: float = NORMAL_OFFSET
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the rows (X (M, 3), z (M,)) of a point-cloud target: the edited SDF should be z at X.
+
+    Each point p_j gives the row f(p_j) = 0; with unit outward normals n_j, also f(p_j + t n_j) = t
+    and f(p_j - t n_j) = -t (t = ``offset``), which fix the side and the slope of the field there.
+    The edit's y is then ``shape_target(z, X, f(X))``: f(X) + h(X)^T dtheta = z, row by row.
+
+    Examples
+    --------
+    >>> X, z = point_cloud_rows([[0.5, 0.0, 0.0]], [[1.0, 0.0, 0.0]], offset=0.1)
+    >>> X[:, 0].tolist(), z.tolist()
+    ([0.5, 0.6, 0.4], [0.0, 0.1, -0.1])
+    """
+    P = np.asarray(points, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3 or len(P) == 0:
+        raise GenieInputError(f"points must have shape (n, 3) with n >= 1, got {P.shape}")
+    if not np.all(np.isfinite(P)):
+        raise GenieInputError(f"points hold {int(np.sum(~np.isfinite(P)))} NaN or Inf values")
+    if normals is None:
+        return P.copy(), np.zeros(len(P))
+    N = np.asarray(normals, dtype=np.float64)
+    if N.shape != P.shape or not np.all(np.isfinite(N)):
+        raise GenieInputError(f"normals must be a finite array shaped like the points {P.shape}, got {N.shape}")
+    if not (np.isfinite(offset) and offset > 0):
+        raise GenieInputError(f"the normal offset must be positive, got {offset}")
+    X = np.concatenate([P, P + offset * N, P - offset * N])
+    z = np.concatenate([np.zeros(len(P)), np.full(len(P), offset), np.full(len(P), -offset)])
+    return X, z
 
 
 def blend_parameters(head_params: NDArray[np.float64], weights: dict[int, float]) -> NDArray[np.float64]:

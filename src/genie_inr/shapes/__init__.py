@@ -10,10 +10,13 @@ from genie_inr.shapes.catalog import (
 from genie_inr.shapes.mesh_io import check_mesh, load_mesh, save_mesh
 from genie_inr.shapes.mesh_sdf import mesh_signed_distance, mesh_unsigned_distance, mesh_winding_number
 from genie_inr.shapes.normalization import NORMALIZED_EXTENT, Normalization
+from genie_inr.shapes.point_cloud import POINT_CLOUD_SUFFIXES, load_point_cloud
 from genie_inr.shapes.primitives import box_sdf, capped_cylinder_sdf, sphere_sdf, torus_sdf
 from genie_inr.shapes.shape import Shape
 
 __all__ = [
+    "POINT_CLOUD_SUFFIXES",
+    "load_point_cloud",
     "NORMALIZED_EXTENT",
     "SHAPE_NAMES",
     "Normalization",

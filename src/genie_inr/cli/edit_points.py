@@ -1,0 +1,102 @@
+"""``genie-inr edit MODEL --points SCAN``: the point-cloud edit's flags and its run (called by ``edit_command``)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
+from genie_inr.cli.edit_sampling import parse_sampling
+from genie_inr.edit import NORMAL_OFFSET, POINT_TOLERANCE, SMOOTHNESS, edit_to_points, edited_copy
+from genie_inr.gram import feature_dim, sampled_gram
+from genie_inr.io import write_json
+from genie_inr.modes import check_mode_count
+from genie_inr.shapes import load_point_cloud
+
+
+def add_point_options(parser: argparse.ArgumentParser, target: argparse._MutuallyExclusiveGroup) -> None:
+    """Add --points to the edit's target group, and the flags only the point-cloud edit reads.
+
+    The scan's frame is the edit's shared ``--frame`` (original by default, or normalized).
+    """
+    target.add_argument(
+        "--points", metavar="SCAN", help="scan to pass the surface through: .ply, .xyz or .npy (n x 3, or n x 6)"
+    )
+    g = parser.add_argument_group("point-cloud edit (--points)")
+    g.add_argument("--normals", action="store_true", help="read per-point normals from the scan and add normal rows")
+    g.add_argument("--robust", action="store_true", help="Huber IRLS weights against outliers")
+    g.add_argument(
+        "--modes-k", type=int, metavar="K", help="edit in the first K Gram modes (default: the whole last layer)"
+    )
+    g.add_argument(
+        "--tolerance",
+        type=float,
+        default=POINT_TOLERANCE,
+        help=f"|f| counted as on the surface (default {POINT_TOLERANCE:g})",
+    )
+    g.add_argument(
+        "--normal-offset", type=float, default=NORMAL_OFFSET, help=f"offset of normal rows (default {NORMAL_OFFSET})"
+    )
+    g.add_argument(
+        "--smoothness",
+        type=float,
+        default=SMOOTHNESS,
+        help=f"weight of the SDF's mean-square change over the --sampling domain (default {SMOOTHNESS:g})",
+    )
+
+
+def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_start: float) -> None:
+    """Run the point-cloud edit of ``ckpt`` (output paths already checked): solve, write the checkpoint and JSON."""
+    if args.modes_k is not None:
+        check_mode_count(args.modes_k, feature_dim(ckpt.model, args.bias))
+    points, normals = load_point_cloud(args.points, args.normals)
+    if args.frame == "original":
+        points = ckpt.normalization.to_normalized(points)  # normals keep their direction under scale + shift
+    distribution = parse_sampling(args)
+    shape = sampling_surface(ckpt, args.head, checkpoint_base_shape(ckpt, args.head, args.base), distribution)
+    gram = sampled_gram(ckpt.model, shape, distribution, args.n, args.seed, args.bias, progress=False)
+    result = edit_to_points(
+        ckpt.model,
+        points,
+        gram,
+        args.head,
+        normals,
+        args.modes_k,
+        args.smoothness,
+        args.robust,
+        args.tolerance,
+        args.normal_offset,
+    )
+    edited = edited_copy(ckpt.model, args.head, result.delta, args.bias)
+    unknowns = "the whole last layer" if args.modes_k is None else f"the first {args.modes_k} modes"
+    record = {
+        "head": args.head,
+        "target": f"points {args.points}" + (" with normals" if args.normals else ""),
+        "unknowns": unknowns,
+        "robust": args.robust,
+        "smoothness": args.smoothness,
+        "sampling": distribution.describe(),
+        "n": args.n,
+        "seed": args.seed,
+        "bias": args.bias,
+        "diagnostics": result.to_dict(),
+    }
+    save_checkpoint(
+        out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
+    )
+    r = result
+    print(
+        f"edited head {args.head} through {r.num_points} points ({r.num_rows} rows) in {unknowns}"
+        + (f", Huber IRLS {r.robust_iterations} iterations" if args.robust else "")
+    )
+    print(
+        f"eta on the rows = {r.eta:.4f}"
+        + (f" (weighted {r.eta_weighted:.4f})" if args.robust else "")
+        + f"; {r.fraction_within:.1%} of the points within |f| <= {r.tolerance:g}"
+        + (f" ({r.fraction_within_inliers:.1%} of the {r.inlier_fraction:.1%} kept as inliers)" if args.robust else "")
+        + f"; rms f at the points {r.rms_at_points:.3g}; rms change over the domain {r.rms_change:.3g}"
+    )
+    print(f"time: {r.seconds:.2f} s solve, {time.perf_counter() - t_start:.2f} s in all\nwrote {out}")
+    if args.json:
+        write_json(args.json, {"output": str(out), **record, "seconds_command": time.perf_counter() - t_start})
