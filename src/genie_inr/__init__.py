@@ -1,13 +1,22 @@
 """genie-inr: edit neural implicit shapes (SIREN, NeRF-style, DeepSDF or your own SDF network) without retraining.
 
 The public API, along the data flow: shapes -> sampling -> model -> training -> checkpoint ->
-features/Gram -> modes -> edit -> mesh -> metrics -> pictures. ``import genie_inr as gi`` is all a
+features/Gram -> modes -> edit -> mesh -> metrics -> pictures -> design space. ``import genie_inr as gi`` is all a
 user needs; the subpackages hold the rest.
 """
 
 __version__ = "0.1.0"
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+from genie_inr.design import (
+    DesignSpace,
+    LevelSetIntegrals,
+    LinearConstraint,
+    PointDistances,
+    load_design_space,
+    optimize,
+    save_design_space,
+)
 from genie_inr.edit import (
     ConstrainedEditor,
     Drag,
@@ -18,9 +27,11 @@ from genie_inr.edit import (
     blend_target,
     check_raw_target,
     displacement_target,
+    edit_to_points,
     edited_copy,
     mode_parameters,
     mode_target,
+    point_cloud_rows,
     shape_target,
 )
 from genie_inr.errors import GenieInputError
@@ -53,7 +64,15 @@ from genie_inr.sampling import (
     sample_points,
     sample_points_with_sdf,
 )
-from genie_inr.shapes import Normalization, Shape, load_mesh, make_shape, mesh_signed_distance, save_mesh
+from genie_inr.shapes import (
+    Normalization,
+    Shape,
+    load_mesh,
+    load_point_cloud,
+    make_shape,
+    mesh_signed_distance,
+    save_mesh,
+)
 from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config, resolve_fit_config
 
 __all__ = [
@@ -64,6 +83,7 @@ __all__ = [
     "DeepSDF",
     "DeepSDFConfig",
     "DeformationModes",
+    "DesignSpace",
     "EditDiagnostics",
     "EditResult",
     "EditSession",
@@ -72,8 +92,11 @@ __all__ = [
     "FitResult",
     "GenieInputError",
     "GramOperator",
+    "LevelSetIntegrals",
+    "LinearConstraint",
     "Mixture",
     "Normalization",
+    "PointDistances",
     "ReluPE",
     "ReluPEConfig",
     "Shape",
@@ -91,6 +114,7 @@ __all__ = [
     "compare_meshes",
     "deformation_modes",
     "displacement_target",
+    "edit_to_points",
     "edited_copy",
     "evaluate_sdf",
     "extract_mesh",
@@ -101,12 +125,16 @@ __all__ = [
     "head_parameters",
     "last_layer",
     "load_checkpoint",
+    "load_design_space",
     "load_mesh",
+    "load_point_cloud",
     "make_shape",
     "mesh_signed_distance",
     "mode_parameters",
     "mode_target",
+    "optimize",
     "parse_distribution",
+    "point_cloud_rows",
     "preset_config",
     "render_meshes",
     "resolve_fit_config",
@@ -114,6 +142,7 @@ __all__ = [
     "sample_points_with_sdf",
     "sampled_gram",
     "save_checkpoint",
+    "save_design_space",
     "save_mesh",
     "shape_target",
     "surface_distances",

@@ -13,8 +13,16 @@ from genie_inr.mesh.grid_features import GridFeatures, grid_features
 from genie_inr.mesh.mesh_measures import enclosed_volume, vertex_areas
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
+from genie_inr.mesh.pieces import CleanStep, connected_pieces, largest_clean_step
+from genie_inr.mesh.validity import MeshValidity, count_self_intersections, mesh_validity
 
 __all__ = [
+    "MeshValidity",
+    "count_self_intersections",
+    "mesh_validity",
+    "CleanStep",
+    "connected_pieces",
+    "largest_clean_step",
     "DEFAULT_MEMORY_BUDGET",
     "GRID_HIGH",
     "GRID_LOW",
