@@ -109,10 +109,10 @@ def main() -> None:
             "base_to_deformed": cd(ckpt.model, Vd, Fd),
         }
         for name, extra in (
-            ("plain", []),
-            ("robust", ["--robust"]),
-            ("plain_modes20", ["--modes-k", "20"]),
-            ("robust_modes20", ["--robust", "--modes-k", "20"]),
+            ("plain", ["--model-normals"]),
+            ("robust", ["--model-normals", "--robust"]),
+            ("plain_no_normal_rows", []),
+            ("robust_no_normal_rows", ["--robust"]),
         ):
             model, rec = point_edit(tmp, scan, name, extra)
             out[name] = {**cd(model.model, Vd, Fd), **rec["diagnostics"], "seconds_wall": rec["seconds_wall"]}

@@ -50,7 +50,7 @@ fit = gi.optimize(
     space,
     lambda c: (
         torch.nn.functional.huber_loss(distances.signed_distance(c), torch.zeros(len(scan)).double(), delta=0.02)
-        + 1e-4 * (c**2).sum()
+        + 1e-2 * (c**2).sum()
     ),
     bounds=None,
 )

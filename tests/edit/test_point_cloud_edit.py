@@ -47,19 +47,19 @@ def test_mode_basis_is_in_sdf_units(in_span):
 
 def test_points_in_span_are_recovered_exactly_in_the_basis(closed_form_model, in_span):
     gram, B, c_true, target, P = in_span
-    r = edit_to_points(closed_form_model, P, gram, HEAD, model_normals=False, k=6, smoothness=0.0, tolerance=1e-5)
+    r = edit_to_points(closed_form_model, P, gram, HEAD, k=6, smoothness=0.0, tolerance=1e-5)
     assert r.coordinates == pytest.approx(c_true, abs=1e-4)
     assert r.rms_change == pytest.approx(np.linalg.norm(c_true), rel=1e-3)
     assert r.fraction_within == 1.0 and r.eta == pytest.approx(1.0, abs=1e-6)
     assert r.num_points == r.num_rows == len(P)
     # The model's own normal rows are consistent with the target to first order only.
-    r = edit_to_points(closed_form_model, P, gram, HEAD, k=6, smoothness=0.0)
+    r = edit_to_points(closed_form_model, P, gram, HEAD, model_normals=True, k=6, smoothness=0.0)
     assert r.num_rows == 3 * len(P) and r.coordinates == pytest.approx(c_true, abs=2e-3)
 
 
 def test_whole_last_layer_puts_the_surface_through_the_points(closed_form_model, in_span):
     gram, _, _, target, P = in_span
-    r = edit_to_points(closed_form_model, P, gram, HEAD, model_normals=False, smoothness=1e-6, tolerance=1e-4)
+    r = edit_to_points(closed_form_model, P, gram, HEAD, smoothness=1e-6, tolerance=1e-4)
     assert r.coordinates is None and r.fraction_within == 1.0
     f = feature_matrix(edited_copy(closed_form_model, HEAD, r.delta), P) @ head_parameters(
         edited_copy(closed_form_model, HEAD, r.delta), HEAD
@@ -80,8 +80,8 @@ def test_robust_weights_reject_outliers(closed_form_model, in_span):
     gram, B, c_true, _, P = in_span
     outliers = np.random.default_rng(4).uniform(-1, 1, size=(len(P) // 20, 3))
     scan = np.concatenate([P, outliers])
-    plain = edit_to_points(closed_form_model, scan, gram, HEAD, model_normals=False, k=6, smoothness=0.0)
-    robust = edit_to_points(closed_form_model, scan, gram, HEAD, model_normals=False, k=6, smoothness=0.0, robust=True)
+    plain = edit_to_points(closed_form_model, scan, gram, HEAD, k=6, smoothness=0.0)
+    robust = edit_to_points(closed_form_model, scan, gram, HEAD, k=6, smoothness=0.0, robust=True)
     plain_error = np.linalg.norm(plain.coordinates - c_true)
     robust_error = np.linalg.norm(robust.coordinates - c_true)
     assert robust_error < plain_error / 10

@@ -25,7 +25,12 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
     )
     g = parser.add_argument_group("point-cloud edit (--points)")
     g.add_argument("--normals", action="store_true", help="read per-point normals from the scan and add normal rows")
-    g.add_argument("--robust", action="store_true", help="Huber IRLS weights against outliers")
+    g.add_argument(
+        "--model-normals",
+        action="store_true",
+        help="without --normals, add normal rows along the model's own gradient (for noisy scans)",
+    )
+    g.add_argument("--robust", action="store_true", help="IRLS weights against outliers (Huber, then Tukey)")
     g.add_argument(
         "--modes-k", type=int, metavar="K", help="edit in the first K Gram modes (default: the whole last layer)"
     )
@@ -60,13 +65,14 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         ckpt.model,
         points,
         gram,
-        args.head,
-        normals,
-        args.modes_k,
-        args.smoothness,
-        args.robust,
-        args.tolerance,
-        args.normal_offset,
+        head=args.head,
+        normals=normals,
+        model_normals=args.model_normals,
+        k=args.modes_k,
+        smoothness=args.smoothness,
+        robust=args.robust,
+        tolerance=args.tolerance,
+        offset=args.normal_offset,
     )
     edited = edited_copy(ckpt.model, args.head, result.delta, args.bias)
     unknowns = "the whole last layer" if args.modes_k is None else f"the first {args.modes_k} modes"
@@ -75,6 +81,7 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         "target": f"points {args.points}" + (" with normals" if args.normals else ""),
         "unknowns": unknowns,
         "robust": args.robust,
+        "normal_rows": "scan" if args.normals else ("model" if args.model_normals else "none"),
         "smoothness": args.smoothness,
         "sampling": distribution.describe(),
         "n": args.n,

@@ -1,9 +1,11 @@
 """Signed distances at fixed points, and the one-sided distance from a point set to the surface, as functions of c.
 
-At a point q the design's field is f(q; c) = f0(q) + P(q) c (linear in c). Its first-order signed
-distance to the zero level set is d(q; c) = f(q; c) / |grad f0(q)|: exact for an exact SDF at
-c = 0, and the normal motion of the surface to first order in c. |grad f0| comes from autograd
-through the network once, when the points are given.
+At a point q the design's field is f(q; c) = f0(q) + P(q) c and its gradient
+grad f(q; c) = grad f0(q) + J(q) c, both linear in c (J (3, k) holds the gradients of the k basis
+fields). The first-order signed distance to the design's zero level set is
+d(q; c) = f(q; c) / |grad f(q; c)|: exact for an exact SDF, and unchanged when the field is scaled,
+so an objective built on it cannot be met by flattening the field. f0, P, grad f0 and J come from
+one forward and k + 1 backward passes through the network when the points are given.
 """
 
 from __future__ import annotations
@@ -14,7 +16,9 @@ from numpy.typing import ArrayLike
 
 from genie_inr.design.space import DesignSpace
 from genie_inr.errors import GenieInputError
-from genie_inr.model import sdf_and_gradient
+
+#: Points per autograd pass.
+GRADIENT_CHUNK = 8192
 
 
 class PointDistances:
@@ -40,17 +44,36 @@ class PointDistances:
         f0, P = space.field_basis(points)
         self.f0 = torch.from_numpy(f0)
         self.P = torch.from_numpy(P)
-        _, g = sdf_and_gradient(space.net, points, space.head)
-        self.gradient_norm = torch.clamp(torch.from_numpy(np.linalg.norm(g, axis=1)), min=1e-6)
+        columns = torch.cat([space.theta0[:, None], space.B], dim=1)  # (D, k + 1): f0 and the basis fields
+        grads = []
+        for start in range(0, len(points), GRADIENT_CHUNK):
+            x = torch.from_numpy(points[start : start + GRADIENT_CHUNK]).float().requires_grad_(True)
+            h = space.net.features(x).double()
+            if space.bias:
+                h = torch.cat([h, torch.ones(len(h), 1, dtype=h.dtype)], dim=1)
+            fields = h @ columns
+            chunk = [torch.autograd.grad(fields[:, j].sum(), x, retain_graph=True)[0] for j in range(fields.shape[1])]
+            grads.append(torch.stack(chunk, dim=2).double())  # (m, 3, k + 1)
+        G = torch.cat(grads)
+        self.gradient0 = G[:, :, 0].detach()
+        self.J = G[:, :, 1:].detach()
 
     def field(self, c: torch.Tensor) -> torch.Tensor:
         """Return f(Q; c): (n,) for c (k,), (m, n) for c (m, k)."""
         c = c.to(torch.float64)
         return self.f0 + (c @ self.P.T if c.ndim == 2 else self.P @ c)
 
+    def gradient(self, c: torch.Tensor) -> torch.Tensor:
+        """Return grad_x f(Q; c): (n, 3) for c (k,), (m, n, 3) for c (m, k)."""
+        c = c.to(torch.float64)
+        if c.ndim == 2:
+            return self.gradient0 + torch.einsum("naj,mj->mna", self.J, c)
+        return self.gradient0 + self.J @ c
+
     def signed_distance(self, c: torch.Tensor) -> torch.Tensor:
-        """Return d(Q; c) = f(Q; c) / |grad f0(Q)| (negative inside), (n,) or (m, n)."""
-        return self.field(c) / self.gradient_norm
+        """Return d(Q; c) = f(Q; c) / |grad f(Q; c)| (negative inside), (n,) or (m, n)."""
+        norm = torch.sqrt((self.gradient(c) ** 2).sum(-1) + 1e-12)
+        return self.field(c) / norm
 
     def one_sided_distance(self, c: torch.Tensor) -> torch.Tensor:
         """Return mean_j |d(q_j; c)|: how far the point set lies from the surface (scalar or (m,))."""

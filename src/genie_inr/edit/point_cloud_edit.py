@@ -75,7 +75,7 @@ def edit_to_points(
     gram: GramOperator,
     head: int = 0,
     normals: ArrayLike | None = None,
-    model_normals: bool = True,
+    model_normals: bool = False,
     k: int | None = None,
     smoothness: float = SMOOTHNESS,
     robust: bool = False,
@@ -99,7 +99,8 @@ def edit_to_points(
     model : the editable model; points (and normals) in its normalized frame.
     gram : the Gram G = H^T H over the domain's samples (its bias choice is the edit's).
     normals, model_normals : the scan's unit outward normals (n, 3); without them, normal rows
-        along the model's gradient (``model_normals=True``) or none.
+        along the model's gradient (``model_normals=True``; measured to help on noisy scans and to
+        cost accuracy on clean ones) or none (the default).
     k : None (edit every entry of [w; b]) or the number of modes to edit in.
     smoothness : the weight of the field's mean-square change (see :data:`SMOOTHNESS`).
     robust : Huber IRLS weights against outliers.
