@@ -73,7 +73,7 @@ def main() -> None:
     if "span" not in skip:
         target_path = tmp / "target.safetensors"
         modes = "0=0.01,3=-0.008,7=0.006"
-        assert cli(["edit", str(bundled_bunny_checkpoint()), "--modes", modes, "-o", str(target_path)]) == 0
+        assert cli(["edit", str(bundled_bunny_checkpoint()), "--amplitudes", modes, "-o", str(target_path)]) == 0
         target = gi.load_checkpoint(target_path).model
         Vt, Ft = extract_mesh(target, R)
         P, N = surface_points_with_normals(Vt, Ft, 20_000, 1)
@@ -83,7 +83,7 @@ def main() -> None:
         for name, extra in (
             ("last_layer", []),
             ("last_layer_normals", ["--normals"]),
-            ("modes20", ["--modes-k", "20"]),
+            ("modes20", ["--num-modes", "20"]),
         ):
             model, rec = point_edit(tmp, scan, name, extra)
             span[name] = {**cd(model.model, Vt, Ft), **rec["diagnostics"], "seconds_wall": rec["seconds_wall"]}

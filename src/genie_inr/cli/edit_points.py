@@ -32,7 +32,7 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
     )
     g.add_argument("--robust", action="store_true", help="IRLS weights against outliers (Huber, then Tukey)")
     g.add_argument(
-        "--modes-k", type=int, metavar="K", help="edit in the first K Gram modes (default: the whole last layer)"
+        "--num-modes", type=int, metavar="K", help="edit in the first K Gram modes (default: the whole last layer)"
     )
     g.add_argument(
         "--tolerance",
@@ -53,8 +53,8 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
 
 def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_start: float) -> None:
     """Run the point-cloud edit of ``ckpt`` (output paths already checked): solve, write the checkpoint and JSON."""
-    if args.modes_k is not None:
-        check_mode_count(args.modes_k, feature_dim(ckpt.model, args.bias))
+    if args.num_modes is not None:
+        check_mode_count(args.num_modes, feature_dim(ckpt.model, args.bias))
     points, normals = load_point_cloud(args.points, args.normals)
     if args.frame == "original":
         points = ckpt.normalization.to_normalized(points)  # normals keep their direction under scale + shift
@@ -68,14 +68,14 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         head=args.head,
         normals=normals,
         model_normals=args.model_normals,
-        k=args.modes_k,
+        k=args.num_modes,
         smoothness=args.smoothness,
         robust=args.robust,
         tolerance=args.tolerance,
         offset=args.normal_offset,
     )
     edited = edited_copy(ckpt.model, args.head, result.delta, args.bias)
-    unknowns = "the whole last layer" if args.modes_k is None else f"the first {args.modes_k} modes"
+    unknowns = "the whole last layer" if args.num_modes is None else f"the first {args.num_modes} modes"
     record = {
         "head": args.head,
         "target": f"points {args.points}" + (" with normals" if args.normals else ""),

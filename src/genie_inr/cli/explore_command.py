@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import load_checkpoint_head, resolution
-from genie_inr.demo import model_path
+from genie_inr.checkpoint import model_path
+from genie_inr.cli.arguments import (
+    add_head_option,
+    add_out_folder_option,
+    add_renamed_option,
+    add_seed_option,
+    load_checkpoint_head,
+    resolution,
+)
 from genie_inr.design import DesignSpace, load_design_space
 from genie_inr.gram import feature_dim
 from genie_inr.modes import check_mode_count
@@ -25,25 +32,27 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
     p.add_argument("--space", metavar="SPACE.safetensors", help="a stored design space (default: compute one)")
-    p.add_argument("--k", type=int, default=10, help="number of modes (default 10)")
+    add_renamed_option(
+        p, ["--num-modes"], ["--k"], type=int, default=10, metavar="K", help="number of modes (default %(default)s)"
+    )
     p.add_argument("--samples", type=int, default=16, help="random designs (default 16)")
     p.add_argument("--sigma", type=float, default=0.01, help="standard deviation of each c_j, SDF units (default 0.01)")
-    p.add_argument("--head", type=int, default=0, help="head (default 0)")
+    add_head_option(p, "head whose design space it is")
     p.add_argument("--n", type=int, default=100_000, help="volumetric Gram samples (default 100000)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the Gram and of the designs (default 0)")
+    add_seed_option(p, "seed of the Gram and of the designs")
     p.add_argument("--resolution", type=resolution, default=64, help="mesh resolution (default 64)")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
-    p.add_argument("--out", default="explore", metavar="DIR", help="output folder (default explore)")
+    add_out_folder_option(p, "explore")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     ckpt = load_checkpoint_head(str(model_path(args.model)), args.head)
-    check_mode_count(args.k, feature_dim(ckpt.model))
+    check_mode_count(args.num_modes, feature_dim(ckpt.model))
     if args.space:
         space = load_design_space(args.space, ckpt, args.head)
     else:
-        space = DesignSpace(ckpt, args.head, args.k, "volumetric", args.n, args.seed)
+        space = DesignSpace(ckpt, args.head, args.num_modes, "volumetric", args.n, args.seed)
     out = prepare_output_folder(args.out)
     r = explore_design_space(space, out, args.samples, args.sigma, args.seed, args.resolution, up=args.up)
     print(f"{r.valid} of {r.samples} designs valid (one piece, closed, no self-intersection) in {r.seconds:.1f} s")

@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
-from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.checkpoint import checkpoint_base_shape, model_path, sampling_surface
+from genie_inr.cli.arguments import add_head_option, add_json_option, add_renamed_option, load_checkpoint_head
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.demo import model_path
 from genie_inr.design import DesignSpace, save_design_space
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim
@@ -27,8 +26,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         ),
     )
     p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    p.add_argument("--k", type=int, default=20, help="number of modes (default 20)")
-    p.add_argument("--head", type=int, default=0, help="head (default 0)")
+    add_renamed_option(
+        p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="number of modes (default %(default)s)"
+    )
+    add_head_option(p, "head whose design space it is")
     add_sampling_options(p, default_n=100_000)
     p.add_argument("--bounds", action="store_true", help="also find and print the one-piece range of each c_j")
     p.add_argument("-o", "--output", required=True, metavar="SPACE.safetensors", help="file to write")
@@ -43,23 +44,24 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
     ckpt = load_checkpoint_head(str(model_path(args.model)), args.head)
-    check_mode_count(args.k, feature_dim(ckpt.model, args.bias))
+    check_mode_count(args.num_modes, feature_dim(ckpt.model, args.bias))
     distribution = parse_sampling(args)
     shape = sampling_surface(ckpt, args.head, checkpoint_base_shape(ckpt, args.head, args.base), distribution)
     t0 = time.perf_counter()
-    space = DesignSpace(ckpt, args.head, args.k, distribution, args.n, args.seed, args.bias, shape)
+    space = DesignSpace(ckpt, args.head, args.num_modes, distribution, args.n, args.seed, args.bias, shape)
     seconds = time.perf_counter() - t0
     bounds = space.bounds() if args.bounds else None
     save_design_space(out, space)
     lam = space.eigenvalues
     print(
-        f"design space of head {args.head}: k = {args.k} of D = {len(lam)} modes, Gram over N = {args.n} points of "
+        f"design space of head {args.head}: k = {args.num_modes} of D = {len(lam)} modes, Gram over N = {args.n} "
+        f"points of "
         f"{distribution.describe()} in {seconds:.2f} s"
     )
     print(
-        f"top-{args.k} modes hold {space.spectrum_fraction:.4f} of the Gram's trace and "
-        f"{space.explained_fraction:.4f} of the head's weights; lambda_1 / lambda_{args.k} = "
-        f"{lam[0] / lam[args.k - 1]:.3g}"
+        f"top-{args.num_modes} modes hold {space.spectrum_fraction:.4f} of the Gram's trace and "
+        f"{space.explained_fraction:.4f} of the head's weights; lambda_1 / lambda_{args.num_modes} = "
+        f"{lam[0] / lam[args.num_modes - 1]:.3g}"
     )
     if bounds is not None:
         for j, (lo, hi) in enumerate(bounds):
@@ -72,7 +74,7 @@ def run(args: argparse.Namespace) -> None:
                 "output": str(out),
                 "model": args.model,
                 "head": args.head,
-                "k": args.k,
+                "k": args.num_modes,
                 "sampling": distribution.describe(),
                 "n": args.n,
                 "seed": args.seed,
