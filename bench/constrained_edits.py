@@ -21,7 +21,15 @@ Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study
   at t = k/6, exactly the sequence's stroke; ear lift: the bend from the lowered pose by +30 k/4
   degrees, its ball weights evaluated at the lowered points, where the sequence evaluates them at
   the scan's);
-- brush (transported): the same stroke, with the SDF carried along it (``order="transported"``).
+- brush (transported): the same stroke, with the SDF carried along it (``order="transported"``);
+- brush (pullback): the same stroke, y = f(phi^-1(x)) - f(x) with phi(x) = x + u(x) inverted by fixed-point
+  iteration and one forward pass of head 0 at the pulled-back points (``order="pullback"``); the inverse
+  map's convergence (largest residual, samples without an inverse) is recorded;
+- ear lift only, brush (pullback, exact stroke): the sequence's own strokes, which the single bend above only
+  approximates: head 0 is the scan lowered by the bend phi (-30 degrees), target k is the scan bent by psi_k
+  (-30 (1 - k/4) degrees), so the map from head 0 to the target is psi_k o phi^-1 and its pullback is
+  y = f_0(phi(psi_k^-1(x))) - f_0(x): :func:`pullback_target` with u = psi_k's stroke and f = f_0 o phi
+  (min_move 0, since phi moves points that psi_k barely moves).
 
 CD/HD (point-to-surface, 100,000 samples, normalized frame) of each 128^3 mesh to the target mesh,
 and the time of each route per edit (target construction plus solve), with the one-off gradient pass
@@ -36,6 +44,7 @@ import os
 import platform
 import statistics
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import igl
@@ -44,7 +53,7 @@ import torch
 
 from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.deform import Deformation
-from genie_inr.edit import TARGET_ORDERS, ConstrainedEditor, Drag, EditSession
+from genie_inr.edit import TARGET_ORDERS, ConstrainedEditor, Drag, EditSession, brush_displacement, pullback_target
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
@@ -179,17 +188,22 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
             y_mesh = target.signed_distance(X) - f0
             mesh_result = session.solve(y_mesh, head=0)
             seconds_mesh = time.perf_counter() - t
-            routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta)]
+            routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta, None)]
             for order in TARGET_ORDERS:
                 t = time.perf_counter()
                 brush_result = editor.brush(brush, order=order)
                 seconds = time.perf_counter() - t
-                routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta))
+                inverse = brush_result.to_dict()["inverse"]
+                routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta, inverse))
+            if m.name == "ear lift":
+                routes.append(exact_lift_pullback(editor, f0, step))
             record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
-            for route, delta, seconds, eta in routes:
+            for route, delta, seconds, eta, inverse in routes:
                 V, F = mesher.mesh(theta + delta)
                 d = surface_distances(target.V, target.F, V, F, n=metric_samples, seed=0)
                 record[route] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff, "seconds": seconds, "eta": eta}
+                if inverse is not None:
+                    record[route]["inverse"] = inverse
             record["seconds_gradients_once"] = editor.seconds_gradients
             rows.append(record)
             line = " | ".join(
@@ -199,6 +213,25 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
             )
             print(f"{target.name:20s} {line} (+ {editor.seconds_gradients:.2f} s gradients once)", flush=True)
     return rows
+
+
+def exact_lift_pullback(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> tuple:
+    """Return the route record of the ear lift's exact pullback: f_0(phi(psi^-1(x))) - f_0(x), solved, timed."""
+    t = time.perf_counter()
+    to_target = replace(EAR_LIFT, angle_degrees=EAR_LIFT.angle_degrees * (1 - step / 4))  # scan -> target
+
+    def lowered_head(P: np.ndarray) -> np.ndarray:
+        return editor.head_sdf(EAR_LIFT.deformed_vertices(P, 1.0))  # f_0 o phi: phi takes the scan to head 0
+
+    target = pullback_target(
+        editor.session.X, f0, lambda P: brush_displacement(to_target, P), lowered_head, min_move=0.0
+    )
+    weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
+    result = editor.solve(target.y, weights)
+    seconds = time.perf_counter() - t
+    inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
+    inverse["max_residual_converged"] = target.inverse.max_residual
+    return ("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse)
 
 
 def main() -> None:

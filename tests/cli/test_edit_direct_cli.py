@@ -72,6 +72,11 @@ def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
     argv += ["--brush-target", "transported"]
     assert main(argv) == 0
     assert json.loads(report.read_text())["brush_target"] == "transported"
+    argv[-1] = "pullback"
+    assert main(argv) == 0
+    record = json.loads(report.read_text())
+    assert record["brush_target"] == "pullback" and record["inverse"]["unconverged_samples"] == 0
+    assert record["inverse"]["max_residual_converged"] <= record["inverse"]["tolerance"]
 
 
 def test_fixed_points_file(sphere_model, tmp_path):

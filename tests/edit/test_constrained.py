@@ -21,8 +21,11 @@ from genie_inr.edit import (
     drag_displacement,
     drag_falloff,
     edited_copy,
+    inverse_points,
+    pullback_target,
     transported_target,
 )
+from genie_inr.edit.targets import PULLBACK_MIN_MOVE
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import enclosed_volume, extract_mesh
 from genie_inr.model import LastLayerModel, evaluate_sdf
@@ -320,3 +323,93 @@ def test_leakage_warning_says_the_span_cannot_localize():
     loud = LocalityDiagnostics(far_max_normal_motion=0.02, far_mean_normal_motion=0.006, largest_move=0.05, **numbers)
     assert quiet.warnings() == []
     assert "moves by 0.006 on average (12% of the largest move" in loud.warnings()[0]
+
+
+def _sphere_sdf(P):
+    return np.linalg.norm(P, axis=1) - RADIUS
+
+
+def test_pullback_of_a_uniform_translation_is_the_translated_sdf():
+    X = np.random.default_rng(9).uniform(-1, 1, size=(3000, 3))
+    d = np.array([0.3, -0.1, 0.2])  # 60% of the radius: no first order would do
+    target = pullback_target(X, _sphere_sdf(X), lambda P: np.broadcast_to(d, P.shape).copy(), _sphere_sdf)
+    np.testing.assert_allclose(target.inverse.points, X - d, rtol=0, atol=1e-15)  # one fixed-point step
+    np.testing.assert_allclose(target.y, _sphere_sdf(X - d) - _sphere_sdf(X), rtol=0, atol=1e-12)
+    assert target.inverse.unconverged == 0 and target.evaluated == len(X)
+
+
+def test_pullback_of_a_small_linear_field_matches_the_linear_target_to_second_order():
+    X = np.random.default_rng(10).uniform(-1, 1, size=(3000, 3))
+    X = X[np.linalg.norm(X, axis=1) > 0.2]  # away from the kink of |x| at 0
+    A = np.array([[0.2, -0.5, 0.1], [0.4, 0.1, -0.3], [0.0, 0.3, 0.2]])
+    gradients = X / np.linalg.norm(X, axis=1, keepdims=True)
+    gaps = []
+    for eps in (1e-2, 5e-3):
+        u = lambda P, e=eps: e * P @ A.T  # noqa: E731
+        y = pullback_target(X, _sphere_sdf(X), u, _sphere_sdf, tolerance=1e-14, min_move=0.0).y
+        gaps.append(np.max(np.abs(y - displacement_target(gradients, u(X)))))
+    assert gaps[0] < 20 * 1e-2**2  # O(eps^2), with the constant of |A|^2 |x| / r
+    assert gaps[1] / gaps[0] == pytest.approx(0.25, abs=0.03)  # halving eps quarters the gap: second order
+
+
+def test_inverse_map_of_a_smooth_kelvinlet_converges_to_1e_10():
+    X = np.random.default_rng(11).uniform(-1, 1, size=(4000, 3))
+    grab = Deformation("grab", center=(0.2, 0.1, 0.0), radius=0.4, move=(0.15, 0.0, 0.1))  # |grad u| < 1
+
+    def stroke(P):
+        return brush_displacement(grab, P)
+
+    inverse = inverse_points(X, stroke, tolerance=1e-10)
+    residual = np.linalg.norm(inverse.points + stroke(inverse.points) - X, axis=1)
+    assert inverse.unconverged == 0 and inverse.newton_points == 0
+    assert residual.max() <= 1e-10 and inverse.max_residual == pytest.approx(residual.max(), abs=1e-15)
+    assert np.max(np.linalg.norm(inverse.points - X, axis=1)) > 0.1  # the stroke does move the points
+
+
+def test_a_folding_stroke_is_reported_and_its_samples_left_out(radial):
+    _, editor = radial
+    grab = Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.0, 0.8))  # 4 radii: it folds
+    result = editor.brush(grab, order="pullback")
+    inverse = result.inverse
+    assert inverse is not None and inverse.unconverged > 0
+    bad = ~inverse.converged
+    stroke = brush_displacement(grab, inverse.points[bad])
+    assert np.all(np.linalg.norm(inverse.points[bad] + stroke - editor.session.X[bad], axis=1) > inverse.tolerance)
+    assert any("no inverse found" in w for w in result.warnings())
+    assert result.to_dict()["inverse"]["unconverged_samples"] == inverse.unconverged
+
+
+def test_pullback_brush_on_the_sphere_is_the_pulled_back_network(radial):
+    model, editor = radial
+    scale = Deformation("scale", center=(0.0, 0.0, 0.0), radius=0.6, factor=1.3)  # radial: spheres stay spheres
+    result = editor.brush(scale, order="pullback")
+    inverse = result.inverse
+    assert inverse is not None and inverse.unconverged == 0 and inverse.max_residual <= inverse.tolerance
+    y = editor.brush_target(scale, order="pullback")
+    X = editor.session.X
+    moved = np.linalg.norm(inverse.points - X, axis=1) > 1e-3
+    np.testing.assert_allclose(y[moved], _sphere_sdf(inverse.points[moved]) - _sphere_sdf(X[moved]), atol=1e-6)
+    np.testing.assert_array_equal(y[~moved], 0.0)
+    with pytest.raises(GenieInputError, match="function of points"):
+        editor.brush(scale, np.ones(len(X)), order="pullback")
+    with pytest.raises(GenieInputError, match="unknown target order 'cubic'"):
+        editor.brush_target(scale, order="cubic")
+
+
+def test_a_region_given_as_a_function_is_the_region_at_the_samples(radial):
+    _, editor = radial
+    grab = Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.0, 0.05))
+
+    def region(P):
+        return np.clip(1.0 - np.abs(P[:, 2]), 0.0, 1.0)
+
+    at_samples = editor.brush_target(grab, region(editor.session.X))
+    np.testing.assert_array_equal(editor.brush_target(grab, region), at_samples)
+    pulled = editor.brush_target(grab, region, order="pullback")
+    X = editor.session.X
+    z = inverse_points(X, lambda P: brush_displacement(grab, P, region(P))).points  # the region moves with z
+    evaluated = np.linalg.norm(z - X, axis=1) > PULLBACK_MIN_MOVE
+    np.testing.assert_allclose(pulled[evaluated], _sphere_sdf(z[evaluated]) - _sphere_sdf(X[evaluated]), atol=1e-6)
+    np.testing.assert_array_equal(pulled[~evaluated], 0.0)
+    # |grad f| = 1 and |u(x) - u(z)| <= |grad u| |x - z| with |grad u| < 0.3 here: y is small where skipped
+    assert np.max(np.abs(at_samples[~evaluated])) <= 1.3 * PULLBACK_MIN_MOVE

@@ -19,6 +19,7 @@ from genie_inr.edit import (
     ConstrainedEditResult,
     Drag,
     EditSession,
+    RegionWeights,
     domain_points,
 )
 from genie_inr.errors import GenieInputError
@@ -76,7 +77,8 @@ def add_direct_options(parser: argparse.ArgumentParser, target: argparse._Mutual
         "--brush-target",
         choices=TARGET_ORDERS,
         default="linear",
-        help="brush: y = -grad f . u (linear, default) or the SDF carried along the stroke (transported)",
+        help="brush: y = -grad f . u (linear, default), the SDF carried along the stroke (transported), or the SDF "
+        "pulled back through the stroke, f(phi^-1(x)) - f(x) (pullback: exact for large strokes, one forward pass)",
     )
     parser.add_argument(
         "--frame", choices=FRAMES, default="original", help="frame of every coordinate and length (default original)"
@@ -198,9 +200,15 @@ def run_direct_edit(
     else:
         deformation = request.deformation
         assert deformation is not None
-        weights = None
-        if request.selected_anchors is not None:
-            weights = anchor_weights(session.X, request.selected_anchors, request.selection_falloff)
+        weights: RegionWeights | None = None
+        if request.selected_anchors is not None:  # a function of points: the pullback needs the stroke off the samples
+            anchors, falloff = request.selected_anchors, request.selection_falloff
+
+            def in_selection(P: NDArray[np.float64]) -> NDArray[np.float64]:
+                return anchor_weights(P, anchors, falloff)
+
+            weights = in_selection
+
         far = request.far_distance or request.keep_beyond or FAR_RADII * deformation.radius
         result = editor.brush(
             deformation,
@@ -214,6 +222,7 @@ def run_direct_edit(
         )
         record["brush"] = deformation.to_dict()
         record["brush_target"] = args.brush_target
+        record["inverse"] = result.to_dict()["inverse"]
         described = f"{deformation.brush} brush (displacement-field target)"
     record.update(
         keep_beyond=request.keep_beyond,
@@ -249,6 +258,12 @@ def locality_lines(result: ConstrainedEditResult) -> list[str]:
     if L.constraint_names:
         worst = max(abs(r) for r in L.constraint_residuals)
         lines.append(f"{len(L.constraint_names)} exact constraints, largest residual {worst:.2e}")
+    inverse = result.inverse
+    if inverse is not None:
+        lines.append(
+            f"pullback: inverse map |z + u(z) - x| <= {inverse.max_residual:.1e} at "
+            f"{len(inverse.residual) - inverse.unconverged} samples, none found at {inverse.unconverged}"
+        )
     return lines
 
 

@@ -6,6 +6,7 @@ from genie_inr.edit.constrained_editor import (
     ConstrainedEditor,
     ConstrainedEditResult,
     Drag,
+    RegionWeights,
 )
 from genie_inr.edit.constraints import (
     LinearConstraints,
@@ -17,7 +18,13 @@ from genie_inr.edit.constraints import (
     handle_constraints,
     no_constraints,
 )
-from genie_inr.edit.displacement import brush_displacement, drag_displacement, drag_falloff
+from genie_inr.edit.displacement import (
+    InversePoints,
+    brush_displacement,
+    drag_displacement,
+    drag_falloff,
+    inverse_points,
+)
 from genie_inr.edit.locality import BaseSurface, LocalityDiagnostics, base_surface, nearest_distance
 from genie_inr.edit.point_cloud_edit import POINT_TOLERANCE, SMOOTHNESS, PointEditResult, edit_to_points
 from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS, RidgeSolver
@@ -38,6 +45,7 @@ from genie_inr.edit.session import (
 )
 from genie_inr.edit.targets import (
     NORMAL_OFFSET,
+    PullbackTarget,
     SignedDistanceField,
     blend_parameters,
     blend_target,
@@ -49,6 +57,7 @@ from genie_inr.edit.targets import (
     parse_blend,
     parse_mode_coefficients,
     point_cloud_rows,
+    pullback_target,
     shape_target,
     transported_target,
 )
@@ -78,8 +87,11 @@ __all__ = [
     "EditDiagnostics",
     "EditResult",
     "EditSession",
+    "InversePoints",
     "LinearConstraints",
     "LocalityDiagnostics",
+    "PullbackTarget",
+    "RegionWeights",
     "RidgeSolver",
     "SignedDistanceField",
     "WeightedRidge",
@@ -101,6 +113,7 @@ __all__ = [
     "edited_copy",
     "fixed_point_constraints",
     "handle_constraints",
+    "inverse_points",
     "mode_basis",
     "mode_parameters",
     "mode_target",
@@ -109,6 +122,7 @@ __all__ = [
     "parse_blend",
     "parse_mode_coefficients",
     "point_cloud_rows",
+    "pullback_target",
     "shape_target",
     "transported_target",
 ]

@@ -3,7 +3,8 @@
 A :class:`ConstrainedEditor` sits on an :class:`EditSession` (features H, Gram G at N samples) and
 adds what direct manipulation needs, each computed once and reused by every edit after it:
 
-- the SDF gradients at the samples (autograd), for displacement-field targets y = -grad f . u;
+- the SDF gradients at the samples (autograd), for displacement-field targets y = -grad f . u
+  (the pullback target f(phi^-1(x)) - f(x) needs none: one forward pass per edit instead);
 - weighted factorizations, one per keep region (:class:`WeightedRidgeCache`), so dragging with a
   fixed keep region costs no new Gram;
 - the base surface (:class:`BaseSurface`), meshed only when the volume or the far-surface motion
@@ -17,8 +18,8 @@ the locality numbers next to each other.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,7 +35,7 @@ from genie_inr.edit.constraints import (
     handle_constraints,
     no_constraints,
 )
-from genie_inr.edit.displacement import brush_displacement, check_drag, drag_falloff
+from genie_inr.edit.displacement import InversePoints, brush_displacement, check_drag, drag_falloff
 from genie_inr.edit.locality import (
     DEFAULT_SURFACE_RESOLUTION,
     BaseSurface,
@@ -43,13 +44,18 @@ from genie_inr.edit.locality import (
     nearest_distance,
 )
 from genie_inr.edit.session import EditDiagnostics, EditSession
-from genie_inr.edit.targets import displacement_target, transported_target
+from genie_inr.edit.targets import displacement_target, pullback_target, transported_target
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
+from genie_inr.gram import feature_matrix
 from genie_inr.model import head_parameters, sdf_and_gradient
 
-#: Brush targets: first order in u, or the SDF transported along u.
-TARGET_ORDERS = ("linear", "transported")
+#: Brush targets: first order in u, the SDF transported along u, or the SDF pulled back through x + u.
+TARGET_ORDERS = ("linear", "transported", "pullback")
+
+RegionWeights = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+"""A brush's region as a function: points (n, 3) -> weights (n,) (a selection's falloff)."""
+
 #: Weight of a keep-region sample relative to the others (the drag's own samples have weight 1).
 DEFAULT_KEEP_WEIGHT = 100.0
 
@@ -81,10 +87,19 @@ class ConstrainedEditResult:
     locality: LocalityDiagnostics
     seconds_target: float
     """Time to build y, the weights and the constraints of this edit."""
+    inverse: InversePoints | None = None
+    """The pullback target's inverse map phi^-1 at the samples (None for the other targets)."""
 
     def warnings(self) -> list[str]:
-        """Return the edit's warnings (large update, low eta) and the locality's (leakage)."""
-        return self.diagnostics.warnings() + self.locality.warnings()
+        """Return the edit's warnings (large update, low eta), the locality's (leakage) and the inverse map's."""
+        out = self.diagnostics.warnings() + self.locality.warnings()
+        if self.inverse is not None and self.inverse.unconverged:
+            out.append(
+                f"the stroke's map x + u(x) has no inverse found at {self.inverse.unconverged} of "
+                f"{len(self.inverse.residual)} samples (it folds there, |grad u| >= 1; largest residual "
+                f"{float(self.inverse.residual.max()):.2e}): they are left out of the fit (weight 0)"
+            )
+        return out
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict of every diagnostic."""
@@ -92,6 +107,7 @@ class ConstrainedEditResult:
             "diagnostics": self.diagnostics.to_dict(),
             "locality": self.locality.to_dict(),
             "seconds_target": self.seconds_target,
+            "inverse": None if self.inverse is None else _inverse_record(self.inverse),
             "warnings": self.warnings(),
         }
 
@@ -194,23 +210,48 @@ class ConstrainedEditor:
         return y
 
     def brush_target(
-        self, deformation: Deformation, weights: ArrayLike | None = None, order: str = "linear"
+        self, deformation: Deformation, weights: ArrayLike | RegionWeights | None = None, order: str = "linear"
     ) -> NDArray[np.float64]:
         """Return y (N,) for the brush's full stroke u at the samples (``weights``: a selection).
 
         ``order="linear"``: y = -grad f . u; ``"transported"``: the SDF carried along by u
-        (:func:`transported_target`), for strokes larger than the features they move.
+        (:func:`transported_target`), for strokes larger than the features they move;
+        ``"pullback"``: f(phi^-1(x)) - f(x) (:func:`pullback_target`), exact at any stroke size
+        where phi(x) = x + u(x) is invertible (0 at samples where no inverse was found).
+        ``weights`` (N,) at the samples, or a function of points (the pullback needs one).
         """
-        return self._brush_target(brush_displacement(deformation, self.session.X, weights), order)
+        return self._brush_target(deformation, weights, order)[0]
 
-    def _brush_target(self, u: NDArray[np.float64], order: str) -> NDArray[np.float64]:
+    def _brush_target(
+        self, deformation: Deformation, weights: ArrayLike | RegionWeights | None, order: str
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], InversePoints | None]:
+        """Return y (N,), u (N, 3) at the samples and, for the pullback, the inverse map."""
+        if order not in TARGET_ORDERS:
+            raise GenieInputError(f"unknown target order '{order}': use one of {', '.join(TARGET_ORDERS)}")
+        if order == "pullback" and weights is not None and not callable(weights):
+            raise GenieInputError(
+                "the pullback target evaluates the stroke away from the samples: give the region's weights as a "
+                "function of points, not their values at the samples"
+            )
+
+        def stroke(P: NDArray[np.float64]) -> NDArray[np.float64]:
+            w = weights(P) if callable(weights) else weights
+            return brush_displacement(deformation, P, w)
+
+        X = self.session.X
+        u = stroke(X)
         if order == "linear":
-            return displacement_target(self.gradients, u)
+            return displacement_target(self.gradients, u), u, None
+        if self._values is None:
+            self._values = self.session.head_output(self.head)
         if order == "transported":
-            if self._values is None:
-                self._values = self.session.head_output(self.head)
-            return transported_target(self.session.X, self._values, self.gradients, u)
-        raise GenieInputError(f"unknown target order '{order}': use one of {', '.join(TARGET_ORDERS)}")
+            return transported_target(X, self._values, self.gradients, u), u, None
+        target = pullback_target(X, self._values, stroke, self.head_sdf)
+        return target.y, u, target.inverse
+
+    def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64."""
+        return feature_matrix(self.session.model, P, self.session.bias) @ self.theta
 
     def handle_constraints(self, targets: ArrayLike) -> LinearConstraints:
         """Return the constraints that the edited surface passes through each target (k, 3)."""
@@ -393,7 +434,7 @@ class ConstrainedEditor:
     def brush(
         self,
         deformation: Deformation,
-        region_weights: ArrayLike | None = None,
+        region_weights: ArrayLike | RegionWeights | None = None,
         keep_beyond: float | None = None,
         keep_weight: float = DEFAULT_KEEP_WEIGHT,
         keep_volume: bool = False,
@@ -404,20 +445,23 @@ class ConstrainedEditor:
     ) -> ConstrainedEditResult:
         """Return the edit toward a brush's displacement-field target (no target mesh).
 
-        ``region_weights`` (N,) restrict the stroke (a selection's falloff at the samples);
-        ``order`` is the target of :meth:`brush_target`. Keep region, volume and fixed points as
-        for :meth:`drag`, measured from the brush centre.
+        ``region_weights`` (N,) restrict the stroke (a selection's falloff at the samples, or a
+        function of points); ``order`` is the target of :meth:`brush_target`. Keep region, volume
+        and fixed points as for :meth:`drag`, measured from the brush centre. With the pullback,
+        samples where the stroke's map has no inverse (a fold) weigh 0, and the result says so.
         """
         t0 = time.perf_counter()
-        u = brush_displacement(deformation, self.session.X, region_weights)
-        y = self._brush_target(u, order)
+        y, u, inverse = self._brush_target(deformation, region_weights, order)
         center = np.asarray(deformation.center, dtype=np.float64)[None]
         weights = None if keep_beyond is None else self.keep_weights(center, keep_beyond, keep_weight)
+        if inverse is not None and inverse.unconverged:
+            weights = np.where(inverse.converged, 1.0 if weights is None else weights, 0.0)
         C = self._constraints([], keep_volume, volume_change, fixed_points)
         far = keep_beyond if far_distance is None else far_distance
         largest = float(np.max(np.linalg.norm(u, axis=1)))
         seconds_target = time.perf_counter() - t0
-        return self.solve(y, weights, C, center, None, far, largest, seconds_target)
+        result = self.solve(y, weights, C, center, None, far, largest, seconds_target)
+        return result if inverse is None else replace(result, inverse=inverse)
 
 
 @dataclass(frozen=True)
@@ -428,3 +472,14 @@ class _DragGeometry:
     inside: list[NDArray[np.int64]]
     phi: list[NDArray[np.float64]]
     ridge: WeightedRidge | None
+
+
+def _inverse_record(inverse: InversePoints) -> dict[str, object]:
+    """Return the inverse map's convergence numbers, JSON-ready."""
+    return {
+        "max_residual_converged": inverse.max_residual,
+        "tolerance": inverse.tolerance,
+        "unconverged_samples": inverse.unconverged,
+        "fixed_point_steps": inverse.fixed_point_steps,
+        "newton_points": inverse.newton_points,
+    }

@@ -3,9 +3,15 @@
 :func:`genie_inr.edit.targets.displacement_target` turns one into an edit target. The drag is
 u(x) = d phi(|x - p| / r) with the Wendland falloff phi(s) = (1 - s)^4 (4 s + 1): 1 at the handle p
 with zero slope, and exactly 0 (with two continuous derivatives) from s = 1 on.
+
+:func:`inverse_points` inverts a stroke's map phi(x) = x + u(x) at the samples (the pulled-back
+points of :func:`genie_inr.edit.targets.pullback_target`).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,3 +61,123 @@ def brush_displacement(deformation: Deformation, X: ArrayLike, weights: ArrayLik
     """
     P = np.asarray(X, dtype=np.float64)
     return deformation.deformed_vertices(P, 1.0, weights) - P
+
+
+#: A point's inverse has converged when |z + u(z) - x| is at most this (normalized frame).
+INVERSE_TOLERANCE = 1e-8
+#: Fixed-point steps z <- x - u(z) of :func:`inverse_points`, at most.
+INVERSE_STEPS = 30
+#: Newton steps, at most, for the points where the fixed-point iteration has not converged.
+NEWTON_STEPS = 30
+#: Finite-difference step of the Jacobian of u in the Newton steps.
+JACOBIAN_STEP = 1e-6
+
+Displacement = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+"""u as a function: points (n, 3) -> displacements (n, 3)."""
+
+
+@dataclass(frozen=True)
+class InversePoints:
+    """z = phi^-1(x) for phi(z) = z + u(z) at points x, with how well each holds."""
+
+    points: NDArray[np.float64]
+    """(N, 3) z."""
+    residual: NDArray[np.float64]
+    """(N,) |z + u(z) - x|."""
+    tolerance: float
+    fixed_point_steps: int
+    """Fixed-point steps taken (until every point converged, or the limit)."""
+    newton_points: int
+    """Points handed to Newton because the fixed-point iteration did not converge there (|grad u| >= 1)."""
+
+    @property
+    def converged(self) -> NDArray[np.bool_]:
+        """(N,) whether |z + u(z) - x| <= tolerance."""
+        return self.residual <= self.tolerance
+
+    @property
+    def unconverged(self) -> int:
+        """Points where no inverse was found (a fold of phi, or a very strong stroke)."""
+        return int(np.sum(~self.converged))
+
+    @property
+    def max_residual(self) -> float:
+        """The largest residual over the converged points (0 when none converged)."""
+        ok = self.residual[self.converged]
+        return float(ok.max()) if len(ok) else 0.0
+
+
+def inverse_points(
+    X: ArrayLike,
+    displacement: Displacement,
+    tolerance: float = INVERSE_TOLERANCE,
+    steps: int = INVERSE_STEPS,
+    newton_steps: int = NEWTON_STEPS,
+) -> InversePoints:
+    """Return z with z + u(z) = x at each x (N, 3): the inverse of the stroke's map phi(x) = x + u(x).
+
+    The fixed-point iteration z <- x - u(z) from z = x converges wherever u is a contraction
+    (|grad u| < 1 along the way); each point stops once |z + u(z) - x| <= ``tolerance``. The points
+    where it has not converged after ``steps`` steps go to Newton's method on z + u(z) - x = 0,
+    started again from x - u(x), with the Jacobian I + grad u by central differences and step
+    halving. Where phi folds (det(I + grad u) <= 0), no inverse need exist: those points keep
+    their best z and a residual above the tolerance (:attr:`InversePoints.converged` is False).
+    """
+    P = np.asarray(X, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise GenieInputError(f"points have shape {P.shape}, expected (N, 3)")
+    z = P.copy()
+    r = displacement(z)  # z + u(z) - x at z = x
+    res = np.linalg.norm(r, axis=1)
+    active = np.flatnonzero(res > tolerance)
+    taken = 0
+    for _ in range(steps):
+        if len(active) == 0:
+            break
+        taken += 1
+        z[active] -= r[active]  # z <- x - u(z)
+        r[active] = z[active] + displacement(z[active]) - P[active]
+        res[active] = np.linalg.norm(r[active], axis=1)
+        active = active[res[active] > tolerance]
+    newton = len(active)
+    if newton:
+        zn, rn = _newton_inverse(P[active], displacement, tolerance, newton_steps)
+        better = rn < res[active]
+        z[active[better]], res[active[better]] = zn[better], rn[better]
+    return InversePoints(z, res, float(tolerance), taken, newton)
+
+
+def _newton_inverse(
+    P: NDArray[np.float64], displacement: Displacement, tolerance: float, steps: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return z (n, 3) and |z + u(z) - x| (n,) after Newton steps with step halving, from z = x - u(x)."""
+    z = P - displacement(P)
+    r = z + displacement(z) - P
+    res = np.linalg.norm(r, axis=1)
+    active = np.flatnonzero(res > tolerance)
+    for _ in range(steps):
+        if len(active) == 0:
+            break
+        za = z[active]
+        J = np.repeat(np.eye(3)[None], len(active), axis=0)
+        for a in range(3):
+            e = np.zeros(3)
+            e[a] = JACOBIAN_STEP
+            J[:, :, a] += (displacement(za + e) - displacement(za - e)) / (2.0 * JACOBIAN_STEP)
+        ok = np.abs(np.linalg.det(J)) > 1e-12
+        step = np.zeros_like(za)
+        step[ok] = np.linalg.solve(J[ok], r[active][ok][:, :, None])[:, :, 0]
+        scale = np.ones(len(active))
+        for _ in range(8):  # halve the step where the residual does not drop
+            trial = za - scale[:, None] * step
+            rt = trial + displacement(trial) - P[active]
+            rest = np.linalg.norm(rt, axis=1)
+            worse = rest >= res[active]
+            if not np.any(worse & ok):
+                break
+            scale[worse] *= 0.5
+        accept = ok & (rest < res[active])
+        idx = active[accept]
+        z[idx], r[idx], res[idx] = trial[accept], rt[accept], rest[accept]
+        active = active[accept & (res[active] > tolerance)]
+    return z, res

@@ -18,6 +18,10 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
   sample j moves to x_j + u_j with its value and gradient, and the new SDF at a sample x is the
   inverse-distance blend of the first-order extrapolations f(x_j) + grad f(x_j) . (x - x_j - u_j)
   from its k nearest moved samples (a k-d tree, no network pass);
+- pullback: the exact SDF-like field whose zero level set is the moved surface,
+  y(x) = f(phi^-1(x)) - f(x) with phi(x) = x + u(x) (:func:`pullback_target`): the inverse map by
+  fixed-point iteration (:func:`~genie_inr.edit.displacement.inverse_points`) and f at the
+  pulled-back points by one forward pass of the head, no gradients and no target mesh;
 - points (:func:`point_cloud_rows`): a scan the edited surface should pass through: rows at the
   points with wanted SDF 0 and, with normals, rows at p +- t n with wanted SDF +-t; then
   y = z - f(X) as for a shape (:func:`shape_target` with the values z);
@@ -26,12 +30,15 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from genie_inr.edit.displacement import INVERSE_STEPS, INVERSE_TOLERANCE, Displacement, InversePoints, inverse_points
 from genie_inr.errors import GenieInputError
 from genie_inr.modes import DeformationModes, check_mode_count, check_mode_index
 
@@ -39,6 +46,9 @@ from genie_inr.modes import DeformationModes, check_mode_count, check_mode_index
 TRANSPORT_NEIGHBOURS = 4
 #: Samples that move less than this fraction of the largest move count as unmoved (their y stays 0).
 UNMOVED = 1e-6
+#: The pullback target skips the forward pass at samples pulled back by less than this (normalized
+#: frame, a sixteenth of a 128^3 cell): their y stays 0, off by at most |grad f| times it.
+PULLBACK_MIN_MOVE = 1e-3
 
 
 def parse_mode_coefficients(text: str) -> dict[int, float]:
@@ -254,3 +264,58 @@ def transported_target(
     w = 1.0 / np.maximum(dist, 1e-12) ** 2
     y[evaluated] = np.sum(w * guesses, axis=1) / np.sum(w, axis=1) - f[evaluated]
     return y
+
+
+@dataclass(frozen=True)
+class PullbackTarget:
+    """y of :func:`pullback_target` and the inverse map it came from."""
+
+    y: NDArray[np.float64]
+    """(N,) f(phi^-1(x)) - f(x); 0 where the sample does not move or its inverse did not converge."""
+    inverse: InversePoints
+    evaluated: int
+    """Samples that went through the forward pass (those that move, with a converged inverse)."""
+
+
+def pullback_target(
+    X: ArrayLike,
+    values: ArrayLike,
+    displacement: Displacement,
+    sdf: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    tolerance: float = INVERSE_TOLERANCE,
+    steps: int = INVERSE_STEPS,
+    min_move: float = PULLBACK_MIN_MOVE,
+) -> PullbackTarget:
+    """Return y (N,) = f(phi^-1(x)) - f(x): the head's SDF pulled back through the stroke phi(x) = x + u(x).
+
+    The zero level set of f + y is exactly phi of the head's zero level set, at any stroke size,
+    wherever phi is invertible.
+
+    Parameters
+    ----------
+    X : (N, 3) samples; values (N,) f there.
+    displacement : u as a function of points (n, 3) -> (n, 3), evaluated at the iterates.
+    sdf : f as a function of points (n, 3) -> (n,): called once, at the pulled-back points of the
+        samples that move (|phi^-1(x) - x| > ``min_move``, and more than :data:`UNMOVED` of the
+        largest move) and whose inverse converged.
+    tolerance, steps : of :func:`~genie_inr.edit.displacement.inverse_points`.
+    min_move : samples pulled back by less keep y = 0 (y there is at most |grad f| min_move):
+        a Kelvinlet moves every point a little, and the forward pass is the target's cost.
+
+    Samples whose inverse did not converge (a fold of phi) keep y = 0; the caller sees them in
+    ``inverse.converged`` and should leave them out of the fit.
+    """
+    P = np.asarray(X, dtype=np.float64)
+    f = np.asarray(values, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3 or f.shape != (len(P),):
+        raise GenieInputError(f"samples {P.shape} and values {f.shape} differ: expected (N, 3) and (N,)")
+    inverse = inverse_points(P, displacement, tolerance, steps)
+    if not np.all(np.isfinite(inverse.points)):
+        raise GenieInputError("the displacement field holds NaN or Inf values")
+    size = np.linalg.norm(inverse.points - P, axis=1)
+    y = np.zeros(len(P))
+    if size.max() == 0.0:
+        return PullbackTarget(y, inverse, 0)
+    idx = np.flatnonzero((size > max(UNMOVED * size.max(), min_move)) & inverse.converged)
+    y[idx] = np.asarray(sdf(inverse.points[idx]), dtype=np.float64) - f[idx]
+    return PullbackTarget(y, inverse, len(idx))
