@@ -144,7 +144,7 @@ def test_low_resolution_is_refused(sphere_model, tmp_path):
         text=True,
     )
     assert proc.returncode == 2
-    assert "at least 8" in proc.stderr and "Traceback" not in proc.stderr
+    assert "must be in 8..4096" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "x.ply").exists()
 
 

@@ -58,7 +58,10 @@ def test_bend_with_a_selection_file(sphere_file, tmp_path):
             ["--brush", "scale", "--center=0,0,0", "--radius", "0.1", "--factor", "2", "--poisson-ratio", "0.5"],
             "incompr",
         ),
-        (["--brush", "grab", "--center=0,0,0", "--radius", "0.1", "--move", "1,0,0", "--steps", "1"], "at least 2"),
+        (
+            ["--brush", "grab", "--center=0,0,0", "--radius", "0.1", "--move", "1,0,0", "--steps", "1"],
+            "must be in 2..10000",
+        ),
         (
             ["--brush", "grab", "--center=0,0,0", "--radius", "0.1", "--move", "1,0,0", "--selection", "nope"],
             "not found",

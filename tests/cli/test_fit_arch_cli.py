@@ -47,7 +47,7 @@ def test_fit_deepsdf_then_edit_keeps_its_code(tmp_path, capsys):
     [
         (["--frequencies", "4"], "--frequencies applies to --arch relu-pe only"),
         (["--arch", "relu-pe", "--latent-dim", "4"], "--latent-dim applies to --arch deepsdf only"),
-        (["--arch", "relu-pe", "--frequencies", "-1"], "bad relu-pe architecture"),
+        (["--arch", "relu-pe", "--frequencies", "-1"], "argument --frequencies: must be in 0..32"),
     ],
 )
 def test_options_of_another_architecture_are_one_line_errors(tmp_path, capsys, extra, message):

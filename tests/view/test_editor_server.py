@@ -13,11 +13,11 @@ R = 40
 
 
 @pytest.fixture(scope="module")
-def server(closed_form_model):
+def server(closed_form_model, tmp_path_factory):
     editor = ShapeEditor(
         Checkpoint(closed_form_model, head_names=["torus", "sphere"]), R, num_modes=4, num_samples=4000
     )
-    srv = EditorServer(editor, port=0)
+    srv = EditorServer(editor, port=0, root=tmp_path_factory.mktemp("editor-root"))
     yield srv
     srv.stop()
 
@@ -59,7 +59,8 @@ def test_blend_t_1_is_the_other_head_and_t_out_of_range_is_refused(fresh):
         fresh.set_blend(1.6)
 
 
-def test_target_edit_reports_eta_before_applying_and_moves_toward_the_target(fresh, tmp_path):
+def test_target_edit_reports_eta_before_applying_and_moves_toward_the_target(fresh):
+    tmp_path = fresh.folder.root
     model = fresh.editor.checkpoint.model
     target = NarrowBandMesher(model, R).mesh(head_parameters(model, 1))  # the sphere head: in span
     path = tmp_path / "sphere.ply"
@@ -81,7 +82,8 @@ def test_target_edit_reports_eta_before_applying_and_moves_toward_the_target(fre
     assert (len(V), len(F)) == (len(after.V), len(after.F))
 
 
-def test_bad_input_shows_a_one_line_error(fresh, tmp_path):
+def test_bad_input_shows_a_one_line_error(fresh):
+    tmp_path = fresh.folder.root
     with pytest.raises(GenieInputError, match="not found|no such|does not exist"):
         fresh.propose_target(str(tmp_path / "missing.ply"))
     with pytest.raises(GenieInputError, match="no target edit"):

@@ -25,9 +25,16 @@ import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
+from genie_inr.checkpoint.safetensors_header import FLOAT_DTYPES, read_safetensors_header
 from genie_inr.errors import GenieInputError
-from genie_inr.io import atomic_output_path
-from genie_inr.model import LastLayerModel, architecture_from_dict, build_model
+from genie_inr.io import atomic_output_path, file_sha256
+from genie_inr.model import (
+    LastLayerModel,
+    architecture_from_dict,
+    build_model,
+    check_state_shapes,
+    expected_state_shapes,
+)
 from genie_inr.shapes import Normalization
 
 FORMAT = "genie-inr-checkpoint"
@@ -60,8 +67,23 @@ def _package_version() -> str:
 
 def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Path:
     """Write the checkpoint atomically (temporary file, then rename). Return the path."""
+    return save_checkpoint_with_sha256(path, checkpoint)[0]
+
+
+def save_checkpoint_with_sha256(path: str | os.PathLike[str], checkpoint: Checkpoint) -> tuple[Path, str]:
+    """Write the checkpoint atomically; return the path and the SHA-256 of the bytes written.
+
+    The hash is taken of the file before it is renamed into place, so a record that quotes it
+    describes this checkpoint even if another process replaces ``path`` afterwards.
+
+    Raises
+    ------
+    GenieInputError
+        If the path does not end in .safetensors, the model has no built-in architecture, or a weight
+        is NaN or infinite (nothing is written then).
+    """
     out = Path(path)
-    if out.suffix != ".safetensors":
+    if out.suffix.lower() != ".safetensors":
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     config = getattr(checkpoint.model, "config", None)
     if config is None or not hasattr(config, "to_dict"):
@@ -70,6 +92,7 @@ def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Pat
             "deepsdf models are saved as genie-inr checkpoints (save a wrapped model's state_dict with torch)"
         )
     tensors = {k: v.detach().cpu().contiguous() for k, v in checkpoint.model.state_dict().items()}
+    check_finite_tensors(tensors, f"the checkpoint to write to {out}")
     metadata = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -82,40 +105,85 @@ def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Pat
     }
     with atomic_output_path(out) as tmp:
         save_file(tensors, str(tmp), metadata=metadata)
-    return out
+        digest = file_sha256(tmp)
+    return out, digest
+
+
+def check_finite_tensors(tensors: dict[str, torch.Tensor], what: str) -> None:
+    """Raise GenieInputError naming the first tensor that holds a NaN or infinite value."""
+    for name, t in tensors.items():
+        if t.is_floating_point() and not bool(torch.isfinite(t).all()):
+            bad = int((~torch.isfinite(t)).sum())
+            raise GenieInputError(f"{what}: tensor '{name}' holds {bad} NaN or infinite values")
 
 
 def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "cpu") -> Checkpoint:
     """Read a checkpoint written by :func:`save_checkpoint`; the model is put on ``device``.
 
+    The architecture in the metadata is checked against the tensor shapes in the file's header
+    before any network is built, so memory and time stay bounded by the file's size; then every
+    weight must be finite, the normalization valid and the head names one string per head.
+
     Raises
     ------
     GenieInputError
-        If the file is missing, unreadable, or not a genie-inr checkpoint.
+        If the file is missing, unreadable, not a genie-inr checkpoint, or inconsistent; the message
+        names the file and the field.
     """
     p = Path(path)
     if not p.is_file():
         raise GenieInputError(f"checkpoint file not found: {p}")
     try:
-        from safetensors import safe_open
-
-        with safe_open(str(p), framework="pt") as handle:
-            metadata = handle.metadata() or {}
-        tensors = load_file(str(p))
-    except (SafetensorError, OSError, ValueError, RuntimeError) as exc:
-        raise GenieInputError(f"not a genie-inr checkpoint (unreadable safetensors): {p}") from exc
+        header = read_safetensors_header(p)
+    except OSError as exc:
+        raise GenieInputError(f"cannot read checkpoint {p}: {exc.strerror or exc}") from exc
+    except GenieInputError as exc:
+        raise GenieInputError(f"not a genie-inr checkpoint: {exc}") from exc
+    metadata = header.metadata
     if metadata.get("format") != FORMAT:
         raise GenieInputError(f"not a genie-inr checkpoint (no genie-inr metadata): {p}")
     if metadata.get("format_version") != FORMAT_VERSION:
-        raise GenieInputError(f"unsupported checkpoint format version {metadata.get('format_version')!r}: {p}")
+        raise GenieInputError(
+            f"unsupported checkpoint format version {str(metadata.get('format_version'))[:20]!r}: {p}"
+        )
+    architecture = _metadata_json(metadata, "architecture", p, dict)
     try:
-        model = build_model(architecture_from_dict(json.loads(metadata["architecture"])))
-        model.load_state_dict(tensors, strict=True)
-        normalization = Normalization.from_dict(json.loads(metadata["normalization"]))
-        head_names = list(json.loads(metadata["head_names"]))
-        training = dict(json.loads(metadata.get("training", "{}")))
-        edits = list(json.loads(metadata.get("edits", "[]")))
-    except (KeyError, TypeError, ValueError, RuntimeError, AssertionError) as exc:
+        config = architecture_from_dict(architecture)
+        expected = expected_state_shapes(config, header.size_bound)
+    except GenieInputError as exc:
         raise GenieInputError(f"corrupt genie-inr checkpoint {p}: {exc}") from exc
+    check_state_shapes(expected, header.shapes, f"checkpoint {p}")
+    for name, dtype in header.dtypes.items():
+        if dtype not in FLOAT_DTYPES:
+            raise GenieInputError(f"checkpoint {p}: tensor '{name}' has dtype {dtype}, not floating point")
+    normalization = Normalization.from_dict(_metadata_json(metadata, "normalization", p, dict))
+    head_names = _metadata_json(metadata, "head_names", p, list)
+    if len(head_names) != config.out_dim or not all(isinstance(n, str) for n in head_names):
+        raise GenieInputError(f"checkpoint {p}: head_names must be {config.out_dim} strings, one per head")
+    training = _metadata_json(metadata, "training", p, dict, "{}")
+    edits = _metadata_json(metadata, "edits", p, list, "[]")
+    try:
+        tensors = load_file(str(p))
+    except (SafetensorError, OSError, ValueError, RuntimeError) as exc:
+        raise GenieInputError(f"not a genie-inr checkpoint (unreadable safetensors): {p}") from exc
+    check_finite_tensors(tensors, f"checkpoint {p}")
+    model = build_model(config)
+    try:
+        model.load_state_dict(tensors, strict=True)
+    except RuntimeError as exc:
+        raise GenieInputError(f"corrupt genie-inr checkpoint {p}: {str(exc).splitlines()[0]}") from exc
     model.to(device).eval()
     return Checkpoint(model, normalization, head_names, training, metadata.get("package_version", ""), edits)
+
+
+def _metadata_json(metadata: dict[str, str], key: str, path: Path, kind: type, default: str | None = None) -> Any:
+    text = metadata.get(key, default)
+    if text is None:
+        raise GenieInputError(f"corrupt genie-inr checkpoint {path}: metadata has no '{key}'")
+    try:
+        value = json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise GenieInputError(f"corrupt genie-inr checkpoint {path}: metadata '{key}' is not JSON") from exc
+    if not isinstance(value, kind):
+        raise GenieInputError(f"corrupt genie-inr checkpoint {path}: metadata '{key}' must be a JSON {kind.__name__}")
+    return value

@@ -8,6 +8,7 @@ import numpy as np
 
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
@@ -29,6 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for step-K meshes and deformation.json")
     p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default ply)")
+    declare_paths(p, inputs=("mesh", "selection"), folders=("output",))
     p.set_defaults(run=run)
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from genie_inr.cli.arguments import resolution
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.demo import DEMO_RESOLUTION, run_bunny_demo
 
 
@@ -22,10 +24,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--resolution", type=resolution, default=DEMO_RESOLUTION, help=f"grid resolution (default {DEMO_RESOLUTION})"
     )
     p.add_argument("--no-edits", action="store_true", help="only mesh, measure and render; skip the editing part")
+    declare_paths(p, folders=("out",))
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     r = run_bunny_demo(args.out, args.resolution, edits=not args.no_edits)
     d = r.distances
     print(

@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_direct import (
     add_direct_options,
     check_direct_flags,
@@ -21,6 +22,7 @@ from genie_inr.cli.edit_direct import (
     run_direct_edit,
 )
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.memory_estimate import feature_matrix_bytes, require_memory
 from genie_inr.edit import (
     DEFAULT_RIDGE,
     RIDGE_SCALES,
@@ -81,14 +83,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default eigh)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
     add_json_option(p)
+    declare_paths(p, inputs=("model", "target", "y", "base"), outputs={"output": (".safetensors",), "json": ()})
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     t_start = time.perf_counter()
     out = check_output_path(args.output)
-    if out.suffix != ".safetensors":
-        raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     if args.json:
         check_output_path(args.json)
     given = [args.modes, args.target, args.blend, args.y, args.drag, args.brush]
@@ -97,14 +98,15 @@ def run(args: argparse.Namespace) -> None:
     check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head)
     model, K = ckpt.model, ckpt.model.num_heads
-    coefficients = parse_mode_coefficients(args.modes) if args.modes else None
+    require_memory(feature_matrix_bytes(args.n, feature_dim(model, args.bias)), f"--n {args.n}")
+    coefficients = parse_mode_coefficients(args.modes) if args.modes is not None else None
     for k in coefficients or {}:
         check_mode_index(k, feature_dim(model, args.bias))
-    weights = parse_blend(args.blend) if args.blend else None
+    weights = parse_blend(args.blend) if args.blend is not None else None
     if weights is not None:
         blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
-    target_shape = make_shape(args.target, ckpt.normalization) if args.target else None
-    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y else (None, None)
+    target_shape = make_shape(args.target, ckpt.normalization) if args.target is not None else None
+    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y is not None else (None, None)
     if raw_y is not None and raw_points is None and len(raw_y) != args.n:
         raise GenieInputError(f"y has {len(raw_y)} values, but --n is {args.n}: y must hold one value per sample point")
 
@@ -161,7 +163,7 @@ def run(args: argparse.Namespace) -> None:
         **extra,
         "warnings": warnings,
     }
-    save_checkpoint(
+    _, sha256 = save_checkpoint_with_sha256(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
     )
     seconds_total = time.perf_counter() - t_start
@@ -185,7 +187,10 @@ def run(args: argparse.Namespace) -> None:
     for warning in warnings:
         print(f"genie-inr: warning: {warning}", file=sys.stderr)
     if args.json:
-        write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})
+        write_json(
+            args.json,
+            {"output": str(out), "output_sha256": sha256, **record, **d.to_dict(), "seconds_command": seconds_total},
+        )
 
 
 def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:

@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import add_json_option, resolve_device
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.families import DEFAULT_AMPLITUDE, FAMILIES, family_training_shapes
 from genie_inr.io import check_output_path, write_json
@@ -54,6 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--device", default="auto", help="torch device: auto (cuda if available), cpu, cuda, cuda:1")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     add_json_option(p)
+    declare_paths(p, inputs=("shape", "heads"), outputs={"output": (".safetensors",), "json": ()})
     p.set_defaults(run=run)
 
 
@@ -101,10 +103,10 @@ def run(args: argparse.Namespace) -> None:
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     names = [s.name for s in shapes]
-    save_checkpoint(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
+    _, sha256 = save_checkpoint_with_sha256(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
     print(
         f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
         f"on {device}, final loss {result.final_loss:.3e}\nwrote {out}"
     )
     if args.json:
-        write_json(args.json, {"output": str(out), **training})
+        write_json(args.json, {"output": str(out), "output_sha256": sha256, **training})

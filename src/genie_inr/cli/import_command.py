@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.interop import load_authors_model
 from genie_inr.io import check_output_path
@@ -25,6 +26,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("file", metavar="FILE", help="authors' model: .json export or .pth/.pt state dict")
     p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
     p.add_argument("--head-names", nargs="+", metavar="NAME", help="one name per head (default head0, head1, ...)")
+    declare_paths(p, inputs=("file",), outputs={"output": (".safetensors",)})
     p.set_defaults(run=run)
 
 

@@ -21,6 +21,10 @@ from genie_inr.cli import (
     study_command,
     view_command,
 )
+from genie_inr.cli.command_paths import checked_command_paths, guarded_run
+from genie_inr.cli.messages import OneLineErrorParser, one_line
+from genie_inr.cli.termination import terminate_as_interrupt
+from genie_inr.cli.validation import apply_option_ranges
 from genie_inr.errors import GenieInputError
 
 _COMMANDS = (
@@ -42,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
     from genie_inr import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineErrorParser(
         prog="genie-inr",
         description="Fit, mesh, measure, render and edit neural signed distance fields, and run studies.",
     )
@@ -51,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS:
         command.add_parser(sub)
+    apply_option_ranges(parser)
     return parser
 
 
@@ -70,24 +75,35 @@ def _configure_logging(verbose: bool) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code (0 success, 2 bad input, 1 unexpected failure).
 
-    Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
+    Before the command runs, its outputs are checked against its inputs and each other (see
+    :mod:`genie_inr.cli.command_paths`); SIGTERM is handled like Ctrl-C. Error messages are one line,
+    cut to a bounded length. Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # a usage error (2, one line printed) or --help/--version (0)
+        return exc.code if isinstance(exc.code, int) else 2
     _configure_logging(args.verbose)
     try:
-        args.run(args)
+        with terminate_as_interrupt():
+            checked_command_paths(args)
+            guarded_run(args, args.run)
     except GenieInputError as exc:
-        print(f"genie-inr: error: {exc}", file=sys.stderr)
+        print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("genie-inr: interrupted; no output was written for the unfinished step", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("genie-inr: error: out of memory: ask for fewer samples or a coarser grid", file=sys.stderr)
+        return 2
     except Exception as exc:
         if os.environ.get("GENIE_INR_DEBUG"):
             raise
         print(
-            f"genie-inr: failed: {type(exc).__name__}: {exc} (set GENIE_INR_DEBUG=1 for a traceback)", file=sys.stderr
+            one_line(f"genie-inr: failed: {type(exc).__name__}: {exc}") + " (set GENIE_INR_DEBUG=1 for a traceback)",
+            file=sys.stderr,
         )
         return 1
     return 0

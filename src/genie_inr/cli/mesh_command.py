@@ -6,6 +6,8 @@ import argparse
 import time
 
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, extract_mesh
@@ -45,15 +47,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help=f"most GiB of cached features for --method band (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
     )
     add_json_option(p)
+    declare_paths(p, inputs=("model",), outputs={"output": (".ply", ".obj"), "json": ()})
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
-    if out.suffix.lower() not in (".ply", ".obj"):
-        raise GenieInputError(f"mesh output must end in .ply or .obj, got {out.name}")
     if args.json:
         check_output_path(args.json)
+    require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     ckpt = load_checkpoint_head(args.model, args.head)
     method = args.method if args.method != "auto" else ("band" if ckpt.edits else "dense")
     if not args.memory_budget > 0:

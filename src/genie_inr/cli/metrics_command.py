@@ -5,9 +5,14 @@ from __future__ import annotations
 import argparse
 
 from genie_inr.cli.arguments import add_json_option
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.io import check_output_path, write_json
 from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
 from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+
+#: Memory per sampled point: its coordinates, normal, face index and distance, for both surfaces.
+METRIC_SAMPLE_BYTES = 2 * 96
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -27,12 +32,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
     add_json_option(p)
+    declare_paths(p, inputs=("reference", "other"), outputs={"json": ()})
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
+    require_memory(args.samples * METRIC_SAMPLE_BYTES, f"--samples {args.samples}")
     VA, FA = shape_mesh_in_original_frame(make_shape(args.reference))
     VB, FB = shape_mesh_in_original_frame(make_shape(args.other))
     d = compare_meshes(VA, FA, VB, FB, n=args.samples, seed=args.seed)

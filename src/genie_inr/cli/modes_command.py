@@ -8,7 +8,10 @@ import time
 
 from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_bytes, require_memory
+from genie_inr.cli.validation import parse_index_list
 from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
 from genie_inr.io import check_output_path, write_json
@@ -42,6 +45,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up in --render (default y)")
     p.add_argument("--head", type=int, default=0, help="head whose surface is sampled and drawn (default 0)")
     add_json_option(p)
+    declare_paths(p, inputs=("model", "base"), outputs={"json": (), "render": (".png",)})
     p.set_defaults(run=run)
 
 
@@ -55,7 +59,10 @@ def run(args: argparse.Namespace) -> None:
     K = model.num_heads
     D = feature_dim(model, args.bias)
     check_mode_count(args.k, D)
-    render_modes = [int(i) for i in args.render_modes.split(",")] if args.render else []
+    render_modes = parse_index_list(args.render_modes, "--render-modes") if args.render else []
+    require_memory(feature_matrix_bytes(args.n, D), f"--n {args.n}")
+    if args.render:
+        require_memory(grid_bytes(args.resolution) + args.resolution**3 * D * 4, f"--resolution {args.resolution}")
     for i in render_modes:
         check_mode_index(i, D)
     distribution = parse_sampling(args)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_path
-from genie_inr.render import render_meshes
+from genie_inr.render import check_picture_size, render_meshes
 from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
 
 
@@ -27,6 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="frame each mesh on its own (default: one shared view, to compare)",
     )
+    declare_paths(p, inputs=("meshes",), outputs={"output": (".png",)})
     p.set_defaults(run=run)
 
 
@@ -34,6 +36,7 @@ def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
     if args.titles is not None and len(args.titles) != len(args.meshes):
         raise GenieInputError(f"{len(args.titles)} titles for {len(args.meshes)} meshes")
+    check_picture_size(len(args.meshes), args.size)
     meshes = [shape_mesh_in_original_frame(make_shape(m)) for m in args.meshes]
     render_meshes(
         meshes,

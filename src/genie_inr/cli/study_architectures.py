@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from genie_inr.cli.arguments import resolve_device
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.model import ARCHITECTURES
 from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, write_architecture_report
@@ -32,6 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed for points, initializations and batches (default 0)")
     p.add_argument("--device", default="auto", help="torch device for training: auto (cuda if available), cpu, cuda")
     p.add_argument("--progress", action="store_true", help="show training progress bars")
+    declare_paths(p, inputs=("shape",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -14,6 +14,7 @@ import torch
 from genie_inr.baselines import EDIT_METHODS
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli.arguments import resolution, resolve_device
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_folder, write_json
@@ -75,6 +76,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--metric-samples", type=int, default=100_000, help="points per surface for CD/HD")
     p.add_argument("--device", default="cpu", help="cpu, cuda or auto (default cpu)")
     p.add_argument("--seed", type=int, default=0, help="seed of samples and metrics (default 0)")
+    declare_paths(p, inputs=("model", "targets"), folders=("out", "models_dir"))
 
 
 def _target_files(items: list[str]) -> list[Path]:

@@ -6,6 +6,7 @@ import argparse
 import time
 from dataclasses import asdict
 
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.families import FAMILIES
 from genie_inr.studies import prepare_output_folder, write_report
@@ -20,6 +21,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scale", choices=sorted(SCALES), default="cpu", help="cpu (minutes per shape) or paper (GPU)")
     p.add_argument("--seed", type=int, default=0, help="seed of training and samples (default 0)")
     p.add_argument("--out", default="study-enrichment", metavar="DIR", help="output folder (default study-enrichment)")
+    declare_paths(p, inputs=(), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -8,6 +8,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.studies import ExternalStudyConfig, run_external_study, write_external_report
@@ -36,6 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="the authors' two-head JSON model; skipped with a note if missing (default %(default)s)",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of fits, samples and metrics (default 0)")
+    declare_paths(p, inputs=("authors_model",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from genie_inr.cli.arguments import load_checkpoint_head, resolution
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.demo import BUNNY_CAPTION, model_path
 from genie_inr.studies import markdown_table, prepare_output_folder, run_in_span_study, write_report
 from genie_inr.studies.in_span import __doc__ as IN_SPAN_DOC
@@ -35,6 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default 128)")
     p.add_argument("--seed", type=int, default=0, help="seed of the targets and samples (default 0)")
     p.add_argument("--out", default="study-in-span", metavar="DIR", help="output folder (default study-in-span)")
+    declare_paths(p, inputs=("models",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

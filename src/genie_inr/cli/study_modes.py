@@ -6,6 +6,7 @@ import argparse
 from dataclasses import asdict
 
 from genie_inr.cli.arguments import load_checkpoint_head, resolution
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.demo import BUNNY_CAPTION, model_path
 from genie_inr.studies import DEFAULT_AMPLITUDE, markdown_table, prepare_output_folder, run_mode_gallery, write_report
 from genie_inr.studies.mode_gallery import __doc__ as GALLERY_DOC
@@ -27,6 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n", type=int, default=100_000, help="volumetric samples of the Gram (default 100000)")
     p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default 128)")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
+    declare_paths(p, inputs=("model",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -6,6 +6,7 @@ import argparse
 
 from genie_inr.checkpoint import checkpoint_base_shape
 from genie_inr.cli.arguments import load_checkpoint_head
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.demo import model_path
 from genie_inr.studies import (
     SCALES,
@@ -30,6 +31,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--bias", action=argparse.BooleanOptionalAction, default=True, help="bias column in the Gram")
     p.add_argument("--seed", type=int, default=0, help="seed of all draws (default 0)")
+    declare_paths(p, inputs=("model", "base"), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

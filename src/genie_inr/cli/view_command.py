@@ -7,6 +7,8 @@ import time
 
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli.arguments import resolution
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET
 
@@ -16,8 +18,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "view",
         help="edit a model interactively in the browser",
         description="Start a local web editor (viser): mode sliders, head blends, target-mesh edits with eta, "
-        "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise: anyone who can reach "
-        "the address can drive the editor and read and write files as this process.",
+        "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise, and opens only at the "
+        "printed URL, which holds a secret token; connections without it, or from another web site, are refused. "
+        "Save, export and target paths must lie inside --root, and existing files are replaced only when asked.",
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
     p.add_argument("--port", type=int, default=8080, help="port to listen on (default 8080; 0 picks a free one)")
@@ -31,6 +34,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="GIB",
         help=f"most GiB of cached band features (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
     )
+    p.add_argument(
+        "--root",
+        metavar="DIR",
+        default=".",
+        help="folder that save, export and target paths must lie in (default: the working folder)",
+    )
+    declare_paths(p, inputs=("model",))
     p.set_defaults(run=run)
 
 
@@ -41,11 +51,12 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
     if not args.memory_budget > 0:
         raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
+    require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     ckpt = load_checkpoint(args.model)
     t0 = time.perf_counter()
     editor = ShapeEditor(ckpt, args.resolution, args.modes, memory_budget=int(args.memory_budget * 1024**3))
     try:
-        server = EditorServer(editor, args.host, args.port)
+        server = EditorServer(editor, args.host, args.port, root=args.root, protected=(args.model,))
     except OSError as exc:
         raise GenieInputError(f"cannot listen on {args.host}:{args.port}: {exc}") from exc
     if args.host not in ("127.0.0.1", "localhost", "::1"):

@@ -10,13 +10,16 @@ with no further normalization, so the imported checkpoint has the identity trans
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model import Siren, SirenConfig
+from genie_inr.model import Siren, SirenConfig, architecture_from_dict, check_state_shapes, expected_state_shapes
 
 AUTHORS_SUFFIXES = (".json", ".pth", ".pt")
 
@@ -34,33 +37,70 @@ def load_authors_model(path: str | os.PathLike[str]) -> Siren:
 
 
 def _from_json(path: Path) -> Siren:
+    where = f"not a GENIE model JSON export: {path}"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        meta = data["meta"]
-        per_layer_w0 = [float(layer["w0"]) for layer in data["layers"]]
-        config = SirenConfig(
-            in_dim=int(meta["in_dim"]),
-            hidden_dim=int(meta["hidden_dim"]),
-            hidden_layers=int(meta["hidden_layers"]),
-            out_dim=int(meta["out_dim"]),
-            w0=float(meta.get("w0", per_layer_w0[0])),
-            w0_hidden=float(meta.get("w0_hidden", per_layer_w0[-1])),
-            skip_in=tuple(int(i) for i in meta.get("skip_in", ())),
-        )
-        state = {}
-        for i, layer in enumerate(data["layers"]):
-            state[f"layers.{i}.linear.weight"] = torch.tensor(layer["weight"], dtype=torch.float32)
-            state[f"layers.{i}.linear.bias"] = torch.tensor(layer["bias"], dtype=torch.float32)
-        state["final.weight"] = torch.tensor(data["final"]["weight"], dtype=torch.float32)
-        state["final.bias"] = torch.tensor(data["final"]["bias"], dtype=torch.float32)
-    except (ValueError, KeyError, TypeError, IndexError) as exc:
-        raise GenieInputError(f"not a GENIE model JSON export ({type(exc).__name__}: {exc}): {path}") from exc
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise GenieInputError(f"{where}: not JSON, or nested too deep ({type(exc).__name__})") from exc
+    if not isinstance(data, dict):
+        raise GenieInputError(f"{where}: expected an object with 'meta', 'layers' and 'final'")
+    meta, layers, final = data.get("meta"), data.get("layers"), data.get("final")
+    if not isinstance(meta, dict) or not isinstance(final, dict) or not isinstance(layers, list) or not layers:
+        raise GenieInputError(f"{where}: expected 'meta' and 'final' objects and a non-empty 'layers' list")
+    if not all(isinstance(layer, dict) for layer in layers):
+        raise GenieInputError(f"{where}: every entry of 'layers' must be an object")
+    per_layer_w0 = [_number(layer.get("w0"), f"{where}: layers[{i}].w0") for i, layer in enumerate(layers)]
+    fields = {k: meta[k] for k in ("in_dim", "hidden_dim", "hidden_layers", "out_dim") if k in meta}
+    if len(fields) < 4:
+        raise GenieInputError(f"{where}: 'meta' needs in_dim, hidden_dim, hidden_layers and out_dim")
+    architecture = {
+        "name": "siren",
+        **fields,
+        "w0": meta.get("w0", per_layer_w0[0]),
+        "w0_hidden": meta.get("w0_hidden", per_layer_w0[-1]),
+        "skip_in": meta.get("skip_in", []),
+    }
+    try:
+        config = architecture_from_dict(architecture)
+    except GenieInputError as exc:
+        raise GenieInputError(f"{where}: meta: {exc}") from exc
+    state = {}
+    for i, layer in enumerate(layers):
+        state[f"layers.{i}.linear.weight"] = _array(layer.get("weight"), 2, f"{where}: layers[{i}].weight")
+        state[f"layers.{i}.linear.bias"] = _array(layer.get("bias"), 1, f"{where}: layers[{i}].bias")
+    state["final.weight"] = _array(final.get("weight"), 2, f"{where}: final.weight")
+    state["final.bias"] = _array(final.get("bias"), 1, f"{where}: final.bias")
     if any(abs(w - (config.w0 if i == 0 else config.w0_hidden)) > 0 for i, w in enumerate(per_layer_w0)):
-        raise GenieInputError(f"per-layer w0 values {per_layer_w0} differ from meta's w0/w0_hidden: {path}")
-    return _build(config, state, path)
+        raise GenieInputError(f"{where}: per-layer w0 values differ from meta's w0/w0_hidden")
+    return _build(config, state, where)
+
+
+def _number(value: object, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise GenieInputError(f"{what} must be a finite number, got {str(value)[:40]}")
+    return float(value)
+
+
+def _array(value: object, ndim: int, what: str) -> torch.Tensor:
+    """Return a JSON nested list as a float32 tensor of ``ndim`` dimensions, checked finite."""
+    if not isinstance(value, list):
+        raise GenieInputError(f"{what} must be a {'matrix' if ndim == 2 else 'vector'} of numbers")
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (ValueError, TypeError, RecursionError) as exc:
+        raise GenieInputError(f"{what} must be a rectangular array of numbers") from exc
+    if arr.ndim != ndim:
+        raise GenieInputError(f"{what} must have {ndim} dimensions, has {arr.ndim}")
+    if not np.all(np.isfinite(arr)):
+        raise GenieInputError(f"{what} holds NaN or infinite values")
+    return torch.from_numpy(arr.astype(np.float32))
+
+
+_STATE_KEY = re.compile(r"^(layers\.(\d+)\.linear\.(weight|bias)|final\.(weight|bias))$")
 
 
 def _from_state_dict(path: Path) -> Siren:
+    where = f"state dict {path}"
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises UnpicklingError, RuntimeError, EOFError...
@@ -69,26 +109,56 @@ def _from_state_dict(path: Path) -> Siren:
         state = state["state_dict"]
     if not isinstance(state, dict) or "final.weight" not in state:
         raise GenieInputError(f"state dict has no 'final.weight': not a GENIE SIREN: {path}")
-    layer_ids = sorted({int(k.split(".")[1]) for k in state if k.startswith("layers.")})
-    first = state["layers.0.linear.weight"]
+    layer_ids = set()
+    for key, value in state.items():
+        match = _STATE_KEY.match(key) if isinstance(key, str) else None
+        if match is None:
+            raise GenieInputError(f"{where}: unexpected entry {str(key)[:60]!r}: not a GENIE SIREN")
+        if not isinstance(value, torch.Tensor) or not value.is_floating_point():
+            raise GenieInputError(f"{where}: entry '{key}' is not a floating-point tensor")
+        if match.group(2) is not None:
+            layer_ids.add(int(match.group(2)))
+    if layer_ids != set(range(len(layer_ids))) or not layer_ids:
+        raise GenieInputError(f"{where}: sine layers must be numbered 0..L-1")
+    first = state.get("layers.0.linear.weight")
+    final = state["final.weight"]
+    if first is None or first.ndim != 2 or final.ndim != 2:
+        raise GenieInputError(f"{where}: 'layers.0.linear.weight' and 'final.weight' must be matrices")
     hidden, in_dim = int(first.shape[0]), int(first.shape[1])
-    skip = tuple(i for i in layer_ids if i > 0 and state[f"layers.{i}.linear.weight"].shape[1] == hidden + in_dim)
-    # The authors' code fixes w0 = w0_hidden = 30; the state dict does not store it.
-    config = SirenConfig(
-        in_dim=in_dim,
-        hidden_dim=hidden,
-        hidden_layers=len(layer_ids),
-        out_dim=int(state["final.weight"].shape[0]),
-        skip_in=skip,
+    skip = tuple(
+        i
+        for i in sorted(layer_ids)
+        if i > 0
+        and state.get(f"layers.{i}.linear.weight") is not None
+        and state[f"layers.{i}.linear.weight"].ndim == 2
+        and state[f"layers.{i}.linear.weight"].shape[1] == hidden + in_dim
     )
-    return _build(config, {k: v.float() for k, v in state.items()}, path)
-
-
-def _build(config: SirenConfig, state: dict[str, torch.Tensor], path: Path) -> Siren:
-    model = Siren(config)
+    # The authors' code fixes w0 = w0_hidden = 30; the state dict does not store it.
+    architecture = {
+        "name": "siren",
+        "in_dim": in_dim,
+        "hidden_dim": hidden,
+        "hidden_layers": len(layer_ids),
+        "out_dim": int(final.shape[0]),
+        "skip_in": list(skip),
+    }
     try:
-        model.load_state_dict(state, strict=True)
-    except RuntimeError as exc:
-        first_line = str(exc).splitlines()[0]
-        raise GenieInputError(f"weights do not match the architecture in {path}: {first_line}") from exc
+        config = architecture_from_dict(architecture)
+    except GenieInputError as exc:
+        raise GenieInputError(f"{where}: {exc}") from exc
+    state = {k: v.float() for k, v in state.items()}
+    for key, value in state.items():
+        if not bool(torch.isfinite(value).all()):
+            raise GenieInputError(f"{where}: tensor '{key}' holds NaN or infinite values")
+    return _build(config, state, where)
+
+
+def _build(config: SirenConfig, state: dict[str, torch.Tensor], where: str) -> Siren:
+    """Check the tensors' shapes against the architecture (no allocation), then build and load the model."""
+    shapes = {k: tuple(v.shape) for k, v in state.items()}
+    bound = max([len(shapes), *(d for shape in shapes.values() for d in shape)])
+    expected = expected_state_shapes(config, bound)
+    check_state_shapes(expected, shapes, where)
+    model = Siren(config)
+    model.load_state_dict(state, strict=True)
     return model.eval()

@@ -9,6 +9,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from genie_inr.errors import GenieInputError
+from genie_inr.io.output_paths import check_not_protected, check_not_system_path
 
 
 def _default_file_mode() -> int:
@@ -24,6 +25,7 @@ def check_output_path(path: str | os.PathLike[str]) -> Path:
     Call this before any expensive work, so a bad output path fails at once.
     """
     out = Path(path)
+    check_not_system_path(out)
     folder = out.parent if str(out.parent) else Path(".")
     if not folder.is_dir():
         raise GenieInputError(f"output folder does not exist: {folder}")
@@ -40,6 +42,7 @@ def check_output_folder(path: str | os.PathLike[str]) -> Path:
     It is not created: call this before any expensive work, and create the folder once the inputs are checked.
     """
     folder = Path(path)
+    check_not_system_path(folder)
     if folder.exists() and not folder.is_dir():
         raise GenieInputError(f"output path exists and is not a folder: {folder}")
     if not folder.parent.is_dir():
@@ -51,20 +54,29 @@ def check_output_folder(path: str | os.PathLike[str]) -> Path:
 def atomic_output_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; on success rename it onto ``path``.
 
-    If the body raises, the temporary file is removed and ``path`` is left as it was.
+    If the body raises, the temporary file is removed and ``path`` is left as it was. An input file of
+    the running command (see :func:`~genie_inr.io.output_paths.protect_inputs`) is never replaced, and
+    an operating-system refusal (no space, read-only file system) is reported as bad input.
     The temporary name keeps the target's suffix so that writers that pick a format by
     extension (trimesh, matplotlib) still work.
     """
     out = check_output_path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=f".tmp{out.suffix}", dir=out.parent)
+    check_not_protected(out)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=f".tmp{out.suffix}", dir=out.parent)
+    except OSError as exc:
+        raise GenieInputError(f"cannot write {out}: {exc.strerror or exc}") from exc
     os.close(fd)
     tmp = Path(tmp_name)
     try:
         yield tmp
-        with open(tmp, "rb+") as handle:
-            os.fsync(handle.fileno())
-        os.chmod(tmp, _default_file_mode())
-        os.replace(tmp, out)
+        try:
+            with open(tmp, "rb+") as handle:
+                os.fsync(handle.fileno())
+            os.chmod(tmp, _default_file_mode())
+            os.replace(tmp, out)
+        except OSError as exc:
+            raise GenieInputError(f"cannot write {out}: {exc.strerror or exc}") from exc
     finally:
         if tmp.exists():
             tmp.unlink()

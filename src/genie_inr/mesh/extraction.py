@@ -28,10 +28,13 @@ def marching_cubes_mesh(values: NDArray[np.float64]) -> tuple[NDArray[np.float64
     that is negative inside).
     """
     R = values.shape[0]
-    if not (np.nanmin(values) < 0.0 < np.nanmax(values)):
+    bad = int(np.sum(~np.isfinite(values)))
+    if bad:
+        raise GenieInputError(f"the field is NaN or infinite at {bad} of {values.size} grid nodes: nothing to mesh")
+    if not (np.min(values) < 0.0 < np.max(values)):
         raise GenieInputError(
             "the field has no zero crossing on the grid (it is "
-            f"{'positive' if np.nanmin(values) >= 0 else 'negative'} everywhere): nothing to mesh"
+            f"{'positive' if np.min(values) >= 0 else 'negative'} everywhere): nothing to mesh"
         )
     step = (GRID_HIGH - GRID_LOW) / (R - 1)
     V, F, _, _ = measure.marching_cubes(values, level=0.0, spacing=(step, step, step))

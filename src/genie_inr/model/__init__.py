@@ -6,6 +6,8 @@ from genie_inr.model.architectures import (
     architecture_config,
     architecture_from_dict,
     build_model,
+    check_state_shapes,
+    expected_state_shapes,
     parameter_count,
 )
 from genie_inr.model.deepsdf import DeepSDF, DeepSDFConfig, WeightNormLinear
@@ -41,8 +43,10 @@ __all__ = [
     "WrappedModel",
     "architecture_config",
     "architecture_from_dict",
+    "expected_state_shapes",
     "build_model",
     "check_head",
+    "check_state_shapes",
     "evaluate_sdf",
     "head_parameters",
     "last_layer",

@@ -49,6 +49,9 @@ class SirenConfig:
     def __post_init__(self) -> None:
         if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
             raise ValueError("SIREN dimensions must be positive")
+        for what, w in (("w0", self.w0), ("w0_hidden", self.w0_hidden)):
+            if not (math.isfinite(w) and w > 0.0):
+                raise ValueError(f"{what} must be a positive finite number, got {w}")
         if any(i <= 0 or i >= self.hidden_layers for i in self.skip_in):
             raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skip_in}")
 

@@ -26,6 +26,9 @@ MeshArrays = tuple[NDArray[np.float64], NDArray[np.int64]]
 BACKGROUND = "#f4f4f2"
 MESH_COLOR = "#8fb3d9"
 TEXT_COLOR = "#222222"
+#: Panel sides accepted, and the largest picture side: beyond it VTK aborts the process instead of raising.
+MIN_PANEL_SIZE, MAX_PANEL_SIZE = 16, 4096
+MAX_PICTURE_SIDE = 16384
 _UP_VECTORS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 # Camera direction (from the target towards the eye) for each up axis: front, a little
 # from the right and above, the usual three-quarter view.
@@ -82,6 +85,7 @@ def render_meshes(
     ):
         raise GenieInputError("vertex_values needs one (n,) array (or None) per mesh")
     colours = _colour_scale(values, value_range)
+    check_picture_size(len(meshes), panel_size, columns)
     out = Path(path)
     if out.suffix.lower() != ".png":
         raise GenieInputError(f"picture path must end in .png, got {out.name}")
@@ -114,6 +118,16 @@ def _colour_scale(
     else:
         low, high = value_range
     return [None if v is None else np.asarray(v, dtype=np.float64) for v in values], (low, max(high, low + 1e-12))
+def check_picture_size(num_panels: int, panel_size: int, columns: int | None = None) -> None:
+    """Raise GenieInputError unless the panels make a picture the renderer can draw (checked before VTK runs)."""
+    if not isinstance(panel_size, int) or not MIN_PANEL_SIZE <= panel_size <= MAX_PANEL_SIZE:
+        raise GenieInputError(f"panel size must be {MIN_PANEL_SIZE}..{MAX_PANEL_SIZE} pixels, got {panel_size}")
+    rows, cols = _grid_shape(num_panels, columns)
+    if max(rows, cols) * panel_size > MAX_PICTURE_SIDE:
+        raise GenieInputError(
+            f"{num_panels} panels of {panel_size} pixels make a picture {cols * panel_size} x {rows * panel_size}: "
+            f"more than {MAX_PICTURE_SIDE} pixels a side; use a smaller size"
+        )
 
 
 def _grid_shape(n: int, columns: int | None) -> tuple[int, int]:

@@ -38,6 +38,12 @@ class Normalization:
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: float = 1.0
 
+    def __post_init__(self) -> None:
+        if len(self.center) != 3 or not all(np.isfinite(self.center)):
+            raise GenieInputError(f"normalization centre must be 3 finite numbers, got {str(self.center)[:80]}")
+        if not (np.isfinite(self.scale) and self.scale > 0.0):
+            raise GenieInputError(f"normalization scale must be a positive finite number, got {self.scale}")
+
     @staticmethod
     def identity() -> Normalization:
         """Return the transform that leaves points unchanged."""
@@ -51,6 +57,8 @@ class Normalization:
         longest = float(np.max(hi - lo))
         if not np.isfinite(longest) or longest <= 0.0:
             raise GenieInputError("mesh has a degenerate bounding box (all vertices coincide)")
+        if not np.isfinite(NORMALIZED_EXTENT / longest):
+            raise GenieInputError(f"mesh is too small to normalize (longest side {longest:.3g})")
         c = (lo + hi) / 2.0
         return Normalization(center=(float(c[0]), float(c[1]), float(c[2])), scale=NORMALIZED_EXTENT / longest)
 
@@ -68,9 +76,18 @@ class Normalization:
 
     @staticmethod
     def from_dict(data: dict[str, object]) -> Normalization:
-        """Inverse of :meth:`to_dict`."""
-        c = data["center"]
-        assert isinstance(c, list | tuple)
-        scale = data["scale"]
-        assert isinstance(scale, int | float)
+        """Inverse of :meth:`to_dict`.
+
+        Raises
+        ------
+        GenieInputError
+            Unless ``center`` is 3 finite numbers and ``scale`` a positive finite number.
+        """
+        c = data.get("center") if isinstance(data, dict) else None
+        scale = data.get("scale") if isinstance(data, dict) else None
+        numbers = (int, float)
+        if not (isinstance(c, list | tuple) and len(c) == 3 and all(isinstance(v, numbers) for v in c)):
+            raise GenieInputError(f"normalization centre must be a list of 3 numbers, got {str(c)[:80]}")
+        if not isinstance(scale, numbers) or isinstance(scale, bool):
+            raise GenieInputError(f"normalization scale must be a number, got {str(scale)[:80]}")
         return Normalization(center=(float(c[0]), float(c[1]), float(c[2])), scale=float(scale))

@@ -1,9 +1,10 @@
 """The browser editor: a viser page whose controls drive a :class:`~genie_inr.view.editor.ShapeEditor`.
 
 viser serves the page and its JavaScript from the Python process (no network needed) and
-streams meshes over a websocket. It binds to ``host``; anything that can reach that address can
-drive the editor, read files it can read (target path) and write files where it can write (save
-and export paths), so keep the default 127.0.0.1 unless the network is trusted.
+streams meshes over a websocket. It binds to ``host`` (127.0.0.1 by default). Access is guarded
+(:mod:`genie_inr.view.access`): the URL carries a per-run secret token, connections without it or
+from a foreign web page's origin are refused, save/export/target paths stay inside the working
+folder (``root``), and an existing file is replaced only when asked.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
+from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
 from genie_inr.view.editor import BLEND_RANGE, MeshUpdate, ShapeEditor
 
 log = logging.getLogger(__name__)
@@ -37,16 +39,33 @@ class EditorServer:
         What the controls drive.
     host, port : str, int
         Where viser listens (port 0 picks a free one).
+    root : path, optional
+        The folder that save, export and target paths must lie in (default: the working folder).
+    protected : paths
+        Files never written (the checkpoint being edited).
+    token : str, optional
+        The URL's secret (default: a fresh random one).
     """
 
-    def __init__(self, editor: ShapeEditor, host: str = "127.0.0.1", port: int = 8080) -> None:
+    def __init__(
+        self,
+        editor: ShapeEditor,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        root: str | Path | None = None,
+        protected: tuple[str | Path, ...] = (),
+        token: str | None = None,
+    ) -> None:
         try:
             import viser
         except ImportError as exc:  # an optional dependency: fail only when the viewer is used
             raise GenieInputError("genie-inr view needs viser: pip install 'genie-inr[view]'") from exc
         self.editor = editor
         self._lock = threading.RLock()
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.folder = WorkingFolder(root if root is not None else Path.cwd(), protected)
+        self.access = EditorAccess(host, token)
+        with guarded_serve(self.access):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         # genie-inr draws +y up (as in its pictures); look at the unit box from the front.
         self.server.scene.set_up_direction("+y")
         self.server.initial_camera.up = (0.0, 1.0, 0.0)
@@ -59,9 +78,11 @@ class EditorServer:
 
     @property
     def url(self) -> str:
-        """The editor's address."""
+        """The editor's address, with the run's secret token: the only URL that opens the editor."""
         host = self.server.get_host()
-        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.server.get_port()}"
+        return (
+            f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.server.get_port()}/{self.access.token}/"
+        )
 
     def stop(self) -> None:
         """Stop serving."""
@@ -105,9 +126,14 @@ class EditorServer:
             gui.add_button("Reset").on_click(lambda _e: self._guarded(self.reset))
         with gui.add_folder("Save"):
             self.save_path = gui.add_text("checkpoint path", "edited.safetensors")
-            gui.add_button("Save checkpoint").on_click(lambda _e: self._guarded(self.save, self.save_path.value))
+            self.overwrite = gui.add_checkbox("overwrite existing files", False)
+            gui.add_button("Save checkpoint").on_click(
+                lambda _e: self._guarded(self.save, self.save_path.value, bool(self.overwrite.value))
+            )
             self.export_path = gui.add_text("mesh path (.ply/.obj)", "edited.ply")
-            gui.add_button("Export mesh").on_click(lambda _e: self._guarded(self.export, self.export_path.value))
+            gui.add_button("Export mesh").on_click(
+                lambda _e: self._guarded(self.export, self.export_path.value, bool(self.overwrite.value))
+            )
 
     def _mode_callback(self, k: int, slider: Any) -> Any:
         def callback(_event: Any) -> None:
@@ -186,7 +212,7 @@ class EditorServer:
         with self._lock:
             if not path:
                 raise GenieInputError("give the target mesh's path on the server")
-            proposal = self.editor.propose_target(path)
+            proposal = self.editor.propose_target(str(self.folder.inside(path, "target mesh")))
             self._show(self.editor.last_update)
             return proposal.diagnostics.eta
 
@@ -197,7 +223,9 @@ class EditorServer:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / f"target{suffix}"
             path.write_bytes(uploaded.content)
-            self.propose_target(str(path))
+            with self._lock:
+                self.editor.propose_target(str(path))
+                self._show(self.editor.last_update)
 
     def apply_proposal(self) -> MeshUpdate:
         """Apply the proposed target edit."""
@@ -232,19 +260,20 @@ class EditorServer:
             self._show(update, "reset to the trained model")
             return update
 
-    def save(self, path: str) -> Path:
-        """Save the edited checkpoint."""
+    def save(self, path: str, overwrite: bool = False) -> Path:
+        """Save the edited checkpoint inside the editor's folder; an existing file only with ``overwrite``."""
         with self._lock:
-            out = save_checkpoint(path, self.editor.edited_checkpoint())
+            out = save_checkpoint(self.folder.output(path, "checkpoint", overwrite), self.editor.edited_checkpoint())
             self._set_status(f"saved {out}")
             return out
 
-    def export(self, path: str) -> Path:
-        """Export the current mesh in the original frame."""
+    def export(self, path: str, overwrite: bool = False) -> Path:
+        """Export the current mesh in the original frame, inside the editor's folder; see :meth:`save`."""
         with self._lock:
-            self.editor.export_mesh(path)
-            self._set_status(f"exported {path}")
-            return Path(path)
+            out = self.folder.output(path, "mesh export", overwrite)
+            self.editor.export_mesh(str(out))
+            self._set_status(f"exported {out}")
+            return out
 
     def _reset_sliders(self) -> None:
         """Put the GUI sliders back to 0 without triggering their callbacks' re-meshing twice."""

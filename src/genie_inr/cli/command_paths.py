@@ -1,0 +1,114 @@
+"""What each subcommand reads and writes, declared once, checked centrally before it runs.
+
+A subcommand calls :func:`declare_paths` on its parser with the ``dest`` names of its input options,
+of its output files (with the suffixes each accepts) and of its output folders. Before the command
+runs, :func:`checked_command_paths` refuses an output that is an input or another output, or has the
+wrong suffix (:func:`genie_inr.io.check_outputs_apart`). While it runs, :func:`guarded_run` protects
+the input files against any atomic write, and on failure removes the output folders it created if
+they are still empty.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from genie_inr.io import check_outputs_apart, protect_inputs
+
+JSON_SUFFIXES = (".json",)
+
+
+@dataclass(frozen=True)
+class CommandPaths:
+    """The ``dest`` names of a subcommand's inputs, output files (dest -> accepted suffixes) and output folders."""
+
+    inputs: tuple[str, ...] = ()
+    outputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    folders: tuple[str, ...] = ()
+
+
+def declare_paths(
+    parser: argparse.ArgumentParser,
+    inputs: Sequence[str] = (),
+    outputs: dict[str, tuple[str, ...]] | None = None,
+    folders: Sequence[str] = (),
+) -> None:
+    """Record the subcommand's paths on its parser; ``json`` outputs always need the .json suffix."""
+    declared = dict(outputs or {})
+    if "json" in declared and not declared["json"]:
+        declared["json"] = JSON_SUFFIXES
+    parser.set_defaults(command_paths=CommandPaths(tuple(inputs), declared, tuple(folders)))
+
+
+def _option(dest: str) -> str:
+    return {"output": "-o/--output", "out": "--out"}.get(dest, "--" + dest.replace("_", "-"))
+
+
+def _values(args: argparse.Namespace, dest: str) -> list[str]:
+    value = getattr(args, dest, None)
+    if value is None:
+        return []
+    if isinstance(value, list | tuple):
+        return [str(v) for v in value]
+    return [str(value)]
+
+
+def input_files(args: argparse.Namespace) -> list[Path]:
+    """Return the existing input files the parsed command names (folders given as inputs: their files)."""
+    paths = getattr(args, "command_paths", None) or CommandPaths()
+    files: list[Path] = []
+    for dest in paths.inputs:
+        for value in _values(args, dest):
+            if not value:  # "" is no path (and Path("") would be the working folder)
+                continue
+            p = Path(value)
+            if p.is_file():
+                files.append(p)
+            elif p.is_dir():
+                files += [f for f in sorted(p.iterdir())[:10_000] if f.is_file()]
+    return files
+
+
+def checked_command_paths(args: argparse.Namespace) -> None:
+    """Refuse, before any work, outputs that would overwrite an input or each other, or lack their suffix."""
+    paths = getattr(args, "command_paths", None)
+    if paths is None:
+        return
+    outputs = [
+        (_option(dest), value, suffixes) for dest, suffixes in paths.outputs.items() for value in _values(args, dest)
+    ]
+    folders = [(_option(dest), value) for dest in paths.folders for value in _values(args, dest)]
+    check_outputs_apart(input_files(args), outputs, folders)
+
+
+@contextmanager
+def _removing_new_empty_folders(folders: list[Path]) -> Iterator[None]:
+    new = [f for f in folders if not f.exists()]
+    try:
+        yield
+    except BaseException:
+        for folder in new:
+            _remove_if_empty(folder)
+        raise
+
+
+def _remove_if_empty(folder: Path) -> None:
+    """Remove ``folder`` and its sub-folders when none of them holds a file."""
+    if not folder.is_dir() or folder.is_symlink():
+        return
+    for child in folder.iterdir():
+        if child.is_dir() and not child.is_symlink():
+            _remove_if_empty(child)
+    if not any(folder.iterdir()):
+        folder.rmdir()
+
+
+def guarded_run(args: argparse.Namespace, run: Callable[[argparse.Namespace], None]) -> None:
+    """Run the command with its inputs protected; on failure, remove output folders it created and left empty."""
+    paths = getattr(args, "command_paths", None) or CommandPaths()
+    folders = [Path(v) for dest in paths.folders for v in _values(args, dest)]
+    with protect_inputs(input_files(args)), _removing_new_empty_folders(folders):
+        run(args)

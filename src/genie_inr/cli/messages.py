@@ -1,0 +1,24 @@
+"""What the CLI prints when it refuses: one line per error, bounded in length."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import NoReturn
+
+#: Longest error line printed; a longer message (a crafted file's value, say) is cut with "...".
+MAX_MESSAGE_LENGTH = 400
+
+
+def one_line(text: str, limit: int = MAX_MESSAGE_LENGTH) -> str:
+    """Return ``text`` on one line (newlines and tabs become spaces), cut to ``limit`` characters."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= limit else flat[: limit - 3] + "..."
+
+
+class OneLineErrorParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line (the error, and where to find help), exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"genie-inr: error: {one_line(message)} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
