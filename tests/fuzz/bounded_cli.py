@@ -1,0 +1,122 @@
+"""Running the CLI on hostile input under resource limits, and checking that it refused cleanly.
+
+:func:`run_bounded` forks, caps the child's address space and CPU time, runs
+``genie_inr.cli.main.main(argv)`` in it (in-process: no interpreter start-up), and returns the
+exit code and what it printed. :func:`assert_refused` is the property every hostile input must
+satisfy: exit 2, at most two lines on stderr, no traceback, no file added, removed or changed in
+the working folder (temporary files included), every input byte-identical.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import json
+import os
+import resource
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from genie_inr.cli.main import main  # imported once here, so each forked child starts warm
+
+#: Extra address space the child may map beyond what the parent already has (torch maps a lot up front).
+MEMORY_HEADROOM = 3 << 30
+#: CPU seconds and wall seconds a refusal may take.
+CPU_LIMIT_S = 60
+WALL_LIMIT_S = 120
+
+
+@dataclass(frozen=True)
+class CliResult:
+    code: int
+    stdout: str
+    stderr: str
+    seconds: float
+
+
+def _address_space_bytes() -> int:
+    with open("/proc/self/status", encoding="ascii") as handle:
+        for line in handle:
+            if line.startswith("VmSize:"):
+                return int(line.split()[1]) * 1024
+    return 0
+
+
+def run_bounded(argv: list[str], cwd: Path) -> CliResult:
+    """Run the CLI in a forked child under memory and CPU limits; return its exit code and output."""
+    read_fd, write_fd = os.pipe()
+    limit = _address_space_bytes() + MEMORY_HEADROOM
+    t0 = time.monotonic()
+    pid = os.fork()
+    if pid == 0:  # child
+        os.close(read_fd)
+        code, out, err = 1, io.StringIO(), io.StringIO()
+        try:
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+            resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT_S, CPU_LIMIT_S))
+            os.chdir(cwd)
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                try:
+                    code = main(argv)
+                except SystemExit as exc:
+                    code = exc.code if isinstance(exc.code, int) else 2
+        except BaseException as exc:  # noqa: BLE001  (report anything that escaped main)
+            err.write(f"Traceback (escaped main): {type(exc).__name__}: {exc}\n")
+            code = 99
+        payload = json.dumps({"code": code, "stdout": out.getvalue()[-20000:], "stderr": err.getvalue()[-20000:]})
+        with os.fdopen(write_fd, "w") as pipe:
+            pipe.write(payload)
+        os._exit(0)
+    os.close(write_fd)
+    chunks = []
+    with os.fdopen(read_fd) as pipe:
+        while True:
+            if time.monotonic() - t0 > WALL_LIMIT_S:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                raise AssertionError(f"genie-inr {' '.join(argv)[:200]} ran past {WALL_LIMIT_S} s")
+            chunk = pipe.read()
+            if not chunk:
+                break
+            chunks.append(chunk)
+    _, status = os.waitpid(pid, 0)
+    seconds = time.monotonic() - t0
+    if not chunks:
+        signum = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
+        raise AssertionError(f"genie-inr {' '.join(argv)[:200]} died (status {status}, signal {signum})")
+    data = json.loads("".join(chunks))
+    return CliResult(data["code"], data["stdout"], data["stderr"], seconds)
+
+
+def folder_state(folder: Path) -> dict[str, str]:
+    """Return {relative path: sha256} of every file under ``folder`` (hidden and temporary files included)."""
+    state = {}
+    for path in sorted(folder.rglob("*")):
+        if path.is_file() or path.is_symlink():
+            try:
+                state[str(path.relative_to(folder))] = hashlib.sha256(path.read_bytes()).hexdigest()
+            except OSError:
+                state[str(path.relative_to(folder))] = "unreadable"
+        elif path.is_dir():
+            state[str(path.relative_to(folder)) + "/"] = "folder"
+    return state
+
+
+def assert_refused(argv: list[str], cwd: Path, message: str | None = None) -> CliResult:
+    """Run ``argv`` in ``cwd`` and assert a clean refusal: exit 2, <= 2 stderr lines, no traceback, nothing changed."""
+    before = folder_state(cwd)
+    result = run_bounded(argv, cwd)
+    after = folder_state(cwd)
+    shown = f"genie-inr {' '.join(argv)[:300]} -> exit {result.code}: {result.stderr[:600]!r}"
+    assert result.code == 2, shown
+    lines = result.stderr.strip().splitlines()
+    assert 1 <= len(lines) <= 2, shown
+    assert "Traceback" not in result.stderr and "Traceback" not in result.stdout, shown
+    assert all(len(line) <= 600 for line in lines), shown
+    assert after == before, f"{shown}: files changed: {sorted(set(after.items()) ^ set(before.items()))[:5]}"
+    if message is not None:
+        assert message in result.stderr, shown
+    return result
