@@ -196,15 +196,21 @@ def run(args: argparse.Namespace) -> None:
 def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:
     if not path.is_file():
         raise GenieInputError(f"y file not found: {path}")
-    try:
-        data = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
+    try:  # a .npy is memory-mapped first, so a header claiming more data than the file holds is refused
+        data = np.load(path, allow_pickle=False, mmap_mode="r" if path.suffix.lower() == ".npy" else None)
+    except (OSError, ValueError, EOFError) as exc:
         raise GenieInputError(f"cannot read y from {path}: use .npy or .npz ({exc})") from exc
     if isinstance(data, np.ndarray):
-        return None, data
+        if data.dtype.kind not in "fiu" or data.ndim != 1:
+            raise GenieInputError(f"y in {path} must be a vector (N,) of numbers, got {data.dtype} {data.shape}")
+        return None, np.array(data, dtype=np.float64)
     if "y" not in data or "points" not in data:
         raise GenieInputError(f"{path} must hold arrays 'points' (N, 3) and 'y' (N,)")
-    points = np.asarray(data["points"], dtype=np.float64)
+    try:
+        points = np.asarray(data["points"], dtype=np.float64)
+        y = np.asarray(data["y"], dtype=np.float64)
+    except (OSError, ValueError, TypeError, EOFError) as exc:
+        raise GenieInputError(f"cannot read 'points' and 'y' from {path}: {exc}") from exc
     if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
         raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array, got shape {points.shape}")
-    return points, np.asarray(data["y"])
+    return points, y

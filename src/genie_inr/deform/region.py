@@ -60,15 +60,16 @@ def load_vertex_selection(path: str | os.PathLike[str], num_vertices: int) -> ND
     p = Path(path)
     if not p.is_file():
         raise GenieInputError(f"vertex selection file not found: {p}")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GenieInputError(f"{p}: not a text file of vertex indices") from exc
     tokens = [
-        t
-        for line in p.read_text().splitlines()
-        if not line.lstrip().startswith("#")
-        for t in line.replace(",", " ").split()
+        t for line in text.splitlines() if not line.lstrip().startswith("#") for t in line.replace(",", " ").split()
     ]
     try:
         idx = np.array([int(t) for t in tokens], dtype=np.int64)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise GenieInputError(f"{p}: a vertex selection holds integer vertex indices only") from None
     if len(idx) == 0:
         raise GenieInputError(f"{p}: the vertex selection is empty")

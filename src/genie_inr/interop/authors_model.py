@@ -60,10 +60,7 @@ def _from_json(path: Path) -> Siren:
         "w0_hidden": meta.get("w0_hidden", per_layer_w0[-1]),
         "skip_in": meta.get("skip_in", []),
     }
-    try:
-        config = architecture_from_dict(architecture)
-    except GenieInputError as exc:
-        raise GenieInputError(f"{where}: meta: {exc}") from exc
+    config = _siren_config(architecture, f"{where}: meta")
     state = {}
     for i, layer in enumerate(layers):
         state[f"layers.{i}.linear.weight"] = _array(layer.get("weight"), 2, f"{where}: layers[{i}].weight")
@@ -73,6 +70,16 @@ def _from_json(path: Path) -> Siren:
     if any(abs(w - (config.w0 if i == 0 else config.w0_hidden)) > 0 for i, w in enumerate(per_layer_w0)):
         raise GenieInputError(f"{where}: per-layer w0 values differ from meta's w0/w0_hidden")
     return _build(config, state, where)
+
+
+def _siren_config(architecture: dict[str, object], where: str) -> SirenConfig:
+    """Return the SIREN config of ``architecture``, with every field's type checked (3.7 is no in_dim)."""
+    try:
+        config = architecture_from_dict({**architecture, "name": "siren"})
+    except GenieInputError as exc:
+        raise GenieInputError(f"{where}: {exc}") from exc
+    assert isinstance(config, SirenConfig)  # the name says so
+    return config
 
 
 def _number(value: object, what: str) -> float:
@@ -142,10 +149,7 @@ def _from_state_dict(path: Path) -> Siren:
         "out_dim": int(final.shape[0]),
         "skip_in": list(skip),
     }
-    try:
-        config = architecture_from_dict(architecture)
-    except GenieInputError as exc:
-        raise GenieInputError(f"{where}: {exc}") from exc
+    config = _siren_config(architecture, where)
     state = {k: v.float() for k, v in state.items()}
     for key, value in state.items():
         if not bool(torch.isfinite(value).all()):
