@@ -6,13 +6,10 @@ import argparse
 
 from genie_inr.cli.arguments import add_json_option
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.cli.memory_estimate import require_memory
+from genie_inr.cli.memory_estimate import require_memory, surface_samples_bytes
 from genie_inr.io import check_output_path, write_json
 from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
 from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
-
-#: Memory per sampled point: its coordinates, normal, face index and distance, for both surfaces.
-METRIC_SAMPLE_BYTES = 2 * 96
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -39,7 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
-    require_memory(args.samples * METRIC_SAMPLE_BYTES, f"--samples {args.samples}")
+    require_memory(surface_samples_bytes(args.samples), f"--samples {args.samples}")
     VA, FA = shape_mesh_in_original_frame(make_shape(args.reference))
     VB, FB = shape_mesh_in_original_frame(make_shape(args.other))
     d = compare_meshes(VA, FA, VB, FB, n=args.samples, seed=args.seed)

@@ -10,7 +10,7 @@ from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import add_json_option, load_checkpoint_head, resolution
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_bytes, require_memory
+from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_features_bytes, require_memory
 from genie_inr.cli.validation import parse_index_list
 from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> None:
     render_modes = parse_index_list(args.render_modes, "--render-modes") if args.render else []
     require_memory(feature_matrix_bytes(args.n, D), f"--n {args.n}")
     if args.render:
-        require_memory(grid_bytes(args.resolution) + args.resolution**3 * D * 4, f"--resolution {args.resolution}")
+        require_memory(grid_features_bytes(args.resolution, D), f"--resolution {args.resolution}")
     for i in render_modes:
         check_mode_index(i, D)
     distribution = parse_sampling(args)

@@ -15,6 +15,7 @@ from genie_inr.baselines import EDIT_METHODS
 from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli.arguments import resolution, resolve_device
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_memory, require_study_memory, surface_samples_bytes
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_folder, write_json
@@ -106,6 +107,8 @@ def machine_description(device: torch.device) -> str:
 
 def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.out)
+    require_study_memory(None, args.samples, args.resolution)
+    require_memory(surface_samples_bytes(args.metric_samples), f"--metric-samples {args.metric_samples}")
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     config = ComparisonConfig(
         methods=methods,

@@ -8,6 +8,7 @@ import numpy as np
 
 from genie_inr.cli.arguments import load_checkpoint_head, resolution
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.demo import BUNNY_CAPTION, model_path
 from genie_inr.studies import markdown_table, prepare_output_folder, run_in_span_study, write_report
 from genie_inr.studies.in_span import __doc__ as IN_SPAN_DOC
@@ -40,6 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    require_study_memory(None, args.n, args.resolution)
     out = prepare_output_folder(args.out)
     sections, results = [], {}
     for name in args.models:

@@ -7,6 +7,7 @@ from dataclasses import asdict
 
 from genie_inr.cli.arguments import load_checkpoint_head, resolution
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.demo import BUNNY_CAPTION, model_path
 from genie_inr.studies import DEFAULT_AMPLITUDE, markdown_table, prepare_output_folder, run_mode_gallery, write_report
 from genie_inr.studies.mode_gallery import __doc__ as GALLERY_DOC
@@ -34,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> None:
     path = model_path(args.model)
     ckpt = load_checkpoint_head(str(path), args.head)
+    require_study_memory(ckpt.model, args.n, args.resolution)
     out = prepare_output_folder(args.out)
     try:
         modes = [int(k) for k in args.modes.split(",")]
