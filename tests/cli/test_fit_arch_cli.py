@@ -59,7 +59,6 @@ def test_options_of_another_architecture_are_one_line_errors(tmp_path, capsys, e
 
 
 def test_an_unknown_architecture_is_refused_by_argparse(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["fit", "sphere", "-o", str(tmp_path / "m.safetensors"), "--arch", "nerf"])
-    assert exc.value.code == 2
-    assert "invalid choice: 'nerf'" in capsys.readouterr().err
+    assert main(["fit", "sphere", "-o", str(tmp_path / "m.safetensors"), "--arch", "nerf"]) == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'nerf'" in err and err.count("\n") == 1

@@ -36,8 +36,16 @@ def declare_paths(
     outputs: dict[str, tuple[str, ...]] | None = None,
     folders: Sequence[str] = (),
 ) -> None:
-    """Record the subcommand's paths on its parser; ``json`` outputs always need the .json suffix."""
+    """Record the subcommand's paths on its parser; ``json`` outputs always need the .json suffix.
+
+    Call it after the options are added: a ``dest`` the parser does not have is a programming error
+    (a renamed option), raised at once rather than leaving that path unchecked.
+    """
     declared = dict(outputs or {})
+    known = {action.dest for action in parser._actions}
+    unknown = [d for d in (*inputs, *declared, *folders) if d not in known]
+    if unknown:
+        raise ValueError(f"declare_paths: {parser.prog} has no option with dest {', '.join(unknown)}")
     if "json" in declared and not declared["json"]:
         declared["json"] = JSON_SUFFIXES
     parser.set_defaults(command_paths=CommandPaths(tuple(inputs), declared, tuple(folders)))

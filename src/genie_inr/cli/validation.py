@@ -126,6 +126,9 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "amplitude": finite_float,
         "memory_budget": positive_float(1 << 20),
         "steps": positive_int(10**8),
+        "metric_samples": positive_int(),
+        "num_modes": positive_int(10**6),
+        "edit_samples": positive_int(),
     },
     "fit": {
         "frequencies": nonnegative_int(32),
