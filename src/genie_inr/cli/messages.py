@@ -23,7 +23,7 @@ class OneLineErrorParser(argparse.ArgumentParser):
         # argparse drops a lone "--" given as an option's value (--lr=--) and stores [] unchecked.
         if action.option_strings and action.nargs is None and arg_strings == ["--"]:
             self.error(f"argument {'/'.join(action.option_strings)}: expected a value, got '--'")
-        return super()._get_values(action, arg_strings)  # type: ignore[misc]
+        return super()._get_values(action, arg_strings)
 
     def error(self, message: str) -> NoReturn:
         print(f"genie-inr: error: {one_line(message)} (see {self.prog} --help)", file=sys.stderr)

@@ -263,7 +263,10 @@ def edited_copy(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -
     expected = last_layer(model).in_features + (1 if bias else 0)
     if d.shape != (expected,):
         raise GenieInputError(f"update has {d.size} entries, expected {expected}")
-    return with_head_parameters(model, head, head_parameters(model, head, bias) + d, bias)
+    theta = head_parameters(model, head, bias) + d
+    if not np.all(np.isfinite(theta.astype(np.float32))):  # the head is stored as float32
+        raise GenieInputError(f"the edited head {head} would hold NaN or infinite parameters: nothing applied")
+    return with_head_parameters(model, head, theta, bias)
 
 
 def apply_last_layer_update(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -> ModelT:

@@ -71,7 +71,7 @@ def architecture_from_dict(data: dict[str, object]) -> ArchitectureConfig:
             raise GenieInputError(f"unknown {name} architecture field '{key[:40]}'")
         _check_field_type(name, key, value, fields[key].default)
     try:
-        return cls.from_dict(data)  # type: ignore[no-any-return, attr-defined]
+        return cls.from_dict(data)  # type: ignore[attr-defined]
     except (TypeError, ValueError) as exc:
         raise GenieInputError(f"bad {name} architecture: {exc}") from exc
 
