@@ -223,6 +223,13 @@ def test_sigterm_during_render_leaves_no_temporary_file(tmp_path):
         assert "interrupted" in err and "Traceback" not in err and not (tmp_path / "r.png").exists()
 
 
+def test_an_input_inside_an_output_folder_is_refused_before_anything_is_written(work):
+    (work / "out").mkdir()
+    (work / "victim.obj").rename(work / "out" / "step-3.obj")
+    argv = ["deform", "out/step-3.obj", "--brush", "grab", "--center=0,0,0", "--radius", "1", "--move", "1,0,0"]
+    assert_refused([*argv, "--format", "obj", "-o", "out"], work, "refusing to overwrite the input file")
+
+
 def test_render_size_is_checked_before_native_code(work):
     for size in ("100000", "-10", "0"):
         assert_refused(["render", "sphere", "-o", "r.png", "--size", size], work, "--size")

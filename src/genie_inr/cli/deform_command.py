@@ -7,9 +7,9 @@ import argparse
 import numpy as np
 
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
-from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.io import check_output_folder, write_json
+from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
+from genie_inr.io import check_not_protected, check_output_folder, write_json
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
 
@@ -37,15 +37,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.output)
     times = trajectory_times(args.steps)
+    width = len(str(args.steps - 1))
+    paths = [out / f"step-{k:0{width}d}.{args.format}" for k in range(args.steps)]
+    for path in (*paths, out / "deformation.json"):
+        check_not_protected(path)  # an input inside the output folder, at a name this run writes
     V, F = shape_mesh_in_original_frame(make_shape(args.mesh))
     deformation, selected, falloff = brush_from_arguments(args, V)
     weights = None if selected is None else selection_weights(V, selected, falloff)
     sequence = deformation_sequence(V, deformation, args.steps, weights)
     out.mkdir(exist_ok=True)
-    width = len(str(args.steps - 1))
-    files = []
-    for k, Vk in enumerate(sequence):
-        files.append(save_mesh(out / f"step-{k:0{width}d}.{args.format}", Vk, F).name)
+    files = [save_mesh(path, Vk, F).name for path, Vk in zip(paths, sequence, strict=True)]
     max_move = float(np.max(np.linalg.norm(sequence[-1] - V, axis=1)))
     write_json(
         out / "deformation.json",

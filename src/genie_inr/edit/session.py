@@ -264,7 +264,9 @@ def edited_copy(model: ModelT, head: int, delta: ArrayLike, bias: bool = True) -
     if d.shape != (expected,):
         raise GenieInputError(f"update has {d.size} entries, expected {expected}")
     theta = head_parameters(model, head, bias) + d
-    if not np.all(np.isfinite(theta.astype(np.float32))):  # the head is stored as float32
+    with np.errstate(over="ignore"):  # the head is stored as float32: an overflow there is refused below
+        stored = theta.astype(np.float32)
+    if not np.all(np.isfinite(stored)):
         raise GenieInputError(f"the edited head {head} would hold NaN or infinite parameters: nothing applied")
     return with_head_parameters(model, head, theta, bias)
 
