@@ -8,6 +8,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from genie_inr.cli import (
     deform_command,
     demo_command,
@@ -86,7 +88,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     _configure_logging(args.verbose)
     try:
-        with terminate_as_interrupt():
+        # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
+        with terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             checked_command_paths(args)
             guarded_run(args, args.run)
     except GenieInputError as exc:

@@ -17,6 +17,7 @@ import numpy as np
 
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.edit import EditDiagnostics, EditSession, edited_copy, mode_parameters, mode_target
+from genie_inr.errors import GenieInputError
 from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
@@ -38,6 +39,10 @@ def random_mode_combination(
     rng: np.random.Generator, num_modes: int, max_mode: int, amplitude: float
 ) -> dict[int, float]:
     """Return {mode: a} for ``num_modes`` distinct modes below ``max_mode``, with a = +-U(0.5, 1) x amplitude."""
+    if not 1 <= num_modes <= max_mode:
+        raise GenieInputError(
+            f"modes per edit must be 1..{max_mode} (distinct modes among the top {max_mode}), got {num_modes}"
+        )
     chosen = rng.choice(max_mode, size=num_modes, replace=False)
     signs = rng.choice([-1.0, 1.0], size=num_modes)
     return {int(k): float(s * rng.uniform(0.5, 1.0) * amplitude) for k, s in zip(chosen, signs, strict=True)}
