@@ -145,9 +145,9 @@ def test_bad_targets_are_refused(session):
     assert parse_blend("0:0.3, 1:0.7") == {0: 0.3, 1: 0.7}
 
 
-def test_zero_target_is_refused_because_eta_is_undefined(session):
-    with pytest.raises(GenieInputError, match="eta is undefined"):
-        session.solve(np.zeros(4000), 0)
+def test_zero_target_is_a_zero_update(session):
+    r = session.solve(np.zeros(4000), 0)
+    assert not np.any(r.delta) and r.diagnostics.eta == 1.0 and r.diagnostics.relative_residual == 0.0
 
 
 def test_blend_target_moves_one_head_onto_the_blend(model, session):

@@ -84,5 +84,4 @@ def test_the_cli_runs_a_study_and_refuses_bad_input(tmp_path, monkeypatch, capsy
     assert "folder of --out does not exist" in capsys.readouterr().err
     (tmp_path / "file").write_text("")
     assert main(["study", "architectures", "--out", str(tmp_path / "file")]) == 2
-    with pytest.raises(SystemExit):
-        main(["study"])
+    assert main(["study"]) == 2  # no study named: a usage error

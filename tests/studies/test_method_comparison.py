@@ -215,8 +215,8 @@ def test_compare_refuses_bad_sizes_without_leaving_an_output_folder(sphere_check
     cases = [
         (["--targets", str(tmp_path / "notamesh.txt")], "unsupported mesh type '.txt'"),
         (["--targets", str(targets / "shrunk.obj"), str(targets / "shrunk.obj")], "distinct"),
-        (["--targets", str(targets), "--metric-samples", "0"], "metric samples must be positive"),
-        (["--targets", str(targets), "--seed", "-1"], "seed must be >= 0"),
+        (["--targets", str(targets), "--metric-samples", "0"], "argument --metric-samples: must be in 1.."),
+        (["--targets", str(targets), "--seed", "-1"], "argument --seed: must be in 0.."),
     ]
     for extra, message in cases:
         out = tmp_path / "out"

@@ -145,6 +145,10 @@ def run(args: argparse.Namespace) -> None:
         y = check_raw_target(raw_y, len(X))
         described = f"raw y from {args.y}"
     if direct is None:
+        if not np.any(y):  # the library reports eta = 1 by convention; for a user it is undefined
+            raise GenieInputError(
+                f"the target ({described}) asks for no change at any sample: nothing to edit, and eta is undefined"
+            )
         result = session.solve(y, args.head, y_def)
         warnings = result.diagnostics.warnings()
     d = result.diagnostics

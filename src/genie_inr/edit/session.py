@@ -188,10 +188,6 @@ class EditSession:
     def solve(self, y: ArrayLike, head: int, y_deformation: ArrayLike | None = None) -> EditResult:
         """Return the one-shot update dtheta = (G + gamma I)^-1 H^T y for head ``head``, with diagnostics."""
         y = check_raw_target(y, self.num_points)
-        if not np.any(y):
-            raise GenieInputError(
-                "the target asks for no change (y = 0 at every sample): nothing to edit, and eta is undefined"
-            )
         t0 = time.perf_counter()
         b = self.H.T @ y
         delta = self.solver.solve(b)
@@ -201,9 +197,8 @@ class EditSession:
         eta_def = None
         if y_deformation is not None:
             y_def = check_raw_target(y_deformation, self.num_points)
-            if np.any(y_def):  # a zero deformation (target = base) has no eta
-                b_def = self.H.T @ y_def
-                eta_def, _, _ = self._eta_and_residual(y_def, b_def, self.solver.solve(b_def))
+            b_def = self.H.T @ y_def
+            eta_def, _, _ = self._eta_and_residual(y_def, b_def, self.solver.solve(b_def))
         theta = head_parameters(self.model, head, self.bias)
         norm = float(np.linalg.norm(delta))
         g = self.gram
@@ -240,7 +235,7 @@ class EditSession:
         """
         yy = float(y @ y)
         if yy == 0.0:
-            return float("nan"), float("nan"), 0.0  # eta = ||y_hat||^2 / ||y||^2 is undefined for y = 0
+            return 1.0, 0.0, 0.0  # nothing asked for: trivially realized
         yhat_sq = float(delta @ (self.gram.G @ delta))
         residual_sq = yy - 2.0 * float(delta @ b) + yhat_sq
         if residual_sq < 1e-8 * yy:

@@ -92,10 +92,13 @@ def _array(value: object, ndim: int, what: str) -> torch.Tensor:
     """Return a JSON nested list as a float32 tensor of ``ndim`` dimensions, checked finite."""
     if not isinstance(value, list):
         raise GenieInputError(f"{what} must be a {'matrix' if ndim == 2 else 'vector'} of numbers")
-    try:
-        arr = np.asarray(value, dtype=np.float64)
+    try:  # no dtype first: "0" or true must be refused, not converted
+        raw = np.asarray(value)
     except (ValueError, TypeError, RecursionError) as exc:
         raise GenieInputError(f"{what} must be a rectangular array of numbers") from exc
+    if raw.dtype.kind not in "fiu":
+        raise GenieInputError(f"{what} must be a rectangular array of numbers (no strings, booleans or nulls)")
+    arr = raw.astype(np.float64)
     if arr.ndim != ndim:
         raise GenieInputError(f"{what} must have {ndim} dimensions, has {arr.ndim}")
     if not np.all(np.isfinite(arr)):
