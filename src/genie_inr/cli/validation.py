@@ -115,6 +115,15 @@ seed = int_in_range(0, MAX_SEED)
 resolution = int_in_range(MIN_RESOLUTION, MAX_RESOLUTION)
 """argparse type: grid nodes per axis."""
 
+#: The brush flags shared by ``deform`` and ``edit --brush``.
+BRUSH_RANGES: dict[str, ArgType] = {
+    "radius": positive_float(),
+    "angle": float_in_range(-36000.0, 36000.0),
+    "factor": positive_float(1e6),
+    "falloff": positive_float(),
+    "poisson_ratio": float_in_range(-1.0, 0.5, low_open=True),
+}
+
 #: Option ranges: ``"*"`` applies to every subcommand; a subcommand path ("edit", "study modes") overrides it.
 OPTION_RANGES: dict[str, dict[str, ArgType]] = {
     "*": {
@@ -141,15 +150,14 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
     },
     "render": {"size": int_in_range(MIN_PANEL_SIZE, MAX_PANEL_SIZE)},
     "modes": {"k": positive_int(10**6)},
-    "edit": {"ridge": nonnegative_float(1e6)},
-    "deform": {
-        "radius": positive_float(),
-        "angle": float_in_range(-36000.0, 36000.0),
-        "factor": positive_float(1e6),
-        "falloff": positive_float(),
-        "poisson_ratio": float_in_range(-1.0, 0.5, low_open=True),
-        "steps": int_in_range(2, 10_000),
+    "edit": {
+        **BRUSH_RANGES,
+        "ridge": nonnegative_float(1e6),
+        "keep_beyond": positive_float(),
+        "keep_weight": positive_float(1e12),
+        "far_distance": positive_float(),
     },
+    "deform": {**BRUSH_RANGES, "steps": int_in_range(2, 10_000)},
     "study modes": {"amplitude": positive_float(10.0)},
     "study in-span": {"edits": positive_int(1000), "modes_per_edit": positive_int(1000)},
     "study compare": {

@@ -118,6 +118,8 @@ def _colour_scale(
     else:
         low, high = value_range
     return [None if v is None else np.asarray(v, dtype=np.float64) for v in values], (low, max(high, low + 1e-12))
+
+
 def check_picture_size(num_panels: int, panel_size: int, columns: int | None = None) -> None:
     """Raise GenieInputError unless the panels make a picture the renderer can draw (checked before VTK runs)."""
     if not isinstance(panel_size, int) or not MIN_PANEL_SIZE <= panel_size <= MAX_PANEL_SIZE:
