@@ -90,7 +90,7 @@ def test_fixed_points_file(sphere_model, tmp_path):
     ("flags", "message"),
     [
         (["--drag=1.5,0,0:1.6,0,0"], "handle 0 at [1.5, 0.0, 0.0] lies outside the model's domain"),
-        (["--drag=0.88,0,0:0.93,0,0", "--radius", "0"], "--radius must be a positive number"),
+        (["--drag=0.88,0,0:0.93,0,0", "--radius", "0"], "argument --radius: must be positive"),
         (["--drag=0.88,0,0:0.93,0,0", "--radius", "1e-5"], "holds no sample point"),
         (["--drag=nan,0,0:0.93,0,0"], "NaN"),
         (["--drag=0.88,0,0"], "cannot read"),
@@ -99,7 +99,7 @@ def test_fixed_points_file(sphere_model, tmp_path):
             ["--brush", "grab", "--center=0,0.88,0", "--radius", "0.2", "--move", "0,0.1,0", "--drag=0,0,0:0,0,0"],
             "exactly one",
         ),
-        (["--drag=0.88,0,0:0.93,0,0", "--keep-beyond", "-1"], "--keep-beyond must be a positive"),
+        (["--drag=0.88,0,0:0.93,0,0", "--keep-beyond", "-1"], "argument --keep-beyond: must be positive"),
         (["--drag=0,0,0:0.1,0,0"], "did not project onto the surface"),
         (["--drag=0.88,0,0:0.93,0,0", "--move", "0,0.1,0"], "--move applies to --brush only"),
         (["--modes", "1=0.01", "--keep-volume"], "--keep-volume applies to --drag and --brush only"),

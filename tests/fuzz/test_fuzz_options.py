@@ -36,6 +36,7 @@ BASE = {
     "study external": ["study", "external"],
     "study architectures": ["study", "architectures"],
     "study compare": ["study", "compare", "bunny"],
+    "study constrained": ["study", "constrained"],
     "demo": ["demo"],
     "view": ["view", "model.safetensors"],
 }

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from genie_inr.checkpoint import load_checkpoint
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.study_compare import machine_description
 from genie_inr.demo import bundled_bunny_checkpoint
 from genie_inr.shapes import make_shape
@@ -37,6 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n", type=int, default=50_000, help="edit samples (default 50,000)")
     p.add_argument("--resolution", type=int, default=128, help="marching-cubes resolution (default 128)")
     p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    declare_paths(p, folders=("out", "ear_models"))
 
 
 def run(args: argparse.Namespace) -> None:
