@@ -17,8 +17,8 @@ FUZZ = settings(max_examples=25, deadline=None, suppress_health_check=[HealthChe
 
 COMMANDS = {
     "mesh": lambda ckpt: ["mesh", ckpt, "-o", "out.ply", "--resolution", "8", "--json", "out.json"],
-    "modes": lambda ckpt: ["modes", ckpt, "--n", "200", "--k", "2", "--json", "out.json"],
-    "edit": lambda ckpt: ["edit", ckpt, "--modes", "0=0.01", "--n", "200", "-o", "out.safetensors"],
+    "modes": lambda ckpt: ["modes", ckpt, "--n", "200", "--num-modes", "2", "--json", "out.json"],
+    "edit": lambda ckpt: ["edit", ckpt, "--amplitudes", "0=0.01", "--n", "200", "-o", "out.safetensors"],
 }
 
 json_values = st.recursive(

@@ -50,11 +50,11 @@ def broken_obj(draw) -> str:
 
 
 COMMANDS = [
-    lambda m: ["metrics", m, "sphere", "--samples", "100", "--json", "out.json"],
-    lambda m: ["metrics", "sphere", m, "--samples", "100"],
+    lambda m: ["metrics", m, "sphere", "--metric-samples", "100", "--json", "out.json"],
+    lambda m: ["metrics", "sphere", m, "--metric-samples", "100"],
     lambda m: ["render", m, "-o", "out.png", "--size", "64"],
     lambda m: ["fit", m, "-o", "out.safetensors", "--preset", "test", "--steps", "5", "--no-progress"],
-    lambda m: ["deform", m, "--brush", "grab", "--center=0,0,0", "--radius", "1", "--move", "1,0,0", "-o", "out"],
+    lambda m: ["deform", m, "--brush", "grab", "--center=0,0,0", "--radius", "1", "--move", "1,0,0", "--out", "out"],
 ]
 
 

@@ -26,9 +26,9 @@ BASE = {
     "metrics": ["metrics", "sphere", "sphere"],
     "render": ["render", "sphere", "-o", "out.png"],
     "modes": ["modes", "model.safetensors"],
-    "edit": ["edit", "model.safetensors", "--modes", "0=0.01", "-o", "out.safetensors"],
+    "edit": ["edit", "model.safetensors", "--amplitudes", "0=0.01", "-o", "out.safetensors"],
     "import": ["import", "model.json", "-o", "out.safetensors"],
-    "deform": ["deform", "sphere", "--brush", "grab", "-o", "out"],
+    "deform": ["deform", "sphere", "--brush", "grab", "--out", "out"],
     "study stability": ["study", "stability", "bunny"],
     "study modes": ["study", "modes", "bunny"],
     "study in-span": ["study", "in-span"],
@@ -75,9 +75,11 @@ def test_an_out_of_range_value_is_refused(command, action, text):
 @FUZZ
 @given(
     case=st.one_of(
-        st.tuples(st.just(["edit", "model.safetensors", "-o", "out.safetensors", "--modes"]), st.text(max_size=12)),
+        st.tuples(
+            st.just(["edit", "model.safetensors", "-o", "out.safetensors", "--amplitudes"]), st.text(max_size=12)
+        ),
         st.tuples(st.just(["edit", "model.safetensors", "-o", "out.safetensors", "--blend"]), st.text(max_size=12)),
-        st.tuples(st.just(["modes", "model.safetensors", "--render", "r.png", "--render-modes"]), st.text(max_size=8)),
+        st.tuples(st.just(["modes", "model.safetensors", "--render", "r.png", "--modes"]), st.text(max_size=8)),
         st.tuples(st.just(["modes", "model.safetensors", "--sampling"]), st.text(max_size=12)),
         st.tuples(st.just(["study", "modes", "model.safetensors", "--out", "st", "--modes"]), st.text(max_size=8)),
     )
@@ -91,9 +93,9 @@ def test_malformed_list_options(valid_checkpoint, case):
     from genie_inr.sampling import parse_distribution
 
     parser = {
-        "--modes": parse_mode_coefficients if prefix[0] == "edit" else lambda t: parse_index_list(t, "--modes", 16),
+        "--amplitudes": parse_mode_coefficients,
+        "--modes": lambda t: parse_index_list(t, "--modes", 16),
         "--blend": lambda t: [parse_blend(t)[k] for k in parse_blend(t) if not 0 <= k < 2] or 1 / 0,
-        "--render-modes": lambda t: parse_index_list(t, "--render-modes", 16),
         "--sampling": parse_distribution,
     }[prefix[-1]]
     try:

@@ -54,7 +54,18 @@ def test_metrics_json_onto_the_input_mesh_is_refused(work):
 
 def test_edit_json_onto_the_input_checkpoint_is_refused(work):
     assert_refused(
-        ["edit", "A.safetensors", "--modes", "1=0.01", "--n", "500", "-o", "B.safetensors", "--json", "A.safetensors"],
+        [
+            "edit",
+            "A.safetensors",
+            "--amplitudes",
+            "1=0.01",
+            "--n",
+            "500",
+            "-o",
+            "B.safetensors",
+            "--json",
+            "A.safetensors",
+        ],
         work,
     )
 
@@ -62,13 +73,13 @@ def test_edit_json_onto_the_input_checkpoint_is_refused(work):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["edit", "A.safetensors", "--modes", "1=0.01", "-o", "A.safetensors"], "is the input file"),
-        (["edit", "A.safetensors", "--modes", "1=0.01", "-o", "./sub/../A.safetensors"], "is the input file"),
+        (["edit", "A.safetensors", "--amplitudes", "1=0.01", "-o", "A.safetensors"], "is the input file"),
+        (["edit", "A.safetensors", "--amplitudes", "1=0.01", "-o", "./sub/../A.safetensors"], "is the input file"),
         (["mesh", "A.safetensors", "-o", "m.ply", "--json", "m.ply"], "must end in .json"),
         (["modes", "A.safetensors", "--json", "r.json", "--render", "r.json"], "must end in .png"),
         (["render", "victim.obj", "-o", "victim.obj"], "must end in .png"),
         (["import", "A.safetensors", "-o", "A.safetensors"], "is the input file"),
-        (["deform", "victim.obj", "--brush", "grab", "-o", "victim.obj"], "is the input file"),
+        (["deform", "victim.obj", "--brush", "grab", "--out", "victim.obj"], "is the input file"),
         (["fit", "victim.obj", "-o", "victim.safetensors", "--heads", "victim.obj", "--json", "victim.json"], None),
     ],
 )
@@ -85,7 +96,7 @@ def test_links_to_an_input_are_the_input(work):
     os.link(work / "A.safetensors", work / "hard.safetensors")
     (work / "soft.safetensors").symlink_to(work / "A.safetensors")
     for out in ("hard.safetensors", "soft.safetensors"):
-        assert_refused(["edit", "A.safetensors", "--modes", "1=0.01", "-o", out], work, "is the input file")
+        assert_refused(["edit", "A.safetensors", "--amplitudes", "1=0.01", "-o", out], work, "is the input file")
     (work / "soft.json").symlink_to(work / "victim.obj")
     assert_refused(["metrics", "victim.obj", "sphere", "--json", "soft.json"], work, "is the input file")
 
@@ -93,7 +104,16 @@ def test_links_to_an_input_are_the_input(work):
 def test_the_json_records_the_written_checkpoint_content_hash(work, capsys):
     from genie_inr.cli import main
 
-    argv = ["edit", str(work / "A.safetensors"), "--modes", "1=0.01", "--n", "500", "-o", str(work / "B.safetensors")]
+    argv = [
+        "edit",
+        str(work / "A.safetensors"),
+        "--amplitudes",
+        "1=0.01",
+        "--n",
+        "500",
+        "-o",
+        str(work / "B.safetensors"),
+    ]
     assert main([*argv, "--json", str(work / "B.json")]) == 0
     record = json.loads((work / "B.json").read_text())
     assert record["output_sha256"] == hashlib.sha256((work / "B.safetensors").read_bytes()).hexdigest()
@@ -142,7 +162,7 @@ def test_nan_weights_are_refused_naming_file_and_tensor(work):
     tensors = load_file(str(work / "A.safetensors"))
     tensors["final.weight"][0, 0] = float("nan")
     rewrite(work / "A.safetensors", work / "nan.safetensors", tensors=tensors)
-    result = assert_refused(["modes", "nan.safetensors", "--n", "300", "--k", "2"], work, "'final.weight'")
+    result = assert_refused(["modes", "nan.safetensors", "--n", "300", "--num-modes", "2"], work, "'final.weight'")
     assert "nan.safetensors" in result.stderr
 
 
@@ -182,7 +202,7 @@ def test_a_nan_field_is_not_called_negative_everywhere():
 
 def test_a_zero_target_has_no_eta(work):
     assert_refused(
-        ["edit", "A.safetensors", "--modes", "1=0", "-o", "B.safetensors", "--n", "500"], work, "eta is undefined"
+        ["edit", "A.safetensors", "--amplitudes", "1=0", "-o", "B.safetensors", "--n", "500"], work, "eta is undefined"
     )
 
 
@@ -248,14 +268,14 @@ def test_a_study_that_fails_validation_leaves_no_out_folder(work):
 @pytest.mark.parametrize(
     "argv",
     [
-        ["edit", "A.safetensors", "--modes", "", "-o", "B.safetensors"],
+        ["edit", "A.safetensors", "--amplitudes", "", "-o", "B.safetensors"],
         ["fit", "sphere", "-o", "x.safetensors", "--lr", "nan"],
         ["fit", "sphere", "-o", "x.safetensors", "--lr", "-1"],
-        ["metrics", "sphere", "sphere", "--samples", "0"],
+        ["metrics", "sphere", "sphere", "--metric-samples", "0"],
         ["mesh", "A.safetensors", "-o", "m.ply", "--resolution", "100000"],
         ["mesh", "A.safetensors", "-o", "m.ply", "--resolution", "4096"],
-        ["edit", "A.safetensors", "--modes", "1=0.01", "-o", "B.safetensors", "--n", "1e12"],
-        ["edit", "A.safetensors", "--modes", "1=0.01", "-o", "B.safetensors", "--n", "1000000000"],
+        ["edit", "A.safetensors", "--amplitudes", "1=0.01", "-o", "B.safetensors", "--n", "1e12"],
+        ["edit", "A.safetensors", "--amplitudes", "1=0.01", "-o", "B.safetensors", "--n", "1000000000"],
         ["mesh", "A.safetensors", "-o", "/proc/self/m.ply"],
         ["metrics", "sphere", "sphere", "--json", "/proc/self/x.json"],
         ["study", "modes", "A.safetensors", "--n", "-5", "--out", "st"],
@@ -311,7 +331,7 @@ def test_a_tiny_mesh_is_judged_like_the_same_mesh_at_unit_size(work):
     sphere = trimesh.creation.icosphere(subdivisions=1)
     save_mesh(work / "tiny.obj", sphere.vertices * 1e-30, sphere.faces)  # 17 digits: trimesh's export rounds to 0
     for argv in (
-        ["metrics", "tiny.obj", "tiny.obj", "--samples", "200"],
+        ["metrics", "tiny.obj", "tiny.obj", "--metric-samples", "200"],
         ["render", "tiny.obj", "-o", "t.png", "--size", "64"],
     ):
         result = run_bounded(argv, work)

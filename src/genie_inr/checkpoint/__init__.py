@@ -1,6 +1,14 @@
-"""Checkpoints: safetensors weights with JSON metadata, written atomically."""
+"""Checkpoints: safetensors weights with JSON metadata, written atomically, and the bundled ones."""
 
 from genie_inr.checkpoint.base_shape import checkpoint_base_shape, sampling_surface
+from genie_inr.checkpoint.bundled import (
+    BUNDLED_MODELS,
+    BUNNY_CAPTION,
+    bundled_bunny_checkpoint,
+    bundled_checkpoint,
+    model_caption,
+    model_path,
+)
 from genie_inr.checkpoint.safetensors_file import (
     Checkpoint,
     check_finite_tensors,
@@ -11,11 +19,17 @@ from genie_inr.checkpoint.safetensors_file import (
 from genie_inr.checkpoint.safetensors_header import SafetensorsHeader, read_safetensors_header
 
 __all__ = [
+    "BUNDLED_MODELS",
+    "BUNNY_CAPTION",
     "Checkpoint",
     "SafetensorsHeader",
+    "bundled_bunny_checkpoint",
+    "bundled_checkpoint",
     "check_finite_tensors",
     "checkpoint_base_shape",
     "load_checkpoint",
+    "model_caption",
+    "model_path",
     "read_safetensors_header",
     "sampling_surface",
     "save_checkpoint",

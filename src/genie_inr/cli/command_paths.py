@@ -5,7 +5,7 @@ of its output files (with the suffixes each accepts) and of its output folders. 
 runs, :func:`checked_command_paths` refuses an output that is an input or another output, or has the
 wrong suffix (:func:`genie_inr.io.check_outputs_apart`). While it runs, :func:`guarded_run` protects
 the input files against any atomic write, and on failure removes the output folders it created if
-they are still empty.
+they are still empty (on rank 0 only, under ``torchrun``: the other ranks write no outputs).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from genie_inr.distributed import current_group
 from genie_inr.io import check_outputs_apart, protect_inputs
 
 JSON_SUFFIXES = (".json",)
@@ -117,6 +118,8 @@ def _remove_if_empty(folder: Path) -> None:
 def guarded_run(args: argparse.Namespace, run: Callable[[argparse.Namespace], None]) -> None:
     """Run the command with its inputs protected; on failure, remove output folders it created and left empty."""
     paths = getattr(args, "command_paths", None) or CommandPaths()
-    folders = [Path(v) for dest in paths.folders for v in _values(args, dest)]
+    # Under torchrun only rank 0 writes the outputs: the other ranks leave its folders alone.
+    main_rank = current_group().is_main
+    folders = [Path(v) for dest in paths.folders for v in _values(args, dest)] if main_rank else []
     with protect_inputs(input_files(args)), _removing_new_empty_folders(folders):
         run(args)

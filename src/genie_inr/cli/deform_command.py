@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from genie_inr.cli.arguments import add_renamed_option
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
@@ -26,16 +27,26 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("mesh", metavar="MESH", help="mesh file (.obj .ply .stl .off) or a shape name")
     add_brush_options(p, brush_required=True)
     p.add_argument(
-        "--steps", type=int, default=5, help="meshes to write, input and full deformation included (default 5)"
+        "--steps",
+        type=int,
+        default=5,
+        help="meshes to write, input and full deformation included (default %(default)s)",
     )
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for step-K meshes and deformation.json")
-    p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default ply)")
-    declare_paths(p, inputs=("mesh", "selection"), folders=("output",))
+    add_renamed_option(
+        p,
+        ["--out"],
+        ["-o", "--output"],
+        required=True,
+        metavar="DIR",
+        help="folder for step-K meshes and deformation.json",
+    )
+    p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default %(default)s)")
+    declare_paths(p, inputs=("mesh", "selection"), folders=("out",))
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
-    out = check_output_folder(args.output)
+    out = check_output_folder(args.out)
     times = trajectory_times(args.steps)
     width = len(str(args.steps - 1))
     paths = [out / f"step-{k:0{width}d}.{args.format}" for k in range(args.steps)]

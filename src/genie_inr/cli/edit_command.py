@@ -11,7 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint_with_sha256
-from genie_inr.cli.arguments import add_json_option, load_checkpoint_head
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_head_option,
+    add_json_option,
+    add_renamed_option,
+    load_checkpoint_head,
+)
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_direct import (
     add_direct_options,
@@ -23,6 +29,8 @@ from genie_inr.cli.edit_direct import (
 )
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import feature_matrix_bytes, require_memory
+from genie_inr.cli.process_group import mark_distributed
+from genie_inr.distributed import current_group
 from genie_inr.edit import (
     DEFAULT_RIDGE,
     RIDGE_SCALES,
@@ -63,8 +71,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
     target = p.add_mutually_exclusive_group()
-    target.add_argument(
-        "--modes", metavar="K=A,...", help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01"
+    add_renamed_option(
+        target,
+        ["--amplitudes"],
+        ["--modes"],
+        metavar="K=A,...",
+        help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01",
     )
     target.add_argument(
         "--target", metavar="MESH", help="target mesh (file or shape name) in the model's original frame"
@@ -74,16 +86,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--y", metavar="FILE", help="raw y: .npy (N,) on this sampling, or .npz with 'points' (N, 3) and 'y'"
     )
     add_direct_options(p, target)
-    p.add_argument("--head", type=int, default=0, help="head to edit (default 0)")
+    add_head_option(p, "head to edit")
     add_sampling_options(p, default_n=100_000)
-    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help=f"relative ridge (default {DEFAULT_RIDGE:g})")
+    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help="relative ridge (default %(default)g)")
     p.add_argument(
-        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default lambda_max)"
+        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
     )
-    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default eigh)")
+    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default %(default)s)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
+    add_device_option(p)
     add_json_option(p)
-    declare_paths(p, inputs=("model", "target", "y", "base"), outputs={"output": (".safetensors",), "json": ()})
+    declare_paths(
+        p,
+        inputs=("model", "target", "y", "base", "fix_points", "selection"),
+        outputs={"output": (".safetensors",), "json": ()},
+    )
+    mark_distributed(p)
     p.set_defaults(run=run)
 
 
@@ -92,14 +110,14 @@ def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
     if args.json:
         check_output_path(args.json)
-    given = [args.modes, args.target, args.blend, args.y, args.drag, args.brush]
+    given = [args.amplitudes, args.target, args.blend, args.y, args.drag, args.brush]
     if sum(g is not None for g in given) != 1:
-        raise GenieInputError("give exactly one target: --modes, --target, --blend, --y, --drag or --brush")
+        raise GenieInputError("give exactly one target: --amplitudes, --target, --blend, --y, --drag or --brush")
     check_direct_flags(args)
-    ckpt = load_checkpoint_head(args.model, args.head)
+    ckpt = load_checkpoint_head(args.model, args.head, args.device)
     model, K = ckpt.model, ckpt.model.num_heads
     require_memory(feature_matrix_bytes(args.n, feature_dim(model, args.bias)), f"--n {args.n}")
-    coefficients = parse_mode_coefficients(args.modes) if args.modes is not None else None
+    coefficients = parse_mode_coefficients(args.amplitudes) if args.amplitudes is not None else None
     for k in coefficients or {}:
         check_mode_index(k, feature_dim(model, args.bias))
     weights = parse_blend(args.blend) if args.blend is not None else None
@@ -128,7 +146,7 @@ def run(args: argparse.Namespace) -> None:
         warnings = constrained.warnings()
     elif coefficients is not None:
         y = mode_target(session.H, session.modes, coefficients)
-        described = f"modes {args.modes}"
+        described = f"modes {args.amplitudes}"
     elif target_shape is not None:
         sdf_target = target_shape.signed_distance(X)
         y = shape_target(sdf_target, X, session.head_output(args.head))
@@ -167,6 +185,8 @@ def run(args: argparse.Namespace) -> None:
         **extra,
         "warnings": warnings,
     }
+    if not current_group().is_main:
+        return  # rank 0 writes the outputs
     _, sha256 = save_checkpoint_with_sha256(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
     )

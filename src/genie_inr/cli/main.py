@@ -23,10 +23,13 @@ from genie_inr.cli import (
     study_command,
     view_command,
 )
+from genie_inr.cli.arguments import resolve_device
 from genie_inr.cli.command_paths import checked_command_paths, guarded_run
 from genie_inr.cli.messages import OneLineErrorParser, one_line
+from genie_inr.cli.process_group import join_process_group
 from genie_inr.cli.termination import terminate_as_interrupt
 from genie_inr.cli.validation import apply_option_ranges
+from genie_inr.distributed import PeerLostError, shutdown
 from genie_inr.errors import GenieInputError
 
 _COMMANDS = (
@@ -86,15 +89,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # a usage error (2, one line printed) or --help/--version (0)
         return exc.code if isinstance(exc.code, int) else 2
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the run records of the reports
     _configure_logging(args.verbose)
     try:
         # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
         with terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
+                args.device = resolve_device(args.device)
+            # Paths are checked on every rank before the rendezvous, so a bad path fails all ranks alike.
             checked_command_paths(args)
+            join_process_group(args)
             guarded_run(args, args.run)
     except GenieInputError as exc:
         print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
+    except PeerLostError as exc:
+        print(f"genie-inr: error: {exc}; no output was written", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("genie-inr: interrupted; no output was written for the unfinished step", file=sys.stderr)
         return 130
@@ -109,6 +120,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+    finally:
+        shutdown()
     return 0
 
 

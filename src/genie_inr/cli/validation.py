@@ -149,7 +149,6 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "eikonal": nonnegative_float(1e6),
     },
     "render": {"size": int_in_range(MIN_PANEL_SIZE, MAX_PANEL_SIZE)},
-    "modes": {"k": positive_int(10**6)},
     "edit": {
         **BRUSH_RANGES,
         "ridge": nonnegative_float(1e6),
@@ -159,13 +158,17 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
     },
     "deform": {**BRUSH_RANGES, "steps": int_in_range(2, 10_000)},
     "study modes": {"amplitude": positive_float(10.0)},
-    "study in-span": {"edits": positive_int(1000), "modes_per_edit": positive_int(1000)},
+    "study in-span": {
+        "edits": positive_int(1000),
+        "modes_per_edit": positive_int(1000),
+        "max_mode": positive_int(10**6),
+    },
     "study compare": {
         "fit_steps": positive_int(10**8),
         "surface_points": positive_int(),
         "metric_samples": positive_int(),
     },
-    "view": {"port": int_in_range(0, 65535), "modes": positive_int(10**4)},
+    "view": {"port": int_in_range(0, 65535), "num_modes": positive_int(10**4)},
 }
 
 

@@ -6,11 +6,16 @@ import argparse
 import time
 
 from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli.arguments import resolution
+from genie_inr.cli.arguments import (
+    add_device_option,
+    add_memory_budget_option,
+    add_renamed_option,
+    memory_budget_bytes,
+    resolution,
+)
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -23,16 +28,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "Save, export and target paths must lie inside --root, and existing files are replaced only when asked.",
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
-    p.add_argument("--port", type=int, default=8080, help="port to listen on (default 8080; 0 picks a free one)")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
-    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default 128)")
-    p.add_argument("--modes", type=int, default=10, help="mode sliders (default 10)")
-    p.add_argument(
-        "--memory-budget",
-        type=float,
-        default=DEFAULT_MEMORY_BUDGET / 1024**3,
-        metavar="GIB",
-        help=f"most GiB of cached band features (default {DEFAULT_MEMORY_BUDGET / 1024**3:g})",
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default %(default)s, this machine only)")
+    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
+    add_renamed_option(
+        p, ["--num-modes"], ["--modes"], type=int, default=10, metavar="K", help="mode sliders (default %(default)s)"
     )
     p.add_argument(
         "--root",
@@ -40,6 +40,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=".",
         help="folder that save, export and target paths must lie in (default: the working folder)",
     )
+    add_memory_budget_option(p)
+    add_device_option(p)
     declare_paths(p, inputs=("model",))
     p.set_defaults(run=run)
 
@@ -49,12 +51,11 @@ def run(args: argparse.Namespace) -> None:
 
     if not 0 <= args.port <= 65535:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
-    if not args.memory_budget > 0:
-        raise GenieInputError(f"--memory-budget must be positive, got {args.memory_budget}")
+    memory_budget = memory_budget_bytes(args)
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
-    ckpt = load_checkpoint(args.model)
+    ckpt = load_checkpoint(args.model, device=args.device)
     t0 = time.perf_counter()
-    editor = ShapeEditor(ckpt, args.resolution, args.modes, memory_budget=int(args.memory_budget * 1024**3))
+    editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget)
     try:
         server = EditorServer(editor, args.host, args.port, root=args.root, protected=(args.model,))
     except OSError as exc:
