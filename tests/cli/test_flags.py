@@ -105,8 +105,7 @@ def test_old_spellings_parse_as_the_new_ones_with_one_deprecation_line(old, new,
 
 
 def test_old_spellings_are_left_out_of_help_but_named_in_it(capsys):
-    with pytest.raises(SystemExit):
-        main(["edit", "--help"])
+    assert main(["edit", "--help"]) == 0  # --help: main returns the exit code
     out = capsys.readouterr().out
     assert "--amplitudes K=A,..." in out and "--modes K=A" not in out and "formerly --modes (deprecated)" in out
 
@@ -119,8 +118,7 @@ def test_deprecated_spelling_works_end_to_end(tmp_path, capsys):
 
 
 def test_config_help_comes_from_the_dataclass_docstrings_and_defaults(capsys):
-    with pytest.raises(SystemExit):
-        main(["study", "compare", "--help"])
+    assert main(["study", "compare", "--help"]) == 0  # --help: main returns the exit code
     out = " ".join(capsys.readouterr().out.split())
     assert (
         field_help(ComparisonConfig, "surface_points")
@@ -131,8 +129,7 @@ def test_config_help_comes_from_the_dataclass_docstrings_and_defaults(capsys):
         field_default(ComparisonConfig, "edit_samples") == 50_000
         and "N, the shared sample points (default 50000)" in out
     )
-    with pytest.raises(SystemExit):
-        main(["fit", "--help"])
+    assert main(["fit", "--help"]) == 0  # --help: main returns the exit code
     out = " ".join(capsys.readouterr().out.split())
     assert "Number of Adam steps (one batch each) (default the preset's: test 300, quick 2000, paper 40000)" in out
     eikonal = "Weight of the eikonal term mean (|grad f| - 1)^2 per head; 0 turns it off"

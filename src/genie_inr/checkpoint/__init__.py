@@ -9,18 +9,29 @@ from genie_inr.checkpoint.bundled import (
     model_caption,
     model_path,
 )
-from genie_inr.checkpoint.safetensors_file import Checkpoint, load_checkpoint, save_checkpoint
+from genie_inr.checkpoint.safetensors_file import (
+    Checkpoint,
+    check_finite_tensors,
+    load_checkpoint,
+    save_checkpoint,
+    save_checkpoint_with_sha256,
+)
+from genie_inr.checkpoint.safetensors_header import SafetensorsHeader, read_safetensors_header
 
 __all__ = [
     "BUNDLED_MODELS",
     "BUNNY_CAPTION",
     "Checkpoint",
+    "SafetensorsHeader",
     "bundled_bunny_checkpoint",
     "bundled_checkpoint",
+    "check_finite_tensors",
     "checkpoint_base_shape",
     "load_checkpoint",
     "model_caption",
     "model_path",
+    "read_safetensors_header",
     "sampling_surface",
     "save_checkpoint",
+    "save_checkpoint_with_sha256",
 ]

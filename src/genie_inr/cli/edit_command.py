@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import (
     add_device_option,
     add_head_option,
@@ -18,6 +18,7 @@ from genie_inr.cli.arguments import (
     add_renamed_option,
     load_checkpoint_head,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_direct import (
     add_direct_options,
     check_direct_flags,
@@ -28,6 +29,7 @@ from genie_inr.cli.edit_direct import (
 )
 from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.memory_estimate import feature_matrix_bytes, require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.distributed import current_group
 from genie_inr.edit import (
@@ -96,6 +98,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
     add_device_option(p)
     add_json_option(p)
+    declare_paths(
+        p,
+        inputs=("model", "target", "y", "base", "fix_points", "selection"),
+        outputs={"output": (".safetensors",), "json": ()},
+    )
     mark_distributed(p)
     p.set_defaults(run=run)
 
@@ -103,8 +110,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> None:
     t_start = time.perf_counter()
     out = check_output_path(args.output)
-    if out.suffix != ".safetensors":
-        raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
     if args.json:
         check_output_path(args.json)
     given = [args.amplitudes, args.target, args.blend, args.y, args.drag, args.brush, args.points]
@@ -117,14 +122,15 @@ def run(args: argparse.Namespace) -> None:
     if args.points:
         return run_point_edit(args, ckpt, out, t_start)
     model, K = ckpt.model, ckpt.model.num_heads
-    coefficients = parse_mode_coefficients(args.amplitudes) if args.amplitudes else None
+    require_memory(feature_matrix_bytes(args.n, feature_dim(model, args.bias)), f"--n {args.n}")
+    coefficients = parse_mode_coefficients(args.amplitudes) if args.amplitudes is not None else None
     for k in coefficients or {}:
         check_mode_index(k, feature_dim(model, args.bias))
-    weights = parse_blend(args.blend) if args.blend else None
+    weights = parse_blend(args.blend) if args.blend is not None else None
     if weights is not None:
         blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
-    target_shape = make_shape(args.target, ckpt.normalization) if args.target else None
-    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y else (None, None)
+    target_shape = make_shape(args.target, ckpt.normalization) if args.target is not None else None
+    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y is not None else (None, None)
     if raw_y is not None and raw_points is None and len(raw_y) != args.n:
         raise GenieInputError(f"y has {len(raw_y)} values, but --n is {args.n}: y must hold one value per sample point")
 
@@ -163,6 +169,10 @@ def run(args: argparse.Namespace) -> None:
         y = check_raw_target(raw_y, len(X))
         described = f"raw y from {args.y}"
     if direct is None:
+        if not np.any(y):  # the library reports eta = 1 by convention; for a user it is undefined
+            raise GenieInputError(
+                f"the target ({described}) asks for no change at any sample: nothing to edit, and eta is undefined"
+            )
         result = session.solve(y, args.head, y_def)
         warnings = result.diagnostics.warnings()
     d = result.diagnostics
@@ -183,7 +193,7 @@ def run(args: argparse.Namespace) -> None:
     }
     if not current_group().is_main:
         return  # rank 0 writes the outputs
-    save_checkpoint(
+    _, sha256 = save_checkpoint_with_sha256(
         out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
     )
     seconds_total = time.perf_counter() - t_start
@@ -207,21 +217,30 @@ def run(args: argparse.Namespace) -> None:
     for warning in warnings:
         print(f"genie-inr: warning: {warning}", file=sys.stderr)
     if args.json:
-        write_json(args.json, {"output": str(out), **record, **d.to_dict(), "seconds_command": seconds_total})
+        write_json(
+            args.json,
+            {"output": str(out), "output_sha256": sha256, **record, **d.to_dict(), "seconds_command": seconds_total},
+        )
 
 
 def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:
     if not path.is_file():
         raise GenieInputError(f"y file not found: {path}")
-    try:
-        data = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
+    try:  # a .npy is memory-mapped first, so a header claiming more data than the file holds is refused
+        data = np.load(path, allow_pickle=False, mmap_mode="r" if path.suffix.lower() == ".npy" else None)
+    except (OSError, ValueError, EOFError) as exc:
         raise GenieInputError(f"cannot read y from {path}: use .npy or .npz ({exc})") from exc
     if isinstance(data, np.ndarray):
-        return None, data
+        if data.dtype.kind not in "fiu" or data.ndim != 1:
+            raise GenieInputError(f"y in {path} must be a vector (N,) of numbers, got {data.dtype} {data.shape}")
+        return None, np.array(data, dtype=np.float64)
     if "y" not in data or "points" not in data:
         raise GenieInputError(f"{path} must hold arrays 'points' (N, 3) and 'y' (N,)")
-    points = np.asarray(data["points"], dtype=np.float64)
+    try:
+        points = np.asarray(data["points"], dtype=np.float64)
+        y = np.asarray(data["y"], dtype=np.float64)
+    except (OSError, ValueError, TypeError, EOFError) as exc:
+        raise GenieInputError(f"cannot read 'points' and 'y' from {path}: {exc}") from exc
     if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
         raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array, got shape {points.shape}")
-    return points, np.asarray(data["y"])
+    return points, y

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint
+from genie_inr.checkpoint import Checkpoint, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import (
     add_config_option,
     add_device_option,
@@ -14,6 +14,7 @@ from genie_inr.cli.arguments import (
     field_doc,
     field_help,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.distributed import current_group
 from genie_inr.errors import GenieInputError
@@ -84,6 +85,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_device_option(p, "where the network trains")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     add_json_option(p)
+    declare_paths(p, inputs=("shape", "heads"), outputs={"output": (".safetensors",), "json": ()})
     mark_distributed(p)
     p.set_defaults(run=run)
 
@@ -138,10 +140,10 @@ def run(args: argparse.Namespace) -> None:
     names = [s.name for s in shapes]
     if not group.is_main:
         return  # rank 0 writes the checkpoint
-    save_checkpoint(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
+    _, sha256 = save_checkpoint_with_sha256(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
     print(
         f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
         f"on {device}, final loss {result.final_loss:.3e}\nwrote {out}"
     )
     if args.json:
-        write_json(args.json, {"output": str(out), **training})
+        write_json(args.json, {"output": str(out), "output_sha256": sha256, **training})

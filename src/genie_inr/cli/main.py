@@ -8,6 +8,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from genie_inr.cli import (
     deform_command,
     demo_command,
@@ -24,7 +26,11 @@ from genie_inr.cli import (
     view_command,
 )
 from genie_inr.cli.arguments import resolve_device
+from genie_inr.cli.command_paths import checked_command_paths, guarded_run
+from genie_inr.cli.messages import OneLineErrorParser, one_line
 from genie_inr.cli.process_group import join_process_group
+from genie_inr.cli.termination import terminate_as_interrupt
+from genie_inr.cli.validation import apply_option_ranges
 from genie_inr.distributed import PeerLostError, shutdown
 from genie_inr.errors import GenieInputError
 
@@ -49,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
     from genie_inr import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineErrorParser(
         prog="genie-inr",
         description="Fit, mesh, measure, render and edit neural signed distance fields, and run studies.",
     )
@@ -58,6 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS:
         command.add_parser(sub)
+    apply_option_ranges(parser)
     return parser
 
 
@@ -77,19 +84,28 @@ def _configure_logging(verbose: bool) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code (0 success, 2 bad input, 1 unexpected failure).
 
-    Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
+    Before the command runs, its outputs are checked against its inputs and each other (see
+    :mod:`genie_inr.cli.command_paths`); SIGTERM is handled like Ctrl-C. Error messages are one line,
+    cut to a bounded length. Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # a usage error (2, one line printed) or --help/--version (0)
+        return exc.code if isinstance(exc.code, int) else 2
     args.argv = list(sys.argv[1:] if argv is None else argv)  # for the run records of the reports
     _configure_logging(args.verbose)
     try:
-        if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
-            args.device = resolve_device(args.device)
-        join_process_group(args)
-        args.run(args)
+        # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
+        with terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
+                args.device = resolve_device(args.device)
+            # Paths are checked on every rank before the rendezvous, so a bad path fails all ranks alike.
+            checked_command_paths(args)
+            join_process_group(args)
+            guarded_run(args, args.run)
     except GenieInputError as exc:
-        print(f"genie-inr: error: {exc}", file=sys.stderr)
+        print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except PeerLostError as exc:
         print(f"genie-inr: error: {exc}; no output was written", file=sys.stderr)
@@ -97,11 +113,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("genie-inr: interrupted; no output was written for the unfinished step", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("genie-inr: error: out of memory: ask for fewer samples or a coarser grid", file=sys.stderr)
+        return 2
     except Exception as exc:
         if os.environ.get("GENIE_INR_DEBUG"):
             raise
         print(
-            f"genie-inr: failed: {type(exc).__name__}: {exc} (set GENIE_INR_DEBUG=1 for a traceback)", file=sys.stderr
+            one_line(f"genie-inr: failed: {type(exc).__name__}: {exc}") + " (set GENIE_INR_DEBUG=1 for a traceback)",
+            file=sys.stderr,
         )
         return 1
     finally:

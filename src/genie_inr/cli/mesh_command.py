@@ -14,7 +14,8 @@ from genie_inr.cli.arguments import (
     memory_budget_bytes,
     resolution,
 )
-from genie_inr.errors import GenieInputError
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.io import check_output_path, write_json
 from genie_inr.mesh import NarrowBandMesher, extract_mesh
 from genie_inr.model import head_parameters
@@ -50,15 +51,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_memory_budget_option(p, " for --method band")
     add_device_option(p)
     add_json_option(p)
+    declare_paths(p, inputs=("model",), outputs={"output": (".ply", ".obj"), "json": ()})
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     out = check_output_path(args.output)
-    if out.suffix.lower() not in (".ply", ".obj"):
-        raise GenieInputError(f"mesh output must end in .ply or .obj, got {out.name}")
     if args.json:
         check_output_path(args.json)
+    require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     memory_budget = memory_budget_bytes(args)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
     method = args.method if args.method != "auto" else ("band" if ckpt.edits else "dense")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from genie_inr.cli.arguments import add_json_option, add_renamed_option, add_seed_option
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_memory, surface_samples_bytes
 from genie_inr.io import check_output_path, write_json
 from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
 from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
@@ -33,12 +35,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     add_seed_option(p, "seed of the surface samples")
     add_json_option(p)
+    declare_paths(p, inputs=("reference", "other"), outputs={"json": ()})
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
     if args.json:
         check_output_path(args.json)
+    require_memory(surface_samples_bytes(args.metric_samples), f"--metric-samples {args.metric_samples}")
     VA, FA = shape_mesh_in_original_frame(make_shape(args.reference))
     VB, FB = shape_mesh_in_original_frame(make_shape(args.other))
     d = compare_meshes(VA, FA, VB, FB, n=args.metric_samples, seed=args.seed)

@@ -13,11 +13,13 @@ from genie_inr.cli.arguments import (
     add_json_option,
     add_renamed_option,
     load_checkpoint_head,
-    parse_mode_indices,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_features_bytes, require_memory
 from genie_inr.cli.process_group import mark_distributed
+from genie_inr.cli.validation import parse_index_list
 from genie_inr.distributed import current_group
 from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
@@ -66,6 +68,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_head_option(p, "head whose surface is sampled and drawn")
     add_device_option(p)
     add_json_option(p)
+    declare_paths(p, inputs=("model", "base"), outputs={"json": (), "render": (".png",)})
     mark_distributed(p)
     p.set_defaults(run=run)
 
@@ -81,7 +84,10 @@ def run(args: argparse.Namespace) -> None:
     D = feature_dim(model, args.bias)
     k = args.num_modes
     check_mode_count(k, D)
-    render_modes = parse_mode_indices(args.modes) if args.render else []
+    render_modes = parse_index_list(args.modes, "--modes") if args.render else []
+    require_memory(feature_matrix_bytes(args.n, D), f"--n {args.n}")
+    if args.render:
+        require_memory(grid_features_bytes(args.resolution, D), f"--resolution {args.resolution}")
     for i in render_modes:
         check_mode_index(i, D)
     distribution = parse_sampling(args)

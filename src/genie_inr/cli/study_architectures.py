@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.model import ARCHITECTURES
 from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, run_record, write_architecture_report
@@ -29,6 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_seed_option(p, "seed for points, initializations and batches")
     add_device_option(p, "where the networks train")
     p.add_argument("--progress", action="store_true", help="show training progress bars")
+    declare_paths(p, inputs=("shape",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -18,6 +18,8 @@ from genie_inr.cli.arguments import (
     field_help,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_memory, require_study_memory, surface_samples_bytes
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.shapes import Shape, make_shape
@@ -86,6 +88,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_option(p, "--metric-samples", ComparisonConfig, "metric_samples", type=int)
     add_device_option(p, "where the methods run and are timed")
     add_seed_option(p, "seed of samples and metrics")
+    declare_paths(p, inputs=("model", "targets"), folders=("out", "models_dir"))
 
 
 def _target_files(items: list[str]) -> list[Path]:
@@ -106,6 +109,8 @@ def _target_files(items: list[str]) -> list[Path]:
 
 def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.out)
+    require_study_memory(None, args.n, args.resolution)
+    require_memory(surface_samples_bytes(args.metric_samples), f"--metric-samples {args.metric_samples}")
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     config = ComparisonConfig(
         methods=methods,

@@ -15,6 +15,7 @@ from genie_inr.cli.arguments import (
     field_help,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.shapes import make_shape
 from genie_inr.studies import (
     ConstrainedStudyConfig,
@@ -46,6 +47,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resolution", type=resolution, default=128, help="marching-cubes resolution (default %(default)s)")
     add_seed_option(p, "sampling seed")
     add_device_option(p, "where the models are edited")
+    declare_paths(p, folders=("out", "ear_models"))
 
 
 def run(args: argparse.Namespace) -> None:

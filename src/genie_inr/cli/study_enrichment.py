@@ -7,6 +7,7 @@ import time
 from dataclasses import asdict
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.families import FAMILIES
 from genie_inr.studies import (
@@ -33,6 +34,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_seed_option(p, "seed of training and samples")
     add_out_folder_option(p, "study-enrichment")
     add_device_option(p, "where the models train and are edited")
+    declare_paths(p, inputs=(), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

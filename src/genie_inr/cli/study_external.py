@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_seed_option
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.io import check_output_folder, write_json
 from genie_inr.studies import EXTERNAL_SCALES, run_external_study, run_record, write_external_report
 
@@ -32,6 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     add_seed_option(p, "seed of fits, samples and metrics")
     add_device_option(p, "where the models train and are edited")
+    declare_paths(p, inputs=("authors_model",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

@@ -13,6 +13,8 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import PAPER_TABLE3, prepare_output_folder, run_in_span_study, run_record, write_in_span_report
 
@@ -42,9 +44,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_seed_option(p, "seed of the targets and samples")
     add_out_folder_option(p, "study-in-span")
     add_device_option(p)
+    declare_paths(p, inputs=("models",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:
+    require_study_memory(None, args.n, args.resolution)
     with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
         out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
         models = []

@@ -15,6 +15,8 @@ from genie_inr.cli.arguments import (
     parse_mode_indices,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import (
     DEFAULT_GALLERY_AMPLITUDE,
@@ -48,12 +50,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
     add_seed_option(p, "seed of the Gram and surface samples")
     add_device_option(p)
+    declare_paths(p, inputs=("model",), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:
     with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
         path = model_path(args.model)
         ckpt = load_checkpoint_head(str(path), args.head, args.device)
+        require_study_memory(ckpt.model, args.n, args.resolution)
         modes = parse_mode_indices(args.modes)
         out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
         entries, picture = run_mode_gallery(

@@ -14,6 +14,7 @@ from genie_inr.cli.arguments import (
     add_seed_option,
     load_checkpoint_head,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import (
     STABILITY_SCALES,
@@ -43,6 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bias", action=argparse.BooleanOptionalAction, default=True, help="bias column in the Gram")
     add_seed_option(p, "seed of all draws")
     add_device_option(p)
+    declare_paths(p, inputs=("model", "base"), folders=("out",))
 
 
 def run(args: argparse.Namespace) -> None:

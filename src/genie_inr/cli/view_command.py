@@ -13,6 +13,8 @@ from genie_inr.cli.arguments import (
     memory_budget_bytes,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
 
 
@@ -21,8 +23,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "view",
         help="edit a model interactively in the browser",
         description="Start a local web editor (viser): mode sliders, head blends, target-mesh edits with eta, "
-        "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise: anyone who can reach "
-        "the address can drive the editor and read and write files as this process.",
+        "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise, and opens only at the "
+        "printed URL, which holds a secret token; connections without it, or from another web site, are refused. "
+        "Save, export and target paths must lie inside --root, and existing files are replaced only when asked.",
     )
     p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
     p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
@@ -31,8 +34,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_renamed_option(
         p, ["--num-modes"], ["--modes"], type=int, default=10, metavar="K", help="mode sliders (default %(default)s)"
     )
+    p.add_argument(
+        "--root",
+        metavar="DIR",
+        default=".",
+        help="folder that save, export and target paths must lie in (default: the working folder)",
+    )
     add_memory_budget_option(p)
     add_device_option(p)
+    declare_paths(p, inputs=("model",))
     p.set_defaults(run=run)
 
 
@@ -42,11 +52,12 @@ def run(args: argparse.Namespace) -> None:
     if not 0 <= args.port <= 65535:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
     memory_budget = memory_budget_bytes(args)
+    require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     ckpt = load_checkpoint(args.model, device=args.device)
     t0 = time.perf_counter()
     editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget)
     try:
-        server = EditorServer(editor, args.host, args.port)
+        server = EditorServer(editor, args.host, args.port, root=args.root, protected=(args.model,))
     except OSError as exc:
         raise GenieInputError(f"cannot listen on {args.host}:{args.port}: {exc}") from exc
     if args.host not in ("127.0.0.1", "localhost", "::1"):
