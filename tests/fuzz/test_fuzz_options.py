@@ -39,6 +39,8 @@ BASE = {
     "study constrained": ["study", "constrained"],
     "demo": ["demo"],
     "view": ["view", "model.safetensors"],
+    "space": ["space", "model.safetensors", "-o", "out.safetensors"],
+    "explore": ["explore", "model.safetensors"],
 }
 
 OPTIONS = [(command, action) for command, action in numeric_actions(build_parser())]

@@ -100,7 +100,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_json_option(p)
     declare_paths(
         p,
-        inputs=("model", "target", "y", "base", "fix_points", "selection"),
+        inputs=("model", "target", "y", "base", "fix_points", "selection", "points"),
         outputs={"output": (".safetensors",), "json": ()},
     )
     mark_distributed(p)

@@ -13,6 +13,7 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
     resolution,
 )
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.design import DesignSpace, load_design_space
 from genie_inr.gram import feature_dim
 from genie_inr.modes import check_mode_count
@@ -43,6 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resolution", type=resolution, default=64, help="mesh resolution (default 64)")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
     add_out_folder_option(p, "explore")
+    declare_paths(p, inputs=("model", "space"), folders=("out",))
     p.set_defaults(run=run)
 
 

@@ -7,6 +7,7 @@ import time
 
 from genie_inr.checkpoint import checkpoint_base_shape, model_path, sampling_surface
 from genie_inr.cli.arguments import add_head_option, add_json_option, add_renamed_option, load_checkpoint_head
+from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.design import DesignSpace, save_design_space
 from genie_inr.errors import GenieInputError
@@ -34,6 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--bounds", action="store_true", help="also find and print the one-piece range of each c_j")
     p.add_argument("-o", "--output", required=True, metavar="SPACE.safetensors", help="file to write")
     add_json_option(p)
+    declare_paths(p, inputs=("model", "base"), outputs={"output": (".safetensors",), "json": ()})
     p.set_defaults(run=run)
 
 

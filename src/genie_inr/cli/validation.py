@@ -155,8 +155,12 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "keep_beyond": positive_float(),
         "keep_weight": positive_float(1e12),
         "far_distance": positive_float(),
+        "tolerance": positive_float(1.0),
+        "normal_offset": positive_float(1.0),
+        "smoothness": nonnegative_float(1e6),
     },
     "deform": {**BRUSH_RANGES, "steps": int_in_range(2, 10_000)},
+    "explore": {"samples": positive_int(10_000), "sigma": positive_float(10.0)},
     "study modes": {"amplitude": positive_float(10.0)},
     "study in-span": {
         "edits": positive_int(1000),
