@@ -87,7 +87,10 @@ def test_bad_input_is_one_line_and_exit_2(model_file, scan, tmp_path, capsys):
     assert main(["space", str(model_file), "--num-modes", "66", "-o", str(out)]) == 2
     assert "k = 66" in one_line_error(capsys)
     assert main(["explore", str(model_file), "--num-modes", "0", "--out", str(tmp_path / "e")]) == 2
-    assert "k = 0" in one_line_error(capsys)
+    assert "argument --num-modes: must be in 1..1000000, got 0" in one_line_error(capsys)  # refused at parse time
+    assert main(["explore", str(model_file), "--num-modes", "66", "--out", str(tmp_path / "e")]) == 2
+    assert "k = 66" in one_line_error(capsys)
+    assert not (tmp_path / "e").exists()
     # A space from another trunk.
     torch.manual_seed(9)
     other = save_checkpoint(
