@@ -11,13 +11,30 @@ import trimesh
 
 from genie_inr.gram import feature_matrix
 from genie_inr.model import Siren, SirenConfig
-from genie_inr.shapes import sphere_sdf, torus_sdf
+from genie_inr.shapes import make_shape, sphere_sdf, torus_sdf
+from genie_inr.training import FitResult, fit_sdf, resolve_fit_config
 
 
 @pytest.fixture(scope="session")
 def sphere_mesh() -> tuple[np.ndarray, np.ndarray]:
     m = trimesh.creation.icosphere(subdivisions=5, radius=0.9)
     return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Run the suite under the CLI's thread policy (free cores, or OMP_NUM_THREADS / GENIE_INR_THREADS when set).
+
+    Torch's default, one thread per core, thrashes when the cores are shared (docs/benchmarks.md).
+    """
+    from genie_inr.threads import apply_thread_policy
+
+    apply_thread_policy()
+
+
+@pytest.fixture(scope="session")
+def sphere_test_fit() -> FitResult:
+    """The test preset's sphere fit (4 x 64 SIREN, 300 steps, seed 0), fitted once per session. Read only."""
+    return fit_sdf([make_shape("sphere")], resolve_fit_config("test"), progress=False)
 
 
 @pytest.fixture()

@@ -12,6 +12,7 @@ import trimesh
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
+from genie_inr.cli.study_command import STUDIES
 from genie_inr.shapes import Normalization, load_mesh
 
 
@@ -148,7 +149,24 @@ def test_low_resolution_is_refused(sphere_model, tmp_path):
     assert not (tmp_path / "x.ply").exists()
 
 
-def test_every_subcommand_has_help():
-    for command in ["fit", "mesh", "metrics", "render", "modes", "edit", "import", "deform", "study", "view", "demo"]:
-        proc = subprocess.run(["genie-inr", command, "--help"], capture_output=True, text=True)
-        assert proc.returncode == 0 and "usage: genie-inr " + command in proc.stdout
+def test_every_subcommand_has_help(capsys):
+    # In process: a spawn per command only re-imports torch (test_low_resolution_is_refused runs the real
+    # `python -m genie_inr` entry point). Every leaf parser, study subcommands included.
+    commands = ["fit", "mesh", "metrics", "render", "modes", "edit", "import", "deform", "study", "view", "demo"]
+    commands += [f"study {name}" for name in STUDIES]
+    for command in commands:
+        with pytest.raises(SystemExit) as exit_info:
+            main([*command.split(), "--help"])
+        assert exit_info.value.code == 0
+        out = capsys.readouterr().out
+        assert "usage: genie-inr " + command in out, command
+        assert ("--threads N" in out) == (command != "study"), command  # on every command that runs (leaves)
+        assert "the figures" not in out, command  # --json writes numbers; "figures" read as pictures
+
+
+def test_commands_that_take_a_model_take_the_bundled_names(tmp_path, capsys):
+    assert main(["mesh", "double-torus", "-o", str(tmp_path / "t.ply"), "--resolution", "16"]) == 0
+    assert "meshed head 0 (double-torus)" in capsys.readouterr().out
+    assert main(["modes", "bunny", "--n", "2000", "--k", "5"]) == 0
+    assert main(["edit", "bunny", "--n", "2000", "--modes", "1=0.01", "-o", str(tmp_path / "e.safetensors")]) == 0
+    assert "eta = 1.0000" in capsys.readouterr().out

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
 import torch
 import trimesh
 
-from genie_inr.checkpoint import load_checkpoint
+from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
 from genie_inr.cli import main
+from genie_inr.demo import edit_demo
+from genie_inr.shapes import load_mesh, make_shape, shape_mesh_in_original_frame
 
 
 @pytest.fixture(scope="module")
@@ -34,11 +37,16 @@ def two_head_model(tmp_path_factory):
     return model
 
 
-def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path, assert_mesh_picture):
+def test_modes_reports_spectrum_and_explained_fractions(two_head_model, tmp_path, capsys, assert_mesh_picture):
     report = tmp_path / "modes.json"
     picture = tmp_path / "modes.png"
     args = ["modes", str(two_head_model), "--n", "3000", "--num-modes", "10", "--json", str(report)]
+    capsys.readouterr()
     assert main(args + ["--render", str(picture), "--resolution", "32", "--modes", "0,5"]) == 0
+    # Each mode drawn at the amplitude `study modes` would pick (0.03 halved until clean), and printed.
+    drawn = re.findall(r"^mode (\d+) drawn at rms displacement ([0-9.e-]+)", capsys.readouterr().out, re.M)
+    assert [k for k, _ in drawn] == ["0", "5"]
+    assert all(float(a) in [0.03 / 2**i for i in range(5)] for _, a in drawn), drawn
     m = json.loads(report.read_text())
     assert len(m["eigenvalues"]) == 10 and m["dim"] == 65
     assert all(a >= b for a, b in zip(m["eigenvalues"], m["eigenvalues"][1:], strict=False))
@@ -65,10 +73,14 @@ def test_edit_by_modes_then_mesh(two_head_model, tmp_path, capsys):
         str(report),
     ]
     assert main(args) == 0
-    r = json.loads(report.read_text())
+    report_json = json.loads(report.read_text())
+    r = report_json["diagnostics"]  # nested once, as in the checkpoint's record; not repeated at the top level
+    assert "eta" not in report_json and "seconds_solve" not in report_json
     assert r["eta"] >= 1 - 1e-6 and r["relative_residual"] <= 1e-3
     assert r["seconds_solve"] > 0 and r["seconds_total"] >= r["seconds_solve"]
     before, after = load_checkpoint(two_head_model), load_checkpoint(out)
+    record = {k: v for k, v in report_json.items() if k not in ("output", "seconds_command")}
+    assert record == after.edits[-1] and report_json["seconds_command"] > 0
     assert torch.equal(after.model.final.weight[1], before.model.final.weight[1])  # head 1 untouched
     assert not torch.equal(after.model.final.weight[0], before.model.final.weight[0])
     assert after.edits[-1]["target"] == "modes 0=0.02,4=-0.01" and after.head_names == before.head_names
@@ -93,7 +105,7 @@ def test_edit_toward_a_mesh_reports_the_deformation_eta(two_head_model, tmp_path
         main(["edit", str(two_head_model), "--target", str(path), "--n", "5000", "-o", str(out), "--json", str(report)])
         == 0
     )
-    r = json.loads(report.read_text())
+    r = json.loads(report.read_text())["diagnostics"]
     assert 0 < r["eta"] < 1  # the target residual includes the (short) fit's own error...
     # ...but shrinking a sphere changes its SDF by a constant (up to the target mesh tessellation): in span.
     assert r["eta_deformation"] == pytest.approx(1.0, abs=1e-4)
@@ -125,8 +137,12 @@ def test_edit_warns_on_a_noise_target_and_records_it(two_head_model, tmp_path, c
     out = tmp_path / "noise.safetensors"
     capsys.readouterr()
     assert main(["edit", str(two_head_model), "--y", str(tmp_path / "noise.npz"), "-o", str(out)]) == 0
-    err = capsys.readouterr().err
+    captured = capsys.readouterr()
+    err = captured.err
     assert "genie-inr: warning: eta = " in err and "outside the span" in err
+    # The large-update warning states the update's size exactly as stdout does.
+    size = re.search(r"\(([0-9.]+%) of the head\)", captured.out).group(1)  # type: ignore[union-attr]
+    assert f"the update is {size} of the head's own norm" in err
     record = load_checkpoint(out).edits[-1]
     assert any(w.startswith("eta = ") for w in record["warnings"])
     # An in-span edit (the constant of the bias) warns of nothing.
@@ -187,14 +203,36 @@ def test_too_few_samples_warn_and_continue_with_the_ridge(two_head_model, tmp_pa
     assert out.exists()
 
 
-def test_demo_with_edits(tmp_path, capsys):
+def test_demo_with_edits(tmp_path, capsys, monkeypatch):
+    # The demo's own edits and assertions, on fewer samples and a coarser edit grid (8x fewer grid features).
+    monkeypatch.setattr(edit_demo, "EDIT_SAMPLES", 30_000)
+    monkeypatch.setattr(edit_demo, "EDIT_RESOLUTION", 64)
     assert main(["demo", "--out", str(tmp_path), "--resolution", "48"]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["bunny.ply", "bunny.png", "edit-in-span.png", "edit-squeeze.png", "metrics.json", "modes.png"]
+    assert names == [
+        "bunny.ply",
+        "bunny.png",
+        "bunny.safetensors",
+        "edit-in-span.png",
+        "edit-squeeze.png",
+        "metrics.json",
+        "modes.png",
+        "squeezed.ply",
+    ]
+    # The model it used, byte for byte, and the squeeze target in the model's original frame: 90% of the height.
+    assert (tmp_path / "bunny.safetensors").read_bytes() == bundled_checkpoint("bunny").read_bytes()
+    V_closed, _ = shape_mesh_in_original_frame(make_shape("bunny-closed"))
+    V_squeezed, _ = load_mesh(tmp_path / "squeezed.ply")
+    extent = np.ptp(V_squeezed, axis=0) / np.ptp(V_closed, axis=0)
+    np.testing.assert_allclose(extent, [1.0, 0.9, 1.0], rtol=1e-5)
     report = json.loads((tmp_path / "metrics.json").read_text())
     in_span, squeeze = report["in_span_edit"], report["squeeze_edit"]
     assert in_span["eta"] >= 1 - 1e-9 and in_span["relative_residual"] <= 1e-6
     assert in_span["chamfer_to_target"] < 1e-6  # the same field, meshed on the same grid
     assert 0.2 < squeeze["eta"] < 0.9  # out of span: partly realizable, and said so
     assert squeeze["chamfer_to_target"] < squeeze["unedited_chamfer_to_target"]
-    assert "squeeze edit (out of span)" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "squeeze edit (out of span)" in captured.out
+    # The same warnings as `genie-inr edit`, naming the edit.
+    assert ("genie-inr: warning: squeeze edit: eta = " in captured.err) == (squeeze["eta"] < 0.5)
+    assert "in-span edit:" not in captured.err

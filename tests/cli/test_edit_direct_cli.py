@@ -57,7 +57,8 @@ def test_drag_in_the_original_frame_matches_the_normalized_one(sphere_model, tmp
         assert main(argv) == 0
         reports.append(json.loads(report.read_text()))
     np.testing.assert_allclose(reports[0]["drags"][0]["target"], reports[1]["drags"][0]["target"], atol=1e-9)
-    assert reports[0]["update_norm"] == pytest.approx(reports[1]["update_norm"], rel=1e-6)
+    update_norms = [r["diagnostics"]["update_norm"] for r in reports]  # diagnostics are nested once
+    assert update_norms[0] == pytest.approx(update_norms[1], rel=1e-6)
 
 
 def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
@@ -68,7 +69,7 @@ def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
     record = json.loads(report.read_text())
     assert record["brush"]["brush"] == "grab" and record["locality"]["far_distance"] == pytest.approx(0.9)
     assert record["target"] == "grab brush (displacement-field target)"
-    assert 0.5 < record["eta"] <= 1.0 + 1e-9
+    assert 0.5 < record["diagnostics"]["eta"] <= 1.0 + 1e-9
     argv += ["--brush-target", "transported"]
     assert main(argv) == 0
     assert json.loads(report.read_text())["brush_target"] == "transported"

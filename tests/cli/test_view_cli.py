@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import threading
 
 import pytest
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
+from genie_inr.cli.view_command import _wait_for_stop_signal
 from genie_inr.metrics import surface_distances
 from genie_inr.shapes import load_mesh
 
@@ -48,3 +54,42 @@ def test_view_bad_input_gives_one_line_errors(edited_model, tmp_path, capsys):
     assert "--memory-budget" in run_bad(
         ["mesh", str(edited_model), "-o", str(tmp_path / "m.ply"), "--memory-budget", "-1"], capsys
     )
+
+
+def test_view_started_in_the_background_stops_cleanly_on_sigint(edited_model):
+    # preexec_fn ignores SIGINT in the child, as a shell does for a job started with '&'.
+    stop_signal = signal.SIGINT
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "genie_inr", "view", str(edited_model), "--port", "0", "--resolution", "24"]
+        + ["--modes", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    try:
+        assert proc.stdout is not None
+        lines = []
+        while not lines or "editor ready" not in lines[-1]:  # after viser's banner
+            lines.append(proc.stdout.readline())
+            assert lines[-1], "".join(lines)  # EOF before the editor was ready
+        proc.send_signal(stop_signal)
+        output, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, output
+    assert f"editor stopped ({signal.Signals(stop_signal).name})" in output
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM])
+def test_the_editor_waits_for_sigint_or_sigterm_even_when_sigint_is_ignored(stop_signal):
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # as in a background job
+    timer = threading.Timer(0.2, os.kill, (os.getpid(), stop_signal))
+    try:
+        timer.start()
+        assert _wait_for_stop_signal() == signal.Signals(stop_signal).name
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN  # the handlers are put back
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)

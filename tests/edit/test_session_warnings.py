@@ -14,7 +14,7 @@ def test_noise_target_warns_and_in_span_blend_does_not(tiny_model):
     warnings = noise.warnings()
     assert noise.eta < 0.5 and noise.update_relative > 1.0
     assert len(warnings) == 2
-    assert warnings[0].startswith(f"the update is {noise.update_relative:.1f}x the head's own norm")
+    assert warnings[0].startswith(f"the update is {noise.update_relative:.2%} of the head's own norm")
     assert warnings[1].startswith(f"eta = {noise.eta:.3f}")
     small = 0.01 * (session.head_output(1) - session.head_output(0))  # in span by construction
     assert session.solve(small, head=0).diagnostics.warnings() == []

@@ -11,15 +11,12 @@ from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
 from genie_inr.gram import GramOperator
 from genie_inr.modes import deformation_modes, subspace_similarity
-from genie_inr.shapes import make_shape
 from genie_inr.studies import STABILITY_SCALES, run_in_span_study, run_mode_gallery, run_stability_study
-from genie_inr.training import fit_sdf, resolve_fit_config
 
 
 @pytest.fixture(scope="module")
-def sphere_checkpoint():
-    result = fit_sdf([make_shape("sphere")], resolve_fit_config("test"), progress=False)
-    return Checkpoint(result.model, head_names=["sphere"], training={"shapes": ["sphere"]})
+def sphere_checkpoint(sphere_test_fit):
+    return Checkpoint(sphere_test_fit.model, head_names=["sphere"], training={"shapes": ["sphere"]})
 
 
 def test_two_large_draws_of_one_distribution_agree(sphere_checkpoint):

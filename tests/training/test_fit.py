@@ -9,9 +9,9 @@ from genie_inr.shapes import make_shape
 from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config, training_samples
 
 
-@pytest.fixture(scope="module")
-def sphere_fit():
-    return fit_sdf([make_shape("sphere")], resolve_fit_config("test"), progress=False)
+@pytest.fixture()
+def sphere_fit(sphere_test_fit):
+    return sphere_test_fit
 
 
 def test_test_preset_fits_a_sphere(sphere_fit):
@@ -21,14 +21,15 @@ def test_test_preset_fits_a_sphere(sphere_fit):
     assert np.sqrt(np.mean(err**2)) < 0.03
 
 
-def test_seeded_fits_are_bit_identical(sphere_fit):
-    cfg = resolve_fit_config("test")
+def test_seeded_fits_are_bit_identical():
+    cfg = replace(resolve_fit_config("test"), steps=60)  # the test preset's network, samples and batches; fewer steps
+    first = fit_sdf([make_shape("sphere")], cfg, progress=False)
     again = fit_sdf([make_shape("sphere")], cfg, progress=False)
-    assert again.losses == sphere_fit.losses
-    for a, b in zip(again.model.state_dict().values(), sphere_fit.model.state_dict().values(), strict=True):
+    assert again.losses == first.losses
+    for a, b in zip(again.model.state_dict().values(), first.model.state_dict().values(), strict=True):
         assert torch.equal(a, b)
     other = fit_sdf([make_shape("sphere")], replace(cfg, seed=1, steps=5), progress=False)
-    assert other.losses[0] != sphere_fit.losses[0]
+    assert other.losses[0] != first.losses[0]
 
 
 def test_fit_leaves_global_random_state_alone():

@@ -1,7 +1,9 @@
 """A real browser drives ``genie-inr view``: Playwright with the system Chromium, no browser download.
 
-Chromium comes from Debian's ``chromium`` package (``.ci/run`` installs it). Without it this test
-fails, on purpose: a viewer nobody opened in a browser is not tested.
+Chromium comes from Debian's ``chromium`` package (``setup.sh`` installs it). Without it this test fails, on
+purpose: a viewer nobody opened in a browser is not tested. The one exception is a user who cannot install it
+(not root, and no sudo without a password): ``setup.sh`` then skips the browser and says so, and this test skips
+with the same reason.
 """
 
 from __future__ import annotations
@@ -31,11 +33,25 @@ CHROMIUM_FLAGS = [
 ARTIFACTS = Path(os.environ.get("GENIE_INR_TEST_ARTIFACTS", "test-artifacts"))
 
 
+def can_install_system_packages() -> bool:
+    """Return whether this user could run apt-get: root, or sudo without a password (setup.sh's test)."""
+    if os.geteuid() == 0:
+        return True
+    if shutil.which("sudo") is None:
+        return False
+    return subprocess.run(["sudo", "-n", "true"], capture_output=True).returncode == 0
+
+
 def chromium_path() -> str:
     for candidate in (os.environ.get("CHROMIUM"), "/usr/bin/chromium", shutil.which("chromium")):
         if candidate and Path(candidate).is_file():
             return candidate
-    pytest.fail("Chromium not found (looked at $CHROMIUM, /usr/bin/chromium, PATH): apt-get install -y chromium")
+    if not can_install_system_packages():
+        pytest.skip("Chromium is not installed and this user cannot install it (not root, no sudo without a password)")
+    pytest.fail(
+        "Chromium not found (looked at $CHROMIUM, /usr/bin/chromium, PATH): run setup.sh, or "
+        "apt-get install -y --no-install-recommends chromium"
+    )
 
 
 def run_cli(*args: str, **kwargs) -> subprocess.CompletedProcess:
@@ -91,8 +107,14 @@ def canvas_pixels(page) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(page.locator("canvas").first.screenshot())).convert("RGB"), dtype=float)
 
 
-def test_moving_a_slider_in_chromium_changes_the_displayed_mesh(viewer, tmp_path):
-    executable = chromium_path()
+@pytest.fixture()
+def chromium() -> str:
+    """The Chromium executable, found before the viewer fixture fits a model (a skip then costs nothing)."""
+    return chromium_path()
+
+
+def test_moving_a_slider_in_chromium_changes_the_displayed_mesh(chromium, viewer, tmp_path):
+    executable = chromium
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:

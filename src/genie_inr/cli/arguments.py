@@ -6,7 +6,7 @@ Flag vocabulary (each meaning has one name everywhere):
 - ``--head H``: the head a command reads or edits; ``--seed``: the seed of every draw;
 - ``--n N``: sample points of a Gram or an edit; ``--metric-samples``: points per surface for CD/HD;
 - ``--modes I,J,...``: mode indices; ``--num-modes``: how many top modes; ``--amplitudes K=A,...``: mode amplitudes;
-- ``--out DIR``: an output folder; ``-o/--output FILE``: an output file; ``--json PATH``: the figures as JSON;
+- ``--out DIR``: an output folder; ``-o/--output FILE``: an output file; ``--json PATH``: the numbers as JSON;
 - ``--memory-budget GIB``: most GiB of cached features.
 
 Renamed flags keep their old spelling for one release (:func:`add_renamed_option`): it still parses,
@@ -27,7 +27,7 @@ from typing import Any
 
 import torch
 
-from genie_inr.checkpoint import Checkpoint, load_checkpoint
+from genie_inr.checkpoint import Checkpoint, load_checkpoint, model_path
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
 
@@ -177,7 +177,9 @@ def add_scale_option(parser: argparse.ArgumentParser, scales: Mapping[str, objec
 
 def add_json_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--json PATH``."""
-    parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON to PATH")
+    parser.add_argument(
+        "--json", metavar="PATH", help="also write the numbers (measurements and settings) as JSON to PATH"
+    )
 
 
 def add_device_option(parser: argparse.ArgumentParser, what: str = "where the networks run") -> None:
@@ -223,9 +225,13 @@ def add_out_folder_option(parser: argparse.ArgumentParser, default: str | None, 
     parser.add_argument("--out", default=default, required=required, metavar="DIR", help=help)
 
 
+#: ``--help`` of every MODEL argument.
+MODEL_HELP = "genie-inr checkpoint (.safetensors), or a bundled model's name: bunny, double-torus"
+
+
 def load_checkpoint_head(path: str, head: int, device: str | torch.device = "cpu") -> Checkpoint:
     """Load the checkpoint at ``path`` onto ``device`` and check that ``head`` is one of its heads."""
-    ckpt = load_checkpoint(path, device=device)
+    ckpt = load_checkpoint(model_path(path), device=device)
     K = ckpt.model.num_heads
     if not 0 <= head < K:
         raise GenieInputError(f"head {head} out of range: {path} has {K} heads (0..{K - 1})")

@@ -6,6 +6,7 @@ import argparse
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, resolution
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.edit_command import print_edit_warnings
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.demo import DEMO_RESOLUTION, run_bunny_demo
 
@@ -49,6 +50,9 @@ def run(args: argparse.Namespace) -> None:
             f"CD {e.squeeze_distances.chamfer:.4f}, HD {e.squeeze_distances.hausdorff:.4f} against the squeezed bunny "
             f"(unedited: CD {e.unedited_distances.chamfer:.4f}, HD {e.unedited_distances.hausdorff:.4f})"
         )
+        print_edit_warnings(i.warnings(), "in-span edit")
+        print_edit_warnings(s.warnings(), "squeeze edit")
     print(f"mesh:    {r.mesh_path}\npicture: {r.picture_path}\nmetrics: {r.metrics_path}")
     if e is not None:
         print(f"modes:   {e.modes_picture}\nedits:   {e.in_span_picture}\n         {e.squeeze_picture}")
+        print(f"squeeze target (original frame): {e.squeeze_target}")

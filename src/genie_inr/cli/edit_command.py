@@ -12,6 +12,7 @@ import numpy as np
 
 from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import (
+    MODEL_HELP,
     add_device_option,
     add_head_option,
     add_json_option,
@@ -70,7 +71,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "checkpoint; every other head is left bit-identical."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
     target = p.add_mutually_exclusive_group()
     add_renamed_option(
         target,
@@ -208,19 +209,22 @@ def run(args: argparse.Namespace) -> None:
         f"({d.update_relative:.2%} of the head), rms change at samples = {d.rms_change:.3g}"
     )
     print(
-        f"time: sampling {t_sampled - t_start:.2f} s, features {d.seconds_features:.3f} s, "
-        f"Gram {d.seconds_gram * 1e3:.1f} ms, factorization {d.seconds_factorization * 1e3:.1f} ms, "
-        f"solve {d.seconds_solve * 1e3:.2f} ms, diagnostics {d.seconds_diagnostics * 1e3:.2f} ms\nwrote {out}"
+        f"time (ms): sampling {(t_sampled - t_start) * 1e3:.1f}, features {d.seconds_features * 1e3:.1f}, "
+        f"Gram {d.seconds_gram * 1e3:.1f}, factorization {d.seconds_factorization * 1e3:.1f}, "
+        f"solve {d.seconds_solve * 1e3:.2f}, diagnostics {d.seconds_diagnostics * 1e3:.2f}\nwrote {out}"
     )
     if direct is not None:
         print("\n".join(locality_lines(constrained)))
-    for warning in warnings:
-        print(f"genie-inr: warning: {warning}", file=sys.stderr)
+    print_edit_warnings(warnings)
     if args.json:
-        write_json(
-            args.json,
-            {"output": str(out), "output_sha256": sha256, **record, **d.to_dict(), "seconds_command": seconds_total},
-        )
+        # The edit's record as the checkpoint stores it (diagnostics nested once), plus the output and wall time.
+        write_json(args.json, {"output": str(out), "output_sha256": sha256, **record, "seconds_command": seconds_total})
+
+
+def print_edit_warnings(warnings: list[str], edit: str = "") -> None:
+    """Print an edit's warnings (``EditDiagnostics.warnings()``, say) to stderr, as ``edit`` does; ``edit`` names it."""
+    for warning in warnings:
+        print(f"genie-inr: warning: {edit + ': ' if edit else ''}{warning}", file=sys.stderr)
 
 
 def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:

@@ -87,7 +87,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_json_option(p)
     declare_paths(p, inputs=("shape", "heads"), outputs={"output": (".safetensors",), "json": ()})
     mark_distributed(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, work_points=batch_points)
+
+
+def batch_points(args: argparse.Namespace) -> int:
+    """Return the points in one training batch, the work size the thread policy sees."""
+    return args.batch_size if args.batch_size is not None else PRESETS[args.preset].config.batch_size
 
 
 def run(args: argparse.Namespace) -> None:

@@ -33,6 +33,7 @@ from genie_inr.cli.termination import terminate_as_interrupt
 from genie_inr.cli.validation import apply_option_ranges
 from genie_inr.distributed import PeerLostError, shutdown
 from genie_inr.errors import GenieInputError
+from genie_inr.threads import THREADS_VARIABLE, thread_policy
 
 _COMMANDS = (
     fit_command,
@@ -61,11 +62,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"genie-inr {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    _add_threads_option(parser, default=None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS:
         command.add_parser(sub)
+    for leaf in _leaf_parsers(sub):
+        _add_threads_option(leaf, default=argparse.SUPPRESS)
     apply_option_ranges(parser)
     return parser
+
+
+def _add_threads_option(parser: argparse.ArgumentParser, default: object) -> None:
+    """Add ``--threads N``; on subcommands its default is SUPPRESS so it never hides the top-level value."""
+    parser.add_argument(
+        "--threads",
+        type=_thread_count,
+        default=default,
+        metavar="N",
+        help=f"torch intra-op threads (default: ${THREADS_VARIABLE}, else $OMP_NUM_THREADS, else the cores "
+        "that are free, by the load average; see docs/benchmarks.md)",
+    )
+
+
+def _thread_count(text: str) -> int:
+    """argparse type: a whole number of threads, at least 1."""
+    if not text.strip().isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"threads must be a whole number of at least 1, got '{text}'")
+    return int(text)
+
+
+def _leaf_parsers(sub: argparse._SubParsersAction) -> list[argparse.ArgumentParser]:
+    """Return every parser under ``sub`` that has no subcommands of its own (``study NAME`` included)."""
+    leaves = []
+    for parser in dict.fromkeys(sub.choices.values()):  # aliases map to the same parser
+        nested = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        leaves += [leaf for action in nested for leaf in _leaf_parsers(action)] if nested else [parser]
+    return leaves
 
 
 def _configure_logging(verbose: bool) -> None:
@@ -103,7 +135,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             # Paths are checked on every rank before the rendezvous, so a bad path fails all ranks alike.
             checked_command_paths(args)
             join_process_group(args)
-            guarded_run(args, args.run)
+            work_points = getattr(args, "work_points", None)
+            with thread_policy(args.threads, work_points(args) if work_points is not None else None):
+                guarded_run(args, args.run)
     except GenieInputError as exc:
         print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
         return 2

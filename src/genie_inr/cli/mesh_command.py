@@ -6,6 +6,7 @@ import argparse
 import time
 
 from genie_inr.cli.arguments import (
+    MODEL_HELP,
     add_device_option,
     add_head_option,
     add_json_option,
@@ -28,7 +29,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="extract a mesh from a model",
         description="Marching cubes of one head's zero level set on a regular grid over [-1, 1]^3.",
     )
-    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
     p.add_argument("-o", "--output", required=True, metavar="OUT.ply", help="mesh to write (.ply or .obj)")
     p.add_argument(
         "--resolution", type=resolution, default=256, help="grid nodes per axis (default %(default)s, at least 8)"

@@ -8,6 +8,7 @@ import time
 
 from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import (
+    MODEL_HELP,
     add_device_option,
     add_head_option,
     add_json_option,
@@ -21,10 +22,16 @@ from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_features_by
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.cli.validation import parse_index_list
 from genie_inr.distributed import current_group
-from genie_inr.edit import mode_parameters
 from genie_inr.gram import feature_dim, sampled_gram
 from genie_inr.io import check_output_path, write_json
-from genie_inr.mesh import grid_features
+from genie_inr.mesh import (
+    HALVINGS,
+    MODE_AMPLITUDE,
+    DisplacedMode,
+    clean_mode_meshes,
+    displaced_mode_title,
+    grid_features,
+)
 from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
 from genie_inr.render import render_meshes
@@ -41,7 +48,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "in float64, and report its spectrum and each head's explained fraction ||V_k V_k^T w||^2/||w||^2."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
     add_renamed_option(
         p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="top modes to report (default %(default)s)"
     )
@@ -57,7 +64,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="mode indices to draw with --render (default %(default)s)",
     )
     p.add_argument(
-        "--amplitude", type=float, default=0.05, help="mode amplitude in SDF units for --render (default %(default)s)"
+        "--amplitude",
+        type=float,
+        default=MODE_AMPLITUDE,
+        help="largest rms normal displacement of the surface for --render, SDF units; halved per mode (up to "
+        f"{HALVINGS} times) until the surface stays in as many pieces as before, as in `study modes` "
+        "(default %(default)s)",
     )
     p.add_argument(
         "--resolution", type=resolution, default=96, help="grid resolution for --render (default %(default)s)"
@@ -116,7 +128,11 @@ def run(args: argparse.Namespace) -> None:
     if not current_group().is_main:
         return  # rank 0 writes the outputs
     if args.render:
-        _render_modes(args, ckpt.model, modes, render_modes)
+        for e in _render_modes(args, ckpt.model, modes, render_modes):
+            print(
+                f"mode {e.mode} drawn at rms displacement {e.amplitude:g} (alpha {e.alpha:.4g})"
+                + ("" if e.clean else f": still more pieces than the original after {HALVINGS} halvings")
+            )
         print(f"wrote {args.render}")
     if args.json:
         write_json(
@@ -140,12 +156,9 @@ def run(args: argparse.Namespace) -> None:
         )
 
 
-def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> None:
+def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> list[DisplacedMode]:
     grid = grid_features(model, args.resolution, modes.bias)
-    theta = head_parameters(model, args.head, modes.bias)
-    meshes = [grid.mesh(theta)]
-    titles = [f"head {args.head}"]
-    for k in indices:
-        meshes.append(grid.mesh(theta + mode_parameters(modes, {k: args.amplitude})))
-        titles.append(f"mode {k} (+{args.amplitude:g})")
-    render_meshes(meshes, args.render, titles=titles, panel_size=400, up=args.up)
+    base, entries, meshes = clean_mode_meshes(model, modes, indices, grid, args.head, args.amplitude, args.seed)
+    titles = [f"head {args.head}"] + [displaced_mode_title(e) for e in entries]
+    render_meshes([base, *meshes], args.render, titles=titles, panel_size=400, up=args.up)
+    return entries

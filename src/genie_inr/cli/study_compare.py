@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from genie_inr.baselines import EDIT_METHODS
-from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.checkpoint import load_checkpoint, model_path
 from genie_inr.cli.arguments import (
     add_config_option,
     add_device_option,
@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> None:
     elif not args.targets:
         raise GenieInputError("give --targets (meshes, folders, or 'ear-edits')")
     else:
-        source = bundled_bunny_checkpoint() if args.model == "bunny" else Path(args.model)
+        source = model_path(args.model)
         if not Path(source).is_file():
             raise GenieInputError(f"model checkpoint not found: {args.model}")
         ckpt = load_checkpoint(source, device=device)

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import signal
+import threading
 import time
 
-from genie_inr.checkpoint import load_checkpoint
+from genie_inr.checkpoint import load_checkpoint, model_path
 from genie_inr.cli.arguments import (
+    MODEL_HELP,
     add_device_option,
     add_memory_budget_option,
     add_renamed_option,
@@ -27,7 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "printed URL, which holds a secret token; connections without it, or from another web site, are refused. "
         "Save, export and target paths must lie inside --root, and existing files are replaced only when asked.",
     )
-    p.add_argument("model", metavar="MODEL", help="genie-inr checkpoint (.safetensors)")
+    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
     p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default %(default)s, this machine only)")
     p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
@@ -53,7 +56,7 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
     memory_budget = memory_budget_bytes(args)
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
-    ckpt = load_checkpoint(args.model, device=args.device)
+    ckpt = load_checkpoint(model_path(args.model), device=args.device)
     t0 = time.perf_counter()
     editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget)
     try:
@@ -63,8 +66,29 @@ def run(args: argparse.Namespace) -> None:
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"genie-inr: warning: listening on {args.host}: anyone who can reach it can drive the editor")
     print(f"editor ready in {time.perf_counter() - t0:.1f} s: {server.url}  (Ctrl-C to stop)", flush=True)
+    received = _wait_for_stop_signal()
+    server.stop()
+    print(f"editor stopped ({received})", flush=True)
+
+
+def _wait_for_stop_signal() -> str:
+    """Block until SIGINT or SIGTERM arrives; return its name.
+
+    Handlers are installed explicitly because a shell starts a background job with SIGINT ignored, and SIGTERM's
+    default would end the process without stopping the server.
+    """
+    stop = threading.Event()
+    received: list[str] = []
+
+    def handle(signum: int, _frame: object) -> None:
+        received.append(signal.Signals(signum).name)
+        stop.set()
+
+    previous = {s: signal.signal(s, handle) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        while True:
-            time.sleep(3600)
+        while not stop.wait(3600):
+            pass
     finally:
-        server.stop()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    return received[0]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +13,7 @@ import torch
 from genie_inr.checkpoint import BUNNY_CAPTION, bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.demo.edit_demo import EditDemoResult, run_edit_demo
 from genie_inr.errors import GenieInputError
-from genie_inr.io import write_json
+from genie_inr.io import atomic_output_path, write_json
 from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import SurfaceDistances, compare_meshes
 from genie_inr.render import render_meshes
@@ -42,9 +43,9 @@ def run_bunny_demo(
 ) -> DemoResult:
     """Mesh the bundled bunny model, measure it against the closed bunny, render both, then edit it.
 
-    Writes ``bunny.ply`` (original frame), ``bunny.png`` (reference beside fit) and
-    ``metrics.json`` into ``out_dir``, which is created if missing. With ``edits``, also
-    ``modes.png``, ``edit-in-span.png`` and ``edit-squeeze.png`` (see :mod:`edit_demo`), and
+    Writes ``bunny.safetensors`` (the model used), ``bunny.ply`` (original frame), ``bunny.png`` (reference beside
+    fit) and ``metrics.json`` into ``out_dir``, which is created if missing. With ``edits``, also
+    ``modes.png``, ``edit-in-span.png``, ``edit-squeeze.png`` and ``squeezed.ply`` (see :mod:`edit_demo`), and
     their figures in ``metrics.json``. The network runs on ``device``.
     """
     out = Path(out_dir)
@@ -54,6 +55,8 @@ def run_bunny_demo(
         raise GenieInputError(f"output folder does not exist: {out.parent}")
     out.mkdir(exist_ok=True)
     ckpt = load_checkpoint(bundled_bunny_checkpoint(), device=device)
+    with atomic_output_path(out / "bunny.safetensors") as tmp:  # the model it used, for the next commands
+        shutil.copyfile(bundled_bunny_checkpoint(), tmp)
     t0 = time.perf_counter()
     V, F = extract_mesh(ckpt.model, resolution)
     mesh_seconds = time.perf_counter() - t0

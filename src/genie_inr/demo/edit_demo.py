@@ -10,19 +10,17 @@ import numpy as np
 
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.edit import EditDiagnostics, EditSession, mode_parameters, mode_target, shape_target
-from genie_inr.mesh import grid_features
+from genie_inr.mesh import clean_mode_meshes, displaced_mode_title, grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
-from genie_inr.shapes import Shape, make_shape
+from genie_inr.shapes import Shape, make_shape, save_mesh
 
 #: The in-span target: amplitudes (SDF units, rms over the samples) of three modes.
 IN_SPAN_MODES = {1: 0.01, 3: -0.008, 6: 0.008}
 #: The out-of-span target: the bunny squeezed to 90% of its height (y) about its centre.
 SQUEEZE = (1.0, 0.9, 1.0)
-#: Amplitude (SDF units) of each mode in modes.png.
-MODE_PICTURE_AMPLITUDE = 0.02
 EDIT_SAMPLES = 100_000
 EDIT_RESOLUTION = 128
 
@@ -34,6 +32,8 @@ class EditDemoResult:
     modes_picture: Path
     in_span_picture: Path
     squeeze_picture: Path
+    squeeze_target: Path
+    """The squeezed closed bunny, in the model's original frame: ``genie-inr edit --target`` takes it."""
     in_span: EditDiagnostics
     in_span_distances: SurfaceDistances
     squeeze: EditDiagnostics
@@ -47,6 +47,23 @@ def squeezed(shape: Shape, factors: tuple[float, float, float]) -> Shape:
     return Shape(f"{shape.name} squeezed {factors}", shape.V * np.asarray(factors), shape.F, shape.normalization)
 
 
+def squeeze_caption(eta: float) -> str:
+    """Return the lines under the squeeze picture: what ``eta`` says about the target, and what CD and HD measure.
+
+    Short lines: the renderer draws the caption inside the first panel.
+
+    >>> print(squeeze_caption(0.49))
+    eta = 0.49: 49% of the target change (squared norm over the samples)
+    lies in the span of the last layer, 51% outside it; the edit
+    realizes only the part inside. CD, HD: to the squeezed bunny.
+    """
+    return (
+        f"eta = {eta:.2f}: {eta:.0%} of the target change (squared norm over the samples)\n"
+        f"lies in the span of the last layer, {1 - eta:.0%} outside it; the edit\n"
+        "realizes only the part inside. CD, HD: to the squeezed bunny."
+    )
+
+
 def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> EditDemoResult:
     """Compute modes, edit in span and out of span, measure, and render into ``out``."""
     model = ckpt.model
@@ -58,13 +75,12 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
     seconds_grid = time.perf_counter() - t0
     base_mesh = grid.mesh(theta)
 
-    mode_meshes = [base_mesh]
-    for k in range(3):
-        mode_meshes.append(grid.mesh(theta + mode_parameters(session.modes, {k: MODE_PICTURE_AMPLITUDE})))
+    # Each mode at the largest amplitude that keeps the surface in one piece, as `study modes` picks it.
+    _, mode_entries, mode_meshes = clean_mode_meshes(model, session.modes, [0, 1, 2], grid, 0, seed=seed)
     modes_picture = render_meshes(
-        mode_meshes,
+        [base_mesh, *mode_meshes],
         out / "modes.png",
-        titles=["head 0"] + [f"+{MODE_PICTURE_AMPLITUDE:g} x mode {k}" for k in range(3)],
+        titles=["head 0"] + [displaced_mode_title(e) for e in mode_entries],
         caption=caption,
         panel_size=400,
     )
@@ -101,6 +117,7 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
     )
     squeeze_mesh = grid.mesh(theta + squeeze.delta)
     closed_target = squeezed(make_shape("bunny-closed"), SQUEEZE)
+    squeeze_target = save_mesh(out / "squeezed.ply", ckpt.normalization.to_original(closed_target.V), closed_target.F)
     squeeze_distances = surface_distances(closed_target.V, closed_target.F, *squeeze_mesh)
     unedited_distances = surface_distances(closed_target.V, closed_target.F, *base_mesh)
     d = squeeze.diagnostics
@@ -108,17 +125,18 @@ def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> E
         [base_mesh, (closed_target.V, closed_target.F), squeeze_mesh],
         out / "edit-squeeze.png",
         titles=[
-            f"original, CD {unedited_distances.chamfer:.3f}",
+            f"original: CD {unedited_distances.chamfer:.4f}, HD {unedited_distances.hausdorff:.3f}",
             "target: 90% height",
-            f"edit: eta {d.eta:.2f}, CD {squeeze_distances.chamfer:.3f}",
+            f"edit: CD {squeeze_distances.chamfer:.4f}, HD {squeeze_distances.hausdorff:.3f}",
         ],
-        caption=caption,
+        caption=f"{squeeze_caption(d.eta)}\n{caption}",
         panel_size=500,
     )
     return EditDemoResult(
         modes_picture,
         in_span_picture,
         squeeze_picture,
+        squeeze_target,
         in_span.diagnostics,
         in_span_distances,
         d,

@@ -97,7 +97,7 @@ class EditDiagnostics:
         out = []
         if self.update_relative > LARGE_UPDATE:
             out.append(
-                f"the update is {self.update_relative:.1f}x the head's own norm (cond(G) = "
+                f"the update is {self.update_relative:.2%} of the head's own norm (cond(G) = "
                 f"{self.gram_condition_number:.3g}): check the mesh away from the samples; a larger ridge "
                 "(say 1e-6) damps the Gram's weak modes"
             )

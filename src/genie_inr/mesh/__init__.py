@@ -11,9 +11,10 @@ from genie_inr.mesh.extraction import (
 )
 from genie_inr.mesh.grid_features import GridFeatures, grid_features
 from genie_inr.mesh.mesh_measures import enclosed_volume, vertex_areas
+from genie_inr.mesh.mode_meshes import MODE_AMPLITUDE, DisplacedMode, clean_mode_meshes, displaced_mode_title
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
-from genie_inr.mesh.pieces import CleanStep, connected_pieces, largest_clean_step
+from genie_inr.mesh.pieces import HALVINGS, CleanStep, connected_pieces, largest_clean_step
 from genie_inr.mesh.validity import MeshValidity, count_self_intersections, mesh_validity
 
 __all__ = [
@@ -23,6 +24,11 @@ __all__ = [
     "CleanStep",
     "connected_pieces",
     "largest_clean_step",
+    "HALVINGS",
+    "MODE_AMPLITUDE",
+    "DisplacedMode",
+    "clean_mode_meshes",
+    "displaced_mode_title",
     "DEFAULT_MEMORY_BUDGET",
     "GRID_HIGH",
     "GRID_LOW",

@@ -11,37 +11,19 @@ actually used is reported.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.gram import feature_matrix, sampled_gram
-from genie_inr.mesh import grid_features
-from genie_inr.mesh.pieces import connected_pieces, largest_clean_step
-from genie_inr.model import head_parameters
+from genie_inr.gram import sampled_gram
+from genie_inr.mesh import MODE_AMPLITUDE, DisplacedMode, clean_mode_meshes, displaced_mode_title, grid_features
 from genie_inr.modes import check_mode_index, deformation_modes
 from genie_inr.render import render_meshes
-from genie_inr.sampling import Volumetric, surface_points_with_normals
+from genie_inr.sampling import Volumetric
 from genie_inr.shapes import make_shape
 
-DEFAULT_GALLERY_AMPLITUDE = 0.03
-
-
-@dataclass(frozen=True)
-class GalleryEntry:
-    """One mode of the gallery."""
-
-    mode: int
-    eigenvalue: float
-    requested_amplitude: float
-    amplitude: float
-    """rms normal displacement actually used (SDF units)."""
-    alpha: float
-    """The coefficient on the unit eigenvector v_k."""
-    clean: bool
-    """Whether the displaced surface has no more connected pieces than the original."""
+DEFAULT_GALLERY_AMPLITUDE = MODE_AMPLITUDE
+GalleryEntry = DisplacedMode
+"""One mode of the gallery (the name this package exported before the amplitude rule moved to genie_inr.mesh)."""
 
 
 def run_mode_gallery(
@@ -62,20 +44,10 @@ def run_mode_gallery(
     dm = deformation_modes(gram)
     for k in modes:
         check_mode_index(k, dm.dim)
-    grid = grid_features(model, resolution)
-    theta = head_parameters(model, head)
-    V0, F0 = grid.mesh(theta)
-    base_pieces = connected_pieces(V0, F0)
-    P, _ = surface_points_with_normals(V0, F0, 20_000, seed)
-    H_surface = feature_matrix(model, P)
-    entries, meshes, titles = [], [(V0, F0)], [f"head {head} ({ckpt.head_names[head]})"]
-    for k in modes:
-        v = dm.vectors[:, k]
-        rms_surface = float(np.sqrt(np.mean((H_surface @ v) ** 2)))
-        step = largest_clean_step(grid.mesh, theta, v, rms_surface, amplitude, base_pieces)
-        used, alpha, clean, V, F = step.amplitude, step.alpha, step.clean, step.V, step.F
-        entries.append(GalleryEntry(k, float(dm.eigenvalues[k]), amplitude, used, alpha, clean))
-        meshes.append((V, F))
-        titles.append(f"mode {k}, rms {used:g}" + ("" if clean else " (not clean)"))
-    picture = render_meshes(meshes, out / "mode_gallery.png", titles=titles, caption=caption, panel_size=420, up=up)
+    grid = grid_features(model, resolution, dm.bias)
+    base, entries, meshes = clean_mode_meshes(model, dm, modes, grid, head, amplitude, seed)
+    titles = [f"head {head} ({ckpt.head_names[head]})"] + [displaced_mode_title(e) for e in entries]
+    picture = render_meshes(
+        [base, *meshes], out / "mode_gallery.png", titles=titles, caption=caption, panel_size=420, up=up
+    )
     return entries, picture

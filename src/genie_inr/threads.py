@@ -1,0 +1,157 @@
+"""How many torch intra-op threads to run: from the cores that are free and the size of the work.
+
+Torch starts one intra-op thread per core. When other jobs share the cores those threads thrash: each parallel
+region waits for its slowest thread, and that thread is waiting for a core (measured in issue 17: 2.8x the wall
+time and 4.3x the CPU of one thread on 2 cores shared with other jobs). The policy here counts the cores this
+process may run on (``os.sched_getaffinity``), subtracts the load the other jobs put on them (the one-minute
+load average), and never gives a batch of work fewer than ``POINTS_PER_THREAD`` points per thread.
+
+The library never changes torch's thread count by itself: importing it leaves the global state alone. The CLI
+calls :func:`apply_thread_policy` once at start, and a user's own script may do the same.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+from genie_inr.errors import GenieInputError
+
+logger = logging.getLogger(__name__)
+
+THREADS_VARIABLE = "GENIE_INR_THREADS"
+"""Environment variable that fixes the thread count, like ``--threads``."""
+
+POINTS_PER_THREAD = 4096
+"""Fewest points per network batch worth another thread; smaller batches run on one thread."""
+
+_LIBRARY_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@dataclass(frozen=True)
+class ThreadChoice:
+    """The intra-op thread count chosen, and why.
+
+    Attributes
+    ----------
+    threads
+        Number of torch intra-op threads (at least 1).
+    reason
+        One line saying where the number came from (an option, a variable, or the policy's inputs).
+    """
+
+    threads: int
+    reason: str
+
+
+def usable_cores() -> int:
+    """Return the number of cores this process may run on (its CPU affinity, else ``os.cpu_count()``)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
+
+
+def busy_cores() -> float:
+    """Return the one-minute load average (runnable jobs averaged over the last minute), 0 where unknown."""
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):  # not on Unix
+        return 0.0
+
+
+def policy_threads(cores: int, load: float, work_points: int | None = None) -> int:
+    """Return the thread count for ``cores`` usable cores under ``load`` for batches of ``work_points`` points.
+
+    Parameters
+    ----------
+    cores
+        Cores this process may run on (at least 1).
+    load
+        Load the other jobs put on them (the one-minute load average, measured before this process starts work).
+    work_points
+        Points in one batch of network evaluations, or None when the batches are large (meshing, features).
+
+    Returns
+    -------
+    int
+        ``round(cores - load)`` clamped to ``[1, cores]``, and at most ``work_points // POINTS_PER_THREAD``
+        (but at least 1).
+
+    Examples
+    --------
+    >>> policy_threads(2, 0.1), policy_threads(2, 4.8), policy_threads(2, 0.1, work_points=2048)
+    (2, 1, 1)
+    """
+    free = min(cores, max(1, math.floor(cores - load + 0.5)))
+    if work_points is not None:
+        free = min(free, max(1, work_points // POINTS_PER_THREAD))
+    return free
+
+
+def parse_thread_count(text: str, source: str) -> int:
+    """Return ``text`` as a thread count of at least 1; ``source`` names where it came from in the error."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise GenieInputError(f"{source} must be a whole number of threads, got '{text}'") from None
+    if value < 1:
+        raise GenieInputError(f"{source} must be at least 1, got {value}")
+    return value
+
+
+def choose_threads(requested: int | None = None, work_points: int | None = None) -> ThreadChoice | None:
+    """Return the thread count to use, or None where ``OMP_NUM_THREADS``/``MKL_NUM_THREADS`` already fix it.
+
+    In order: ``requested`` (``--threads``), the ``GENIE_INR_THREADS`` variable, the user's own OpenMP/MKL
+    variable (left as torch read it), and last :func:`policy_threads` on the free cores.
+    """
+    if requested is not None:
+        return ThreadChoice(parse_thread_count(str(requested), "--threads"), "--threads")
+    variable = os.environ.get(THREADS_VARIABLE, "").strip()
+    if variable:
+        return ThreadChoice(parse_thread_count(variable, THREADS_VARIABLE), THREADS_VARIABLE)
+    for name in _LIBRARY_VARIABLES:
+        if os.environ.get(name, "").strip():
+            return None
+    cores, load = usable_cores(), busy_cores()
+    threads = policy_threads(cores, load, work_points)
+    batch = f", batches of {work_points} points" if work_points is not None else ""
+    return ThreadChoice(threads, f"{cores} usable cores, load average {load:.2f}{batch}")
+
+
+def apply_thread_policy(requested: int | None = None, work_points: int | None = None) -> int:
+    """Set torch's intra-op thread count from :func:`choose_threads` and return the count in effect.
+
+    Call it once, before any torch work: it changes process-wide state, which is why only the CLI (or a user's
+    own script) calls it and importing genie_inr never does.
+    """
+    import torch
+
+    choice = choose_threads(requested, work_points)
+    if choice is not None:
+        torch.set_num_threads(choice.threads)
+        logger.info("torch threads: %d (%s)", choice.threads, choice.reason)
+    else:
+        logger.info("torch threads: %d (from OMP_NUM_THREADS/MKL_NUM_THREADS)", torch.get_num_threads())
+    return torch.get_num_threads()
+
+
+@contextmanager
+def thread_policy(requested: int | None = None, work_points: int | None = None) -> Iterator[int]:
+    """Apply :func:`apply_thread_policy` for the ``with`` block and yield the count; restore the old count after.
+
+    The CLI's ``main`` runs each command inside it, so calling ``main`` in-process (tests, scripts) leaves the
+    caller's thread count as it was.
+    """
+    import torch
+
+    previous = torch.get_num_threads()
+    try:
+        yield apply_thread_policy(requested, work_points)
+    finally:
+        torch.set_num_threads(previous)

@@ -1,0 +1,49 @@
+"""The README's command blocks: every line has a way to run in CI (scripts/run_readme_commands.py runs them)."""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def runner():
+    spec = importlib.util.spec_from_file_location("run_readme_commands", ROOT / "scripts" / "run_readme_commands.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_rule_matches_a_readme_command_and_the_script_parses(runner, tmp_path):
+    markdown = (ROOT / "README.md").read_text(encoding="utf-8")
+    commands = [
+        runner.command_of(line) for block in runner.bash_blocks(markdown) for line in runner.command_lines(block)
+    ]
+    assert commands[:2] == ["make demo", "make test"]  # the first screen: two commands
+    for rule in runner.RULES:  # no stale rule: each one still changes some README command
+        assert any(re.search(rule.pattern, c) for c in commands), rule.pattern
+    script, plan = runner.readme_script(markdown)
+    assert len(plan) == len(commands) and plan[1].startswith("skip  make test")
+    assert sum(line.startswith("run   genie-inr view ") for line in plan) == 1
+    path = tmp_path / "readme.sh"
+    path.write_text(script, encoding="utf-8")
+    assert subprocess.run([shutil.which("bash") or "bash", "-n", str(path)], capture_output=True).returncode == 0
+
+
+def test_command_lines_join_continuations_and_drop_comments(runner):
+    block = "# a comment\ngenie-inr deform bunny --brush grab \\\n    --steps 5 -o ear-pull   # trailing\n\nmake demo\n"
+    lines = runner.command_lines(block)
+    assert [runner.command_of(line) for line in lines] == [
+        "genie-inr deform bunny --brush grab --steps 5 -o ear-pull",
+        "make demo",
+    ]
