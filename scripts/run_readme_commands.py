@@ -58,7 +58,7 @@ RULES = (
     Rule(
         r"^genie-inr study compare",
         "small scale",
-        append="--samples 5000 --surface-points 500 --steps 20 --resolution 48 --metric-samples 5000",
+        append="--n 5000 --surface-points 500 --steps 20 --resolution 48 --metric-samples 5000",
     ),
 )
 

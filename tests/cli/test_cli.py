@@ -82,7 +82,7 @@ def test_render_and_demo(tmp_path, capsys, assert_mesh_picture):
     out = capsys.readouterr().out
     assert "picture:" in out
     names = sorted(p.name for p in (tmp_path / "demo").iterdir())
-    assert names == ["bunny.ply", "bunny.png", "metrics.json"]
+    assert names == ["bunny.ply", "bunny.png", "bunny.safetensors", "metrics.json"]  # the model it used, too
     assert json.loads((tmp_path / "demo" / "metrics.json").read_text())["chamfer"] < 0.02
 
 

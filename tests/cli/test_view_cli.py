@@ -61,7 +61,7 @@ def test_view_started_in_the_background_stops_cleanly_on_sigint(edited_model):
     stop_signal = signal.SIGINT
     proc = subprocess.Popen(
         [sys.executable, "-m", "genie_inr", "view", str(edited_model), "--port", "0", "--resolution", "24"]
-        + ["--modes", "2"],
+        + ["--num-modes", "2"],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
