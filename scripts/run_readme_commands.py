@@ -46,6 +46,7 @@ RULES = (
     Rule(r"^make test$", "the test command itself: CI runs it (.ci/run) before this script", skip=True),
     Rule(r"--preset paper|--device cuda", "for a GPU", skip=True),
     Rule(r"^genie-inr study compare model\.safetensors", "placeholders for your own model and targets", skip=True),
+    Rule(r"--points scan\.ply", "a placeholder for your own scan", skip=True),
     Rule(r"^genie-inr study external", "16 minutes on 2 cores and no smaller scale; tests/studies cover it", skip=True),
     Rule(r"^genie-inr study compare ear-models", "fits four quick-preset models (15 minutes)", skip=True),
     Rule(r"^genie-inr fit (?!.*--preset)", "fits at the test preset (seconds, not minutes)", append="--preset test"),
