@@ -6,6 +6,7 @@ import argparse
 import signal
 import threading
 import time
+from collections.abc import Callable
 
 from genie_inr.checkpoint import load_checkpoint, model_path
 from genie_inr.cli.arguments import (
@@ -65,17 +66,19 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"cannot listen on {args.host}:{args.port}: {exc}") from exc
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"genie-inr: warning: listening on {args.host}: anyone who can reach it can drive the editor")
+    wait_for_stop_signal = _stop_signal_waiter()
     print(f"editor ready in {time.perf_counter() - t0:.1f} s: {server.url}  (Ctrl-C to stop)", flush=True)
-    received = _wait_for_stop_signal()
+    received = wait_for_stop_signal()
     server.stop()
     print(f"editor stopped ({received})", flush=True)
 
 
-def _wait_for_stop_signal() -> str:
-    """Block until SIGINT or SIGTERM arrives; return its name.
+def _stop_signal_waiter() -> Callable[[], str]:
+    """Catch SIGINT and SIGTERM from now on; return a function that blocks until one arrives and returns its name.
 
     Handlers are installed explicitly because a shell starts a background job with SIGINT ignored, and SIGTERM's
-    default would end the process without stopping the server.
+    default would end the process without stopping the server. They go in before "editor ready" is printed, so a
+    signal sent as soon as that line appears is not lost; the waiting function puts the old handlers back.
     """
     stop = threading.Event()
     received: list[str] = []
@@ -85,10 +88,14 @@ def _wait_for_stop_signal() -> str:
         stop.set()
 
     previous = {s: signal.signal(s, handle) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        while not stop.wait(3600):
-            pass
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-    return received[0]
+
+    def wait() -> str:
+        try:
+            while not stop.wait(3600):
+                pass
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+        return received[0]
+
+    return wait
