@@ -155,9 +155,11 @@ def test_every_subcommand_has_help(capsys):
     commands = ["fit", "mesh", "metrics", "render", "modes", "edit", "import", "deform", "study", "view", "demo"]
     commands += [f"study {name}" for name in STUDIES]
     for command in commands:
-        with pytest.raises(SystemExit) as exit_info:
-            main([*command.split(), "--help"])
-        assert exit_info.value.code == 0
+        try:
+            code = main([*command.split(), "--help"])
+        except SystemExit as exit_info:  # argparse's --help exits; main may also return its code
+            code = exit_info.code
+        assert code == 0, command
         out = capsys.readouterr().out
         assert "usage: genie-inr " + command in out, command
         assert ("--threads N" in out) == (command != "study"), command  # on every command that runs (leaves)

@@ -79,7 +79,7 @@ def test_edit_by_modes_then_mesh(two_head_model, tmp_path, capsys):
     assert r["eta"] >= 1 - 1e-6 and r["relative_residual"] <= 1e-3
     assert r["seconds_solve"] > 0 and r["seconds_total"] >= r["seconds_solve"]
     before, after = load_checkpoint(two_head_model), load_checkpoint(out)
-    record = {k: v for k, v in report_json.items() if k not in ("output", "seconds_command")}
+    record = {k: v for k, v in report_json.items() if k not in ("output", "output_sha256", "seconds_command")}
     assert record == after.edits[-1] and report_json["seconds_command"] > 0
     assert torch.equal(after.model.final.weight[1], before.model.final.weight[1])  # head 1 untouched
     assert not torch.equal(after.model.final.weight[0], before.model.final.weight[0])
