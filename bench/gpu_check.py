@@ -124,6 +124,8 @@ def step_compare(ctx: dict) -> dict:
     ]
     if not full:
         command += ["--fit-steps", "200" if ctx["smoke"] else "3000", "--n", "20000" if ctx["smoke"] else "50000"]
+    if ctx["smoke"]:
+        command += ["--methods", "genie,bs-last"]  # the script's check, not a measurement
     t0 = time.perf_counter()
     proc = subprocess.run(command, capture_output=True, text=True, timeout=max(60.0, remaining - 90.0))
     seconds = time.perf_counter() - t0
