@@ -15,6 +15,7 @@ import torch
 
 from genie_inr.cli.main import main
 from genie_inr.distributed import ProcessGroup, current_group
+from genie_inr.errors import GenieInputError
 
 pytestmark = pytest.mark.skipif(not torch.distributed.is_available(), reason="torch.distributed is not available")
 
@@ -194,3 +195,17 @@ def test_study_stability_under_torchrun_matches_one_process(tmp_path, bundled_bu
     for setting, agreement in one["agreement"].items():
         assert two["agreement"][setting]["similarity"] == pytest.approx(agreement["similarity"], abs=1e-9)
     assert two["recommended_n"] == one["recommended_n"]
+
+
+def test_bad_torchrun_environment_values_are_one_line_input_errors(monkeypatch, capsys):
+    monkeypatch.setenv("WORLD_SIZE", "two")
+    assert main(["fit", "sphere", "--preset", "test", "-o", "never.safetensors"]) == 2
+    assert "environment variable WORLD_SIZE must be a number, got 'two'" in capsys.readouterr().err
+    from genie_inr.distributed import init_from_environment
+
+    monkeypatch.setenv("WORLD_SIZE", "2")
+    for bad, message in (("soon", "must be a number"), ("-5", "positive number of seconds"), ("nan", "positive")):
+        monkeypatch.setenv("GENIE_INR_DIST_TIMEOUT", bad)
+        with pytest.raises(GenieInputError, match=message):
+            init_from_environment("cpu")
+    assert not torch.distributed.is_initialized()

@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from genie_inr.cli.arguments import resolve_device
-from genie_inr.distributed import ProcessGroup, current_group, init_from_environment
+from genie_inr.distributed import ProcessGroup, current_group, environment_world_size, init_from_environment
 from genie_inr.errors import GenieInputError
 
 
@@ -27,7 +27,7 @@ def join_process_group(args: argparse.Namespace) -> ProcessGroup:
     A command not marked with :func:`mark_distributed` is refused under ``torchrun``: running W copies
     of it would do the same work W times and race on its outputs.
     """
-    if int(os.environ.get("WORLD_SIZE", "1") or 1) <= 1:
+    if environment_world_size() <= 1:
         return ProcessGroup()
     if not getattr(args, "distributed", False):
         raise GenieInputError(

@@ -5,6 +5,7 @@ from genie_inr.distributed.process_group import (
     PeerLostError,
     ProcessGroup,
     current_group,
+    environment_world_size,
     init_from_environment,
     shutdown,
 )
@@ -14,6 +15,7 @@ __all__ = [
     "PeerLostError",
     "ProcessGroup",
     "current_group",
+    "environment_world_size",
     "init_from_environment",
     "shutdown",
 ]

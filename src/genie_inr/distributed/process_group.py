@@ -136,8 +136,7 @@ def init_from_environment(device: torch.device | str = "cpu") -> ProcessGroup:
     (or with a world of one) this returns the single process and initializes nothing. Calling it
     again returns the group already joined.
     """
-    world = int(os.environ.get("WORLD_SIZE", "1") or 1)
-    if world <= 1:
+    if environment_world_size() <= 1:
         return ProcessGroup()
     if dist.is_initialized():
         return current_group()
@@ -149,11 +148,29 @@ def init_from_environment(device: torch.device | str = "cpu") -> ProcessGroup:
         if not torch.cuda.is_available():
             raise GenieInputError("device 'cuda' asked for, but no CUDA device is available")
         torch.cuda.set_device(int(os.environ.get("LOCAL_RANK", "0")))
-    timeout = float(os.environ.get("GENIE_INR_DIST_TIMEOUT", DEFAULT_TIMEOUT_SECONDS))
+    timeout = _environment_number("GENIE_INR_DIST_TIMEOUT", DEFAULT_TIMEOUT_SECONDS, float)
+    if not 0 < timeout < float("inf"):
+        raise GenieInputError(f"GENIE_INR_DIST_TIMEOUT must be a positive number of seconds, got {timeout}")
     dist.init_process_group(backend=backend, timeout=datetime.timedelta(seconds=timeout))
     group = current_group()
     log.info("rank %d of %d joined the %s process group", group.rank, group.world_size, backend)
     return group
+
+
+def environment_world_size() -> int:
+    """Return the world size torchrun set in ``WORLD_SIZE`` (1 outside torchrun); refuse a non-integer."""
+    return int(_environment_number("WORLD_SIZE", 1, int))
+
+
+def _environment_number(name: str, default: float, kind: type) -> Any:
+    """Return the environment variable ``name`` read as ``kind`` (int or float), or ``default`` when unset."""
+    text = os.environ.get(name, "").strip()
+    if not text:
+        return kind(default)
+    try:
+        return kind(text)
+    except ValueError:
+        raise GenieInputError(f"environment variable {name} must be a number, got '{text[:40]}'") from None
 
 
 def shutdown() -> None:
