@@ -1,5 +1,6 @@
 """Mesh extraction: marching cubes of a model's zero level set."""
 
+from genie_inr.mesh.block_marching import crossing_blocks_mesh
 from genie_inr.mesh.extraction import (
     GRID_HIGH,
     GRID_LOW,
@@ -15,11 +16,13 @@ from genie_inr.mesh.mode_meshes import MODE_AMPLITUDE, DisplacedMode, clean_mode
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
 from genie_inr.mesh.pieces import HALVINGS, CleanStep, connected_pieces, largest_clean_step
-from genie_inr.mesh.validity import MeshValidity, count_self_intersections, mesh_validity
+from genie_inr.mesh.validity import MeshValidity, count_self_intersections, edge_face_counts, mesh_validity
 
 __all__ = [
     "MeshValidity",
+    "crossing_blocks_mesh",
     "count_self_intersections",
+    "edge_face_counts",
     "mesh_validity",
     "CleanStep",
     "connected_pieces",

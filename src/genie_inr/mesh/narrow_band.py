@@ -15,7 +15,8 @@ nodes never change. :class:`NarrowBandMesher` keeps them only where the surface 
 3. **Repair**: an active block whose face has a sign change activates its inactive neighbour,
    until no crossing touches an inactive block; inactive blocks get a constant of their sign.
 
-Marching cubes then runs on the active cells only (skimage's ``mask``). Every cell with a
+Marching cubes then runs on the cells of blocks whose values straddle zero
+(:func:`~genie_inr.mesh.block_marching.crossing_blocks_mesh`). Every cell with a
 sign change lies in an active block, so the mesh equals the dense one (same vertices up to
 float32 rounding of the mat-vec) while costing a mat-vec over a thin band.
 """
@@ -29,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from skimage import measure
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix, feature_tensor
 from genie_inr.mesh.block_cache import BlockFeatureCache
+from genie_inr.mesh.block_marching import crossing_blocks_mesh
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
 from genie_inr.model import EditableModel, model_device
 
@@ -390,15 +391,9 @@ class NarrowBandMesher:
         """
         field = self._fill_field(theta)
         t0 = time.perf_counter()
-        b, R = self.block, self.resolution
         if field.active_blocks == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
-        cells = np.repeat(np.repeat(np.repeat(self._crossing_blocks(field), b, 0), b, 1), b, 2)
-        # skimage reads mask[i, j, k] for the cell whose upper corner is node (i, j, k).
-        mask = np.zeros((R, R, R), dtype=bool)
-        mask[1:, 1:, 1:] = cells[: R - 1, : R - 1, : R - 1]
-        h = self.step
-        V, F, _, _ = measure.marching_cubes(self._volume, level=0.0, spacing=(h, h, h), mask=mask)
+        V, F = crossing_blocks_mesh(self._volume, self._crossing_blocks(field), self.block, self.step)
         seconds_mc = time.perf_counter() - t0
         self.last_stats = RemeshStats(
             active_blocks=field.active_blocks,
@@ -412,4 +407,12 @@ class NarrowBandMesher:
         )
         if len(F) == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
-        return np.asarray(V + GRID_LOW, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
+        return V, F
+
+    def marching_cubes_input(self, theta: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+        """Return (grid values (R, R, R), crossing blocks (nb, nb, nb)): what :meth:`mesh` hands to marching cubes.
+
+        The values are the mesher's own buffer (see :meth:`field`), overwritten by the next call;
+        :func:`~genie_inr.mesh.block_marching.crossing_blocks_mesh` of the pair is theta's mesh.
+        """
+        return self._volume, self._crossing_blocks(self._fill_field(theta))

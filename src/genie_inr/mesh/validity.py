@@ -94,9 +94,14 @@ def count_self_intersections(V: NDArray[np.float64], F: NDArray[np.int64]) -> in
     return count
 
 
-def mesh_validity(V: NDArray[np.float64], F: NDArray[np.int64]) -> MeshValidity:
-    """Return the mesh's pieces, closedness and self-intersections (see the module docstring)."""
+def edge_face_counts(F: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Return, for each distinct edge of faces F (m, 3), how many faces use it (2 for a closed manifold)."""
     e = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
     _, uses = np.unique(e, axis=0, return_counts=True)
-    boundary = int(np.sum(uses != 2))
+    return uses
+
+
+def mesh_validity(V: NDArray[np.float64], F: NDArray[np.int64]) -> MeshValidity:
+    """Return the mesh's pieces, closedness and self-intersections (see the module docstring)."""
+    boundary = int(np.sum(edge_face_counts(F) != 2))
     return MeshValidity(connected_pieces(V, F), boundary == 0, boundary, count_self_intersections(V, F))

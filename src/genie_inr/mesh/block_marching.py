@@ -1,0 +1,96 @@
+"""Marching cubes of a grid's cells restricted to a set of blocks: the narrow band's last step.
+
+:class:`~genie_inr.mesh.NarrowBandMesher` knows which blocks of ``block^3`` cells can hold a
+sign change (the *crossing* blocks); every other cell of its grid holds a constant or values of
+one sign. :func:`crossing_blocks_mesh` runs skimage's marching cubes (Lewiner) on the grid with
+a mask of the crossing blocks' cells, so cells elsewhere produce no triangle.
+
+Why a mask over the whole grid, not a compact volume of only the crossing blocks:
+``bench/marching_cubes_blocks.py`` measured, on the bundled bunny after mode-slider edits at
+128^3 and 256^3, (a) this masked dense call, (b) one call over the crossing blocks' node bricks
+stacked into a compact array (seam cells masked, duplicate block-face vertices welded), (c)
+sub-box crops, and (d) VTK's flying edges and PyMCubes. skimage's cost is dominated by the cells
+that hold triangles, which every exact variant visits alike; the masked loop over the empty
+rest of the grid is the smaller part, and the compact variants spend it again on gathering,
+extra seam vertices and the weld. Flying edges is faster but triangulates some ambiguous cells
+differently, so its mesh is not this one (docs/benchmarks.md has the table).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from skimage import measure
+
+from genie_inr.errors import GenieInputError
+from genie_inr.mesh.extraction import GRID_LOW
+
+
+def crossing_cells_mask(crossing: NDArray[np.bool_], block: int, shape: tuple[int, ...]) -> NDArray[np.bool_]:
+    """Return skimage's marching-cubes mask (``shape``, nodes per axis) of the crossing blocks' cells.
+
+    Block (i, j, k) owns the cells whose lower corner is a node in [b i, b i + b) x ... (b =
+    ``block``); skimage reads ``mask[i, j, k]`` for the cell whose *upper* corner is node (i, j, k),
+    hence the shift by one node. Cells past the last node (block size not dividing the cells per
+    axis) do not exist and are dropped.
+    """
+    b = block
+    n0, n1, n2 = shape
+    cells = np.repeat(np.repeat(np.repeat(crossing, b, 0), b, 1), b, 2)
+    mask = np.zeros(shape, dtype=bool)
+    mask[1:, 1:, 1:] = cells[: n0 - 1, : n1 - 1, : n2 - 1]
+    return mask
+
+
+def crossing_blocks_mesh(
+    values: NDArray[np.float32], crossing: NDArray[np.bool_], block: int, step: float
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Return (V (n, 3) float64, F (m, 3) int64) of the zero level set in the crossing blocks' cells.
+
+    Parameters
+    ----------
+    values : (R, R, R) float32 array
+        Grid values on [-1, 1]^3 (node (i, j, k) at -1 + step (i, j, k)); only the nodes of the
+        crossing blocks' cells are read for triangles.
+    crossing : (nb, nb, nb) bool array
+        Blocks whose cells are meshed, nb = ceil(R / block).
+    block : int
+        Cells per block edge.
+    step : float
+        Grid spacing, 2 / (R - 1).
+
+    Returns
+    -------
+    V, F
+        Vertices in the normalized frame and faces wound so that normals point towards increasing
+        values, as :func:`~genie_inr.mesh.marching_cubes_mesh`; both empty when no crossing cell
+        holds a sign change.
+
+    Examples
+    --------
+    With every block crossing, the mesh is the dense one:
+
+    >>> from genie_inr.mesh import grid_points, marching_cubes_mesh
+    >>> R = 20
+    >>> f = (np.linalg.norm(grid_points(R), axis=1) - 0.6).reshape(R, R, R).astype(np.float32)
+    >>> V, F = crossing_blocks_mesh(f, np.ones((5, 5, 5), dtype=bool), 4, 2 / (R - 1))
+    >>> Vd, Fd = marching_cubes_mesh(f.astype(np.float64))
+    >>> bool(np.array_equal(F, Fd) and np.abs(V - Vd).max() < 1e-12)
+    True
+    """
+    R = values.shape[0]
+    nb = -(-R // block)
+    if values.shape != (R, R, R) or crossing.shape != (nb, nb, nb):
+        raise GenieInputError(
+            f"marching cubes needs values (R, R, R) and crossing blocks (ceil(R / {block}),) * 3, "
+            f"got {values.shape} and {crossing.shape}"
+        )
+    empty = (np.empty((0, 3), dtype=np.float64), np.empty((0, 3), dtype=np.int64))
+    if not crossing.any():
+        return empty
+    mask = crossing_cells_mask(crossing, block, values.shape)
+    try:
+        V, F, _, _ = measure.marching_cubes(values, level=0.0, spacing=(step, step, step), mask=mask)
+    except (RuntimeError, ValueError):  # no vertex in the masked cells, or no zero within the values' range
+        return empty
+    return np.asarray(V + GRID_LOW, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
