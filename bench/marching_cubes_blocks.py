@@ -9,6 +9,7 @@ method below, interleaved round by round so that load on the machine hits all al
 
 - ``dense + mask``: skimage on the whole R^3 grid with a mask of the crossing blocks' cells
   (``genie_inr.mesh.crossing_blocks_mesh``, what ``NarrowBandMesher.mesh`` runs);
+- ``grid, no mask``: skimage on the whole grid, every cell (for scale);
 - ``bricks, one call``: the crossing blocks' (b+1)^3 node bricks gathered into a compact array
   (bricks side by side in 3-D, seam cells masked out), one skimage call, then the vertices that
   several bricks share on block faces welded by the grid edge they lie on;
@@ -20,8 +21,8 @@ method below, interleaved round by round so that load on the machine hits all al
 
 VTK and PyMCubes have no mask: they mesh every sign change of the grid. Each mesh is compared
 with ``dense + mask``: vertex and face counts, the largest distance from a vertex to the other
-mesh's nearest vertex (both ways), whether the faces are the same triangles (vertices matched,
-orientation kept), Chamfer and Hausdorff (``genie_inr.metrics.surface_distances``, 100,000
+mesh's nearest vertex (both ways), whether the faces are the same triangles of vertex positions
+(orientation kept), Chamfer and Hausdorff (``genie_inr.metrics.surface_distances``, 100,000
 samples, normalized frame), and edges used by one face (boundary) or by more than two.
 """
 
@@ -157,6 +158,11 @@ def cropped(values: NDArray[np.float32], crossing: NDArray[np.bool_], b: int, h:
     return normalized(V.astype(np.float64) + lo, h), F.astype(np.int64)
 
 
+def grid_unmasked(values: NDArray[np.float32], crossing: NDArray[np.bool_], b: int, h: float) -> Mesh:
+    V, F, _, _ = measure.marching_cubes(values, 0.0)
+    return normalized(V.astype(np.float64), h), F.astype(np.int64)
+
+
 def vtk_flying_edges(values: NDArray[np.float32], lo: NDArray[np.int64], h: float) -> Mesh:
     import vtk
     from vtk.util import numpy_support
@@ -201,6 +207,7 @@ def pymcubes_grid(values: NDArray[np.float32], crossing: NDArray[np.bool_], b: i
 def methods() -> dict[str, Method]:
     found: dict[str, Method] = {
         "dense + mask (skimage, today)": crossing_blocks_mesh,
+        "grid, no mask (skimage)": grid_unmasked,
         "bricks, one call (skimage)": bricks_one_call,
         "bricks, a call each (skimage)": bricks_a_call_each,
         "bounding box (skimage)": lambda v, c, b, h: cropped(v, c, b, h, (0, 1, 2)),
@@ -231,17 +238,25 @@ def oriented_triangles(F: NDArray[np.int64]) -> NDArray[np.int64]:
 
 
 def compare(V: NDArray[np.float64], F: NDArray[np.int64], Vr: NDArray[np.float64], Fr: NDArray[np.int64]) -> dict:
-    to_ref, match = cKDTree(Vr).query(V)
+    """Compare mesh (V, F) with the reference (Vr, Fr); see the module docstring for the measures.
+
+    Faces are compared as triangles of positions: the reference's coincident vertices (skimage keeps one
+    vertex per grid edge, so a surface through a node leaves several at one point) form one position.
+    """
+    positions, group = np.unique(Vr, axis=0, return_inverse=True)
+    to_ref, match = cKDTree(positions).query(V)
     from_ref, _ = cKDTree(V).query(Vr)
-    bijective = len(V) == len(Vr) and len(np.unique(match)) == len(V)
+    offset = float(max(to_ref.max(), from_ref.max()))
     same_faces = (
-        bijective and len(F) == len(Fr) and np.array_equal(oriented_triangles(match[F]), oriented_triangles(Fr))
+        offset < 1e-6
+        and len(F) == len(Fr)
+        and np.array_equal(oriented_triangles(match[F]), oriented_triangles(group.reshape(-1)[Fr]))
     )
     d = surface_distances(V, F, Vr, Fr, n=100_000, seed=0)
     uses = edge_face_counts(F)
     return {
         "counts": len(V) == len(Vr) and len(F) == len(Fr),
-        "vertex offset": float(max(to_ref.max(), from_ref.max())),
+        "vertex offset": offset,
         "same faces": bool(same_faces),
         "CD": d.chamfer,
         "HD": d.hausdorff,
@@ -276,18 +291,25 @@ def main() -> None:
         coefficients = np.zeros(len(directions))
         seconds: dict[str, list[float]] = {name: [] for name in found}
         checks: dict[str, list[dict]] = {name: [] for name in found}
-        crossing_counts, sizes = [], []
+        crossing_counts, sizes, loop_seconds = [], [], []
         for _ in range(args.edits):
             coefficients[rng.integers(len(directions))] = rng.uniform(-0.05, 0.05)
             values, crossing = mesher.marching_cubes_input(theta + coefficients @ directions)
             values = values.copy()
             crossing_counts.append(int(crossing.sum()))
             meshes = {}
+            nothing = np.zeros(values.shape, dtype=bool)
             for _ in range(args.repeats):
                 for name, method in found.items():
                     t = time.perf_counter()
                     meshes[name] = method(values, crossing, mesher.block, h)
                     seconds[name].append(time.perf_counter() - t)
+                t = time.perf_counter()
+                try:  # skimage's walk over every cell of the grid, with no cell to mesh
+                    measure.marching_cubes(values, 0.0, mask=nothing)
+                except RuntimeError:
+                    pass
+                loop_seconds.append(time.perf_counter() - t)
             reference = meshes["dense + mask (skimage, today)"]
             sizes.append(f"{len(reference[0])} V / {len(reference[1])} F")
             for name in found:
@@ -298,6 +320,10 @@ def main() -> None:
             f"{min(crossing_counts)}-{max(crossing_counts)} of {mesher.num_blocks**3}, "
             f"{args.repeats} rounds each; today's meshes {', '.join(sizes)}; "
             f"load average {os.getloadavg()[0]:.1f} now\n"
+        )
+        print(
+            f"skimage's walk over the grid's cells with an empty mask: {1000 * statistics.median(loop_seconds):.1f} ms "
+            f"(median), the most that skipping the cells outside the crossing blocks can save\n"
         )
         print(
             "| method | median | today / method | V, F counts as today | vertex offset (max) | same faces | CD (max) "
