@@ -12,7 +12,9 @@ stacked into a compact array (seam cells masked, duplicate block-face vertices w
 sub-box crops, and (d) VTK's flying edges and PyMCubes. skimage's cost is dominated by the cells
 that hold triangles, which every exact variant visits alike; the masked loop over the empty
 rest of the grid is the smaller part, and the compact variants spend it again on gathering,
-extra seam vertices and the weld. Flying edges is faster but triangulates some ambiguous cells
+extra seam vertices and the weld. Welding is not even safe by position: where the surface passes
+through a node (within float32 rounding) skimage leaves one vertex per grid edge at that point,
+which a weld by position merges. Flying edges is faster but triangulates some ambiguous cells
 differently, so its mesh is not this one (docs/benchmarks.md has the table).
 """
 
