@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import NarrowBandMesher, grid_features
+from genie_inr.mesh import NarrowBandMesher, crossing_blocks_mesh, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
 
@@ -101,3 +101,15 @@ def test_a_basis_gives_the_same_meshes_in_and_out_of_its_span(torus_model, dense
     assert mesher.last_stats.matvec_columns == len(theta)
     with pytest.raises(GenieInputError, match="basis"):
         mesher.set_basis(np.zeros((3, 2)))
+
+
+def test_marching_cubes_input_is_what_mesh_meshes(torus_model):
+    theta = head_parameters(torus_model, 0)
+    mesher = NarrowBandMesher(torus_model, R)
+    values, crossing = mesher.marching_cubes_input(theta)
+    assert values.shape == (R,) * 3 and crossing.shape == (mesher.num_blocks,) * 3
+    assert 0 < crossing.sum() < crossing.size
+    V, F = crossing_blocks_mesh(values, crossing, mesher.block, mesher.step)
+    Vm, Fm = mesher.mesh(theta)
+    np.testing.assert_array_equal(V, Vm)
+    np.testing.assert_array_equal(F, Fm)
