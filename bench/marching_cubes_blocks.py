@@ -272,11 +272,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5, help="timed rounds per state (all methods each round)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    import vtk
+    try:
+        import vtk
 
+        vtk_version = vtk.vtkVersion.GetVTKVersion()
+    except ImportError:
+        vtk_version = "missing"
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start; "
-        f"skimage {skimage.__version__}, vtk {vtk.vtkVersion.GetVTKVersion()}, numpy {np.__version__}, "
+        f"skimage {skimage.__version__}, vtk {vtk_version}, numpy {np.__version__}, "
         f"torch {torch.__version__} ({torch.get_num_threads()} threads)"
     )
     model = load_checkpoint(bundled_checkpoint("bunny")).model
