@@ -25,11 +25,16 @@ Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study
 - brush (pullback): the same stroke, y = f(phi^-1(x)) - f(x) with phi(x) = x + u(x) inverted by fixed-point
   iteration and one forward pass of head 0 at the pulled-back points (``order="pullback"``); the inverse
   map's convergence (largest residual, samples without an inverse) is recorded;
+- brush (distance): the same stroke, the signed distance to the stroked surface (``order="distance"``): the
+  pullback within half a point spacing of the surface, beyond it the distance to head 0's base-surface points
+  (64^3) pushed through the stroke, with the pullback's sign;
 - ear lift only, brush (pullback, exact stroke): the sequence's own strokes, which the single bend above only
   approximates: head 0 is the scan lowered by the bend phi (-30 degrees), target k is the scan bent by psi_k
   (-30 (1 - k/4) degrees), so the map from head 0 to the target is psi_k o phi^-1 and its pullback is
   y = f_0(phi(psi_k^-1(x))) - f_0(x): :func:`pullback_target` with u = psi_k's stroke and f = f_0 o phi
-  (min_move 0, since phi moves points that psi_k barely moves).
+  (min_move 0, since phi moves points that psi_k barely moves);
+- ear lift only, brush (distance, exact stroke): the same map, as the distance target: the base-surface
+  points carried by psi_k o phi^-1 (phi^-1 by :func:`inverse_points`).
 
 CD/HD (point-to-surface, 100,000 samples, normalized frame) of each 128^3 mesh to the target mesh,
 and the time of each route per edit (target construction plus solve), with the one-off gradient pass
@@ -53,7 +58,19 @@ import torch
 
 from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.deform import Deformation
-from genie_inr.edit import TARGET_ORDERS, ConstrainedEditor, Drag, EditSession, brush_displacement, pullback_target
+from genie_inr.edit import (
+    TARGET_ORDERS,
+    ConstrainedEditor,
+    Drag,
+    EditSession,
+    brush_displacement,
+    inverse_points,
+    pullback_target,
+    stroked_distance_target,
+    stroked_point_distances,
+)
+from genie_inr.edit.stroked_distance import BAND_PER_SPACING
+from genie_inr.edit.targets import PULLBACK_MIN_MOVE
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
@@ -159,6 +176,7 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
         session = EditSession(model, X)
         editor = ConstrainedEditor(session)
         _ = editor.gradients  # the one-off gradient pass of the brush route
+        _ = editor.surface_distances  # and the distance target's: the base surface and the samples' distances
         mesher = NarrowBandMesher(model, resolution)
         f0 = session.head_output(0)
         for k, target in enumerate(m.targets):
@@ -196,7 +214,7 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
                 inverse = brush_result.to_dict()["inverse"]
                 routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta, inverse))
             if m.name == "ear lift":
-                routes.append(exact_lift_pullback(editor, f0, step))
+                routes.extend(exact_lift_routes(editor, f0, step))
             record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
             for route, delta, seconds, eta, inverse in routes:
                 V, F = mesher.mesh(theta + delta)
@@ -205,18 +223,26 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
                 if inverse is not None:
                     record[route]["inverse"] = inverse
             record["seconds_gradients_once"] = editor.seconds_gradients
+            record["seconds_surface_distances_once"] = editor.surface.seconds + editor.surface_distances.seconds
             rows.append(record)
             line = " | ".join(
                 f"{route} CD {record[route]['chamfer']:.4f} HD {record[route]['hausdorff']:.4f} "
                 f"{record[route]['seconds']:.3f} s"
                 for route, *_ in routes
             )
-            print(f"{target.name:20s} {line} (+ {editor.seconds_gradients:.2f} s gradients once)", flush=True)
+            once = f"{editor.seconds_gradients:.2f} s gradients, {record['seconds_surface_distances_once']:.2f} s"
+            once += " base surface and distances"
+            print(f"{target.name:20s} {line} (+ {once} once)", flush=True)
     return rows
 
 
-def exact_lift_pullback(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> tuple:
-    """Return the route record of the ear lift's exact pullback: f_0(phi(psi^-1(x))) - f_0(x), solved, timed."""
+def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> list[tuple]:
+    """Return the route records of the ear lift's exact map psi o phi^-1 as a pullback and as a distance target.
+
+    The pullback is f_0(phi(psi^-1(x))) - f_0(x); the distance target uses it near the surface and the distance
+    to head 0's base-surface points carried by psi o phi^-1 off it. Each is timed end to end (the distance
+    route's time includes the pullback it starts from).
+    """
     t = time.perf_counter()
     to_target = replace(EAR_LIFT, angle_degrees=EAR_LIFT.angle_degrees * (1 - step / 4))  # scan -> target
 
@@ -227,11 +253,23 @@ def exact_lift_pullback(editor: ConstrainedEditor, f0: np.ndarray, step: int) ->
         editor.session.X, f0, lambda P: brush_displacement(to_target, P), lowered_head, min_move=0.0
     )
     weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
+    seconds_pullback = time.perf_counter() - t
     result = editor.solve(target.y, weights)
     seconds = time.perf_counter() - t
     inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
     inverse["max_residual_converged"] = target.inverse.max_residual
-    return ("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse)
+    routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse)]
+    t = time.perf_counter()
+    base = editor.surface_distances
+    scan = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points  # phi^-1
+    stroked = to_target.deformed_vertices(scan, 1.0)
+    d, _ = stroked_point_distances(base, editor.session.X, stroked, PULLBACK_MIN_MOVE)
+    band = BAND_PER_SPACING * base.spacing
+    y = stroked_distance_target(f0, f0 + target.y, d, band, target.inverse.converged)
+    result = editor.solve(y, weights)
+    seconds = seconds_pullback + time.perf_counter() - t
+    routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse))
+    return routes
 
 
 def main() -> None:

@@ -78,6 +78,10 @@ def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
     record = json.loads(report.read_text())
     assert record["brush_target"] == "pullback" and record["inverse"]["unconverged_samples"] == 0
     assert record["inverse"]["max_residual_converged"] <= record["inverse"]["tolerance"]
+    argv[-1] = "distance"
+    assert main(argv) == 0
+    record = json.loads(report.read_text())
+    assert record["brush_target"] == "distance" and record["inverse"]["unconverged_samples"] == 0
 
 
 def test_fixed_points_file(sphere_model, tmp_path):

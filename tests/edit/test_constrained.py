@@ -396,6 +396,21 @@ def test_pullback_brush_on_the_sphere_is_the_pulled_back_network(radial):
         editor.brush_target(scale, order="cubic")
 
 
+def test_distance_brush_on_the_sphere_moves_the_radius_by_the_stroke(radial):
+    model, editor = radial
+    scale = Deformation("scale", center=(0.0, 0.0, 0.0), radius=0.6, factor=1.3)  # radial: spheres stay spheres
+    wanted = RADIUS + np.linalg.norm(brush_displacement(scale, np.array([[RADIUS, 0.0, 0.0]]))[0])
+    assert wanted - RADIUS > 0.05  # a large stroke: a tenth of the radius
+    result = editor.brush(scale, order="distance")
+    inverse = result.inverse
+    assert inverse is not None and inverse.unconverged == 0
+    for direction in ([1.0, 0.0, 0.0], [0.0, 0.6, 0.8], [-0.48, 0.6, -0.64]):
+        # 4e-4 off here; the linear, transported and pullback targets miss by 4e-3 to 7e-3 on this stroke
+        assert _radius_of_zero_level_set(model, result.delta, direction) == pytest.approx(wanted, abs=1e-3)
+    with pytest.raises(GenieInputError, match="the distance target evaluates the stroke"):
+        editor.brush(scale, np.ones(editor.session.num_points), order="distance")
+
+
 def test_a_region_given_as_a_function_is_the_region_at_the_samples(radial):
     _, editor = radial
     grab = Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.0, 0.05))

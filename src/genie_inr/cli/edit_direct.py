@@ -77,8 +77,10 @@ def add_direct_options(parser: argparse.ArgumentParser, target: argparse._Mutual
         "--brush-target",
         choices=TARGET_ORDERS,
         default="linear",
-        help="brush: y = -grad f . u (linear, default), the SDF carried along the stroke (transported), or the SDF "
-        "pulled back through the stroke, f(phi^-1(x)) - f(x) (pullback: exact for large strokes, one forward pass)",
+        help="brush: y = -grad f . u (linear, default), the SDF carried along the stroke (transported), the SDF "
+        "pulled back through the stroke, f(phi^-1(x)) - f(x) (pullback: exact zero level set for large strokes, one "
+        "forward pass), or the signed distance to the stroked surface (distance: the pullback near the surface, the "
+        "distance to the base surface's points pushed through the stroke off it)",
     )
     parser.add_argument(
         "--frame", choices=FRAMES, default="original", help="frame of every coordinate and length (default original)"

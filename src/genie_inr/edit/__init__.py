@@ -43,6 +43,13 @@ from genie_inr.edit.session import (
     apply_last_layer_update,
     edited_copy,
 )
+from genie_inr.edit.stroked_distance import (
+    SurfacePointDistances,
+    near_surface_weight,
+    stroked_distance_target,
+    stroked_point_distances,
+    surface_point_distances,
+)
 from genie_inr.edit.targets import (
     NORMAL_OFFSET,
     PullbackTarget,
@@ -94,6 +101,7 @@ __all__ = [
     "RegionWeights",
     "RidgeSolver",
     "SignedDistanceField",
+    "SurfacePointDistances",
     "WeightedRidge",
     "WeightedRidgeCache",
     "apply_last_layer_update",
@@ -117,6 +125,7 @@ __all__ = [
     "mode_basis",
     "mode_parameters",
     "mode_target",
+    "near_surface_weight",
     "nearest_distance",
     "no_constraints",
     "parse_blend",
@@ -124,5 +133,8 @@ __all__ = [
     "point_cloud_rows",
     "pullback_target",
     "shape_target",
+    "stroked_distance_target",
+    "stroked_point_distances",
+    "surface_point_distances",
     "transported_target",
 ]

@@ -5,6 +5,8 @@ adds what direct manipulation needs, each computed once and reused by every edit
 
 - the SDF gradients at the samples (autograd), for displacement-field targets y = -grad f . u
   (the pullback target f(phi^-1(x)) - f(x) needs none: one forward pass per edit instead);
+- for the stroked-distance target, each sample's distance to the base surface's points
+  (:class:`SurfacePointDistances`);
 - weighted factorizations, one per keep region (:class:`WeightedRidgeCache`), so dragging with a
   fixed keep region costs no new Gram;
 - the base surface (:class:`BaseSurface`), meshed only when the volume or the far-surface motion
@@ -44,14 +46,24 @@ from genie_inr.edit.locality import (
     nearest_distance,
 )
 from genie_inr.edit.session import EditDiagnostics, EditSession
-from genie_inr.edit.targets import displacement_target, pullback_target, transported_target
+from genie_inr.edit.stroked_distance import (
+    BAND_PER_SPACING,
+    SurfacePointDistances,
+    stroked_distance_target,
+    stroked_point_distances,
+    surface_point_distances,
+)
+from genie_inr.edit.targets import PULLBACK_MIN_MOVE, displacement_target, pullback_target, transported_target
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
 from genie_inr.model import head_parameters, sdf_and_gradient
 
-#: Brush targets: first order in u, the SDF transported along u, or the SDF pulled back through x + u.
-TARGET_ORDERS = ("linear", "transported", "pullback")
+#: Brush targets: first order in u, the SDF transported along u, the SDF pulled back through x + u, or the
+#: signed distance to the stroked surface (the pullback near the surface).
+TARGET_ORDERS = ("linear", "transported", "pullback", "distance")
+#: The targets that evaluate the stroke away from the samples (at the pulled-back points).
+PULLED_BACK_ORDERS = ("pullback", "distance")
 
 RegionWeights = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 """A brush's region as a function: points (n, 3) -> weights (n,) (a selection's falloff)."""
@@ -88,7 +100,7 @@ class ConstrainedEditResult:
     seconds_target: float
     """Time to build y, the weights and the constraints of this edit."""
     inverse: InversePoints | None = None
-    """The pullback target's inverse map phi^-1 at the samples (None for the other targets)."""
+    """The inverse map phi^-1 at the samples of the pullback and distance targets (None for the others)."""
 
     def warnings(self) -> list[str]:
         """Return the edit's warnings (large update, low eta), the locality's (leakage) and the inverse map's."""
@@ -140,6 +152,7 @@ class ConstrainedEditor:
         self._drag_geometry: _DragGeometry | None = None
         self._values: NDArray[np.float64] | None = None
         self._far: tuple[tuple[bytes, float], NDArray[np.bool_]] | None = None
+        self._surface_distances: SurfacePointDistances | None = None
         self.seconds_gradients = 0.0
 
     @property
@@ -157,6 +170,13 @@ class ConstrainedEditor:
         if self._surface is None:
             self._surface = base_surface(self.session.model, self.head, self.session.bias, self.surface_resolution)
         return self._surface
+
+    @property
+    def surface_distances(self) -> SurfacePointDistances:
+        """Each sample's distance to the base surface's points (the stroked-distance target), on first use."""
+        if self._surface_distances is None:
+            self._surface_distances = surface_point_distances(self.surface.points, self.session.X)
+        return self._surface_distances
 
     # --- building blocks -------------------------------------------------------------------
 
@@ -217,20 +237,23 @@ class ConstrainedEditor:
         ``order="linear"``: y = -grad f . u; ``"transported"``: the SDF carried along by u
         (:func:`transported_target`), for strokes larger than the features they move;
         ``"pullback"``: f(phi^-1(x)) - f(x) (:func:`pullback_target`), exact at any stroke size
-        where phi(x) = x + u(x) is invertible (0 at samples where no inverse was found).
-        ``weights`` (N,) at the samples, or a function of points (the pullback needs one).
+        where phi(x) = x + u(x) is invertible (0 at samples where no inverse was found);
+        ``"distance"``: the signed distance to the stroked surface (:func:`stroked_distance_target`),
+        the pullback within half a point spacing of the surface, the distance to the base surface's
+        points pushed through phi beyond (its side from the pullback).
+        ``weights`` (N,) at the samples, or a function of points (the pullback and distance need one).
         """
         return self._brush_target(deformation, weights, order)[0]
 
     def _brush_target(
         self, deformation: Deformation, weights: ArrayLike | RegionWeights | None, order: str
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], InversePoints | None]:
-        """Return y (N,), u (N, 3) at the samples and, for the pullback, the inverse map."""
+        """Return y (N,), u (N, 3) at the samples and, for the pullback and distance, the inverse map."""
         if order not in TARGET_ORDERS:
             raise GenieInputError(f"unknown target order '{order}': use one of {', '.join(TARGET_ORDERS)}")
-        if order == "pullback" and weights is not None and not callable(weights):
+        if order in PULLED_BACK_ORDERS and weights is not None and not callable(weights):
             raise GenieInputError(
-                "the pullback target evaluates the stroke away from the samples: give the region's weights as a "
+                f"the {order} target evaluates the stroke away from the samples: give the region's weights as a "
                 "function of points, not their values at the samples"
             )
 
@@ -247,7 +270,13 @@ class ConstrainedEditor:
         if order == "transported":
             return transported_target(X, self._values, self.gradients, u), u, None
         target = pullback_target(X, self._values, stroke, self.head_sdf)
-        return target.y, u, target.inverse
+        if order == "pullback":
+            return target.y, u, target.inverse
+        base = self.surface_distances
+        d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
+        band = BAND_PER_SPACING * base.spacing
+        y = stroked_distance_target(self._values, self._values + target.y, d, band, target.inverse.converged)
+        return y, u, target.inverse
 
     def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64."""
@@ -447,8 +476,9 @@ class ConstrainedEditor:
 
         ``region_weights`` (N,) restrict the stroke (a selection's falloff at the samples, or a
         function of points); ``order`` is the target of :meth:`brush_target`. Keep region, volume
-        and fixed points as for :meth:`drag`, measured from the brush centre. With the pullback,
-        samples where the stroke's map has no inverse (a fold) weigh 0, and the result says so.
+        and fixed points as for :meth:`drag`, measured from the brush centre. With the pullback and
+        the distance target, samples where the stroke's map has no inverse (a fold) weigh 0, and the
+        result says so.
         """
         t0 = time.perf_counter()
         y, u, inverse = self._brush_target(deformation, region_weights, order)

@@ -1,0 +1,109 @@
+"""The stroked-distance brush target: the pullback near the surface, the distance to the stroked surface off it."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from genie_inr.edit import (
+    drag_displacement,
+    near_surface_weight,
+    pullback_target,
+    stroked_distance_target,
+    stroked_point_distances,
+    surface_point_distances,
+)
+from genie_inr.errors import GenieInputError
+
+RADIUS = 0.5
+STRETCH = np.diag([1.3, 1.0, 0.8])  # phi(x) = A x takes the sphere of radius 0.5 to the ellipsoid (0.65, 0.5, 0.4)
+
+
+def _sphere_sdf(P):
+    return np.linalg.norm(P, axis=1) - RADIUS
+
+
+def _sphere_points(n, radius=RADIUS):
+    """Return n Fibonacci points on the sphere of ``radius`` about the origin (n, 3)."""
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    a = np.pi * (1.0 + 5**0.5) * k
+    s = np.sqrt(1.0 - z**2)
+    return radius * np.stack([s * np.cos(a), s * np.sin(a), z], axis=1)
+
+
+def _stretch(P):
+    return P @ (STRETCH - np.eye(3)).T
+
+
+def _ellipsoid_target(X, points=40_000):
+    f = _sphere_sdf(X)
+    pulled = f + pullback_target(X, f, _stretch, _sphere_sdf, tolerance=1e-13, min_move=0.0).y
+    base = surface_point_distances(_sphere_points(points), X)
+    S1 = base.points + _stretch(base.points)
+    d, _ = stroked_point_distances(base, X, S1, 0.0)
+    band = 0.5 * base.spacing
+    return f, pulled, stroked_distance_target(f, pulled, d, band) + f, band, base.spacing
+
+
+def test_on_the_image_ellipsoid_the_target_is_zero():
+    p = _sphere_points(500)
+    X = p @ STRETCH.T  # on phi(sphere)
+    _, pulled, T, _, _ = _ellipsoid_target(X, points=2000)
+    np.testing.assert_allclose(pulled, 0.0, atol=1e-12)  # the pullback's zero set is the ellipsoid
+    np.testing.assert_allclose(T, 0.0, atol=1e-12)  # and the target keeps it: T = F within the band
+
+
+def test_off_the_ellipsoid_the_target_is_its_distance_where_the_pullback_is_not():
+    t = np.array([0.1, 0.2, 0.3])
+    outer = np.concatenate([np.outer(0.65 + t, [1, 0, 0]), np.outer(0.4 + t, [0, 0, 1])])
+    inner = np.outer([0.4 - 0.1, 0.4 - 0.2], [0, 0, 1])  # on the shortest axis inside: distance 0.1, 0.2
+    X = np.concatenate([outer, inner])
+    exact = np.concatenate([t, t, [-0.1, -0.2]])  # distances to the ellipsoid's vertices along its axes
+    _, pulled, T, _, spacing = _ellipsoid_target(X)
+    # The pullback is the sphere's SDF stretched: t / 1.3 along x, t / 0.8 along z (and inside).
+    np.testing.assert_allclose(pulled, np.concatenate([t / 1.3, t / 0.8, [-0.1 / 0.8, -0.2 / 0.8]]), atol=1e-12)
+    assert np.all(np.sign(T) == np.sign(exact))
+    excess = np.abs(T) - np.abs(exact)  # nearest-point distance: never below the true one, at most a spacing above
+    assert np.all(excess >= -1e-12) and np.all(excess <= spacing)
+    assert np.max(np.abs(T - exact)) < 0.1 * np.max(np.abs(pulled - exact))
+    slope = np.diff(T[:3]) / np.diff(t)  # a distance: slope 1 along the axis, where the pullback's is 1 / 1.3
+    np.testing.assert_allclose(slope, 1.0, atol=2 * spacing / 0.1)
+
+
+def test_within_the_band_the_target_is_the_pullback_and_beyond_twice_it_a_distance():
+    X = np.random.default_rng(0).uniform(-1, 1, size=(4000, 3))
+    f, pulled, T, band, _ = _ellipsoid_target(X, points=5000)
+    near, far = np.abs(pulled) <= band, np.abs(pulled) >= 2 * band
+    assert near.any() and far.any()
+    np.testing.assert_array_equal(T[near], pulled[near])
+    assert np.all(np.sign(T[far]) == np.sign(pulled[far]))
+
+
+def test_stroked_distances_are_those_of_a_full_query():
+    rng = np.random.default_rng(1)
+    S0 = _sphere_points(3000)
+    X = rng.uniform(-1, 1, size=(5000, 3))
+    base = surface_point_distances(S0, X)
+    for min_move in (0.0, 1e-3):
+        S1 = S0 + drag_displacement(S0, [0.0, 0.0, RADIUS], [0.2, 0.0, 0.1], 0.3)  # a compact stroke
+        d, queried = stroked_point_distances(base, X, S1, min_move)
+        moved = np.linalg.norm(S1 - S0, axis=1) > min_move
+        full, _ = cKDTree(np.where(moved[:, None], S1, S0)).query(X, k=1)
+        np.testing.assert_allclose(d, full, rtol=0, atol=1e-15)
+        assert 0 < queried < len(X)  # the far samples keep their base distance without a query
+    same, queried = stroked_point_distances(base, X, S0, 0.0)
+    np.testing.assert_array_equal(same, base.distances)
+    assert queried == 0
+
+
+def test_the_band_weight_and_bad_input():
+    np.testing.assert_allclose(near_surface_weight([0.0, 0.1, 0.125, 0.15, 0.2, 0.3], 0.1), [1, 1, 0.84375, 0.5, 0, 0])
+    with pytest.raises(GenieInputError, match="band must be a positive"):
+        near_surface_weight([0.0], 0.0)
+    with pytest.raises(GenieInputError, match="M >= 2"):
+        surface_point_distances([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]])
+    base = surface_point_distances(_sphere_points(10), np.zeros((2, 3)))
+    with pytest.raises(GenieInputError, match="shaped like the surface points"):
+        stroked_point_distances(base, np.zeros((2, 3)), np.zeros((9, 3)), 0.0)
+    with pytest.raises(GenieInputError, match="differ"):
+        stroked_distance_target(np.zeros(3), np.zeros(2), np.zeros(3), 0.1)
