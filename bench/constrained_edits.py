@@ -27,7 +27,8 @@ Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study
   map's convergence (largest residual, samples without an inverse) is recorded;
 - brush (distance): the same stroke, the signed distance to the stroked surface (``order="distance"``): the
   pullback within half a point spacing of the surface, beyond it the distance to head 0's base-surface points
-  (64^3) pushed through the stroke, with the pullback's sign;
+  (64^3) pushed through the stroke, with the pullback's sign, plus head 0's own departure from a distance where
+  that exceeds a point spacing;
 - ear lift only, brush (pullback, exact stroke): the sequence's own strokes, which the single bend above only
   approximates: head 0 is the scan lowered by the bend phi (-30 degrees), target k is the scan bent by psi_k
   (-30 (1 - k/4) degrees), so the map from head 0 to the target is psi_k o phi^-1 and its pullback is
@@ -69,7 +70,7 @@ from genie_inr.edit import (
     stroked_distance_target,
     stroked_point_distances,
 )
-from genie_inr.edit.stroked_distance import BAND_PER_SPACING
+from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
 from genie_inr.edit.targets import PULLBACK_MIN_MOVE
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
@@ -264,8 +265,8 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     scan = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points  # phi^-1
     stroked = to_target.deformed_vertices(scan, 1.0)
     d, _ = stroked_point_distances(base, editor.session.X, stroked, PULLBACK_MIN_MOVE)
-    band = BAND_PER_SPACING * base.spacing
-    y = stroked_distance_target(f0, f0 + target.y, d, band, target.inverse.converged)
+    band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+    y = stroked_distance_target(f0, f0 + target.y, d, base.distances, band, tolerance, target.inverse.converged)
     result = editor.solve(y, weights)
     seconds = seconds_pullback + time.perf_counter() - t
     routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse))

@@ -41,8 +41,8 @@ def _ellipsoid_target(X, points=40_000):
     base = surface_point_distances(_sphere_points(points), X)
     S1 = base.points + _stretch(base.points)
     d, _ = stroked_point_distances(base, X, S1, 0.0)
-    band = 0.5 * base.spacing
-    return f, pulled, stroked_distance_target(f, pulled, d, band) + f, band, base.spacing
+    band, tolerance = 0.5 * base.spacing, base.spacing
+    return f, pulled, stroked_distance_target(f, pulled, d, base.distances, band, tolerance) + f, band, base.spacing
 
 
 def test_on_the_image_ellipsoid_the_target_is_zero():
@@ -106,4 +106,23 @@ def test_the_band_weight_and_bad_input():
     with pytest.raises(GenieInputError, match="shaped like the surface points"):
         stroked_point_distances(base, np.zeros((2, 3)), np.zeros((9, 3)), 0.0)
     with pytest.raises(GenieInputError, match="differ"):
-        stroked_distance_target(np.zeros(3), np.zeros(2), np.zeros(3), 0.1)
+        stroked_distance_target(np.zeros(3), np.zeros(2), np.zeros(3), np.zeros(3), 0.1, 0.1)
+    with pytest.raises(GenieInputError, match="tolerance must be a positive"):
+        stroked_distance_target(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.1, np.nan)
+
+
+def test_a_departure_of_the_head_above_the_tolerance_is_kept_and_one_below_corrected():
+    """A head that is the sphere's SDF plus 0.05 beyond |x| = 0.8: without a stroke only the small errors change."""
+    X = np.random.default_rng(2).uniform(-1, 1, size=(3000, 3))
+    r = np.linalg.norm(X, axis=1)
+    f = r - RADIUS + np.where(r > 0.8, 0.05, 0.0)
+    base = surface_point_distances(_sphere_points(20_000), X)
+    tolerance = base.spacing
+    y = stroked_distance_target(f, f, base.distances, base.distances, 0.5 * base.spacing, tolerance)
+    departure = f - np.sign(f) * base.distances
+    kept = np.abs(departure) >= tolerance
+    assert np.all(kept[r > 0.8]) and not np.any(kept[r <= 0.8])  # the offset is kept, the sampling error is not
+    np.testing.assert_array_equal(y[kept], 0.0)  # nothing moved: the target is the head where it is kept
+    assert np.all(np.abs(y[~kept]) < tolerance)  # elsewhere it is the distance, less than a spacing from f
+    far = ~kept & (np.abs(f) >= base.spacing)  # beyond twice the band: the distance itself
+    np.testing.assert_allclose(y[far] + f[far], np.sign(f[far]) * base.distances[far], atol=1e-12, rtol=0)

@@ -48,6 +48,7 @@ from genie_inr.edit.locality import (
 from genie_inr.edit.session import EditDiagnostics, EditSession
 from genie_inr.edit.stroked_distance import (
     BAND_PER_SPACING,
+    TOLERANCE_PER_SPACING,
     SurfacePointDistances,
     stroked_distance_target,
     stroked_point_distances,
@@ -240,7 +241,8 @@ class ConstrainedEditor:
         where phi(x) = x + u(x) is invertible (0 at samples where no inverse was found);
         ``"distance"``: the signed distance to the stroked surface (:func:`stroked_distance_target`),
         the pullback within half a point spacing of the surface, the distance to the base surface's
-        points pushed through phi beyond (its side from the pullback).
+        points pushed through phi beyond (its side from the pullback), plus the head's own departure
+        from a distance where that exceeds a point spacing.
         ``weights`` (N,) at the samples, or a function of points (the pullback and distance need one).
         """
         return self._brush_target(deformation, weights, order)[0]
@@ -274,8 +276,9 @@ class ConstrainedEditor:
             return target.y, u, target.inverse
         base = self.surface_distances
         d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
-        band = BAND_PER_SPACING * base.spacing
-        y = stroked_distance_target(self._values, self._values + target.y, d, band, target.inverse.converged)
+        band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+        F = self._values + target.y
+        y = stroked_distance_target(self._values, F, d, base.distances, band, tolerance, target.inverse.converged)
         return y, u, target.inverse
 
     def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -8,18 +8,25 @@ from the target's true SDF is 0.03 to 0.07 at distances 0.1 to 0.3). A span fits
 zero level set it can hold and whose far values are not a distance only in a compromise, and the
 compromise lands on the surface. This target (``order="distance"``) is instead
 
-    T(x) = b(|F|) F(x) + (1 - b(|F|)) sign(F(x)) dist(x, phi(S)),    y = T - f,
+    T(x) = b(|F|) F(x) + (1 - b(|F|)) (sign(F(x)) d_1(x) + e_kept(x)),    y = T - f,
 
-with b = 1 within ``band`` of the surface, 0 beyond twice it, and a smoothstep between. T is F
-(the exact zero level set) near the surface and the distance to the stroked surface off it, with
-the side from F. The stroked surface is the head's own zero level set S sampled at points (the
-base-surface vertices of :class:`~genie_inr.edit.locality.BaseSurface`) pushed through the stroke;
-dist is the distance to the nearest of them (a k-d tree, no target mesh and no mesh distance
-queries). Like the mesh target y = sdf_target - f, T is a distance everywhere, so it also corrects
-the head's own field where the head is not a distance (far from its surface, say).
+- b = 1 within ``band`` of the surface, 0 beyond twice it, a smoothstep between: near the surface
+  T is F, so its zero level set is exactly phi of the head's;
+- d_1: the distance to the stroked surface phi(S), the head's own zero level set S sampled at
+  points (the base-surface vertices of :class:`~genie_inr.edit.locality.BaseSurface`) pushed
+  through the stroke, nearest point by a k-d tree (no target mesh, no mesh distance queries);
+- e = f - sign(f) d_0, with d_0 the distance to the unstroked points: how far the head's field
+  departs from the distance to its own zero level set. Departures below ``tolerance`` are dropped
+  (e_kept = 0: the target is a distance there, so it also corrects the head's ordinary fit error,
+  as the mesh target sdf_target - f does); larger ones are kept (e_kept = e): there the field
+  holds shape its zero level set lacks (a thin part the fit left as a shallow valley without a
+  zero crossing, say), and a pure distance would erase it. Where the stroke changes nothing,
+  d_1 = d_0, sign(F) = sign(f) and y is 0 wherever the departure is kept.
 
-The default band is half the median spacing of the surface points: within about a spacing of the
-surface the nearest point's distance is no better than the spacing, and the pullback is exact there.
+The defaults are tied to the spacing h of the surface points (median distance to the nearest
+other point): ``band`` = h / 2 (within about a spacing of the surface the nearest point's distance
+is no better than the spacing, and the pullback is exact there) and ``tolerance`` = h (the accuracy
+of d_0 itself).
 """
 
 from __future__ import annotations
@@ -35,6 +42,8 @@ from genie_inr.errors import GenieInputError
 
 #: The default band of :func:`stroked_distance_target`, in spacings of the surface points.
 BAND_PER_SPACING = 0.5
+#: The default departure tolerance of :func:`stroked_distance_target`, in spacings of the surface points.
+TOLERANCE_PER_SPACING = 1.0
 
 
 @dataclass(frozen=True)
@@ -113,7 +122,7 @@ def near_surface_weight(values: ArrayLike, band: float) -> NDArray[np.float64]:
 
     Examples
     --------
-    >>> near_surface_weight([0.0, -0.01, 0.015, 0.02, 0.5], 0.01).tolist()
+    >>> near_surface_weight([0.0, -0.25, 0.375, 0.5, 2.0], 0.25).tolist()
     [1.0, 1.0, 0.5, 0.0, 0.0]
     """
     if not (np.isfinite(band) and band > 0.0):
@@ -123,26 +132,48 @@ def near_surface_weight(values: ArrayLike, band: float) -> NDArray[np.float64]:
 
 
 def stroked_distance_target(
-    values: ArrayLike, pulled_back: ArrayLike, distances: ArrayLike, band: float, valid: ArrayLike | None = None
+    values: ArrayLike,
+    pulled_back: ArrayLike,
+    distances: ArrayLike,
+    base_distances: ArrayLike,
+    band: float,
+    tolerance: float,
+    valid: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
-    """Return y (N,) = T - f with T = b F + (1 - b) sign(F) d: the signed distance to the stroked surface.
+    """Return y (N,) = T - f with T = b F + (1 - b) (sign(F) d_1 + e_kept): the signed distance to the stroked surface.
 
     Parameters
     ----------
     values : (N,) f, the head's SDF at the samples.
     pulled_back : (N,) F = f(phi^-1(x)) there (its zero level set is the stroked surface).
-    distances : (N,) d, the distance to the stroked surface (:func:`stroked_point_distances`).
+    distances : (N,) d_1, the distance to the stroked surface's points (:func:`stroked_point_distances`).
+    base_distances : (N,) d_0, the distance to the unstroked points (:class:`SurfacePointDistances`).
     band : F is kept where |F| <= band, the distance used where |F| >= 2 band
         (:func:`near_surface_weight`).
+    tolerance : the head's departure e = f - sign(f) d_0 is kept where |e| >= tolerance, dropped below.
     valid : (N,) bool, where F is known (the inverse converged); y = 0 elsewhere. None: everywhere.
+
+    Examples
+    --------
+    >>> # no stroke (F = f, d_1 = d_0): a departure of 0.2 is kept (y = 0), one of 0.005 corrected
+    >>> f, d0 = np.array([0.5, 0.3]), np.array([0.3, 0.295])
+    >>> stroked_distance_target(f, f, d0, d0, 0.01, 0.02).round(12).tolist()
+    [0.0, -0.005]
     """
     f = np.asarray(values, dtype=np.float64)
     F = np.asarray(pulled_back, dtype=np.float64)
-    d = np.asarray(distances, dtype=np.float64)
-    if F.shape != f.shape or d.shape != f.shape or f.ndim != 1:
-        raise GenieInputError(f"values {f.shape}, pulled-back values {F.shape} and distances {d.shape} differ")
+    d1 = np.asarray(distances, dtype=np.float64)
+    d0 = np.asarray(base_distances, dtype=np.float64)
+    if f.ndim != 1 or any(a.shape != f.shape for a in (F, d1, d0)):
+        raise GenieInputError(
+            f"values {f.shape}, pulled-back values {F.shape} and distances {d1.shape}, {d0.shape} differ"
+        )
+    if not (np.isfinite(tolerance) and tolerance > 0.0):
+        raise GenieInputError(f"the departure tolerance must be a positive number, got {tolerance}")
+    departure = f - np.sign(f) * d0
+    kept = np.where(np.abs(departure) >= tolerance, departure, 0.0)
     b = near_surface_weight(F, band)
-    y = b * F + (1.0 - b) * np.sign(F) * d - f
+    y = b * F + (1.0 - b) * (np.sign(F) * d1 + kept) - f
     if valid is not None:
         y = np.where(np.asarray(valid, dtype=bool), y, 0.0)
     return y
