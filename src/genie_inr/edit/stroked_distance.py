@@ -4,7 +4,7 @@ The pullback F(x) = f(phi^-1(x)) of :func:`genie_inr.edit.targets.pullback_targe
 moved surface phi(S) as its zero level set, but off the surface it is f stretched by the stroke:
 |grad F| = |(I + grad u)^-T grad f| is not 1 where the stroke stretches or squeezes, and the error
 grows with the distance from the surface (on the ear pull of ``study external`` its rms departure
-from the target's true SDF is 0.03 to 0.07 at distances 0.1 to 0.3). A span fits a field whose
+from the target's true SDF is 0.03 to 0.05 at distances 0.1 to 0.3). A span fits a field whose
 zero level set it can hold and whose far values are not a distance only in a compromise, and the
 compromise lands on the surface. This target (``order="distance"``) is instead
 
