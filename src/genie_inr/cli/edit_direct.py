@@ -263,7 +263,7 @@ def locality_lines(result: ConstrainedEditResult) -> list[str]:
     inverse = result.inverse
     if inverse is not None:
         lines.append(
-            f"pullback: inverse map |z + u(z) - x| <= {inverse.max_residual:.1e} at "
+            f"inverse map of the stroke: |z + u(z) - x| <= {inverse.max_residual:.1e} at "
             f"{len(inverse.residual) - inverse.unconverged} samples, none found at {inverse.unconverged}"
         )
     return lines
