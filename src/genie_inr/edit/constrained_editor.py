@@ -481,7 +481,8 @@ class ConstrainedEditor:
         function of points); ``order`` is the target of :meth:`brush_target`. Keep region, volume
         and fixed points as for :meth:`drag`, measured from the brush centre. With the pullback and
         the distance target, samples where the stroke's map has no inverse (a fold) weigh 0, and the
-        result says so.
+        result says so. A keep region weighs the target as it is: with the distance target that is,
+        off the surface, also its correction of the head's small departures from a distance.
         """
         t0 = time.perf_counter()
         y, u, inverse = self._brush_target(deformation, region_weights, order)
