@@ -59,7 +59,8 @@ def run(args: argparse.Namespace) -> None:
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     ckpt = load_checkpoint(model_path(args.model), device=args.device)
     t0 = time.perf_counter()
-    editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget)
+    editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget, progress=True)
+    print(editor.band.note, flush=True)
     try:
         server = EditorServer(editor, args.host, args.port, root=args.root, protected=(args.model,))
     except OSError as exc:

@@ -16,6 +16,7 @@ from genie_inr.mesh.mode_meshes import MODE_AMPLITUDE, DisplacedMode, clean_mode
 from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
 from genie_inr.mesh.pieces import HALVINGS, CleanStep, connected_pieces, largest_clean_step
+from genie_inr.mesh.reachable_band import ParameterBox, corner_value_bounds, reachable_blocks
 from genie_inr.mesh.validity import MeshValidity, count_self_intersections, edge_face_counts, mesh_validity
 
 __all__ = [
@@ -36,6 +37,9 @@ __all__ = [
     "GRID_HIGH",
     "GRID_LOW",
     "NarrowBandMesher",
+    "ParameterBox",
+    "corner_value_bounds",
+    "reachable_blocks",
     "RemeshStats",
     "GridFeatures",
     "grid_features",

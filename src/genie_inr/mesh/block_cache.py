@@ -141,6 +141,27 @@ class BlockFeatureCache:
             self._insert(fit, self._evaluate(fit))
         return needed[self._slot[needed] >= 0], overflow, len(missing)
 
+    def set_capacity(self, capacity: int) -> None:
+        """Hold at most ``capacity`` blocks from now on, evicting the least recently used beyond it."""
+        self.capacity = max(0, int(capacity))
+        while len(self._lru) > self.capacity:
+            oldest, _ = self._lru.popitem(last=False)
+            self._slot[oldest] = -1
+
+    def insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32] | torch.Tensor) -> int:
+        """Cache features (n, nodes_per_block, D) of blocks (n,) evaluated elsewhere, while room is left.
+
+        Nothing is evicted: blocks beyond the free capacity and blocks already cached are skipped.
+        Returns how many blocks were cached.
+        """
+        new = np.flatnonzero(self._slot[blocks] < 0)[: max(0, self.capacity - len(self._lru))]
+        if len(new):
+            chosen = features[new]
+            if self._on_device and not isinstance(chosen, torch.Tensor):
+                chosen = torch.from_numpy(np.ascontiguousarray(chosen)).to(self.device)
+            self._insert(blocks[new], chosen)
+        return len(new)
+
     def _insert(self, blocks: NDArray[np.int64], features: NDArray[np.float32] | torch.Tensor) -> None:
         """Put features of new blocks into free slots, growing the slots geometrically."""
         used = np.zeros(len(self._features), dtype=bool)

@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix, feature_tensor
+from genie_inr.mesh.band_store import BandFeatureStore, band_feature_store
 from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.block_marching import crossing_blocks_mesh
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
@@ -42,6 +43,26 @@ log = logging.getLogger(__name__)
 
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 """Bytes of cached features (coarse corners plus fine blocks) a mesher may hold by default."""
+
+UPPER_NEIGHBOURS = ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1))
+"""Block offsets whose nodes a block's cells use (a cell's upper corner is the next block's first node)."""
+
+
+def blocks_with_upper_neighbours(active: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Return blocks (nb, nb, nb) whose values the cells of the ``active`` blocks (nb, nb, nb) read.
+
+    Examples
+    --------
+    >>> a = np.zeros((3, 3, 3), dtype=bool)
+    >>> a[0, 0, 0] = True
+    >>> int(blocks_with_upper_neighbours(a).sum()), bool(blocks_with_upper_neighbours(a)[1, 1, 1])
+    (8, True)
+    """
+    nb = active.shape[0]
+    needed = active.copy()
+    for di, dj, dk in UPPER_NEIGHBOURS:
+        needed[di:, dj:, dk:] |= active[: nb - di, : nb - dj, : nb - dk]
+    return needed
 
 
 @dataclass(frozen=True)
@@ -171,6 +192,7 @@ class NarrowBandMesher:
         self._basis: NDArray[np.float64] | None = None
         self._basis_pinv: NDArray[np.float64] | None = None
         self._corner_projected = np.empty((len(C), 0), dtype=np.float32)
+        self._store: BandFeatureStore | None = None
         self.last_stats: RemeshStats | None = None
 
     def set_basis(self, basis: ArrayLike | None) -> None:
@@ -178,18 +200,108 @@ class NarrowBandMesher:
 
         The cached features are projected onto the basis once (one pass over the cache); a theta
         outside the span still meshes correctly, through the full features. ``None`` drops the basis.
+        A basis whose span lies inside the current one keeps the current basis (every theta in the
+        new span is served already), so the band store's projected features stay valid; call with
+        ``None`` first to project onto a smaller span. A store without full features loses its
+        projected features when the span changes (see :meth:`store_band`).
         """
         if basis is None:
             self._basis = self._basis_pinv = None
             self._cache.set_basis(None)
+            if self._store is not None:
+                self._store.reproject(None)
             return
         B = np.asarray(basis, dtype=np.float64)
         if B.ndim != 2 or B.shape[0] != self.dim or B.shape[1] < 1 or not np.all(np.isfinite(B)):
             raise GenieInputError(f"basis must be a finite ({self.dim}, r) array, got shape {B.shape}")
+        if self._basis is not None and all(self._coordinates(b) is not None for b in B.T):
+            return
         self._basis, self._basis_pinv = B, np.asarray(np.linalg.pinv(B), dtype=np.float64)
         B32 = B.astype(np.float32)
         self._cache.set_basis(B32)
         self._corner_projected = self._corner_features @ B32
+        if self._store is not None:
+            self._store.reproject(B32)
+
+    @property
+    def basis(self) -> NDArray[np.float64] | None:
+        """The basis (D, r) parameters are projected onto, or None."""
+        return self._basis
+
+    def store_band(self, blocks: ArrayLike, full: bool = True, progress: bool = False) -> BandFeatureStore:
+        """Keep the features of ``blocks`` (n,) for good: no later mesh evaluates the network for them.
+
+        Parameters
+        ----------
+        blocks : (n,) int array
+            Flat block indices (e.g. :func:`~genie_inr.mesh.reachable_band.reachable_blocks`), in the
+            order to evaluate them: without ``full``, the first ones also fill the least-recently-used
+            cache's full features while it has room.
+        full : bool
+            Keep the full features (D columns, every theta); else only their projection onto the basis
+            (see :meth:`set_basis`), which serves theta in its span only.
+        progress : bool
+            Show a progress bar over the blocks evaluated.
+
+        Blocks the previous store holds are reused, the rest come from the network in batches. The
+        least-recently-used cache gets what is left of ``memory_budget``. Returns the store.
+        """
+        b = np.unique(np.asarray(blocks, dtype=np.int64), return_index=True)
+        order = b[0][np.argsort(b[1])]
+        if len(order) and (order[0] < 0 or order.max() >= self.num_blocks**3):
+            raise GenieInputError(f"block indices must lie in 0..{self.num_blocks**3 - 1}")
+        if not full and self._basis is None:
+            raise GenieInputError("a band store of projected features needs a basis: call set_basis first")
+        r = 0 if self._basis is None else self._basis.shape[1]
+        per_block = self.block**3 * ((self.dim if full else 0) + r) * 4
+        block_bytes = self.block**3 * self.dim * 4
+        self.capacity = max(
+            0, (self.memory_budget - self._corner_features.nbytes - len(order) * per_block) // block_bytes
+        )
+        self._cache.set_capacity(self.capacity)
+        old = self._store
+        if (
+            old is not None
+            and np.array_equal(old.blocks, np.sort(order))
+            and (old.full is not None) == full
+            and (old.projected is not None) == (r > 0)
+        ):
+            return old  # the same blocks, kept the same way (an undo or a reset back to a stored band)
+
+        def keep_full(batch: NDArray[np.int64], features: NDArray[np.float32]) -> None:
+            self._cache.insert(batch, features)
+
+        basis32 = None if self._basis is None else self._basis.astype(np.float32)
+        previous, self._store = self._store, None
+        self._store = band_feature_store(
+            self.num_blocks**3,
+            order,
+            self.dim,
+            self._evaluate_blocks,
+            self._block_nodes,
+            basis32,
+            full,
+            previous,
+            max(1, self.batch_size // self.block**3),
+            progress,
+            None if full else keep_full,
+        )
+        return self._store
+
+    @property
+    def stored_blocks(self) -> int:
+        """Blocks held in the band store (:meth:`store_band`), 0 without one."""
+        return 0 if self._store is None else len(self._store)
+
+    @property
+    def stored_bytes(self) -> int:
+        """Bytes of the band store's features (:meth:`store_band`), 0 without one."""
+        return 0 if self._store is None else self._store.nbytes
+
+    @property
+    def cached_blocks(self) -> int:
+        """Blocks held in the least-recently-used cache now."""
+        return len(self._cache)
 
     def _coordinates(self, t: NDArray[np.float64]) -> NDArray[np.float32] | None:
         """Return theta's coordinates in the basis, or None when it has no basis or theta is outside the span."""
@@ -203,7 +315,8 @@ class NarrowBandMesher:
     @property
     def cache_bytes(self) -> int:
         """Bytes of cached features held now."""
-        return int(self._corner_features.nbytes + self._cache.nbytes)
+        stored = 0 if self._store is None else self._store.nbytes
+        return int(self._corner_features.nbytes + self._cache.nbytes + stored)
 
     @property
     def cache_device(self) -> torch.device:
@@ -218,14 +331,20 @@ class NarrowBandMesher:
         return (nodes[..., 0] * R + nodes[..., 1]) * R + nodes[..., 2]
 
     def _nodes_of(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
-        """Return flat node indices (n, block^3) of blocks, looked up for cached ones."""
-        slots = self._cache.slots(blocks)
-        cached = slots >= 0
-        if cached.all():
-            return self._cache.slot_nodes(slots)
+        """Return flat node indices (n, block^3) of blocks, looked up for stored and cached ones."""
         nodes = np.empty((len(blocks), self.block**3), dtype=np.int64)
+        todo = np.ones(len(blocks), dtype=bool)
+        if self._store is not None:
+            stored = self._store.slots(blocks)
+            held = stored >= 0
+            nodes[held] = self._store.nodes[stored[held]]
+            todo &= ~held
+        slots = self._cache.slots(blocks)
+        cached = todo & (slots >= 0)
         nodes[cached] = self._cache.slot_nodes(slots[cached])
-        nodes[~cached] = self._block_nodes(blocks[~cached])
+        todo &= ~cached
+        if todo.any():
+            nodes[todo] = self._block_nodes(blocks[todo])
         return nodes
 
     def _evaluate_blocks(self, blocks: NDArray[np.int64]) -> NDArray[np.float32]:
@@ -245,20 +364,51 @@ class NarrowBandMesher:
         i, j, k = np.unravel_index(idx, (R, R, R))
         return np.stack([self._axis[i], self._axis[j], self._axis[k]], axis=-1)
 
+    @property
+    def corner_features(self) -> NDArray[np.float32]:
+        """Features ((nb + 1)^3, D) of the coarse level's corners, flat in C order (read-only view)."""
+        view = self._corner_features.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def margin(self) -> float:
+        """|f| beyond which a corner keeps its block inactive: ``lipschitz`` times the block's half-diagonal."""
+        return float(self.lipschitz * self.block * self.step * np.sqrt(3.0) / 2.0)
+
+    def blocks_near_zero(self, corner_lo: ArrayLike, corner_hi: ArrayLike) -> NDArray[np.bool_]:
+        """Return blocks (nb, nb, nb) the coarse test activates for corner values anywhere in [lo, hi].
+
+        ``corner_lo``, ``corner_hi`` ((nb + 1)^3,) bound each corner's value; a block stays inactive
+        only if all 8 of its corners have lo > margin, or all have hi < -margin (:attr:`margin`).
+        With lo = hi = the values of one theta this is the coarse test of :meth:`mesh`.
+        """
+        lo, hi = self._block_corner_range(np.asarray(corner_lo), np.asarray(corner_hi))
+        return ~((lo > self.margin) | (hi < -self.margin))
+
+    def _block_corner_range(self, corner_lo: NDArray, corner_hi: NDArray) -> tuple[NDArray, NDArray]:
+        """Return (min of lo, max of hi) (nb, nb, nb) over each block's 8 corners."""
+        n = self.num_blocks + 1
+        cl, ch = corner_lo.reshape(n, n, n), corner_hi.reshape(n, n, n)
+        corners = [(i, j, k) for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+        lo = np.minimum.reduce([cl[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i, j, k in corners])
+        hi = np.maximum.reduce([ch[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i, j, k in corners])
+        return lo, hi
+
     def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
         """Return (active (nb, nb, nb), sign of each block's corners) from the coarse level's values."""
-        n = self.num_blocks + 1
-        c = corner_values.reshape(n, n, n)
-        lo = np.minimum.reduce(
-            [c[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
-        )
-        hi = np.maximum.reduce(
-            [c[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
-        )
-        margin = self.lipschitz * self.block * self.step * np.sqrt(3.0) / 2.0
-        active = ~((lo > margin) | (hi < -margin))
+        lo, hi = self._block_corner_range(corner_values, corner_values)
+        active = ~((lo > self.margin) | (hi < -self.margin))
         sign = np.where(lo > 0, 1, -1).astype(np.int8)
         return active, sign
+
+    def blocks_by_distance(self, theta: ArrayLike, blocks: ArrayLike) -> NDArray[np.int64]:
+        """Return ``blocks`` (n,) ordered by how far theta's corner values keep each from zero, nearest first."""
+        c = self._corner_features @ np.asarray(theta, dtype=np.float32)
+        lo, hi = self._block_corner_range(c, c)
+        gap = np.maximum(np.maximum(lo, -hi), 0.0).reshape(-1)
+        b = np.asarray(blocks, dtype=np.int64)
+        return b[np.argsort(gap[b], kind="stable")]
 
     def field(self, theta: ArrayLike) -> NDArray[np.float32]:
         """Return grid values (R, R, R): exact on active blocks, a constant of the right sign elsewhere.
@@ -290,10 +440,10 @@ class NarrowBandMesher:
         flat = self._volume.reshape(-1)
         all_values: NDArray[np.float32] | None = None
         while True:
-            needed_mask = active.copy()
-            for di, dj, dk in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
-                needed_mask[di:, dj:, dk:] |= active[: nb - di, : nb - dj, : nb - dk]
-            todo = np.flatnonzero(needed_mask & ~computed)
+            todo = np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed)
+            if len(todo):
+                computed.reshape(-1)[todo] = True
+                todo = self._fill_stored(todo, theta32, coords)
             if len(todo):
                 tn = time.perf_counter()
                 cached, overflow, n_eval = self._cache.fetch(todo)
@@ -310,7 +460,6 @@ class NarrowBandMesher:
                     )
                     flat[self._block_nodes(overflow)] = self._evaluate_blocks(overflow) @ theta32
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
-                computed.reshape(-1)[todo] = True
             grown, value_range = self._repair(active, computed)
             if not grown:
                 break
@@ -318,7 +467,7 @@ class NarrowBandMesher:
         state = np.where(computed, 0, sign).astype(np.int8).reshape(-1)
         stale = np.flatnonzero((state != self._state) & (state != 0))
         if len(stale):
-            flat[self._block_nodes(stale)] = state[stale][:, None].astype(np.float32)
+            flat[self._nodes_of(stale)] = state[stale][:, None].astype(np.float32)
         self._state = state
         return _FieldPass(
             computed=computed,
@@ -329,6 +478,21 @@ class NarrowBandMesher:
             seconds_network=seconds_network,
             matvec_columns=self.dim if coords is None else len(coords),
         )
+
+    def _fill_stored(
+        self, todo: NDArray[np.int64], theta32: NDArray[np.float32], coords: NDArray[np.float32] | None
+    ) -> NDArray[np.int64]:
+        """Write the values of the blocks in ``todo`` (sorted) that the band store serves; return the others."""
+        store = self._store
+        if store is None or (store.full is None and (coords is None or store.projected is None)):
+            return todo
+        slots = store.slots(todo)
+        held = slots >= 0
+        if not held.any():
+            return todo
+        s = slots[held]
+        self._volume.reshape(-1)[store.nodes[s]] = store.values(s, theta32, coords)
+        return todo[~held]
 
     def _repair(
         self, active: NDArray[np.bool_], computed: NDArray[np.bool_]

@@ -1,6 +1,6 @@
 """The interactive editor: mode sliders, head blends and target edits in the browser."""
 
-from genie_inr.view.editor import BLEND_RANGE, MeshUpdate, ShapeEditor, TargetProposal
-from genie_inr.view.server import MODE_RANGE, EditorServer
+from genie_inr.view.editor import BLEND_RANGE, MODE_RANGE, BandReport, MeshUpdate, ShapeEditor, TargetProposal
+from genie_inr.view.server import EditorServer
 
-__all__ = ["BLEND_RANGE", "MODE_RANGE", "EditorServer", "MeshUpdate", "ShapeEditor", "TargetProposal"]
+__all__ = ["BLEND_RANGE", "MODE_RANGE", "BandReport", "EditorServer", "MeshUpdate", "ShapeEditor", "TargetProposal"]

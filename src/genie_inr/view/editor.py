@@ -10,10 +10,17 @@ with ``theta_anchor`` the committed state (the trained head, then each applied t
 extrapolation), and ``a_k`` the mode coefficients in SDF units (the rms of mode k's change over
 the sample points, as in ``genie-inr edit --modes``). Each change re-meshes through a
 :class:`~genie_inr.mesh.NarrowBandMesher`: a mat-vec over cached band features and marching cubes.
+
+At start-up (and whenever the anchors change) the editor stores the features of every block the
+surface can reach with the sliders in ``mode_range`` and t in ``blend_range``
+(:func:`~genie_inr.mesh.reachable_band.reachable_blocks`), so no slider or blend move inside the
+ranges evaluates the network: full features where the memory budget holds them, else their
+projection onto the slider span only, else narrower slider ranges (:attr:`ShapeEditor.band`).
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -25,12 +32,41 @@ from genie_inr.checkpoint import Checkpoint
 from genie_inr.edit import EditDiagnostics, EditSession, mode_parameters, shape_target
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
+from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import Shape, make_shape, save_mesh
 
+log = logging.getLogger(__name__)
+
 BLEND_RANGE = (-0.5, 1.5)
 """Head-blend weights the editor accepts: interpolation in [0, 1], extrapolation beyond."""
+
+MODE_RANGE = 0.05
+"""Default mode slider span [-MODE_RANGE, MODE_RANGE] in SDF units (normalized frame, box [-1, 1]^3)."""
+
+RANGE_HALVINGS = 8
+"""How many times the slider ranges may be halved to fit the reachable band into the memory budget."""
+
+
+@dataclass(frozen=True)
+class BandReport:
+    """What the editor stored of the reachable band, and what that means for later moves."""
+
+    blocks: int
+    """Blocks the sliders and the blend can reach (0 when nothing is stored)."""
+    grid_blocks: int
+    """Blocks of the whole grid."""
+    kind: str
+    """"full" (every theta served), "projected" (theta in the slider span only) or "none"."""
+    nbytes: int
+    """Bytes of the stored band features."""
+    seconds: float
+    """Time to find and store the band (network evaluation included)."""
+    mode_range: float
+    """Slider half-width the band covers (smaller than asked when the budget forced it)."""
+    note: str
+    """One line for the log and the status panel."""
 
 
 @dataclass(frozen=True)
@@ -79,9 +115,17 @@ class ShapeEditor:
     num_samples : int
         Uniform sample points in [-1, 1]^3 for the Gram, the modes and target edits.
     memory_budget : int
-        Bytes of cached band features (see :class:`~genie_inr.mesh.NarrowBandMesher`).
+        Bytes of cached band features (see :class:`~genie_inr.mesh.NarrowBandMesher`), the reachable band's included.
     seed : int
         Seed of the sample points.
+    mode_range : float
+        Mode sliders span [-mode_range, mode_range] (SDF units); :attr:`mode_range` may be smaller
+        if the memory budget cannot hold the reachable band of the asked range.
+    reachable_band : bool
+        Store the features of every block the sliders and the blend can reach, so that moves inside
+        the ranges never evaluate the network (see :attr:`band`).
+    progress : bool
+        Show a progress bar while the band's features are evaluated.
     """
 
     def __init__(
@@ -92,9 +136,14 @@ class ShapeEditor:
         num_samples: int = 20_000,
         memory_budget: int = DEFAULT_MEMORY_BUDGET,
         seed: int = 0,
+        mode_range: float = MODE_RANGE,
+        reachable_band: bool = True,
+        progress: bool = True,
     ) -> None:
         if num_modes < 1:
             raise GenieInputError(f"num_modes must be at least 1, got {num_modes}")
+        if not (np.isfinite(mode_range) and mode_range > 0):
+            raise GenieInputError(f"mode_range must be positive, got {mode_range}")
         self.checkpoint = checkpoint
         model = checkpoint.model
         self.num_heads = int(model.num_heads)
@@ -103,6 +152,13 @@ class ShapeEditor:
         self.num_modes = min(num_modes, self.session.modes.dim)
         self._mode_directions = np.stack([mode_parameters(self.session.modes, {k: 1.0}) for k in range(self.num_modes)])
         self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget)
+        self.asked_mode_range = float(mode_range)
+        self.mode_range = float(mode_range)
+        """Mode sliders span [-mode_range, mode_range]: what the reachable band covers."""
+        self.blend_range = BLEND_RANGE
+        self.reachable_band = reachable_band
+        self.progress = progress
+        self.band = BandReport(0, self.mesher.num_blocks**3, "none", 0, 0.0, self.mode_range, "no band stored")
         self._heads = [_HeadState(head_parameters(model, h)) for h in range(self.num_heads)]
         self._trained = [s.anchor.copy() for s in self._heads]
         self.head = 0
@@ -131,10 +187,80 @@ class ShapeEditor:
             anchors = [self._heads[self.head].anchor, self._heads[self.blend_head].anchor]
             self.mesher.set_basis(np.stack([*anchors, *self._mode_directions], axis=1))
             self._basis_key = key
+            if self.reachable_band:
+                self.band = self._store_reachable_band()
         V, F = self.mesher.mesh(self.theta())
         stats = self.mesher.last_stats
         self.last_update = MeshUpdate(V, F, time.perf_counter() - t0, stats.seconds_network if stats else 0.0)
         return self.last_update
+
+    def parameter_box(self, mode_range: float | None = None) -> ParameterBox:
+        """Return the parameters the controls reach from the current anchors: sliders within ±mode_range, t in range.
+
+        ``mode_range`` defaults to :attr:`mode_range`.
+        """
+        half_width = self.mode_range if mode_range is None else float(mode_range)
+        return ParameterBox(
+            self._heads[self.head].anchor,
+            self._heads[self.blend_head].anchor,
+            self.blend_range,
+            self._mode_directions,
+            np.full(self.num_modes, half_width),
+        )
+
+    def _store_reachable_band(self) -> BandReport:
+        """Store the features of the blocks the sliders and the blend can reach from the current anchors."""
+        t0 = time.perf_counter()
+        mesher = self.mesher
+        anchor = self._heads[self.head].anchor
+        box = self.parameter_box(self.asked_mode_range)
+        basis = mesher.basis
+        r = 0 if basis is None else basis.shape[1]
+        node_bytes = mesher.block**3 * 4
+        room = mesher.memory_budget - mesher.corner_features.nbytes
+        grid = mesher.num_blocks**3
+        mib = 1024**2
+        blocks = reachable_blocks(mesher, box)
+        full_bytes = len(blocks) * node_bytes * (mesher.dim + r)
+        if full_bytes <= room:
+            mesher.store_band(blocks, full=True, progress=self.progress)
+            kind, what = "full", "full features"
+            meaning = "sliders, blends and drags that stay in it evaluate no network"
+        else:
+            scale = 1.0
+            for _ in range(RANGE_HALVINGS + 1):
+                if len(blocks) * node_bytes * r <= room:
+                    break
+                scale /= 2
+                blocks = reachable_blocks(mesher, box.with_amplitudes(box.amplitudes * scale))
+            if len(blocks) * node_bytes * r > room:
+                self.mode_range = self.asked_mode_range
+                note = (
+                    f"reachable band not stored: even its projection onto the {r} slider directions exceeds the "
+                    f"{mesher.memory_budget / mib:.0f} MiB memory budget; slider moves evaluate the network for "
+                    "new blocks"
+                )
+                log.warning(note)
+                return BandReport(0, grid, "none", 0, time.perf_counter() - t0, self.mode_range, note)
+            self.mode_range = self.asked_mode_range * scale
+            mesher.store_band(mesher.blocks_by_distance(anchor, blocks), full=False, progress=self.progress)
+            kind, what = "projected", f"projected onto the {r} slider directions only"
+            meaning = (
+                f"sliders and blends evaluate no network (full features would need {full_bytes / mib:,.0f} MiB, "
+                f"over the {mesher.memory_budget / mib:,.0f} MiB budget); a drag or target edit evaluates the network "
+                f"for blocks beyond the {mesher.cached_blocks:,} nearest the surface, whose full features are cached"
+            )
+            if scale < 1:
+                meaning += f"; slider ranges shrunk from ±{self.asked_mode_range:g} to ±{self.mode_range:g} to fit"
+        stored = mesher.stored_bytes
+        seconds = time.perf_counter() - t0
+        note = (
+            f"reachable band: {len(blocks):,} of {grid:,} blocks ({100 * len(blocks) / grid:.0f}%), {what} "
+            f"({stored / mib:,.0f} MiB, {seconds:.1f} s), sliders ±{self.mode_range:g}, blend t in "
+            f"[{self.blend_range[0]:g}, {self.blend_range[1]:g}]: {meaning}"
+        )
+        log.info(note)
+        return BandReport(len(blocks), grid, kind, stored, seconds, self.mode_range, note)
 
     def set_mode(self, k: int, amplitude: float) -> MeshUpdate:
         """Set mode k's coefficient (SDF units) and re-mesh."""

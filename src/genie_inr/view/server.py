@@ -20,12 +20,9 @@ import numpy as np
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
-from genie_inr.view.editor import BLEND_RANGE, MeshUpdate, ShapeEditor
+from genie_inr.view.editor import MeshUpdate, ShapeEditor
 
 log = logging.getLogger(__name__)
-
-MODE_RANGE = 0.05
-"""Mode sliders span [-MODE_RANGE, MODE_RANGE] in SDF units (normalized frame, box [-1, 1]^3)."""
 
 SHAPE_COLOR = (200, 170, 120)
 
@@ -96,7 +93,7 @@ class EditorServer:
         with gui.add_folder("Modes (SDF units)"):
             self.mode_sliders = []
             for k in range(ed.num_modes):
-                slider = gui.add_slider(f"mode {k}", -MODE_RANGE, MODE_RANGE, 0.001, 0.0)
+                slider = gui.add_slider(f"mode {k}", -ed.mode_range, ed.mode_range, 0.001, 0.0)
                 slider.on_update(self._mode_callback(k, slider))
                 self.mode_sliders.append(slider)
         with gui.add_folder("Heads"):
@@ -106,7 +103,7 @@ class EditorServer:
                 lambda _e: self._guarded(self.select_head, options.index(self.head_dropdown.value))
             )
             self.blend_dropdown = gui.add_dropdown("blend with", options, initial_value=options[ed.blend_head])
-            self.blend_slider = gui.add_slider("blend t", BLEND_RANGE[0], BLEND_RANGE[1], 0.01, 0.0)
+            self.blend_slider = gui.add_slider("blend t", ed.blend_range[0], ed.blend_range[1], 0.01, 0.0)
             self.blend_slider.on_update(
                 lambda _e: self._guarded(
                     self.set_blend, float(self.blend_slider.value), options.index(self.blend_dropdown.value)
@@ -162,6 +159,7 @@ class EditorServer:
             f"**re-mesh** {1000 * update.seconds:.0f} ms"
             + (f" ({1000 * update.seconds_network:.0f} ms new band features)" if update.seconds_network else ""),
             f"**mesh** {len(update.V)} vertices, {len(update.F)} faces",
+            f"**band** {ed.band.note}",
         ]
         if ed.proposal is not None:
             d = ed.proposal.diagnostics
