@@ -45,7 +45,7 @@ def _summary(seconds: list[float], networked: list[bool]) -> dict[str, Any]:
 
 
 def _moves(editor: ShapeEditor, settings: list[tuple[str, int, float]]) -> dict[str, Any]:
-    seconds, networked, network_s = [], [], []
+    seconds, networked, network_s, field, mc = [], [], [], [], []
     for what, k, value in settings:
         update = editor.set_mode(k, value) if what == "mode" else editor.set_blend(value)
         stats = editor.mesher.last_stats
@@ -53,7 +53,15 @@ def _moves(editor: ShapeEditor, settings: list[tuple[str, int, float]]) -> dict[
         seconds.append(update.seconds)
         networked.append(stats.evaluated_blocks > 0)
         network_s.append(update.seconds_network)
-    return {**_summary(seconds, networked), "network_seconds_total": sum(network_s), "seconds": seconds}
+        field.append(stats.seconds_field)
+        mc.append(stats.seconds_marching_cubes)
+    return {
+        **_summary(seconds, networked),
+        "network_seconds_total": sum(network_s),
+        "field_median_ms": 1000 * statistics.median(field),
+        "marching_cubes_median_ms": 1000 * statistics.median(mc),
+        "seconds": seconds,
+    }
 
 
 def _editor_run(
@@ -155,7 +163,7 @@ def in_process(
 
 HEADER = (
     "| model | controls | grid | variant | start-up | band stored | cache | moves | median | p90 | max | "
-    "moves that evaluated the network | load |\n" + "| --- " * 13 + "|"
+    "field / marching cubes (medians) | moves that evaluated the network | load |\n" + "| --- " * 14 + "|"
 )
 
 
@@ -164,7 +172,8 @@ def _row(r: dict[str, Any]) -> str:
     return (
         f"| {r['model']} | {r['controls']} | {r['resolution']}³ | {r['variant']} | {r['startup_s']:.1f} s | {band} | "
         f"{r['cache_mib']:,.0f} MiB | {r['moves']} | {r['median_ms']:.0f} ms | {r['p90_ms']:.0f} ms | "
-        f"{r['max_ms']:.0f} ms | {r['network_moves']} of {r['moves']} | {r['load_at_start']:.1f} |"
+        f"{r['max_ms']:.0f} ms | {r['field_median_ms']:.0f} / {r['marching_cubes_median_ms']:.0f} ms | "
+        f"{r['network_moves']} of {r['moves']} | {r['load_at_start']:.1f} |"
     )
 
 

@@ -337,6 +337,8 @@ class NarrowBandMesher:
         if self._store is not None:
             stored = self._store.slots(blocks)
             held = stored >= 0
+            if held.all():
+                return self._store.nodes[stored]
             nodes[held] = self._store.nodes[stored[held]]
             todo &= ~held
         slots = self._cache.slots(blocks)
