@@ -225,7 +225,9 @@ class ShapeEditor:
         if full_bytes <= room:
             mesher.store_band(blocks, full=True, progress=self.progress)
             kind, what = "full", "full features"
-            meaning = "sliders, blends and drags that stay in it evaluate no network"
+            meaning = (
+                "sliders and blends in their ranges, and drags whose surface stays in the band, evaluate no network"
+            )
         else:
             scale = 1.0
             for _ in range(RANGE_HALVINGS + 1):
