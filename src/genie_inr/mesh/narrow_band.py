@@ -542,7 +542,7 @@ class NarrowBandMesher:
         lo[blocks], hi[blocks] = block_lo, block_hi
         lo3, hi3 = lo.reshape((nb,) * 3), hi.reshape((nb,) * 3)
         lo8, hi8 = lo3.copy(), hi3.copy()
-        for di, dj, dk in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
+        for di, dj, dk in UPPER_NEIGHBOURS:
             lo8[: nb - di, : nb - dj, : nb - dk] = np.minimum(lo8[: nb - di, : nb - dj, : nb - dk], lo3[di:, dj:, dk:])
             hi8[: nb - di, : nb - dj, : nb - dk] = np.maximum(hi8[: nb - di, : nb - dj, : nb - dk], hi3[di:, dj:, dk:])
         return field.computed & (lo8 <= 0) & (hi8 >= 0)
