@@ -104,3 +104,34 @@ def test_no_crossing_cell_gives_an_empty_mesh_and_bad_shapes_are_refused():
     assert V.shape == (0, 3) and F.shape == (0, 3)
     with pytest.raises(GenieInputError, match="crossing blocks"):
         crossing_blocks_mesh(values, np.ones((4, 4, 4), dtype=bool), block, 2 / (R - 1))
+
+
+def signed_volume(V, F):
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+@pytest.mark.parametrize("sdf", [sphere((0.1, -0.2, 0.05), 0.55), torus, three_balls], ids=["sphere", "torus", "balls"])
+def test_flying_edges_gives_the_same_vertices_winding_and_a_closed_surface(sdf):
+    from scipy.spatial import cKDTree
+
+    R = 37
+    values = field_on_grid(sdf, R)
+    V, F = crossing_blocks_mesh(values, crossing_blocks_of(values, 4), 4, 2 / (R - 1), method="flying-edges")
+    Vd, Fd = marching_cubes_mesh(values.astype(np.float64))
+    assert V.dtype == np.float64 and F.dtype == np.int64
+    # The same interpolation on the same grid edges: every vertex of one is a vertex of the other (skimage
+    # may keep several vertices where the surface passes through a grid node; VTK keeps one).
+    assert len(np.unique(V.round(6), axis=0)) == len(np.unique(Vd.round(6), axis=0))
+    assert cKDTree(Vd).query(V)[0].max() < 1e-6 and cKDTree(V).query(Vd)[0].max() < 1e-6
+    assert edges_in_one_face(F) == edges_in_one_face(Fd) == 0
+    assert (edge_face_counts(F) <= 2).all()
+    # Normals towards increasing values (outward): the same positive enclosed volume.
+    assert signed_volume(V, F) > 0
+    assert signed_volume(V, F) == pytest.approx(signed_volume(Vd, Fd), rel=1e-3)
+
+
+def test_an_unknown_marching_cubes_method_is_refused():
+    values = field_on_grid(sphere((0, 0, 0), 0.5), 20)
+    with pytest.raises(GenieInputError, match="unknown marching-cubes method 'dual'"):
+        crossing_blocks_mesh(values, crossing_blocks_of(values, 4), 4, 2 / 19, method="dual")

@@ -113,3 +113,17 @@ def test_marching_cubes_input_is_what_mesh_meshes(torus_model):
     Vm, Fm = mesher.mesh(theta)
     np.testing.assert_array_equal(V, Vm)
     np.testing.assert_array_equal(F, Fm)
+
+
+def test_flying_edges_meshes_the_same_surface_after_an_edit(torus_model, dense):
+    theta = head_parameters(torus_model, 0)
+    edited = theta.copy()
+    edited[-1] -= 0.08
+    mesher = NarrowBandMesher(torus_model, R, marching_cubes="flying-edges")
+    for t in (theta, edited, theta):
+        V, F = mesher.mesh(t)
+        Vd, Fd = dense.mesh(t)
+        d = surface_distances(V, F, Vd, Fd, n=5000, seed=0)
+        assert d.chamfer < 1e-6 and d.hausdorff < 1e-5
+    with pytest.raises(GenieInputError, match="unknown marching-cubes method"):
+        NarrowBandMesher(torus_model, R, marching_cubes="skimage")

@@ -1,6 +1,6 @@
 """Mesh extraction: marching cubes of a model's zero level set."""
 
-from genie_inr.mesh.block_marching import crossing_blocks_mesh
+from genie_inr.mesh.block_marching import MARCHING_CUBES_METHODS, crossing_blocks_mesh, flying_edges_mesh
 from genie_inr.mesh.extraction import (
     GRID_HIGH,
     GRID_LOW,
@@ -21,7 +21,9 @@ from genie_inr.mesh.validity import MeshValidity, count_self_intersections, edge
 
 __all__ = [
     "MeshValidity",
+    "MARCHING_CUBES_METHODS",
     "crossing_blocks_mesh",
+    "flying_edges_mesh",
     "count_self_intersections",
     "edge_face_counts",
     "mesh_validity",

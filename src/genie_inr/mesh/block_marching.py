@@ -14,8 +14,16 @@ that hold triangles, which every exact variant visits alike; the masked loop ove
 rest of the grid is the smaller part, and the compact variants spend it again on gathering,
 extra seam vertices and the weld. Welding is not even safe by position: where the surface passes
 through a node (within float32 rounding) skimage leaves one vertex per grid edge at that point,
-which a weld by position merges. Flying edges is faster but triangulates some ambiguous cells
-differently, so its mesh is not this one (docs/benchmarks.md has the table).
+which a weld by position merges.
+
+VTK's flying edges (``method="flying-edges"``, :func:`flying_edges_mesh`) walks the whole grid
+without a mask and is still several times faster than skimage (one thread each; the table is in
+docs/benchmarks.md). It gives the same vertices (the same linear interpolation on the same grid
+edges, to float32 rounding) but triangulates some ambiguous cells (a face with two diagonal
+corners of each sign) differently from Lewiner's tables, so its mesh is a valid, watertight
+marching-cubes mesh of the same field that is not bit for bit ``extract_mesh``'s. The editor
+draws with it; ``lewiner`` stays the default everywhere else. Cells outside the crossing blocks
+hold no sign change (the mesher's repair pass guarantees it), so no mask is needed.
 """
 
 from __future__ import annotations
@@ -26,6 +34,9 @@ from skimage import measure
 
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh.extraction import GRID_LOW
+
+#: Marching-cubes implementations: skimage's Lewiner (the default, as ``extract_mesh``) or VTK's flying edges.
+MARCHING_CUBES_METHODS = ("lewiner", "flying-edges")
 
 
 def crossing_cells_mask(crossing: NDArray[np.bool_], block: int, shape: tuple[int, ...]) -> NDArray[np.bool_]:
@@ -45,7 +56,7 @@ def crossing_cells_mask(crossing: NDArray[np.bool_], block: int, shape: tuple[in
 
 
 def crossing_blocks_mesh(
-    values: NDArray[np.float32], crossing: NDArray[np.bool_], block: int, step: float
+    values: NDArray[np.float32], crossing: NDArray[np.bool_], block: int, step: float, method: str = "lewiner"
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Return (V (n, 3) float64, F (m, 3) int64) of the zero level set in the crossing blocks' cells.
 
@@ -60,6 +71,9 @@ def crossing_blocks_mesh(
         Cells per block edge.
     step : float
         Grid spacing, 2 / (R - 1).
+    method : str
+        ``"lewiner"`` (skimage with the crossing blocks' mask) or ``"flying-edges"`` (VTK on the
+        whole grid, which must then hold no sign change outside the crossing blocks' cells).
 
     Returns
     -------
@@ -87,12 +101,66 @@ def crossing_blocks_mesh(
             f"marching cubes needs values (R, R, R) and crossing blocks (ceil(R / {block}),) * 3, "
             f"got {values.shape} and {crossing.shape}"
         )
+    check_marching_cubes_method(method)
     empty = (np.empty((0, 3), dtype=np.float64), np.empty((0, 3), dtype=np.int64))
     if not crossing.any():
         return empty
+    if method == "flying-edges":
+        return flying_edges_mesh(values, step)
     mask = crossing_cells_mask(crossing, block, values.shape)
     try:
         V, F, _, _ = measure.marching_cubes(values, level=0.0, spacing=(step, step, step), mask=mask)
     except (RuntimeError, ValueError):  # no vertex in the masked cells, or no zero within the values' range
         return empty
     return np.asarray(V + GRID_LOW, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
+
+
+def check_marching_cubes_method(method: str) -> None:
+    """Raise GenieInputError unless ``method`` is one of :data:`MARCHING_CUBES_METHODS`."""
+    if method not in MARCHING_CUBES_METHODS:
+        raise GenieInputError(f"unknown marching-cubes method '{method}': use {' or '.join(MARCHING_CUBES_METHODS)}")
+
+
+def flying_edges_mesh(values: NDArray[np.float32], step: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Return (V (n, 3) float64, F (m, 3) int64) of the zero level set of grid values by VTK's flying edges.
+
+    ``values`` (R, R, R) on [-1, 1]^3 with spacing ``step``, as :func:`crossing_blocks_mesh`; the
+    faces are wound the same way (normals towards increasing values). VTK reads the C-ordered array
+    with its x fastest, that is our third axis, so the vertices' axes are reversed on the way out.
+
+    Examples
+    --------
+    >>> from genie_inr.mesh import grid_points, marching_cubes_mesh
+    >>> R = 24
+    >>> f = (np.linalg.norm(grid_points(R), axis=1) - 0.6).reshape(R, R, R).astype(np.float32)
+    >>> V, F = flying_edges_mesh(f, 2 / (R - 1))
+    >>> Vd, Fd = marching_cubes_mesh(f.astype(np.float64))
+    >>> from scipy.spatial import cKDTree
+    >>> len(V) == len(Vd) and len(F) == len(Fd) and bool(cKDTree(Vd).query(V)[0].max() < 1e-6)
+    True
+    """
+    from vtkmodules.util import numpy_support
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkFiltersCore import vtkFlyingEdges3D
+
+    volume = np.ascontiguousarray(values, dtype=np.float32)
+    n0, n1, n2 = volume.shape
+    image = vtkImageData()
+    image.SetDimensions(n2, n1, n0)
+    image.SetSpacing(step, step, step)
+    image.SetOrigin(GRID_LOW, GRID_LOW, GRID_LOW)
+    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(volume.reshape(-1), deep=False))
+    contour = vtkFlyingEdges3D()
+    contour.SetInputData(image)
+    contour.SetValue(0, 0.0)
+    contour.ComputeNormalsOff()
+    contour.ComputeGradientsOff()
+    contour.ComputeScalarsOff()
+    contour.Update()
+    surface = contour.GetOutput()
+    if surface.GetNumberOfPoints() == 0:
+        return np.empty((0, 3), dtype=np.float64), np.empty((0, 3), dtype=np.int64)
+    points = numpy_support.vtk_to_numpy(surface.GetPoints().GetData())
+    V = np.ascontiguousarray(points[:, ::-1], dtype=np.float64)
+    F = numpy_support.vtk_to_numpy(surface.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    return V, np.ascontiguousarray(F, dtype=np.int64)

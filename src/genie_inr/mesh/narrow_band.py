@@ -35,7 +35,7 @@ from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix, feature_tensor
 from genie_inr.mesh.band_store import BandFeatureStore, band_feature_store
 from genie_inr.mesh.block_cache import BlockFeatureCache
-from genie_inr.mesh.block_marching import crossing_blocks_mesh
+from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks_mesh
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
 from genie_inr.model import EditableModel, model_device
 
@@ -129,6 +129,10 @@ class NarrowBandMesher:
         first, and if one mesh alone needs more, the excess is evaluated without caching.
     batch_size : int
         Points per network call when blocks are first evaluated.
+    marching_cubes : str
+        ``"lewiner"`` (skimage, the same mesh as :func:`~genie_inr.mesh.extract_mesh`) or
+        ``"flying-edges"`` (VTK, several times faster, differs only in how ambiguous cells are
+        triangulated); see :mod:`genie_inr.mesh.block_marching`.
 
     Examples
     --------
@@ -153,7 +157,10 @@ class NarrowBandMesher:
         lipschitz: float = 1.0,
         memory_budget: int = DEFAULT_MEMORY_BUDGET,
         batch_size: int = 65536,
+        marching_cubes: str = "lewiner",
     ) -> None:
+        check_marching_cubes_method(marching_cubes)
+        self.marching_cubes = marching_cubes
         if resolution < MIN_RESOLUTION:
             raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
         if block < 1:
@@ -559,7 +566,9 @@ class NarrowBandMesher:
         t0 = time.perf_counter()
         if field.active_blocks == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
-        V, F = crossing_blocks_mesh(self._volume, self._crossing_blocks(field), self.block, self.step)
+        V, F = crossing_blocks_mesh(
+            self._volume, self._crossing_blocks(field), self.block, self.step, self.marching_cubes
+        )
         seconds_mc = time.perf_counter() - t0
         self.last_stats = RemeshStats(
             active_blocks=field.active_blocks,
