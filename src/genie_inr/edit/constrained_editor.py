@@ -58,7 +58,7 @@ from genie_inr.edit.targets import PULLBACK_MIN_MOVE, displacement_target, pullb
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
-from genie_inr.model import head_parameters, sdf_and_gradient
+from genie_inr.model import head_parameters, sdf_and_gradient, with_head_parameters
 
 #: Brush targets: first order in u, the SDF transported along u, the SDF pulled back through x + u, or the
 #: signed distance to the stroked surface (the pullback near the surface).
@@ -154,14 +154,31 @@ class ConstrainedEditor:
         self._values: NDArray[np.float64] | None = None
         self._far: tuple[tuple[bytes, float], NDArray[np.bool_]] | None = None
         self._surface_distances: SurfacePointDistances | None = None
+        self._model = session.model
         self.seconds_gradients = 0.0
+
+    def rebase(self, theta: ArrayLike) -> None:
+        """Edit from ``theta`` (D,) instead of the head's trained parameters (an editor's current shape).
+
+        What depends on theta is dropped and recomputed on first use (the gradients at the samples,
+        the base surface, the head's values); what depends only on the samples stays (the weighted
+        factorizations, the drag balls). The same theta again costs nothing.
+        """
+        t = np.asarray(theta, dtype=np.float64)
+        if t.shape != self.theta.shape:
+            raise GenieInputError(f"theta has shape {t.shape}, expected {self.theta.shape}")
+        if np.array_equal(t, self.theta):
+            return
+        self.theta = t.copy()
+        self._model = with_head_parameters(self.session.model, self.head, t, self.session.bias)
+        self._gradients = self._surface = self._values = self._far = self._surface_distances = None
 
     @property
     def gradients(self) -> NDArray[np.float64]:
         """(N, 3) grad f of the head at the samples, by autograd on first use."""
         if self._gradients is None:
             t0 = time.perf_counter()
-            _, self._gradients = sdf_and_gradient(self.session.model, self.session.X, self.head)
+            _, self._gradients = sdf_and_gradient(self._model, self.session.X, self.head)
             self.seconds_gradients = time.perf_counter() - t0
         return self._gradients
 
@@ -169,7 +186,7 @@ class ConstrainedEditor:
     def surface(self) -> BaseSurface:
         """The head's base surface, meshed on first use."""
         if self._surface is None:
-            self._surface = base_surface(self.session.model, self.head, self.session.bias, self.surface_resolution)
+            self._surface = base_surface(self._model, self.head, self.session.bias, self.surface_resolution)
         return self._surface
 
     @property
@@ -268,7 +285,7 @@ class ConstrainedEditor:
         if order == "linear":
             return displacement_target(self.gradients, u), u, None
         if self._values is None:
-            self._values = self.session.head_output(self.head)
+            self._values = self.session.H @ self.theta
         if order == "transported":
             return transported_target(X, self._values, self.gradients, u), u, None
         target = pullback_target(X, self._values, stroke, self.head_sdf)

@@ -12,6 +12,11 @@ viser has no hook for its websocket handshake: it passes its own ``process_reque
 the page) to ``websockets.asyncio.server.serve``. :func:`guarded_serve` wraps that function while
 one viser server starts, so the handshake runs :meth:`EditorAccess.check_request` first and then
 viser's handler with the token stripped from the path.
+
+The page itself gets one script ahead of viser's (:data:`IDLE_PAGE_SCRIPT`): viser's client draws
+on demand but also redraws the whole scene once a second as a "heartbeat", which in a software
+WebGL browser holds the main thread for about a second each time. The editor requests a frame
+for everything it changes (viser's own messages do), so the heartbeat is not started.
 """
 
 from __future__ import annotations
@@ -31,6 +36,20 @@ from genie_inr.errors import GenieInputError
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1", "[::1]")
 
 _serve_lock = threading.Lock()
+
+#: Run before viser's bundle: skip its 1 s redraw heartbeat, ``setInterval(() => invalidate(), 1000)``
+#: (a zero-argument arrow calling one function, every 1000 ms); count what was skipped.
+IDLE_PAGE_SCRIPT = """<script>(() => {
+  const setInterval0 = window.setInterval.bind(window);
+  window.__genieSkippedHeartbeats = 0;
+  window.setInterval = (fn, delay, ...rest) => {
+    if (delay === 1000 && typeof fn === "function" && /^\\(\\)\\s*=>\\s*[\\w$]+\\(\\)$/.test(String(fn))) {
+      window.__genieSkippedHeartbeats += 1;
+      return 0;
+    }
+    return setInterval0(fn, delay, ...rest);
+  };
+})();</script>"""
 
 
 class EditorAccess:
@@ -85,12 +104,38 @@ class EditorAccess:
             reason = self.refusal(request.path, request.headers)
             if reason is not None:
                 return connection.respond(http.HTTPStatus.FORBIDDEN, reason + "\n")
-            stripped = self.strip_token(request.path)
+            stripped = self.strip_token(request.path) or "/"
             if viser_handler is None:
                 return None
-            return viser_handler(connection, Request(stripped or "/", request.headers))
+            if stripped.partition("?")[0] in ("/", "/index.html") and not request.headers.get("Upgrade"):
+                return _with_page_script(viser_handler(connection, Request(stripped, _identity_encoding(request))))
+            return viser_handler(connection, Request(stripped, request.headers))
 
         return process_request
+
+
+def _identity_encoding(request: Any) -> Any:
+    """Return the request's headers asking for an uncompressed body (so the page can be edited)."""
+    from websockets.datastructures import Headers
+
+    headers = Headers(request.headers)
+    if "Accept-Encoding" in headers:
+        del headers["Accept-Encoding"]
+    return headers
+
+
+def _with_page_script(response: Any) -> Any:
+    """Return viser's page response with :data:`IDLE_PAGE_SCRIPT` first in its head (other responses unchanged)."""
+    from websockets.datastructures import Headers
+    from websockets.http11 import Response
+
+    if response is None or response.status_code != http.HTTPStatus.OK or b"<head>" not in response.body:
+        return response
+    body = response.body.replace(b"<head>", b"<head>" + IDLE_PAGE_SCRIPT.encode(), 1)
+    headers = Headers(response.headers)
+    del headers["Content-Length"]  # a Headers item is a list: replace, do not add
+    headers["Content-Length"] = str(len(body))
+    return Response(response.status_code, response.reason_phrase, headers, body)
 
 
 @contextlib.contextmanager

@@ -26,16 +26,19 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.edit import EditDiagnostics, EditSession, mode_parameters, shape_target
+from genie_inr.edit import ConstrainedEditor, ConstrainedEditResult, EditDiagnostics, EditSession, mode_parameters
+from genie_inr.edit import shape_target
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
 from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import Shape, make_shape, save_mesh
+from genie_inr.view.picking import first_ray_hit
+from genie_inr.view.strokes import StrokeSettings, bounded_move, solve_stroke
 
 log = logging.getLogger(__name__)
 
@@ -93,6 +96,37 @@ class TargetProposal:
     """The update of the edited head's parameters (D,)."""
     diagnostics: EditDiagnostics
     """eta, the relative residual, timings."""
+
+
+@dataclass(frozen=True)
+class StrokeUpdate:
+    """One handle move of a drag or brush: the new mesh and the closed-form edit behind it."""
+
+    mesh: MeshUpdate
+    result: ConstrainedEditResult
+    """eta, residual and the locality numbers (handle miss, far-surface motion, volume) of the edit."""
+    seconds_solve: float
+    """Target, constrained solve and diagnostics of this move (the mesh's time is in ``mesh.seconds``)."""
+
+    @property
+    def handle_miss(self) -> float | None:
+        """|f'(q)| at the handle (drags), None for brushes."""
+        miss = self.result.locality.handle_miss
+        return float(max(miss)) if miss else None
+
+
+@dataclass
+class _Stroke:
+    """A stroke being dragged: where it started and its current update of theta."""
+
+    point: NDArray[np.float64]
+    settings: StrokeSettings
+    delta: NDArray[np.float64]
+    record: dict[str, Any]
+
+
+#: Marching-cubes resolution of the quadrature surface of a stroke (volume, far-surface motion).
+STROKE_SURFACE_RESOLUTION = 48
 
 
 @dataclass
@@ -169,6 +203,12 @@ class ShapeEditor:
         self.applied: list[dict[str, Any]] = []
         self._basis_key: tuple[int, int, int, int] | None = None
         self._base_meshes: dict[int, tuple[NDArray[np.float64], NDArray[np.int64]]] = {}
+        self._constrained: dict[int, ConstrainedEditor] = {}
+        self.strokes: list[_Stroke] = []
+        """Released strokes not committed yet (undo drops the last)."""
+        self.stroke: _Stroke | None = None
+        """The stroke being dragged, if any."""
+        self.last_stroke: StrokeUpdate | None = None
         self.last_update = self.remesh()
 
     # -- parameters -------------------------------------------------------------------------
@@ -176,16 +216,25 @@ class ShapeEditor:
         """Return the edited head's current parameters (D,)."""
         anchor = self._heads[self.head].anchor
         other = self._heads[self.blend_head].anchor
-        return (1.0 - self.blend) * anchor + self.blend * other + self.coefficients @ self._mode_directions
+        theta = (1.0 - self.blend) * anchor + self.blend * other + self.coefficients @ self._mode_directions
+        for stroke in self._strokes():
+            theta = theta + stroke.delta
+        return theta
+
+    def _strokes(self) -> list[_Stroke]:
+        return self.strokes + ([self.stroke] if self.stroke is not None else [])
 
     def remesh(self) -> MeshUpdate:
         """Mesh the current parameters; the latency is in the returned update."""
         t0 = time.perf_counter()
         key = (self.head, self.blend_head, id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
+        key += tuple(id(s) for s in self.strokes)
         if key != self._basis_key:
-            # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D.
+            # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D
+            # (plus one per released stroke; the stroke being dragged changes each move and takes the full path).
             anchors = [self._heads[self.head].anchor, self._heads[self.blend_head].anchor]
-            self.mesher.set_basis(np.stack([*anchors, *self._mode_directions], axis=1))
+            released = [s.delta for s in self.strokes]
+            self.mesher.set_basis(np.stack([*anchors, *self._mode_directions, *released], axis=1))
             self._basis_key = key
             if self.reachable_band:
                 self.band = self._store_reachable_band()
@@ -299,6 +348,62 @@ class ShapeEditor:
         self.coefficients[:] = 0.0
         self.blend = 0.0
         self.proposal = None
+        self.strokes, self.stroke, self.last_stroke = [], None, None
+
+    # -- drags and brushes ------------------------------------------------------------------
+    def pick(self, origin: ArrayLike, direction: ArrayLike) -> NDArray[np.float64] | None:
+        """Return the first point (3,) of the shown mesh on the ray origin + s direction, or None (a miss)."""
+        u = self.last_update
+        return first_ray_hit(origin, direction, u.V, u.F)
+
+    def constrained_editor(self) -> ConstrainedEditor:
+        """Return the edited head's :class:`ConstrainedEditor` (one per head: its factorizations are reused)."""
+        if self.head not in self._constrained:
+            self._constrained[self.head] = ConstrainedEditor(self.session, self.head, STROKE_SURFACE_RESOLUTION)
+        return self._constrained[self.head]
+
+    def begin_stroke(self, point: ArrayLike, settings: StrokeSettings | None = None) -> float:
+        """Start a drag or brush at the surface point ``point`` (3,), from the current shape; return its set-up seconds.
+
+        A stroke in progress is released first (kept, uncommitted). The set-up computes what depends on
+        the current theta once (the SDF gradients at the samples, the quadrature surface), so each
+        :meth:`move_stroke` costs a solve and a mesh.
+        """
+        t0 = time.perf_counter()
+        p = np.asarray(point, dtype=np.float64)
+        if p.shape != (3,) or not np.all(np.isfinite(p)) or np.any(np.abs(p) > 1.0):
+            raise GenieInputError(f"a stroke starts at a point inside [-1, 1]^3, got {np.ravel(p).tolist()}")
+        s = settings or StrokeSettings()
+        self.end_stroke()
+        editor = self.constrained_editor()
+        editor.rebase(self.theta())
+        editor.gradients  # noqa: B018 (computed now, not on the first move)
+        editor.surface  # noqa: B018
+        record = {"tool": s.tool, "point": p.tolist(), "radius": s.radius, "keep_volume": s.keep_volume}
+        if s.keep:
+            record["keep_beyond"] = s.keep_beyond
+        self.stroke = _Stroke(p, s, np.zeros_like(editor.theta), record)
+        return time.perf_counter() - t0
+
+    def move_stroke(self, target: ArrayLike, wxyz: ArrayLike | None = None) -> StrokeUpdate:
+        """Move the stroke's handle to ``target`` (3,) (rotation ``wxyz`` for a twist): solve from the stroke's start and re-mesh."""
+        stroke = self.stroke
+        if stroke is None:
+            raise GenieInputError("no drag or brush in progress: pick a surface point first")
+        t0 = time.perf_counter()
+        move = bounded_move(stroke.point, target, wxyz)
+        result = solve_stroke(self.constrained_editor(), stroke.point, stroke.settings, move)
+        seconds_solve = time.perf_counter() - t0
+        stroke.delta = result.delta
+        stroke.record.update(target=move.target.tolist(), angle_degrees=move.angle_degrees, axis=move.axis.tolist())
+        self.last_stroke = StrokeUpdate(self.remesh(), result, seconds_solve)
+        return self.last_stroke
+
+    def end_stroke(self) -> None:
+        """Release the stroke in progress: it stays as an uncommitted edit (commit keeps it, undo drops it)."""
+        if self.stroke is not None and np.any(self.stroke.delta):
+            self.strokes.append(self.stroke)
+        self.stroke = None
 
     # -- target edits -----------------------------------------------------------------------
     def propose_target(self, path: str) -> TargetProposal:
@@ -322,8 +427,11 @@ class ShapeEditor:
 
     def commit(self) -> MeshUpdate:
         """Make the current slider settings the new anchor (so further edits start from them)."""
+        strokes = [dict(s.record) for s in self._strokes()]
         self._commit(self.theta())
         self.applied.append({"head": self.head, "target": "sliders (genie-inr view)"})
+        if strokes:
+            self.applied[-1]["strokes"] = strokes
         return self.remesh()
 
     def _commit(self, theta: NDArray[np.float64]) -> None:
@@ -333,7 +441,14 @@ class ShapeEditor:
         self._clear_sliders()
 
     def undo(self) -> MeshUpdate:
-        """Drop the slider settings, or when there are none, the last committed edit of this head."""
+        """Drop the last drag or brush stroke, else the slider settings, else the last committed edit of this head."""
+        if self._strokes():
+            if self.stroke is not None:
+                self.stroke = None
+            else:
+                self.strokes.pop()
+            self.last_stroke = None
+            return self.remesh()
         state = self._heads[self.head]
         if not (np.any(self.coefficients) or self.blend) and state.history:
             state.anchor = state.history.pop()
@@ -368,7 +483,7 @@ class ShapeEditor:
         for h, theta in enumerate(params):
             model = with_head_parameters(model, h, theta)
         records = list(self.applied)
-        if np.any(self.coefficients) or self.blend:
+        if np.any(self.coefficients) or self.blend or self._strokes():
             records.append(
                 {
                     "head": self.head,
@@ -377,6 +492,8 @@ class ShapeEditor:
                     "blend": {"head": self.blend_head, "t": self.blend},
                 }
             )
+            if self._strokes():
+                records[-1]["strokes"] = [dict(s.record) for s in self._strokes()]
         c = self.checkpoint
         return Checkpoint(model, c.normalization, list(c.head_names), c.training, "", c.edits + records)
 

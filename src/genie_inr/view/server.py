@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -20,11 +21,15 @@ import numpy as np
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
-from genie_inr.view.editor import MeshUpdate, ShapeEditor
+from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate
+from genie_inr.view.strokes import KEEP_BEYOND_RANGE, RADIUS_RANGE, TOOLS, StrokeSettings
 
 log = logging.getLogger(__name__)
 
 SHAPE_COLOR = (200, 170, 120)
+HANDLE_COLOR = (220, 60, 40)
+HANDLE_SCALE = 0.25
+"""Length of the handle gizmo's arrows (normalized frame)."""
 
 
 class EditorServer:
@@ -70,8 +75,17 @@ class EditorServer:
         self.server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.mesh_version = 0
         self.status_text = ""
+        self.seconds_send = 0.0
+        """Time of the last mesh's ``add_mesh_simple`` call (serialization and queueing for the websocket)."""
+        self.handle: Any = None
+        self._pending_pose: tuple[Any, Any, bool] | None = None
+        self._pose_ready = threading.Condition()
+        self._stopping = False
         self._build_gui()
         self._show(editor.last_update)
+        self.server.scene.on_click()(self._on_scene_click)
+        self._pose_worker = threading.Thread(target=self._follow_handle, name="genie-inr-handle", daemon=True)
+        self._pose_worker.start()
 
     @property
     def url(self) -> str:
@@ -83,6 +97,9 @@ class EditorServer:
 
     def stop(self) -> None:
         """Stop serving."""
+        with self._pose_ready:
+            self._stopping = True
+            self._pose_ready.notify()
         self.server.stop()
 
     # -- GUI --------------------------------------------------------------------------------
@@ -109,6 +126,16 @@ class EditorServer:
                     self.set_blend, float(self.blend_slider.value), options.index(self.blend_dropdown.value)
                 )
             )
+        with gui.add_folder("Drag / brush"):
+            gui.add_markdown("Click the surface: a handle appears; drag it (twist: turn it).")
+            self.tool_dropdown = gui.add_dropdown("tool", TOOLS, initial_value="drag")
+            self.radius_slider = gui.add_slider("radius", RADIUS_RANGE[0], RADIUS_RANGE[1], 0.01, 0.15)
+            self.keep_checkbox = gui.add_checkbox("keep beyond", False)
+            self.keep_slider = gui.add_slider(
+                "keep-beyond radius", KEEP_BEYOND_RANGE[0], KEEP_BEYOND_RANGE[1], 0.05, 0.45
+            )
+            self.volume_checkbox = gui.add_checkbox("keep volume", False)
+            gui.add_button("Release handle").on_click(lambda _e: self._guarded(self.end_stroke))
         with gui.add_folder("Target edit"):
             self.target_path = gui.add_text("target mesh (server path)", "")
             gui.add_button("Solve toward path").on_click(
@@ -118,7 +145,7 @@ class EditorServer:
             upload.on_upload(lambda _e: self._guarded(self._propose_upload, upload.value))
             gui.add_button("Apply edit").on_click(lambda _e: self._guarded(self.apply_proposal))
         with gui.add_folder("History"):
-            gui.add_button("Commit sliders").on_click(lambda _e: self._guarded(self.commit))
+            gui.add_button("Commit edits").on_click(lambda _e: self._guarded(self.commit))
             gui.add_button("Undo").on_click(lambda _e: self._guarded(self.undo))
             gui.add_button("Reset").on_click(lambda _e: self._guarded(self.reset))
         with gui.add_folder("Save"):
@@ -149,9 +176,11 @@ class EditorServer:
             self._set_status(f"**failed:** {type(exc).__name__}: {exc}")
 
     def _show(self, update: MeshUpdate, note: str = "") -> None:
+        t0 = time.perf_counter()
         self.server.scene.add_mesh_simple(
             "/shape", update.V.astype(np.float32), update.F.astype(np.uint32), color=SHAPE_COLOR, side="double"
         )
+        self.seconds_send = time.perf_counter() - t0
         self.mesh_version += 1
         ed = self.editor
         lines = [
@@ -167,6 +196,9 @@ class EditorServer:
                 f"**target edit** η = {d.eta:.4f}, residual {d.relative_residual:.3g}, solve "
                 f"{1000 * d.seconds_solve:.1f} ms" + ("" if note == "applied" else " (not applied yet)")
             )
+        stroke = ed.last_stroke if ed.stroke is not None or ed.strokes else None
+        if stroke is not None:
+            lines.append(_stroke_line(stroke))
         if note:
             lines.append(note if note != "applied" else "target edit applied")
         self.status_text = "  \n".join(lines)
@@ -175,6 +207,88 @@ class EditorServer:
     def _set_status(self, text: str) -> None:
         self.status_text = f"{self.status_text}  \n{text}"
         self.status.content = self.status_text
+
+    # -- drags and brushes ------------------------------------------------------------------------
+    def stroke_settings(self) -> StrokeSettings:
+        """Return the drag/brush settings of the GUI controls."""
+        return StrokeSettings(
+            str(self.tool_dropdown.value),
+            float(self.radius_slider.value),
+            float(self.keep_slider.value),
+            bool(self.keep_checkbox.value),
+            bool(self.volume_checkbox.value),
+        )
+
+    def _on_scene_click(self, event: Any) -> None:
+        self._guarded(self.click, event.ray_origin, event.ray_direction)
+
+    def click(self, origin: Any, direction: Any) -> Any:
+        """Start a stroke where the ray first meets the shown surface (a handle appears there); None on a miss."""
+        with self._lock:
+            point = self.editor.pick(origin, direction)
+            if point is None:
+                self._set_status("the click missed the surface")
+                return None
+            self.begin_stroke(point)
+            return point
+
+    def begin_stroke(self, point: Any, settings: StrokeSettings | None = None) -> None:
+        """Start a drag or brush at a surface point, with the GUI's settings unless given; show its handle."""
+        with self._lock:
+            s = settings or self.stroke_settings()
+            seconds = self.editor.begin_stroke(point, s)
+            self._remove_handle()
+            p = tuple(float(c) for c in point)
+            self.server.scene.add_icosphere("/stroke/point", radius=0.012, color=HANDLE_COLOR, position=p)
+            self.handle = self.server.scene.add_transform_controls(
+                "/stroke/handle",
+                scale=HANDLE_SCALE,
+                position=p,
+                disable_rotations=s.tool != "twist",
+                disable_sliders=True,
+                depth_test=False,
+            )
+            self.handle.on_update(self._on_handle_update)
+            self._set_status(f"**{s.tool}** at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}): set up in {1000 * seconds:.0f} ms")
+
+    async def _on_handle_update(self, event: Any) -> None:
+        # Runs on viser's event loop in message order; the worker thread solves for the latest pose only.
+        with self._pose_ready:
+            self._pending_pose = (np.asarray(event.target.position), np.asarray(event.target.wxyz), event.phase == "end")
+            self._pose_ready.notify()
+
+    def _follow_handle(self) -> None:
+        while True:
+            with self._pose_ready:
+                while self._pending_pose is None and not self._stopping:
+                    self._pose_ready.wait()
+                if self._stopping:
+                    return
+                position, wxyz, _released = self._pending_pose  # type: ignore[misc]
+                self._pending_pose = None
+            self._guarded(self.move_stroke, position, wxyz)
+
+    def move_stroke(self, target: Any, wxyz: Any = None) -> StrokeUpdate | None:
+        """Move the stroke's handle (and rotation, for a twist): solve, re-mesh, show; None when no stroke is active."""
+        with self._lock:
+            if self.editor.stroke is None:
+                return None
+            update = self.editor.move_stroke(target, wxyz)
+            self._show(update.mesh)
+            return update
+
+    def end_stroke(self) -> None:
+        """Release the handle: the stroke stays as an uncommitted edit."""
+        with self._lock:
+            self.editor.end_stroke()
+            self._remove_handle()
+            self._show(self.editor.last_update, "handle released")
+
+    def _remove_handle(self) -> None:
+        if self.handle is not None:
+            self.handle.remove()
+            self.server.scene.remove_by_name("/stroke/point")
+            self.handle = None
 
     def _show_chamfer(self) -> None:
         cd = self.editor.chamfer_to_base()
@@ -201,6 +315,7 @@ class EditorServer:
         """Edit another head."""
         with self._lock:
             update = self.editor.select_head(head)
+            self._remove_handle()
             self._reset_sliders()
             self._show(update)
             return update
@@ -229,15 +344,17 @@ class EditorServer:
         """Apply the proposed target edit."""
         with self._lock:
             update = self.editor.apply_proposal()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "applied")
             self._show_chamfer()
             return update
 
     def commit(self) -> MeshUpdate:
-        """Commit the sliders."""
+        """Commit the sliders, drags and brushes."""
         with self._lock:
             update = self.editor.commit()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "sliders committed")
             return update
@@ -246,6 +363,8 @@ class EditorServer:
         """Undo the sliders or the last committed edit."""
         with self._lock:
             update = self.editor.undo()
+            if self.editor.stroke is None:
+                self._remove_handle()
             self._reset_sliders()
             self._show(update, "undone")
             return update
@@ -254,6 +373,7 @@ class EditorServer:
         """Back to the trained model."""
         with self._lock:
             update = self.editor.reset()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "reset to the trained model")
             return update
@@ -281,3 +401,21 @@ class EditorServer:
                 slider.value = float(ed.coefficients[k])  # type: ignore[misc]
         if self.blend_slider.value != ed.blend:
             self.blend_slider.value = ed.blend  # type: ignore[misc]
+
+
+def _stroke_line(stroke: StrokeUpdate) -> str:
+    """Return the status line of a drag or brush: handle miss, far-surface motion (leakage), eta, timings."""
+    loc = stroke.result.locality
+    parts = []
+    if stroke.handle_miss is not None:
+        parts.append(f"**handle miss** {stroke.handle_miss:.2e}")
+    if loc.far_mean_normal_motion is not None:
+        parts.append(
+            f"**leakage** (surface beyond {loc.far_distance:g}) mean {loc.far_mean_normal_motion:.2e}, "
+            f"max {loc.far_max_normal_motion:.2e}"
+        )
+    if loc.volume_change is not None and loc.volume_base:
+        parts.append(f"**ΔV** {100 * loc.volume_change / loc.volume_base:+.3f}%")
+    parts.append(f"**η** {stroke.result.diagnostics.eta:.3f}")
+    parts.append(f"solve {1000 * stroke.seconds_solve:.1f} ms")
+    return ", ".join(parts)
