@@ -1,5 +1,9 @@
 """A real browser drives ``genie-inr view``: Playwright with the system Chromium, no browser download.
 
+The first test starts the command; the others serve a closed-form two-head model in-process (to read the
+camera and the editor's state) and read the page: the mesh frames its websocket receives (their raw
+vertex and face buffers, bit for bit), and its WebGL draws (``genie_inr.view.headless``).
+
 Chromium comes from Debian's ``chromium`` package (``setup.sh`` installs it). Without it this test fails, on
 purpose: a viewer nobody opened in a browser is not tested. The one exception is a user who cannot install it
 (not root, and no sudo without a password): ``setup.sh`` then skips the browser and says so, and this test skips
@@ -20,16 +24,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-CHROMIUM_FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--enable-unsafe-swiftshader",
-]
+from genie_inr.checkpoint import Checkpoint
+from genie_inr.view import EditorServer, ShapeEditor
+from genie_inr.view.headless import (
+    CHROMIUM_FLAGS,
+    draw_state,
+    idle_draws,
+    open_editor_page,
+    screen_point,
+    wait_until_quiet,
+)
+from genie_inr.view.server import HANDLE_SCALE
+
 ARTIFACTS = Path(os.environ.get("GENIE_INR_TEST_ARTIFACTS", "test-artifacts"))
 
 
@@ -146,3 +152,111 @@ def test_moving_a_slider_in_chromium_changes_the_displayed_mesh(chromium, viewer
     assert before.std() > 1.0  # something is drawn, not a blank canvas
     changed = np.mean(np.abs(after - before).max(axis=2) > 30)
     assert changed > 0.002, f"only {changed:.4%} of the canvas changed"
+
+
+@pytest.fixture(scope="module")
+def page_editor(closed_form_model, tmp_path_factory):
+    """The closed-form torus/sphere model served in-process at 40^3 and open in headless Chromium."""
+    from playwright.sync_api import sync_playwright
+
+    executable = chromium_path()
+    editor = ShapeEditor(Checkpoint(closed_form_model, head_names=["torus", "sphere"]), 40, 3, num_samples=4000)
+    server = EditorServer(editor, port=0, root=tmp_path_factory.mktemp("editor-root"))
+    with sync_playwright() as p:
+        opened = open_editor_page(p, server.url, str(tmp_path_factory.mktemp("profile")), chromium=executable)
+        try:
+            yield server, opened
+        finally:
+            opened.close()
+            server.stop()
+
+
+@pytest.fixture()
+def page_fresh(page_editor):
+    server, opened = page_editor
+    if server.editor.strokes or server.editor.stroke or np.any(server.editor.coefficients):
+        count = len(opened.frames.received)
+        server.reset()
+        opened.frames.wait_for_mesh(opened.page, count)
+    return server, opened
+
+
+def base_buffers(server, opened):
+    """The raw buffers of the page's last mesh frame, checked to be the trained shape's."""
+    from genie_inr.view.headless import mesh_buffers
+
+    buffers = mesh_buffers(opened.frames.received[-1][1])
+    V = server.editor.last_update.V.astype(np.float32).tobytes()
+    assert V in buffers
+    return buffers
+
+
+def test_a_slider_drag_changes_the_mesh_in_the_page_and_undo_restores_it(page_fresh):
+    server, opened = page_fresh
+    page, frames = opened.page, opened.frames
+    base = base_buffers(server, opened)
+    count = len(frames.received)
+    slider = page.get_by_role("slider").first
+    slider.focus()
+    page.keyboard.press("End")  # mode 0 to +0.05
+    moved = frames.wait_for_mesh(page, count, lambda b: b != base)
+    assert server.editor.coefficients[0] == pytest.approx(0.05)
+    page.get_by_role("button", name="Undo").click()
+    restored = frames.wait_for_mesh(page, moved + 1, lambda b: b == base)
+    assert restored > moved and not np.any(server.editor.coefficients)
+
+
+def test_a_handle_drag_changes_the_mesh_in_the_page_and_undo_restores_it(page_fresh):
+    server, opened = page_fresh
+    page, frames, editor = opened.page, opened.frames, server.editor
+    base = base_buffers(server, opened)
+    camera = next(iter(server.server.get_clients().values())).camera
+    box = page.locator("canvas").first.bounding_box()
+    size = (box["width"], box["height"])
+    # Click the mesh vertex nearest to the camera (nothing hides it): a handle appears there.
+    V = editor.last_update.V
+    nearest = V[np.argmin(np.linalg.norm(V - camera.position, axis=1))]
+    hit = editor.pick(camera.position, nearest - camera.position)
+    assert hit is not None
+    x, y = screen_point(camera, size, hit)
+    page.mouse.click(box["x"] + x, box["y"] + y)
+    page.get_by_text("set up in").first.wait_for(timeout=60_000)
+    p0 = editor.stroke.point
+    assert np.linalg.norm(p0 - hit) < 0.05  # the page's ray met the surface where the camera sees it
+    # Grab the x arrow's cone and drag it 10 mouse moves along the arrow.
+    a = screen_point(camera, size, p0 + [0.9 * HANDLE_SCALE, 0.0, 0.0])
+    b = screen_point(camera, size, p0 + [0.9 * HANDLE_SCALE + 0.06, 0.0, 0.0])
+    count = len(frames.received)
+    page.mouse.move(box["x"] + a[0], box["y"] + a[1])
+    page.mouse.down()
+    for i in range(1, 11):
+        q = a + (b - a) * i / 10
+        page.mouse.move(box["x"] + q[0], box["y"] + q[1])
+    page.mouse.up()
+    moved = frames.wait_for_mesh(page, count, lambda buf: buf != base)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and editor.stroke.record.get("target") is None:
+        page.wait_for_timeout(20)
+    target = np.asarray(editor.stroke.record["target"])
+    assert target[0] - p0[0] > 0.01 and abs(target[1] - p0[1]) < 1e-6 and abs(target[2] - p0[2]) < 1e-6
+    assert editor.last_stroke is not None and editor.last_stroke.handle_miss < 1e-9
+    page.get_by_role("button", name="Undo").click()
+    frames.wait_for_mesh(page, moved + 1, lambda buf: buf == base)
+    assert editor.stroke is None and not editor.strokes
+
+
+def test_an_idle_page_does_not_redraw_and_a_change_still_draws(page_fresh):
+    server, opened = page_fresh
+    page = opened.page
+    assert page.evaluate("() => window.__genieSkippedHeartbeats") == 1  # viser's 1 s heartbeat was not started
+    wait_until_quiet(page, 1500)
+    assert idle_draws(page, 3.0) == 0
+    before = draw_state(page)["frames"]
+    count = len(opened.frames.received)
+    server.set_mode(1, 0.02)
+    opened.frames.wait_for_mesh(page, count)
+    deadline = time.monotonic() + 60
+    while draw_state(page)["frames"] == before and time.monotonic() < deadline:
+        page.wait_for_timeout(20)
+    assert draw_state(page)["frames"] > before  # the new mesh is drawn without the heartbeat
+    server.undo()

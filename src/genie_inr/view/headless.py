@@ -80,6 +80,19 @@ class MeshFrames:
             data = payload if isinstance(payload, bytes) else payload.encode()
             self.received.append((time.perf_counter(), data))
 
+    def wait_for_mesh(self, page: Any, after: int, predicate: Any = None, timeout: float = 60.0) -> int:
+        """Wait for a mesh frame beyond the first ``after`` whose :func:`mesh_buffers` satisfy ``predicate``; return its index."""
+        deadline = time.monotonic() + timeout
+        seen = after
+        while True:
+            for i in range(seen, len(self.received)):
+                if predicate is None or predicate(mesh_buffers(self.received[i][1])):
+                    return i
+            seen = len(self.received)
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"no matching mesh frame within {timeout:g} s ({seen - after} other frames)")
+            page.wait_for_timeout(5)
+
     def wait_for(self, page: Any, count: int, timeout: float = 60.0) -> tuple[float, bytes]:
         """Wait (letting Playwright deliver events) until ``count`` mesh frames have arrived; return the last."""
         deadline = time.monotonic() + timeout
@@ -120,6 +133,17 @@ def open_editor_page(
     page.goto(url)
     page.get_by_text("re-mesh").first.wait_for(timeout=120_000)
     return EditorPage(context, page, frames)
+
+
+def mesh_buffers(payload: bytes) -> bytes:
+    """Return the raw binary buffers of a viser websocket frame (a mesh's vertices and faces, bit for bit).
+
+    viser's frame: 8 bytes msgpack size, 8 bytes compressed size, the zstd-compressed msgpack, padding to
+    8 bytes, then the arrays' bytes uncompressed.
+    """
+    compressed = int.from_bytes(payload[8:16], "little")
+    start = 16 + compressed
+    return payload[start + (-start) % 8 :]
 
 
 def draw_state(page: Any) -> dict[str, Any]:
