@@ -1,6 +1,8 @@
 """Benchmark: the editor's latency from a parameter change to the new mesh, as a user moves the controls.
 
     python bench/editor_latency.py in-process [--resolutions 128 256] [--moves 30] [--baseline]
+    python bench/editor_latency.py browser [--resolution 128] [--moves 20] [--idle-seconds 5] [--out FILE.json]
+    python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--out FILE.json]
 
 ``in-process``: the bundled bunny in a :class:`~genie_inr.view.ShapeEditor` with 10 mode sliders at
 ±0.05, per resolution: the start-up seconds (Gram and modes, coarse corners, the reachable band's
@@ -11,6 +13,28 @@ it is there. Each move reports the whole update (``MeshUpdate.seconds``: theta, 
 marching cubes) and whether it evaluated the network (``RemeshStats.evaluated_blocks > 0``).
 ``--baseline`` runs the editor without the reachable band too (``reachable_band=False``, the
 editor before it), side by side in the same run. Prints a markdown table, writes JSON (``--out``).
+
+``browser``: the bundled bunny served in-process (:class:`EditorServer`) and opened in headless Chromium
+through Playwright (the system ``/usr/bin/chromium``, software WebGL). Server and page share this
+process's clock (``time.perf_counter``), so each move is split into
+
+- *input -> frame*: from the input event (a value typed into a mode's number box and Enter, or one mouse
+  move of the handle's arrow) to the arrival of the mesh frame at the page's websocket;
+- of which *server*: the editor's work (slider: theta and re-mesh; drag: solve and re-mesh), and
+  *shown -> frame*: from handing the mesh to viser to its arrival (serialization and transfer);
+- *socket without a browser*: the same mesh frame re-sent to a plain Python websocket client (viser's
+  serialization and the loopback transfer, no Chromium competing for the cores);
+- *draw*, reported apart: the page's first animation frame with WebGL draws after the arrival (its
+  callback's duration) and the interval between its drawing frames (which includes the software
+  rasterization). Headless Chromium here draws WebGL in software: this says little about a user's GPU.
+
+Moves are sequential: each waits for its mesh and for the page to stop drawing (2.5 s without a drawing
+frame) before the next. Then the page is left alone for ``--idle-seconds`` and its frames with draws are
+counted, once as served (viser's 1 s heartbeat skipped) and once as viser serves it. Slider moves are
+random modes 0-9 at random amplitudes in the slider range (seed 0); the drag grabs the handle's x arrow
+at the surface point nearest the camera and moves it 20 times by 2 pixels.
+
+``drag-events``: in-process, warm handle-drag events beside slider moves in one run (see :func:`drag_events`).
 """
 
 from __future__ import annotations
@@ -20,6 +44,7 @@ import json
 import os
 import platform
 import statistics
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -167,6 +192,242 @@ HEADER = (
 )
 
 
+#: The page counts as done drawing after this long without a drawing frame. Software WebGL takes 1.3-1.8 s
+#: a frame at 128^3 here, and frames are timed when their callback ends (the rasterization comes after),
+#: so a shorter quiet time could fall between two frames of one redraw.
+QUIET_MS = 2500.0
+IDLE_QUIET_MS = 4000.0
+
+
+def _spread(values: list[float]) -> dict[str, float]:
+    a = np.asarray(values, dtype=np.float64)
+    return {"median": float(np.median(a)), "p90": float(np.percentile(a, 90)), "max": float(a.max()), "n": len(a)}
+
+
+def _draws_after(page, frames_before: int) -> tuple[float | None, float | None]:
+    """Wait for the page to stop drawing; return its drawing after frame ``frames_before`` (seconds).
+
+    The first drawing frame's callback duration (JavaScript and WebGL calls; software WebGL rasterizes
+    later), and the median interval between consecutive drawing frames (each waits for the last to be
+    composited, so it includes the rasterization), None where there were too few frames.
+    """
+    from genie_inr.view.headless import draw_state, wait_until_quiet
+
+    wait_until_quiet(page, QUIET_MS)
+    state = draw_state(page)
+    durations = state["durations"][frames_before:]
+    ends = np.asarray(state["ends"][frames_before:], dtype=np.float64)
+    first = float(durations[0]) / 1000 if durations else None
+    interval = float(np.median(np.diff(ends))) / 1000 if len(ends) > 1 else None
+    return first, interval
+
+
+def socket_frames(server, repeats: int = 20) -> dict[str, object]:
+    """Return the time from handing the current mesh to viser to its frame's arrival at a Python websocket client.
+
+    No browser: serialization (viser's msgpack + zstd of the metadata, the arrays appended raw) and the
+    loopback transfer only. The mesh is re-sent ``repeats`` times unchanged.
+    """
+    import viser
+    from websockets.sync.client import connect
+
+    from genie_inr.view.headless import MESH_FRAME_BYTES
+
+    url = server.url.replace("http://", "ws://").rstrip("/")
+    seconds, sizes = [], []
+    with connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None) as ws:  # type: ignore[list-item]
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:  # the backlog (GUI, scene, the first mesh)
+            try:
+                ws.recv(timeout=2.0)
+            except TimeoutError:
+                break
+        for _ in range(repeats):
+            server._show(server.editor.last_update)
+            while True:
+                frame = ws.recv(timeout=30.0)
+                if len(frame) >= MESH_FRAME_BYTES:
+                    break
+            seconds.append(time.perf_counter() - server.shown_at)
+            sizes.append(float(len(frame)))
+    return {"shown_to_frame": _spread(seconds), "frame_bytes": _spread(sizes)}
+
+
+def _add_draws(record: dict[str, list[float]], draws: tuple[float | None, float | None]) -> None:
+    for key, value in zip(("draw_callback", "draw_frame_interval"), draws, strict=True):
+        if value is not None:
+            record.setdefault(key, []).append(value)
+
+
+def browser(resolution: int = 128, moves: int = 20, idle_seconds: float = 5.0, seed: int = 0) -> dict[str, object]:
+    """Return the end-to-end latencies of ``moves`` slider moves and ``moves`` handle-drag moves, and idle draws."""
+    from playwright.sync_api import sync_playwright
+
+    from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
+    from genie_inr.view import MODE_RANGE, EditorServer, ShapeEditor
+    from genie_inr.view.headless import draw_state, idle_draws, open_editor_page, screen_point, wait_until_quiet
+    from genie_inr.view.server import HANDLE_SCALE
+
+    t0 = time.perf_counter()
+    editor = ShapeEditor(load_checkpoint(bundled_checkpoint("bunny")), resolution, 10)
+    startup = time.perf_counter() - t0
+    server = EditorServer(editor, port=0)
+    rng = np.random.default_rng(seed)
+    out: dict[str, object] = {"resolution": resolution, "startup_seconds": startup, "load_before": os.getloadavg()}
+    try:
+        out["socket_without_browser"] = socket_frames(server, moves)
+        with tempfile.TemporaryDirectory() as profile, sync_playwright() as p:
+            opened = open_editor_page(p, server.url, profile, viewport=(1280, 760))
+            page, frames = opened.page, opened.frames
+            wait_until_quiet(page, QUIET_MS)
+            boxes = page.locator("input[inputmode=decimal]")
+
+            # -- slider moves through the number boxes --
+            slider: dict[str, list[float]] = {k: [] for k in ("input_to_frame", "server", "shown_to_frame")}
+            chamfer, sizes, sends, network = [], [], [], 0
+            for _ in range(moves):
+                k, a = int(rng.integers(editor.num_modes)), float(np.round(rng.uniform(-MODE_RANGE, MODE_RANGE), 3))
+                count, drawn = len(frames.received), draw_state(page)["frames"]
+                box = boxes.nth(k)
+                box.click()
+                page.keyboard.press("Control+A")
+                start = time.perf_counter()
+                box.fill(f"{a}")
+                i = frames.wait_for_mesh(page, count)
+                arrival, payload = frames.received[i]
+                update = editor.last_update
+                slider["input_to_frame"].append(arrival - start)
+                slider["server"].append(update.seconds)
+                network += update.seconds_network > 0
+                slider["shown_to_frame"].append(arrival - server.shown_at)
+                sizes.append(len(payload))
+                sends.append(server.seconds_send)
+                _add_draws(slider, _draws_after(page, drawn))
+                c0 = time.perf_counter()
+                editor.chamfer_to_base()
+                chamfer.append(time.perf_counter() - c0)
+            out["slider"] = {key: _spread(v) for key, v in slider.items() if v}
+            out["slider_moves_with_network"] = network
+            out["frame_bytes"] = _spread([float(s) for s in sizes])
+            out["add_mesh_simple_seconds"] = _spread(sends)
+            out["chamfer_to_base_seconds"] = _spread(chamfer)
+            server.reset()
+            wait_until_quiet(page, QUIET_MS)
+
+            # -- a handle drag: click the surface, then mouse moves along the handle's x arrow --
+            camera = next(iter(server.server.get_clients().values())).camera
+            canvas = page.locator("canvas").first.bounding_box()
+            size = (canvas["width"], canvas["height"])
+            V = editor.last_update.V
+            nearest = V[np.argmin(np.linalg.norm(V - camera.position, axis=1))]
+            x, y = screen_point(camera, size, nearest)
+            c0 = time.perf_counter()
+            page.mouse.click(canvas["x"] + x, canvas["y"] + y)
+            page.get_by_text("set up in").first.wait_for(timeout=120_000)
+            out["stroke_setup_seconds"] = time.perf_counter() - c0
+            wait_until_quiet(page, QUIET_MS)
+            p0 = editor.stroke.point
+            a0 = screen_point(camera, size, p0 + [0.9 * HANDLE_SCALE, 0.0, 0.0])
+            a1 = screen_point(camera, size, p0 + [1.9 * HANDLE_SCALE, 0.0, 0.0])
+            step = (a1 - a0) / np.linalg.norm(a1 - a0) * 2.0  # 2 pixels along the arrow per mouse move
+            count = len(frames.received)
+            page.mouse.move(canvas["x"] + a0[0], canvas["y"] + a0[1])
+            page.mouse.down()
+            frames.wait_for_mesh(page, count)  # the grab itself (phase "start") re-solves at the start pose
+            wait_until_quiet(page, QUIET_MS)
+            keys = ("input_to_frame", "server", "solve", "shown_to_frame")
+            drag: dict[str, list[float]] = {k: [] for k in keys}
+            for i in range(1, moves + 1):
+                q = a0 + i * step
+                count, drawn = len(frames.received), draw_state(page)["frames"]
+                start = time.perf_counter()
+                page.mouse.move(canvas["x"] + q[0], canvas["y"] + q[1])
+                j = frames.wait_for_mesh(page, count)
+                arrival = frames.received[j][0]
+                stroke = editor.last_stroke
+                assert stroke is not None
+                drag["input_to_frame"].append(arrival - start)
+                drag["server"].append(stroke.seconds_solve + stroke.mesh.seconds)
+                drag["solve"].append(stroke.seconds_solve)
+                drag["shown_to_frame"].append(arrival - server.shown_at)
+                _add_draws(drag, _draws_after(page, drawn))
+            page.mouse.up()
+            out["drag"] = {key: _spread(v) for key, v in drag.items() if v}
+            out["drag_handle_miss"] = editor.last_stroke.handle_miss if editor.last_stroke else None
+            out["drag_move"] = float(np.linalg.norm(np.asarray(editor.stroke.record["target"]) - p0))
+            server.reset()
+
+            # -- idle: frames with draws while nothing changes --
+            wait_until_quiet(page, IDLE_QUIET_MS)
+            out["idle_draws"] = {"seconds": idle_seconds, "frames": idle_draws(page, idle_seconds)}
+            opened.close()
+            plain = EditorServer(editor, port=0, idle_page=False)
+            try:
+                with tempfile.TemporaryDirectory() as profile2:
+                    viser_page = open_editor_page(p, plain.url, profile2, viewport=(1280, 760))
+                    viser_page.page.wait_for_timeout(5000)  # its start-up frames (it never goes quiet)
+                    out["idle_draws_viser_heartbeat"] = {
+                        "seconds": idle_seconds,
+                        "frames": idle_draws(viser_page.page, idle_seconds),
+                    }
+                    viser_page.close()
+            finally:
+                plain.stop()
+    finally:
+        server.stop()
+    out["load_after"] = os.getloadavg()
+    return out
+
+
+def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[str, object]:
+    """Return warm per-event times of a handle drag and, in the same run, of slider moves (in-process, no browser).
+
+    The drag starts at the surface point nearest the editor's camera and moves the handle along +x in ``moves``
+    steps to the longest move (0.15); the sequence runs once cold (new band features), then again, timed. The
+    slider moves (random modes and amplitudes, seed ``seed``) likewise run once, are undone, then run timed.
+    """
+    from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
+    from genie_inr.view import MODE_RANGE, ShapeEditor
+    from genie_inr.view.strokes import MAX_MOVE
+
+    out: dict[str, object] = {"resolution": resolution, "load_before": os.getloadavg()}
+    editor = ShapeEditor(load_checkpoint(bundled_checkpoint("bunny")), resolution, 10)
+    camera = np.array([0.6, 0.5, 2.4])  # EditorServer's initial camera
+    V = editor.last_update.V
+    p = editor.pick(camera, V[np.argmin(np.linalg.norm(V - camera, axis=1))] - camera)
+    assert p is not None
+    out["stroke_setup_seconds"] = editor.begin_stroke(p)
+    targets = [p + np.array([MAX_MOVE * i / moves, 0.0, 0.0]) for i in range(1, moves + 1)]
+    for q in targets:
+        editor.move_stroke(q)
+    event, solve, network = [], [], 0
+    for q in targets:
+        u = editor.move_stroke(q)
+        event.append(u.seconds_solve + u.mesh.seconds)
+        solve.append(u.seconds_solve)
+        network += u.mesh.seconds_network > 0
+    editor.undo()
+    rng = np.random.default_rng(seed)
+    sliders = [(int(rng.integers(editor.num_modes)), float(rng.uniform(-MODE_RANGE, MODE_RANGE))) for _ in range(moves)]
+    for k, a in sliders:
+        editor.set_mode(k, a)
+    editor.undo()
+    slider, slider_network = [], 0
+    for k, a in sliders:
+        u = editor.set_mode(k, a)
+        slider.append(u.seconds)
+        slider_network += u.seconds_network > 0
+    out.update(
+        drag_event=_spread(event),
+        drag_solve=_spread(solve),
+        drag_moves_with_network=network,
+        slider_move=_spread(slider),
+        slider_moves_with_network=slider_network,
+        load_after=os.getloadavg(),
+    )
+    return out
+
+
 def _row(r: dict[str, Any]) -> str:
     band = f"{r['band_blocks']:,} of {r['grid_blocks']:,} blocks, {r['band_kind']}" if r["band_blocks"] else "none"
     return (
@@ -207,7 +468,27 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("bench-editor-latency.json"))
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    b = sub.add_parser("browser", help="end to end in headless Chromium: input event to mesh frame arrival")
+    b.add_argument("--resolution", type=int, default=128)
+    b.add_argument("--moves", type=int, default=20)
+    b.add_argument("--idle-seconds", type=float, default=5.0)
+    b.add_argument("--out", type=Path, default=None)
+    d = sub.add_parser("drag-events", help="in-process: warm handle-drag events beside slider moves")
+    d.add_argument("--resolution", type=int, default=128)
+    d.add_argument("--moves", type=int, default=20)
+    d.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
+    if args.command in ("browser", "drag-events"):
+        result = (
+            browser(args.resolution, args.moves, args.idle_seconds)
+            if args.command == "browser"
+            else drag_events(args.resolution, args.moves)
+        )
+        text = json.dumps(result, indent=2)
+        print(text)
+        if args.out is not None:
+            args.out.write_text(text + "\n")
+        return
     torch.set_num_threads(args.threads)
     record = in_process(args.resolutions, args.moves, args.baseline, args.seed, progress=not args.no_progress)
     args.out.write_text(json.dumps(record, indent=2, default=float))

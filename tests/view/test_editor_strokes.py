@@ -118,7 +118,9 @@ def test_released_strokes_stack_commit_keeps_them_and_undo_drops_the_last(fresh)
     fresh.end_stroke()
     one = ed.last_update
     assert fresh.handle is None and len(ed.strokes) == 1
-    fresh.begin_stroke(np.array([0.0, 0.0, 0.8]) if ed.pick((0, 0, 1.5), (0, 0, -1)) is None else ed.pick((0, 0, 1.5), (0, 0, -1)))
+    second = ed.pick((0.0, 0.9, 0.0), (0.0, -1.0, 0.0))  # the torus's top, far from the first stroke
+    assert second is not None
+    fresh.begin_stroke(second)
     fresh.move_stroke(ed.stroke.point + np.array([0.0, 0.0, 0.04]))
     two = ed.last_update
     undone = fresh.undo()  # drops the second stroke only (meshed through the basis now: float32 rounding apart)
@@ -151,7 +153,9 @@ def test_grab_and_twist_brushes_are_constrained_editor_brushes(fresh):
     half = np.deg2rad(30.0) / 2
     twist = fresh.move_stroke(p, (np.cos(half), np.sin(half), 0.0, 0.0))  # 30 degrees about +x
     own = ConstrainedEditor(ed.session, 0, 48).brush(
-        Deformation("twist", tuple(p), 0.2, angle_degrees=30.0, axis=(1.0, 0.0, 0.0)), keep_volume=True, far_distance=0.45
+        Deformation("twist", tuple(p), 0.2, angle_degrees=30.0, axis=(1.0, 0.0, 0.0)),
+        keep_volume=True,
+        far_distance=0.45,
     )
     np.testing.assert_allclose(twist.result.delta, own.delta, rtol=1e-6, atol=1e-9 * np.abs(own.delta).max())
     assert abs(twist.result.locality.constraint_residuals[0]) < 1e-10  # the first-order volume is held

@@ -59,11 +59,14 @@ class EditorAccess:
     ----------
     host : the address the editor binds; its name is accepted in ``Origin`` besides the loopback names.
     token : the secret; a fresh random one by default.
+    page_script : put :data:`IDLE_PAGE_SCRIPT` into the page (False: viser's page as it is, redrawing
+        once a second; for comparisons).
     """
 
-    def __init__(self, host: str, token: str | None = None) -> None:
+    def __init__(self, host: str, token: str | None = None, page_script: bool = True) -> None:
         self.token = token or secrets.token_urlsafe(24)
         self.host_names = {*LOOPBACK_NAMES, host}
+        self.page_script = page_script
 
     def strip_token(self, path: str) -> str | None:
         """Return the request path without the leading ``/TOKEN`` (query kept), or None if the token is absent."""
@@ -107,7 +110,8 @@ class EditorAccess:
             stripped = self.strip_token(request.path) or "/"
             if viser_handler is None:
                 return None
-            if stripped.partition("?")[0] in ("/", "/index.html") and not request.headers.get("Upgrade"):
+            page = stripped.partition("?")[0] in ("/", "/index.html") and not request.headers.get("Upgrade")
+            if self.page_script and page:
                 return _with_page_script(viser_handler(connection, Request(stripped, _identity_encoding(request))))
             return viser_handler(connection, Request(stripped, request.headers))
 

@@ -29,8 +29,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.checkpoint import Checkpoint
-from genie_inr.edit import ConstrainedEditor, ConstrainedEditResult, EditDiagnostics, EditSession, mode_parameters
-from genie_inr.edit import shape_target
+from genie_inr.edit import (
+    ConstrainedEditor,
+    ConstrainedEditResult,
+    EditDiagnostics,
+    EditSession,
+    mode_parameters,
+    shape_target,
+)
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
 from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
@@ -201,7 +207,7 @@ class ShapeEditor:
         self.coefficients = np.zeros(self.num_modes)
         self.proposal: TargetProposal | None = None
         self.applied: list[dict[str, Any]] = []
-        self._basis_key: tuple[int, int, int, int] | None = None
+        self._basis_key: tuple[int, ...] | None = None
         self._base_meshes: dict[int, tuple[NDArray[np.float64], NDArray[np.int64]]] = {}
         self._constrained: dict[int, ConstrainedEditor] = {}
         self.strokes: list[_Stroke] = []
@@ -227,8 +233,8 @@ class ShapeEditor:
     def remesh(self) -> MeshUpdate:
         """Mesh the current parameters; the latency is in the returned update."""
         t0 = time.perf_counter()
-        key = (self.head, self.blend_head, id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
-        key += tuple(id(s) for s in self.strokes)
+        anchor_ids = (id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
+        key: tuple[int, ...] = (self.head, self.blend_head, *anchor_ids, *(id(s) for s in self.strokes))
         if key != self._basis_key:
             # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D
             # (plus one per released stroke; the stroke being dragged changes each move and takes the full path).
@@ -386,7 +392,7 @@ class ShapeEditor:
         return time.perf_counter() - t0
 
     def move_stroke(self, target: ArrayLike, wxyz: ArrayLike | None = None) -> StrokeUpdate:
-        """Move the stroke's handle to ``target`` (3,) (rotation ``wxyz`` for a twist): solve from the stroke's start and re-mesh."""
+        """Move the handle to ``target`` (3,) (rotation ``wxyz``, a twist): solve from the stroke's start, re-mesh."""
         stroke = self.stroke
         if stroke is None:
             raise GenieInputError("no drag or brush in progress: pick a surface point first")

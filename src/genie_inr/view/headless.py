@@ -81,7 +81,7 @@ class MeshFrames:
             self.received.append((time.perf_counter(), data))
 
     def wait_for_mesh(self, page: Any, after: int, predicate: Any = None, timeout: float = 60.0) -> int:
-        """Wait for a mesh frame beyond the first ``after`` whose :func:`mesh_buffers` satisfy ``predicate``; return its index."""
+        """Wait for a mesh frame past the first ``after`` whose :func:`mesh_buffers` satisfy ``predicate``."""
         deadline = time.monotonic() + timeout
         seen = after
         while True:

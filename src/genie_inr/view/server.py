@@ -47,6 +47,9 @@ class EditorServer:
         Files never written (the checkpoint being edited).
     token : str, optional
         The URL's secret (default: a fresh random one).
+    idle_page : bool
+        Serve the page without viser's once-a-second redraw (see :mod:`genie_inr.view.access`); False
+        only to compare.
     """
 
     def __init__(
@@ -57,6 +60,7 @@ class EditorServer:
         root: str | Path | None = None,
         protected: tuple[str | Path, ...] = (),
         token: str | None = None,
+        idle_page: bool = True,
     ) -> None:
         try:
             import viser
@@ -65,7 +69,7 @@ class EditorServer:
         self.editor = editor
         self._lock = threading.RLock()
         self.folder = WorkingFolder(root if root is not None else Path.cwd(), protected)
-        self.access = EditorAccess(host, token)
+        self.access = EditorAccess(host, token, page_script=idle_page)
         with guarded_serve(self.access):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         # genie-inr draws +y up (as in its pictures); look at the unit box from the front.
@@ -76,7 +80,9 @@ class EditorServer:
         self.mesh_version = 0
         self.status_text = ""
         self.seconds_send = 0.0
-        """Time of the last mesh's ``add_mesh_simple`` call (serialization and queueing for the websocket)."""
+        """Time of the last mesh's ``add_mesh_simple`` call (the message is queued; viser serializes it)."""
+        self.shown_at = 0.0
+        """``time.perf_counter()`` when the last mesh was handed to viser."""
         self.handle: Any = None
         self._pending_pose: tuple[Any, Any, bool] | None = None
         self._pose_ready = threading.Condition()
@@ -180,7 +186,8 @@ class EditorServer:
         self.server.scene.add_mesh_simple(
             "/shape", update.V.astype(np.float32), update.F.astype(np.uint32), color=SHAPE_COLOR, side="double"
         )
-        self.seconds_send = time.perf_counter() - t0
+        self.shown_at = time.perf_counter()
+        self.seconds_send = self.shown_at - t0
         self.mesh_version += 1
         ed = self.editor
         lines = [
@@ -238,7 +245,7 @@ class EditorServer:
             s = settings or self.stroke_settings()
             seconds = self.editor.begin_stroke(point, s)
             self._remove_handle()
-            p = tuple(float(c) for c in point)
+            p = (float(point[0]), float(point[1]), float(point[2]))
             self.server.scene.add_icosphere("/stroke/point", radius=0.012, color=HANDLE_COLOR, position=p)
             self.handle = self.server.scene.add_transform_controls(
                 "/stroke/handle",
@@ -254,7 +261,8 @@ class EditorServer:
     async def _on_handle_update(self, event: Any) -> None:
         # Runs on viser's event loop in message order; the worker thread solves for the latest pose only.
         with self._pose_ready:
-            self._pending_pose = (np.asarray(event.target.position), np.asarray(event.target.wxyz), event.phase == "end")
+            target = event.target
+            self._pending_pose = (np.asarray(target.position), np.asarray(target.wxyz), event.phase == "end")
             self._pose_ready.notify()
 
     def _follow_handle(self) -> None:

@@ -109,7 +109,7 @@ def bounded_move(point: ArrayLike, target: ArrayLike, wxyz: ArrayLike | None = N
 def solve_stroke(
     editor: ConstrainedEditor, point: NDArray[np.float64], settings: StrokeSettings, move: StrokeMove
 ) -> ConstrainedEditResult:
-    """Return the closed-form edit of one handle position, from the editor's theta (see :meth:`ConstrainedEditor.rebase`).
+    """Return the closed-form edit of one handle position, from the editor's theta (:meth:`ConstrainedEditor.rebase`).
 
     Far-surface motion is measured beyond ``settings.keep_beyond`` from the picked point.
     """
@@ -135,8 +135,6 @@ def stroke_deformation(point: NDArray[np.float64], settings: StrokeSettings, mov
         d = move.target - point
         return Deformation("grab", center, settings.radius, move=(float(d[0]), float(d[1]), float(d[2])))
     if settings.tool == "twist":
-        a = move.axis
-        return Deformation(
-            "twist", center, settings.radius, angle_degrees=move.angle_degrees, axis=(float(a[0]), float(a[1]), float(a[2]))
-        )
+        axis = (float(move.axis[0]), float(move.axis[1]), float(move.axis[2]))
+        return Deformation("twist", center, settings.radius, angle_degrees=move.angle_degrees, axis=axis)
     raise GenieInputError(f"'{settings.tool}' is not a brush")
