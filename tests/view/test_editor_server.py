@@ -38,7 +38,9 @@ def test_a_slider_move_gives_a_new_mesh_and_undo_restores_the_base(fresh):
     update = fresh.set_mode(0, 0.03)
     assert fresh.mesh_version == version + 1
     assert chamfer((base.V, base.F), (update.V, update.F)) > 1e-3
-    assert "re-mesh" in fresh.status_text and "CD vs base" in fresh.status_text
+    assert "re-mesh" in fresh.status_text
+    fresh.settle()  # the Chamfer distance to the base comes once the moves pause
+    assert "CD vs base" in fresh.status_text
     # The mesh is the band mesher's mesh of theta + 0.03 v_0 / rms_0, computed independently.
     ed = fresh.editor
     theta = head_parameters(ed.checkpoint.model, 0) + 0.03 * ed.session.modes.vectors[:, 0] / ed.session.modes.mode_rms(

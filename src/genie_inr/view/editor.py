@@ -92,6 +92,11 @@ class MeshUpdate:
     """Part of ``seconds`` spent evaluating features of blocks not yet cached (0 once warm)."""
 
 
+def mesh_chamfer(base: tuple[NDArray[np.float64], NDArray[np.int64]], update: MeshUpdate, n: int = 2000) -> float:
+    """Return the Chamfer distance between a mesh (V, F) and an update's mesh, ``n`` samples each (seed 0)."""
+    return float(surface_distances(base[0], base[1], update.V, update.F, n=n, seed=0).chamfer)
+
+
 @dataclass(frozen=True)
 class TargetProposal:
     """A one-shot edit toward a target mesh, computed but not applied yet."""
@@ -474,12 +479,14 @@ class ShapeEditor:
     # -- outputs ----------------------------------------------------------------------------
     def chamfer_to_base(self, n: int = 2000) -> float:
         """Return the Chamfer distance (normalized frame) between the current mesh and the head's trained mesh."""
+        return mesh_chamfer(self.base_mesh(), self.last_update, n)
+
+    def base_mesh(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """Return the edited head's trained mesh (V, F), meshed once per head."""
         if self.head not in self._base_meshes:
             self._base_meshes[self.head] = self.mesher.mesh(self._trained[self.head])
             self.mesher.mesh(self.theta())  # leave the mesher's buffer on the current shape
-        V0, F0 = self._base_meshes[self.head]
-        u = self.last_update
-        return float(surface_distances(V0, F0, u.V, u.F, n=n, seed=0).chamfer)
+        return self._base_meshes[self.head]
 
     def edited_checkpoint(self) -> Checkpoint:
         """Return a checkpoint with every head's current parameters (sliders included) and the edits' records."""

@@ -21,13 +21,16 @@ import numpy as np
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
-from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate
+from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate, mesh_chamfer
 from genie_inr.view.strokes import KEEP_BEYOND_RANGE, RADIUS_RANGE, TOOLS, StrokeSettings
 
 log = logging.getLogger(__name__)
 
 SHAPE_COLOR = (200, 170, 120)
 HANDLE_COLOR = (220, 60, 40)
+CHAMFER_DELAY = 0.5
+"""Seconds without a new mesh before the Chamfer distance to the base is computed and shown: it costs about
+a second at 128^3 on a loaded machine, so it stays off the path of a slider being moved."""
 HANDLE_SCALE = 0.25
 """Length of the handle gizmo's arrows (normalized frame)."""
 
@@ -87,6 +90,7 @@ class EditorServer:
         self._pending_pose: tuple[Any, Any, bool] | None = None
         self._pose_ready = threading.Condition()
         self._stopping = False
+        self._chamfer_timer: threading.Timer | None = None
         self._build_gui()
         self._show(editor.last_update)
         self.server.scene.on_click()(self._on_scene_click)
@@ -106,6 +110,8 @@ class EditorServer:
         with self._pose_ready:
             self._stopping = True
             self._pose_ready.notify()
+        if self._chamfer_timer is not None:
+            self._chamfer_timer.cancel()
         self.server.stop()
 
     # -- GUI --------------------------------------------------------------------------------
@@ -299,8 +305,29 @@ class EditorServer:
             self.handle = None
 
     def _show_chamfer(self) -> None:
-        cd = self.editor.chamfer_to_base()
-        self._set_status(f"**CD vs base** {cd:.3g}")
+        """Show the Chamfer distance to the base once no new mesh has come for CHAMFER_DELAY seconds."""
+        if self._chamfer_timer is not None:
+            self._chamfer_timer.cancel()
+        timer = threading.Timer(CHAMFER_DELAY, self._guarded, (self._post_chamfer, self.mesh_version))
+        timer.daemon = True
+        self._chamfer_timer = timer
+        timer.start()
+
+    def _post_chamfer(self, version: int) -> None:
+        with self._lock:
+            if version != self.mesh_version:
+                return  # a newer mesh came: its own timer will show it
+            base, update = self.editor.base_mesh(), self.editor.last_update
+        cd = mesh_chamfer(base, update)  # outside the lock: moves go on meanwhile
+        with self._lock:
+            if version == self.mesh_version:
+                self._set_status(f"**CD vs base** {cd:.3g}")
+
+    def settle(self, timeout: float = 120.0) -> None:
+        """Wait until the deferred numbers of the last change (the Chamfer distance to the base) are shown."""
+        timer = self._chamfer_timer
+        if timer is not None:
+            timer.join(timeout)
 
     # -- actions, callable in-process -----------------------------------------------------------
     def set_mode(self, k: int, amplitude: float) -> MeshUpdate:
