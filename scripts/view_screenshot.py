@@ -4,10 +4,10 @@
     python scripts/view_screenshot.py --drag [-o docs/view-bunny-drag.png] [--resolution 128]
 
 Starts the editor in-process and opens it with Playwright and the system Chromium. Without ``--drag`` it
-moves mode 1's slider a few steps and saves the page. With ``--drag`` it clicks the surface point nearest
-the camera (a handle appears), grabs the handle's y arrow and drags it up, and saves the page while the
-mouse button is still down (mid-drag: the surface follows the handle, the status shows the handle miss,
-the leakage and eta).
+moves mode 1's slider a few steps and saves the page. With ``--drag`` it clicks just below the tip of an
+ear (a handle appears), grabs the handle's y arrow and drags it up by 0.15, and saves the page while the
+mouse button is still down (mid-drag: the ear follows the handle; the status shows the handle miss, the
+leakage, the volume change and eta).
 """
 
 from __future__ import annotations
@@ -35,19 +35,26 @@ def slider_screenshot(page, output: str) -> None:
 
 
 def drag_screenshot(server: EditorServer, opened, output: str, moves: int = 12) -> None:
-    """Click the surface point nearest the camera, drag the handle's y arrow up, save the page mid-drag."""
+    """Click an ear's tip, drag the handle's y arrow up, save the page mid-drag."""
     page, editor = opened.page, server.editor
+    notice = page.locator(".mantine-Notification-closeButton")
+    if notice.count():
+        notice.first.click()  # the "software WebGL" notice
+    page.get_by_text("Modes (SDF units)").first.click()  # fold the sliders: the drag controls show
     camera = next(iter(server.server.get_clients().values())).camera
     canvas = page.locator("canvas").first.bounding_box()
     size = (canvas["width"], canvas["height"])
     V = editor.last_update.V
-    x, y = screen_point(camera, size, V[np.argmin(np.linalg.norm(V - camera.position, axis=1))])
+    # The highest vertex near x = 0.15, |z| < 0.2 (an ear's tip), clicked 4 pixels below it.
+    ear = V[(np.abs(V[:, 0] - 0.15) < 0.1) & (np.abs(V[:, 2]) < 0.2)]
+    top = ear[np.argmax(ear[:, 1])]
+    x, y = screen_point(camera, size, top) + [0.0, 4.0]
     page.mouse.click(canvas["x"] + x, canvas["y"] + y)
     page.get_by_text("set up in").first.wait_for(timeout=120_000)
     wait_until_quiet(page, 1000)
     p0 = editor.stroke.point
     a = screen_point(camera, size, p0 + [0.0, 0.9 * HANDLE_SCALE, 0.0])
-    b = screen_point(camera, size, p0 + [0.0, 0.9 * HANDLE_SCALE + 0.08, 0.0])
+    b = screen_point(camera, size, p0 + [0.0, 0.9 * HANDLE_SCALE + 0.15, 0.0])
     page.mouse.move(canvas["x"] + a[0], canvas["y"] + a[1])
     page.mouse.down()
     for i in range(1, moves + 1):

@@ -16,6 +16,7 @@ from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import mesh_unsigned_distance
 from genie_inr.view import EditorServer, ShapeEditor
+from genie_inr.view.editor import STROKE_SURFACE_RESOLUTION
 from genie_inr.view.picking import first_ray_hit
 from genie_inr.view.strokes import MAX_MOVE, MAX_TWIST_DEGREES, StrokeSettings, bounded_move
 
@@ -96,7 +97,9 @@ def test_a_handle_drag_passes_through_the_handle_and_undo_restores_the_mesh(fres
     assert "handle miss" in fresh.status_text and "leakage" in fresh.status_text and "η" in fresh.status_text
     # The edit is ConstrainedEditor.drag's from the shown theta, and the mesh is the mesher's mesh of it.
     theta0 = head_parameters(ed.checkpoint.model, 0)
-    own = ConstrainedEditor(ed.session, 0, 48).drag([Drag(tuple(p), tuple(q))], 0.15, far_distance=0.45)
+    own = ConstrainedEditor(ed.session, 0, STROKE_SURFACE_RESOLUTION).drag(
+        [Drag(tuple(p), tuple(q))], 0.15, far_distance=0.45
+    )
     np.testing.assert_allclose(update.result.delta, own.delta, rtol=1e-9, atol=1e-12)
     expected = NarrowBandMesher(ed.checkpoint.model, R).mesh(theta0 + own.delta)
     assert chamfer((update.mesh.V, update.mesh.F), expected) < 1e-6
@@ -142,7 +145,7 @@ def test_grab_and_twist_brushes_are_constrained_editor_brushes(fresh):
     settings = StrokeSettings("grab", radius=0.2, keep_beyond=0.5, keep=True)
     fresh.begin_stroke(p, settings)
     grab = fresh.move_stroke(p + np.array([0.05, 0.0, 0.0]))
-    own = ConstrainedEditor(ed.session, 0, 48).brush(
+    own = ConstrainedEditor(ed.session, 0, STROKE_SURFACE_RESOLUTION).brush(
         Deformation("grab", tuple(p), 0.2, move=(0.05, 0.0, 0.0)), keep_beyond=0.5, far_distance=0.5
     )
     np.testing.assert_allclose(grab.result.delta, own.delta, rtol=1e-9, atol=1e-12)
@@ -152,7 +155,7 @@ def test_grab_and_twist_brushes_are_constrained_editor_brushes(fresh):
     fresh.begin_stroke(p, StrokeSettings("twist", radius=0.2, keep_volume=True))
     half = np.deg2rad(30.0) / 2
     twist = fresh.move_stroke(p, (np.cos(half), np.sin(half), 0.0, 0.0))  # 30 degrees about +x
-    own = ConstrainedEditor(ed.session, 0, 48).brush(
+    own = ConstrainedEditor(ed.session, 0, STROKE_SURFACE_RESOLUTION).brush(
         Deformation("twist", tuple(p), 0.2, angle_degrees=30.0, axis=(1.0, 0.0, 0.0)),
         keep_volume=True,
         far_distance=0.45,

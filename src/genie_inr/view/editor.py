@@ -137,7 +137,7 @@ class _Stroke:
 
 
 #: Marching-cubes resolution of the quadrature surface of a stroke (volume, far-surface motion).
-STROKE_SURFACE_RESOLUTION = 48
+STROKE_SURFACE_RESOLUTION = 32
 
 
 @dataclass
