@@ -87,7 +87,7 @@ class EditorServer:
         self.shown_at = 0.0
         """``time.perf_counter()`` when the last mesh was handed to viser."""
         self.handle: Any = None
-        self._pending_pose: tuple[Any, Any, bool] | None = None
+        self._pending_pose: tuple[Any, Any] | None = None
         self._pose_ready = threading.Condition()
         self._stopping = False
         self._chamfer_timer: threading.Timer | None = None
@@ -268,7 +268,7 @@ class EditorServer:
         # Runs on viser's event loop in message order; the worker thread solves for the latest pose only.
         with self._pose_ready:
             target = event.target
-            self._pending_pose = (np.asarray(target.position), np.asarray(target.wxyz), event.phase == "end")
+            self._pending_pose = (np.asarray(target.position), np.asarray(target.wxyz))
             self._pose_ready.notify()
 
     def _follow_handle(self) -> None:
@@ -278,7 +278,7 @@ class EditorServer:
                     self._pose_ready.wait()
                 if self._stopping:
                     return
-                position, wxyz, _released = self._pending_pose  # type: ignore[misc]
+                position, wxyz = self._pending_pose  # type: ignore[misc]
                 self._pending_pose = None
             self._guarded(self.move_stroke, position, wxyz)
 
@@ -316,7 +316,7 @@ class EditorServer:
     def _post_chamfer(self, version: int) -> None:
         with self._lock:
             if version != self.mesh_version:
-                return  # a newer mesh came: its own timer will show it
+                return  # a newer mesh came: a slider's schedules its own (a drag shows its leakage instead)
             base, update = self.editor.base_mesh(), self.editor.last_update
         cd = mesh_chamfer(base, update)  # outside the lock: moves go on meanwhile
         with self._lock:
