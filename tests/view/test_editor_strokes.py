@@ -126,7 +126,7 @@ def test_released_strokes_stack_commit_keeps_them_and_undo_drops_the_last(fresh)
     fresh.begin_stroke(second)
     fresh.move_stroke(ed.stroke.point + np.array([0.0, 0.0, 0.04]))
     two = ed.last_update
-    undone = fresh.undo()  # drops the second stroke only (meshed through the basis now: float32 rounding apart)
+    undone = fresh.undo()  # drops the second stroke only (float32 rounding of the band's values apart)
     np.testing.assert_array_equal(undone.F, one.F)
     np.testing.assert_allclose(undone.V, one.V, atol=1e-4)
     committed = fresh.commit()

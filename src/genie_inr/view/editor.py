@@ -212,7 +212,7 @@ class ShapeEditor:
         self.coefficients = np.zeros(self.num_modes)
         self.proposal: TargetProposal | None = None
         self.applied: list[dict[str, Any]] = []
-        self._basis_key: tuple[int, ...] | None = None
+        self._basis_key: tuple[int, int, int, int] | None = None
         self._base_meshes: dict[int, tuple[NDArray[np.float64], NDArray[np.int64]]] = {}
         self._constrained: dict[int, ConstrainedEditor] = {}
         self.strokes: list[_Stroke] = []
@@ -238,14 +238,13 @@ class ShapeEditor:
     def remesh(self) -> MeshUpdate:
         """Mesh the current parameters; the latency is in the returned update."""
         t0 = time.perf_counter()
-        anchor_ids = (id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
-        key: tuple[int, ...] = (self.head, self.blend_head, *anchor_ids, *(id(s) for s in self.strokes))
+        key = (self.head, self.blend_head, id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
         if key != self._basis_key:
-            # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D
-            # (plus one per released stroke; the stroke being dragged changes each move and takes the full path).
+            # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D.
+            # Uncommitted strokes leave it (theta + delta meshes through the full columns until committed), so
+            # that the reachable band, stored for this span, is not re-stored on every stroke.
             anchors = [self._heads[self.head].anchor, self._heads[self.blend_head].anchor]
-            released = [s.delta for s in self.strokes]
-            self.mesher.set_basis(np.stack([*anchors, *self._mode_directions, *released], axis=1))
+            self.mesher.set_basis(np.stack([*anchors, *self._mode_directions], axis=1))
             self._basis_key = key
             if self.reachable_band:
                 self.band = self._store_reachable_band()
