@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -20,11 +21,18 @@ import numpy as np
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
-from genie_inr.view.editor import MeshUpdate, ShapeEditor
+from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate, mesh_chamfer
+from genie_inr.view.strokes import KEEP_BEYOND_RANGE, RADIUS_RANGE, TOOLS, StrokeSettings
 
 log = logging.getLogger(__name__)
 
 SHAPE_COLOR = (200, 170, 120)
+HANDLE_COLOR = (220, 60, 40)
+CHAMFER_DELAY = 0.5
+"""Seconds without a new mesh before the Chamfer distance to the base is computed and shown: it costs about
+a second at 128^3 on a loaded machine, so it stays off the path of a slider being moved."""
+HANDLE_SCALE = 0.25
+"""Length of the handle gizmo's arrows (normalized frame)."""
 
 
 class EditorServer:
@@ -42,6 +50,9 @@ class EditorServer:
         Files never written (the checkpoint being edited).
     token : str, optional
         The URL's secret (default: a fresh random one).
+    idle_page : bool
+        Serve the page without viser's once-a-second redraw (see :mod:`genie_inr.view.access`); False
+        only to compare.
     """
 
     def __init__(
@@ -52,6 +63,7 @@ class EditorServer:
         root: str | Path | None = None,
         protected: tuple[str | Path, ...] = (),
         token: str | None = None,
+        idle_page: bool = True,
     ) -> None:
         try:
             import viser
@@ -60,7 +72,7 @@ class EditorServer:
         self.editor = editor
         self._lock = threading.RLock()
         self.folder = WorkingFolder(root if root is not None else Path.cwd(), protected)
-        self.access = EditorAccess(host, token)
+        self.access = EditorAccess(host, token, page_script=idle_page)
         with guarded_serve(self.access):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         # genie-inr draws +y up (as in its pictures); look at the unit box from the front.
@@ -70,8 +82,20 @@ class EditorServer:
         self.server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.mesh_version = 0
         self.status_text = ""
+        self.seconds_send = 0.0
+        """Time of the last mesh's ``add_mesh_simple`` call (the message is queued; viser serializes it)."""
+        self.shown_at = 0.0
+        """``time.perf_counter()`` when the last mesh was handed to viser."""
+        self.handle: Any = None
+        self._pending_pose: tuple[Any, Any] | None = None
+        self._pose_ready = threading.Condition()
+        self._stopping = False
+        self._chamfer_timer: threading.Timer | None = None
         self._build_gui()
         self._show(editor.last_update)
+        self.server.scene.on_click()(self._on_scene_click)
+        self._pose_worker = threading.Thread(target=self._follow_handle, name="genie-inr-handle", daemon=True)
+        self._pose_worker.start()
 
     @property
     def url(self) -> str:
@@ -83,6 +107,11 @@ class EditorServer:
 
     def stop(self) -> None:
         """Stop serving."""
+        with self._pose_ready:
+            self._stopping = True
+            self._pose_ready.notify()
+        if self._chamfer_timer is not None:
+            self._chamfer_timer.cancel()
         self.server.stop()
 
     # -- GUI --------------------------------------------------------------------------------
@@ -109,6 +138,16 @@ class EditorServer:
                     self.set_blend, float(self.blend_slider.value), options.index(self.blend_dropdown.value)
                 )
             )
+        with gui.add_folder("Drag / brush"):
+            gui.add_markdown("Click the surface: a handle appears; drag it (twist: turn it).")
+            self.tool_dropdown = gui.add_dropdown("tool", TOOLS, initial_value="drag")
+            self.radius_slider = gui.add_slider("radius", RADIUS_RANGE[0], RADIUS_RANGE[1], 0.01, 0.15)
+            self.keep_checkbox = gui.add_checkbox("keep beyond", False)
+            self.keep_slider = gui.add_slider(
+                "keep-beyond radius", KEEP_BEYOND_RANGE[0], KEEP_BEYOND_RANGE[1], 0.05, 0.45
+            )
+            self.volume_checkbox = gui.add_checkbox("keep volume", False)
+            gui.add_button("Release handle").on_click(lambda _e: self._guarded(self.end_stroke))
         with gui.add_folder("Target edit"):
             self.target_path = gui.add_text("target mesh (server path)", "")
             gui.add_button("Solve toward path").on_click(
@@ -118,7 +157,7 @@ class EditorServer:
             upload.on_upload(lambda _e: self._guarded(self._propose_upload, upload.value))
             gui.add_button("Apply edit").on_click(lambda _e: self._guarded(self.apply_proposal))
         with gui.add_folder("History"):
-            gui.add_button("Commit sliders").on_click(lambda _e: self._guarded(self.commit))
+            gui.add_button("Commit edits").on_click(lambda _e: self._guarded(self.commit))
             gui.add_button("Undo").on_click(lambda _e: self._guarded(self.undo))
             gui.add_button("Reset").on_click(lambda _e: self._guarded(self.reset))
         with gui.add_folder("Save"):
@@ -149,9 +188,12 @@ class EditorServer:
             self._set_status(f"**failed:** {type(exc).__name__}: {exc}")
 
     def _show(self, update: MeshUpdate, note: str = "") -> None:
+        t0 = time.perf_counter()
         self.server.scene.add_mesh_simple(
             "/shape", update.V.astype(np.float32), update.F.astype(np.uint32), color=SHAPE_COLOR, side="double"
         )
+        self.shown_at = time.perf_counter()
+        self.seconds_send = self.shown_at - t0
         self.mesh_version += 1
         ed = self.editor
         lines = [
@@ -167,6 +209,9 @@ class EditorServer:
                 f"**target edit** η = {d.eta:.4f}, residual {d.relative_residual:.3g}, solve "
                 f"{1000 * d.seconds_solve:.1f} ms" + ("" if note == "applied" else " (not applied yet)")
             )
+        stroke = ed.last_stroke if ed.stroke is not None or ed.strokes else None
+        if stroke is not None:
+            lines.append(_stroke_line(stroke))
         if note:
             lines.append(note if note != "applied" else "target edit applied")
         self.status_text = "  \n".join(lines)
@@ -176,9 +221,113 @@ class EditorServer:
         self.status_text = f"{self.status_text}  \n{text}"
         self.status.content = self.status_text
 
+    # -- drags and brushes ------------------------------------------------------------------------
+    def stroke_settings(self) -> StrokeSettings:
+        """Return the drag/brush settings of the GUI controls."""
+        return StrokeSettings(
+            str(self.tool_dropdown.value),
+            float(self.radius_slider.value),
+            float(self.keep_slider.value),
+            bool(self.keep_checkbox.value),
+            bool(self.volume_checkbox.value),
+        )
+
+    def _on_scene_click(self, event: Any) -> None:
+        self._guarded(self.click, event.ray_origin, event.ray_direction)
+
+    def click(self, origin: Any, direction: Any) -> Any:
+        """Start a stroke where the ray first meets the shown surface (a handle appears there); None on a miss."""
+        with self._lock:
+            point = self.editor.pick(origin, direction)
+            if point is None:
+                self._set_status("the click missed the surface")
+                return None
+            self.begin_stroke(point)
+            return point
+
+    def begin_stroke(self, point: Any, settings: StrokeSettings | None = None) -> None:
+        """Start a drag or brush at a surface point, with the GUI's settings unless given; show its handle."""
+        with self._lock:
+            s = settings or self.stroke_settings()
+            seconds = self.editor.begin_stroke(point, s)
+            self._remove_handle()
+            p = (float(point[0]), float(point[1]), float(point[2]))
+            self.server.scene.add_icosphere("/stroke/point", radius=0.012, color=HANDLE_COLOR, position=p)
+            self.handle = self.server.scene.add_transform_controls(
+                "/stroke/handle",
+                scale=HANDLE_SCALE,
+                position=p,
+                disable_rotations=s.tool != "twist",
+                disable_sliders=True,
+                depth_test=False,
+            )
+            self.handle.on_update(self._on_handle_update)
+            self._set_status(f"**{s.tool}** at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}): set up in {1000 * seconds:.0f} ms")
+
+    async def _on_handle_update(self, event: Any) -> None:
+        # Runs on viser's event loop in message order; the worker thread solves for the latest pose only.
+        with self._pose_ready:
+            target = event.target
+            self._pending_pose = (np.asarray(target.position), np.asarray(target.wxyz))
+            self._pose_ready.notify()
+
+    def _follow_handle(self) -> None:
+        while True:
+            with self._pose_ready:
+                while self._pending_pose is None and not self._stopping:
+                    self._pose_ready.wait()
+                if self._stopping:
+                    return
+                position, wxyz = self._pending_pose  # type: ignore[misc]
+                self._pending_pose = None
+            self._guarded(self.move_stroke, position, wxyz)
+
+    def move_stroke(self, target: Any, wxyz: Any = None) -> StrokeUpdate | None:
+        """Move the stroke's handle (and rotation, for a twist): solve, re-mesh, show; None when no stroke is active."""
+        with self._lock:
+            if self.editor.stroke is None:
+                return None
+            update = self.editor.move_stroke(target, wxyz)
+            self._show(update.mesh)
+            return update
+
+    def end_stroke(self) -> None:
+        """Release the handle: the stroke stays as an uncommitted edit."""
+        with self._lock:
+            self.editor.end_stroke()
+            self._remove_handle()
+            self._show(self.editor.last_update, "handle released")
+
+    def _remove_handle(self) -> None:
+        if self.handle is not None:
+            self.handle.remove()
+            self.server.scene.remove_by_name("/stroke/point")
+            self.handle = None
+
     def _show_chamfer(self) -> None:
-        cd = self.editor.chamfer_to_base()
-        self._set_status(f"**CD vs base** {cd:.3g}")
+        """Show the Chamfer distance to the base once no new mesh has come for CHAMFER_DELAY seconds."""
+        if self._chamfer_timer is not None:
+            self._chamfer_timer.cancel()
+        timer = threading.Timer(CHAMFER_DELAY, self._guarded, (self._post_chamfer, self.mesh_version))
+        timer.daemon = True
+        self._chamfer_timer = timer
+        timer.start()
+
+    def _post_chamfer(self, version: int) -> None:
+        with self._lock:
+            if version != self.mesh_version:
+                return  # a newer mesh came: a slider's schedules its own (a drag shows its leakage instead)
+            base, update = self.editor.base_mesh(), self.editor.last_update
+        cd = mesh_chamfer(base, update)  # outside the lock: moves go on meanwhile
+        with self._lock:
+            if version == self.mesh_version:
+                self._set_status(f"**CD vs base** {cd:.3g}")
+
+    def settle(self, timeout: float = 120.0) -> None:
+        """Wait until the deferred numbers of the last change (the Chamfer distance to the base) are shown."""
+        timer = self._chamfer_timer
+        if timer is not None:
+            timer.join(timeout)
 
     # -- actions, callable in-process -----------------------------------------------------------
     def set_mode(self, k: int, amplitude: float) -> MeshUpdate:
@@ -201,6 +350,7 @@ class EditorServer:
         """Edit another head."""
         with self._lock:
             update = self.editor.select_head(head)
+            self._remove_handle()
             self._reset_sliders()
             self._show(update)
             return update
@@ -229,15 +379,17 @@ class EditorServer:
         """Apply the proposed target edit."""
         with self._lock:
             update = self.editor.apply_proposal()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "applied")
             self._show_chamfer()
             return update
 
     def commit(self) -> MeshUpdate:
-        """Commit the sliders."""
+        """Commit the sliders, drags and brushes."""
         with self._lock:
             update = self.editor.commit()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "sliders committed")
             return update
@@ -246,6 +398,8 @@ class EditorServer:
         """Undo the sliders or the last committed edit."""
         with self._lock:
             update = self.editor.undo()
+            if self.editor.stroke is None:
+                self._remove_handle()
             self._reset_sliders()
             self._show(update, "undone")
             return update
@@ -254,6 +408,7 @@ class EditorServer:
         """Back to the trained model."""
         with self._lock:
             update = self.editor.reset()
+            self._remove_handle()
             self._reset_sliders()
             self._show(update, "reset to the trained model")
             return update
@@ -281,3 +436,21 @@ class EditorServer:
                 slider.value = float(ed.coefficients[k])  # type: ignore[misc]
         if self.blend_slider.value != ed.blend:
             self.blend_slider.value = ed.blend  # type: ignore[misc]
+
+
+def _stroke_line(stroke: StrokeUpdate) -> str:
+    """Return the status line of a drag or brush: handle miss, far-surface motion (leakage), eta, timings."""
+    loc = stroke.result.locality
+    parts = []
+    if stroke.handle_miss is not None:
+        parts.append(f"**handle miss** {stroke.handle_miss:.2e}")
+    if loc.far_mean_normal_motion is not None:
+        parts.append(
+            f"**leakage** (surface beyond {loc.far_distance:g}) mean {loc.far_mean_normal_motion:.2e}, "
+            f"max {loc.far_max_normal_motion:.2e}"
+        )
+    if loc.volume_change is not None and loc.volume_base:
+        parts.append(f"**ΔV** {100 * loc.volume_change / loc.volume_base:+.3f}%")
+    parts.append(f"**η** {stroke.result.diagnostics.eta:.3f}")
+    parts.append(f"solve {1000 * stroke.seconds_solve:.1f} ms")
+    return ", ".join(parts)
