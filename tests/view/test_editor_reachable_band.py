@@ -75,3 +75,20 @@ def test_a_budget_that_holds_only_the_projected_band_of_half_the_range_halves_th
             assert stats is not None and stats.evaluated_blocks == 0
         dense = extract_mesh(with_head_parameters(model, 0, small.theta()), R)
         assert surface_distances(update.V, update.F, *dense, n=4000, seed=0).chamfer < 1e-6
+
+
+def test_the_editor_draws_with_flying_edges_and_exports_lewiners_mesh(editor, tmp_path):
+    import trimesh
+
+    assert editor.mesher.marching_cubes == "flying-edges"
+    editor.set_mode(0, 0.6 * editor.mode_range)
+    model = with_head_parameters(editor.checkpoint.model, editor.head, editor.theta())
+    Vd, Fd = extract_mesh(model, R)
+    editor.export_mesh(str(tmp_path / "edited.ply"))
+    exported = trimesh.load(tmp_path / "edited.ply", process=False)
+    V = editor.checkpoint.normalization.to_normalized(np.asarray(exported.vertices))
+    # Lewiner's mesh of the same field: the same faces, vertices to float32 rounding of the band's mat-vec.
+    assert len(exported.faces) == len(Fd)
+    np.testing.assert_array_equal(np.asarray(exported.faces), Fd)
+    assert np.abs(V - Vd).max() < 1e-5
+    editor.undo()

@@ -20,6 +20,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
+from genie_inr.mesh.block_marching import MARCHING_CUBES_METHODS
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -37,6 +38,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
     add_renamed_option(
         p, ["--num-modes"], ["--modes"], type=int, default=10, metavar="K", help="mode sliders (default %(default)s)"
+    )
+    p.add_argument(
+        "--marching-cubes",
+        choices=MARCHING_CUBES_METHODS,
+        default="flying-edges",
+        help="how the shown meshes are made: VTK's flying edges (default, fastest) or skimage's Lewiner, as "
+        "genie-inr mesh (they differ only in ambiguous cells; exported meshes are always Lewiner's)",
     )
     p.add_argument(
         "--root",
@@ -59,7 +67,14 @@ def run(args: argparse.Namespace) -> None:
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     ckpt = load_checkpoint(model_path(args.model), device=args.device)
     t0 = time.perf_counter()
-    editor = ShapeEditor(ckpt, args.resolution, args.num_modes, memory_budget=memory_budget, progress=True)
+    editor = ShapeEditor(
+        ckpt,
+        args.resolution,
+        args.num_modes,
+        memory_budget=memory_budget,
+        progress=True,
+        marching_cubes=args.marching_cubes,
+    )
     print(editor.band.note, flush=True)
     try:
         server = EditorServer(editor, args.host, args.port, root=args.root, protected=(args.model,))

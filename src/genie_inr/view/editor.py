@@ -38,7 +38,7 @@ from genie_inr.edit import (
     shape_target,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, crossing_blocks_mesh
 from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
@@ -171,6 +171,10 @@ class ShapeEditor:
         the ranges never evaluate the network (see :attr:`band`).
     progress : bool
         Show a progress bar while the band's features are evaluated.
+    marching_cubes : str
+        How the shown meshes are made: ``"flying-edges"`` (VTK, the default: several times faster)
+        or ``"lewiner"`` (skimage, as ``genie-inr mesh``); they differ only in how ambiguous cells
+        are triangulated. Exported meshes are always Lewiner's (:meth:`export_mesh`).
     """
 
     def __init__(
@@ -184,6 +188,7 @@ class ShapeEditor:
         mode_range: float = MODE_RANGE,
         reachable_band: bool = True,
         progress: bool = True,
+        marching_cubes: str = "flying-edges",
     ) -> None:
         if num_modes < 1:
             raise GenieInputError(f"num_modes must be at least 1, got {num_modes}")
@@ -196,7 +201,7 @@ class ShapeEditor:
         self.session = EditSession(model, X)
         self.num_modes = min(num_modes, self.session.modes.dim)
         self._mode_directions = np.stack([mode_parameters(self.session.modes, {k: 1.0}) for k in range(self.num_modes)])
-        self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget)
+        self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget, marching_cubes=marching_cubes)
         self.asked_mode_range = float(mode_range)
         self.mode_range = float(mode_range)
         """Mode sliders span [-mode_range, mode_range]: what the reachable band covers."""
@@ -510,8 +515,11 @@ class ShapeEditor:
         return Checkpoint(model, c.normalization, list(c.head_names), c.training, "", c.edits + records)
 
     def export_mesh(self, path: str) -> None:
-        """Write the current mesh (.ply or .obj) in the model's original frame."""
+        """Write the current mesh (.ply or .obj) in the model's original frame: Lewiner's, as ``genie-inr mesh``."""
         if not str(path).lower().endswith((".ply", ".obj")):
             raise GenieInputError(f"mesh export must end in .ply or .obj, got {path}")
-        u = self.last_update
-        save_mesh(path, self.checkpoint.normalization.to_original(u.V), u.F)
+        V, F = self.last_update.V, self.last_update.F
+        if self.mesher.marching_cubes != "lewiner":
+            values, crossing = self.mesher.marching_cubes_input(self.theta())
+            V, F = crossing_blocks_mesh(values, crossing, self.mesher.block, self.mesher.step, "lewiner")
+        save_mesh(path, self.checkpoint.normalization.to_original(V), F)
