@@ -1,6 +1,7 @@
 """Benchmark: the editor's latency from a parameter change to the new mesh, as a user moves the controls.
 
     python bench/editor_latency.py in-process [--resolutions 128 256] [--moves 30] [--baseline]
+        [--marching-cubes lewiner flying-edges] [--two-head-resolutions 128]
     python bench/editor_latency.py browser [--resolution 128] [--moves 20] [--idle-seconds 5] [--out FILE.json]
     python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--out FILE.json]
 
@@ -11,6 +12,7 @@ random amplitude in its range, the same sequence for every variant), and a blend
 1.5 on the authors' two-head model (``shared/models``, read through :mod:`genie_inr.interop`) when
 it is there. Each move reports the whole update (``MeshUpdate.seconds``: theta, band values,
 marching cubes) and whether it evaluated the network (``RemeshStats.evaluated_blocks > 0``).
+``--marching-cubes`` replays the same moves on the same editor once per method (side by side).
 ``--baseline`` runs the editor without the reachable band too (``reachable_band=False``, the
 editor before it), side by side in the same run. Prints a markdown table, writes JSON (``--out``).
 
@@ -90,12 +92,18 @@ def _moves(editor: ShapeEditor, settings: list[tuple[str, int, float]]) -> dict[
 
 
 def _editor_run(
-    checkpoint: Checkpoint, resolution: int, reachable: bool, settings: list[tuple[str, int, float]], progress: bool
-) -> dict[str, Any]:
+    checkpoint: Checkpoint,
+    resolution: int,
+    reachable: bool,
+    settings: list[tuple[str, int, float]],
+    progress: bool,
+    methods: tuple[str, ...] = ("flying-edges",),
+) -> list[dict[str, Any]]:
+    """Start one editor and replay ``settings`` once per marching-cubes method (reset in between); a record each."""
     t0 = time.perf_counter()
     editor = ShapeEditor(checkpoint, resolution, 10, reachable_band=reachable, progress=progress)
     startup = time.perf_counter() - t0
-    record: dict[str, Any] = {
+    common: dict[str, Any] = {
         "resolution": resolution,
         "variant": "reachable band" if reachable else "no reachable band (before)",
         "startup_s": startup,
@@ -106,12 +114,17 @@ def _editor_run(
         "grid_blocks": editor.band.grid_blocks,
         "cache_mib": editor.mesher.cache_bytes / 1024**2,
         "mode_range": editor.mode_range,
-        "load_at_start": os.getloadavg()[0],
     }
-    record.update(_moves(editor, settings))
-    record["off_span"] = _off_span_moves(editor, len(settings) // 3)
-    record["cache_mib_after"] = editor.mesher.cache_bytes / 1024**2
-    return record
+    records = []
+    for method in methods:
+        editor.mesher.marching_cubes = method
+        editor.reset()
+        record = {**common, "marching_cubes": method, "load_at_start": os.getloadavg()[0]}
+        record.update(_moves(editor, settings))
+        record["off_span"] = _off_span_moves(editor, len(settings) // 3)
+        record["cache_mib_after"] = editor.mesher.cache_bytes / 1024**2
+        records.append(record)
+    return records
 
 
 def _off_span_moves(editor: ShapeEditor, count: int, rms: float = 0.01, seed: int = 1) -> dict[str, Any]:
@@ -143,8 +156,14 @@ def in_process(
     seed: int = 0,
     blend_steps: int = 21,
     progress: bool = True,
+    methods: tuple[str, ...] = ("flying-edges",),
+    two_head_resolutions: list[int] | None = None,
 ) -> dict[str, Any]:
-    """Return the in-process latency record (see the module docstring) and print its table."""
+    """Return the in-process latency record (see the module docstring) and print its table.
+
+    ``methods``: the marching-cubes methods replayed on each editor (the same moves, side by side);
+    ``two_head_resolutions``: the grids the two-head blend sweep runs at (None: all).
+    """
     bunny = load_checkpoint(bundled_bunny_checkpoint())
     rng = np.random.default_rng(seed)
     slider_moves = [("mode", int(rng.integers(10)), float(rng.uniform(-0.05, 0.05))) for _ in range(moves)]
@@ -157,23 +176,13 @@ def in_process(
     runs = []
     for R in resolutions:
         for reachable in [False, True] if baseline else [True]:
-            runs.append(
-                {
-                    "model": "bundled bunny",
-                    "controls": "slider",
-                    **_editor_run(bunny, R, reachable, slider_moves, progress),
-                }
-            )
-            print(_row(runs[-1]), flush=True)
-            if two_head is not None:
-                runs.append(
-                    {
-                        "model": "authors' two-head bunny",
-                        "controls": "blend sweep",
-                        **_editor_run(two_head, R, reachable, blends, progress),
-                    }
-                )
+            for run in _editor_run(bunny, R, reachable, slider_moves, progress, methods):
+                runs.append({"model": "bundled bunny", "controls": "slider", **run})
                 print(_row(runs[-1]), flush=True)
+            if two_head is not None and (two_head_resolutions is None or R in two_head_resolutions):
+                for run in _editor_run(two_head, R, reachable, blends, progress, methods):
+                    runs.append({"model": "authors' two-head bunny", "controls": "blend sweep", **run})
+                    print(_row(runs[-1]), flush=True)
     record = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}, "
         f"{torch.get_num_threads()} torch threads",
@@ -431,7 +440,8 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
 def _row(r: dict[str, Any]) -> str:
     band = f"{r['band_blocks']:,} of {r['grid_blocks']:,} blocks, {r['band_kind']}" if r["band_blocks"] else "none"
     return (
-        f"| {r['model']} | {r['controls']} | {r['resolution']}³ | {r['variant']} | {r['startup_s']:.1f} s | {band} | "
+        f"| {r['model']} | {r['controls']} | {r['resolution']}³ | {r['variant']}, {r['marching_cubes']} | "
+        f"{r['startup_s']:.1f} s | {band} | "
         f"{r['cache_mib']:,.0f} MiB | {r['moves']} | {r['median_ms']:.0f} ms | {r['p90_ms']:.0f} ms | "
         f"{r['max_ms']:.0f} ms | {r['field_median_ms']:.0f} / {r['marching_cubes_median_ms']:.0f} ms | "
         f"{r['network_moves']} of {r['moves']} | {r['load_at_start']:.1f} |"
@@ -464,6 +474,14 @@ def main() -> None:
     p.add_argument("--resolutions", type=int, nargs="+", default=[128, 256])
     p.add_argument("--moves", type=int, default=30, help="random slider moves per run")
     p.add_argument("--baseline", action="store_true", help="also run the editor without the reachable band")
+    p.add_argument(
+        "--marching-cubes",
+        nargs="+",
+        default=["flying-edges"],
+        choices=["lewiner", "flying-edges"],
+        help="marching-cubes methods, each replaying the same moves on the same editor",
+    )
+    p.add_argument("--two-head-resolutions", type=int, nargs="+", default=None, help="grids of the blend sweep")
     p.add_argument("--threads", type=int, default=2, help="torch threads")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("bench-editor-latency.json"))
@@ -490,7 +508,15 @@ def main() -> None:
             args.out.write_text(text + "\n")
         return
     torch.set_num_threads(args.threads)
-    record = in_process(args.resolutions, args.moves, args.baseline, args.seed, progress=not args.no_progress)
+    record = in_process(
+        args.resolutions,
+        args.moves,
+        args.baseline,
+        args.seed,
+        progress=not args.no_progress,
+        methods=tuple(args.marching_cubes),
+        two_head_resolutions=args.two_head_resolutions,
+    )
     args.out.write_text(json.dumps(record, indent=2, default=float))
     print(f"\nwrote {args.out}")
 
