@@ -5,12 +5,18 @@
 exit code and what it printed. :func:`assert_refused` is the property every hostile input must
 satisfy: exit 2, at most two lines on stderr, no traceback, no file added, removed or changed in
 the working folder (temporary files included), every input byte-identical.
+
+A command line that argparse alone refuses runs no command; :func:`run_bounded` runs ``main`` on it
+in this process instead (most of the option fuzzing: a fork per example cost more than the test).
 """
 
 from __future__ import annotations
 
+import argparse
 import contextlib
+import functools
 import hashlib
+import importlib
 import io
 import json
 import os
@@ -19,8 +25,12 @@ import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from unittest import mock
 
-from genie_inr.cli.main import main  # imported once here, so each forked child starts warm
+from genie_inr.cli.main import build_parser, main  # imported once here, so each forked child starts warm
+
+#: The module of ``main`` (``genie_inr.cli.main`` the attribute is the function: the package re-exports it).
+cli_main = importlib.import_module("genie_inr.cli.main")
 
 #: Extra address space the child may map beyond what the parent already has (torch maps a lot up front).
 MEMORY_HEADROOM = 3 << 30
@@ -45,8 +55,38 @@ def _address_space_bytes() -> int:
     return 0
 
 
+@functools.cache
+def _parser() -> argparse.ArgumentParser:
+    return build_parser()  # parse_args keeps no state between calls
+
+
+def _refused_by_the_parser(argv: list[str], cwd: Path) -> bool:
+    """Whether argparse alone refuses ``argv`` (in ``cwd``): then ``main`` returns before any command runs."""
+    with contextlib.chdir(cwd), contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            _parser().parse_args(argv)
+        except SystemExit as exc:
+            return exc.code != 0
+    return False
+
+
 def run_bounded(argv: list[str], cwd: Path) -> CliResult:
-    """Run the CLI in a forked child under memory and CPU limits; return its exit code and output."""
+    """Run the CLI in a forked child under memory and CPU limits; return its exit code and output.
+
+    When the parser alone refuses ``argv``, no command can run: ``main`` runs in this process on
+    the parser built once per session (the same exit code and output, without the cost of a fork
+    and of building the parser, which dominate such a refusal).
+    """
+    if _refused_by_the_parser(argv, cwd):
+        out, err = io.StringIO(), io.StringIO()
+        t0 = time.monotonic()
+        with contextlib.ExitStack() as stack:
+            stack.enter_context(contextlib.chdir(cwd))
+            stack.enter_context(contextlib.redirect_stdout(out))
+            stack.enter_context(contextlib.redirect_stderr(err))
+            stack.enter_context(mock.patch.object(cli_main, "build_parser", _parser))  # built once, not per call
+            code = main(argv)
+        return CliResult(code, out.getvalue()[-20000:], err.getvalue()[-20000:], time.monotonic() - t0)
     read_fd, write_fd = os.pipe()
     limit = _address_space_bytes() + MEMORY_HEADROOM
     t0 = time.monotonic()
