@@ -67,22 +67,41 @@ def test_enrichment_machinery_on_a_tiny_torus(tmp_path, assert_mesh_picture):
     assert f"beyond the meshing box [-1, 1]³ by {', '.join(f'{x:.3f}' for x in expected)}" in md
 
 
-def test_study_enrichment_command(tmp_path):
-    assert main(["study", "enrichment", "--shapes", "sheet", "--scale", "test", "--out", str(tmp_path)]) == 0
-    data = json.loads((tmp_path / "results.json").read_text())
+@pytest.fixture(scope="module")
+def sheet_study(tmp_path_factory):
+    """``study enrichment --shapes sheet --scale test``, run once: its folder and the sheet's ShapeResult."""
+    import genie_inr.cli.study_enrichment as command
+
+    out, results = tmp_path_factory.mktemp("enrichment-sheet"), []
+    real = command.run_enrichment_shape
+
+    def recorded(*args, **kwargs):
+        results.append(real(*args, **kwargs))
+        return results[-1]
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(command, "run_enrichment_shape", recorded)
+        code = main(["study", "enrichment", "--shapes", "sheet", "--scale", "test", "--out", str(out)])
+    return code, out, results
+
+
+def test_study_enrichment_command(sheet_study, tmp_path):
+    code, out, results = sheet_study
+    assert code == 0 and [r.shape for r in results] == ["sheet"]
+    data = json.loads((out / "results.json").read_text())
     assert data["shapes"][0]["shape"] == "sheet"
     assert main(["study", "enrichment", "--shapes", "teapot", "--scale", "test", "--out", str(tmp_path)]) == 2
 
 
-def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(tmp_path, monkeypatch):
+def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(sheet_study, tmp_path, monkeypatch):
     import genie_inr.cli.study_enrichment as command
 
-    real = command.run_enrichment_shape
+    (sheet,) = sheet_study[2]  # the sheet's result, computed by the command above with the same arguments
 
     def first_only(shape, *args, **kwargs):
         if shape != "sheet":
             raise RuntimeError("stopped")
-        return real(shape, *args, **kwargs)
+        return sheet
 
     monkeypatch.setattr(command, "run_enrichment_shape", first_only)
     args = ["study", "enrichment", "--shapes", "sheet,sphere", "--scale", "test", "--out", str(tmp_path)]
