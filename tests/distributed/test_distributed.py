@@ -1,8 +1,8 @@
 """torch.distributed runs (gloo, 2 ranks launched by torchrun): the same Gram, one writer, clean failures.
 
 Starting torchrun and its two ranks (three interpreters importing torch) is most of the cost of a
-launch, so one launch runs every scenario that leaves the ranks alive, each command in its own
-folder, and the tests below read their part of it; a rank that dies gets a launch of its own.
+launch, so one launch runs every scenario, each command in its own folder, the crash of a rank
+last, and the tests below read their part of it.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ import os
 import re
 import subprocess
 import sys
-import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,12 +42,6 @@ def bundled_bunny_path() -> Path:
     return model_path("bunny")
 
 
-def write_script(tmp_path: Path, body: str) -> Path:
-    path = tmp_path / "rank_script.py"
-    path.write_text(textwrap.dedent(body))
-    return path
-
-
 def test_single_process_group_is_the_identity():
     group = current_group()
     assert group == ProcessGroup() and group.is_main and not group.distributed
@@ -61,12 +54,15 @@ def test_single_process_group_is_the_identity():
 MODES_ARGS = ["--n", "20000", "--num-modes", "5"]
 STABILITY_ARGS = ["--scale", "test"]
 FIT_ARGS = ["fit", "sphere", "--preset", "test", "--steps", "40", "-o", "ddp.safetensors", "--json", "ddp.json"]
+FIT_ARGS += ["--no-progress"]
+DYING_FIT_ARGS = ["fit", "sphere", "--preset", "test", "--steps", "200", "-o", "out.safetensors", "--no-progress"]
 
-#: Run on every rank by one torchrun launch: argv[1] the output folder, argv[2] the bundled bunny. The
-#: commands share one process group, which the final fit leaves.
+#: Run on every rank by one launch, ``torchrun ... -m two_rank_parts -- OUT BUNNY DYING_FIT_ARGS...``
+#: (the documented ``-m MODULE --`` form: torchrun's parser must leave the options after ``--`` alone).
 #: Each part runs in its own folder; rank 0 prints "==== NAME" before it on stdout and stderr, and every
-#: rank writes the exit codes of its ``main`` calls to codes-RANK.json. The launch ends as
-#: ``python -m genie_inr fit ...`` does (runpy, the same entry point), so its exit code is the fit's.
+#: rank writes the exit codes of its ``main`` calls to codes-RANK.json. The commands share one process
+#: group. The launch ends with a crash: DYING_FIT_ARGS run as ``-m genie_inr -- DYING_FIT_ARGS`` would
+#: (runpy, the same entry point), and rank 1 exits abruptly at its fifth optimizer step.
 TWO_RANK_SCRIPT = """
 import json, os, runpy, sys
 from pathlib import Path
@@ -78,7 +74,7 @@ from genie_inr.model import Siren, SirenConfig
 from genie_inr.sampling import parse_distribution
 from genie_inr.shapes import make_shape
 
-out, bunny = Path(sys.argv[1]), sys.argv[2]
+out, bunny, dying_fit_args = Path(sys.argv[1]), sys.argv[2], sys.argv[3:]
 rank = int(os.environ["RANK"])
 codes = {}
 
@@ -122,10 +118,23 @@ codes["metrics"] = main(["metrics", "sphere", "torus"])
 part("different")
 shape = "sphere" if rank == 0 else "torus"
 codes["different"] = main(["fit", shape, "--preset", "test", "--steps", "20", "-o", "out.safetensors", "--no-progress"])
-(out / f"codes-{rank}.json").write_text(json.dumps(codes))
 part("fit")
-cli_main.shutdown = leave_group  # the last command leaves the group, as every command does alone
-sys.argv = ["genie_inr", *FIT_ARGS, "--no-progress"]
+codes["fit"] = main(FIT_ARGS)
+(out / f"codes-{rank}.json").write_text(json.dumps(codes))
+
+part("dies")
+cli_main.shutdown = leave_group
+steps = {"n": 0}
+original = torch.optim.Adam.step
+
+def step(self, *args, **kwargs):
+    steps["n"] += 1
+    if rank == 1 and steps["n"] == 5:
+        os._exit(3)  # a crash: no clean-up, no message
+    return original(self, *args, **kwargs)
+
+torch.optim.Adam.step = step
+sys.argv = ["genie_inr", *dying_fit_args]
 runpy.run_module("genie_inr", run_name="__main__", alter_sys=True)
 """
 
@@ -145,18 +154,17 @@ class TwoRankRun:
 def two_ranks(tmp_path_factory, bundled_bunny_path) -> TwoRankRun:
     folder = tmp_path_factory.mktemp("two-ranks")
     constants = f"MODES_ARGS = {MODES_ARGS!r}\nSTABILITY_ARGS = {STABILITY_ARGS!r}\nFIT_ARGS = {FIT_ARGS!r}\n"
-    script = folder / "rank_script.py"
-    script.write_text(constants + TWO_RANK_SCRIPT)
-    proc = torchrun([str(script), str(folder), str(bundled_bunny_path)], folder, timeout=900)
+    (folder / "two_rank_parts.py").write_text(constants + TWO_RANK_SCRIPT)
+    args = ["-m", "two_rank_parts", "--", str(folder), str(bundled_bunny_path), *DYING_FIT_ARGS]
+    proc = torchrun(args, folder, timeout=900)
     parts = re.split(r"^==== (\S+)\n", proc.stdout, flags=re.M)
     codes = [json.loads(p.read_text()) for p in sorted(folder.glob("codes-*.json"))]
     return TwoRankRun(folder, proc.returncode, dict(zip(parts[1::2], parts[2::2], strict=True)), proc.stderr, codes)
 
 
 def test_the_two_rank_launch_ran_every_part(two_ranks):
-    assert two_ranks.returncode == 0, two_ranks.stderr[-3000:]
-    assert list(two_ranks.stdout) == ["gram", "modes", "stability", "refused", "different", "fit"]
-    assert len(two_ranks.codes) == 2  # both ranks reached the end of the refusals
+    assert list(two_ranks.stdout) == ["gram", "modes", "stability", "refused", "different", "fit", "dies"]
+    assert len(two_ranks.codes) == 2, two_ranks.stderr[-3000:]  # both ranks got through every command
 
 
 def test_gram_and_features_over_two_ranks_equal_one_process(two_ranks):
@@ -176,7 +184,7 @@ def test_modes_under_torchrun_match_one_process(two_ranks, tmp_path, bundled_bun
 
 
 def test_fit_under_torchrun_writes_one_checkpoint_from_rank_0(two_ranks):
-    assert two_ranks.returncode == 0, two_ranks.stderr[-2000:]  # the launch ends with this fit
+    assert [c["fit"] for c in two_ranks.codes] == [0, 0]
     folder = two_ranks.folder / "fit"
     assert sorted(p.name for p in folder.iterdir()) == ["ddp.json", "ddp.safetensors"]  # no temporary files
     assert two_ranks.stdout["fit"].count("wrote ddp.safetensors") == 1
@@ -189,32 +197,11 @@ def test_fit_under_torchrun_writes_one_checkpoint_from_rank_0(two_ranks):
     assert training["config"]["batch_size"] == 2048  # the global batch
 
 
-def test_a_rank_that_dies_mid_fit_leaves_no_checkpoint(tmp_path):
-    script = write_script(
-        tmp_path,
-        """
-        import os, sys
-        import torch
-        from genie_inr.cli.main import main
-
-        steps = {"n": 0}
-        original = torch.optim.Adam.step
-
-        def step(self, *args, **kwargs):
-            steps["n"] += 1
-            if os.environ["RANK"] == "1" and steps["n"] == 5:
-                os._exit(3)  # a crash: no clean-up, no message
-            return original(self, *args, **kwargs)
-
-        torch.optim.Adam.step = step
-        args = ["fit", "sphere", "--preset", "test", "--steps", "200", "-o", "out.safetensors", "--no-progress"]
-        sys.exit(main(args))
-        """,
-    )
-    proc = torchrun([str(script)], tmp_path)  # a launch of its own: the dead rank ends it
-    assert proc.returncode != 0
-    assert not any(tmp_path.glob("*.safetensors")) and not any(tmp_path.glob(".*tmp*"))
-    output = proc.stdout + proc.stderr
+def test_a_rank_that_dies_mid_fit_leaves_no_checkpoint(two_ranks):
+    assert two_ranks.returncode != 0  # the launch ends with this crash
+    folder = two_ranks.folder / "dies"
+    assert not any(folder.glob("*.safetensors")) and not any(folder.glob(".*tmp*"))
+    output = two_ranks.stdout["dies"] + two_ranks.stderr.split("==== dies")[-1]
     assert "exitcode  : 3" in output or "a peer rank stopped" in output, output[-2000:]
 
 

@@ -62,14 +62,26 @@ def _combinations(family):
 def overlaps_itself(s) -> bool:  # type: ignore[no-untyped-def]
     """A closed surface without self-intersections has winding number 0 or 1 everywhere off the surface;
     where it overlaps itself the winding number reaches 2 (or -1). Checked at points farther than 2e-3
-    from the surface (sharp edges make thinner tests ambiguous), near the surface and in the volume."""
+    from the surface (sharp edges make thinner tests ambiguous), near the surface and in the volume.
+
+    The distance to the surface (the costly query) is measured only where it decides something: at the
+    points whose winding number is neither 0 nor 1, and at inside points until more than 500 of them
+    are known to lie off the surface; the answer is the one of measuring it everywhere."""
     rng = np.random.default_rng(0)
     P, N = surface_points_with_normals(s.V, s.F, 4000, seed=0)
     Q = np.concatenate([P + rng.uniform(-0.05, 0.05, size=(4000, 1)) * N, rng.uniform(-1, 1, size=(4000, 3))])
-    Q = Q[mesh_unsigned_distance(s.V, s.F, Q) > 2e-3]
     w = mesh_winding_number(s.V, s.F, Q)
-    assert np.sum(np.abs(w - 1) < 0.05) > 500  # the test points do reach the inside
-    return not bool(np.all((np.abs(w) < 0.05) | (np.abs(w - 1) < 0.05)))
+
+    def off_surface(index: np.ndarray) -> np.ndarray:
+        return index[mesh_unsigned_distance(s.V, s.F, Q[index]) > 2e-3] if len(index) else index
+
+    inside = np.flatnonzero(np.abs(w - 1) < 0.05)
+    inside_off = off_surface(inside[:1000])
+    if len(inside_off) <= 500:
+        inside_off = np.concatenate([inside_off, off_surface(inside[1000:])])
+    assert len(inside_off) > 500  # the test points do reach the inside
+    neither = np.flatnonzero(~((np.abs(w) < 0.05) | (np.abs(w - 1) < 0.05)))
+    return len(off_surface(neither)) > 0
 
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))
