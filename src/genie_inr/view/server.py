@@ -113,6 +113,11 @@ class EditorServer:
         if self._chamfer_timer is not None:
             self._chamfer_timer.cancel()
         self.server.stop()
+        # viser joins its event-loop thread for a few seconds at most; on loaded cores the thread can outlive
+        # that and print "(viser) Server stopped" into whatever runs next. Wait for it (bounded).
+        loop_thread = getattr(getattr(self.server, "_websock_server", None), "_server_thread", None)
+        if loop_thread is not None:
+            loop_thread.join(timeout=60.0)
 
     # -- GUI --------------------------------------------------------------------------------
     def _build_gui(self) -> None:
