@@ -38,8 +38,11 @@ Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study
   points carried by psi_k o phi^-1 (phi^-1 by :func:`inverse_points`).
 
 CD/HD (point-to-surface, 100,000 samples, normalized frame) of each 128^3 mesh to the target mesh,
-and the time of each route per edit (target construction plus solve), with the one-off gradient pass
-of the brush route reported beside it.
+and the time of each route per edit (target construction plus solve; with ``--repeats R`` the median
+of R runs, for every route alike), with the one-off costs of the brush
+routes (the gradient pass; the base surface and the samples' distances to it) reported beside it.
+``--orders`` picks the brush target orders (default all). For the distance target the largest change
+from the unrestricted target (the pullback's forward pass at every moving sample) is recorded, untimed.
 """
 
 from __future__ import annotations
@@ -71,7 +74,7 @@ from genie_inr.edit import (
     stroked_point_distances,
 )
 from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
-from genie_inr.edit.targets import PULLBACK_MIN_MOVE
+from genie_inr.edit.targets import ASSUMED_LIPSCHITZ, PULLBACK_MIN_MOVE, UNMOVED
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
@@ -166,7 +169,24 @@ def bunny_drags(model: torch.nn.Module, resolution: int, n: int, warm: int) -> d
     }
 
 
-def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> list[dict[str, object]]:
+def unrestricted_distance(editor: ConstrainedEditor, brush: Deformation) -> np.ndarray:
+    """Return the distance target with the pullback's forward pass at every moving sample (no settled level)."""
+    X, f = editor.session.X, editor.session.head_output(editor.head)
+    target = pullback_target(X, f, lambda P: brush_displacement(brush, P), editor.head_sdf)
+    base = editor.surface_distances
+    d, _ = stroked_point_distances(base, X, base.points + brush_displacement(brush, base.points), PULLBACK_MIN_MOVE)
+    band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+    return stroked_distance_target(f, f + target.y, d, base.distances, band, tolerance, target.inverse.converged)
+
+
+def ear_brushes(
+    folder: Path,
+    resolution: int,
+    n: int,
+    metric_samples: int,
+    orders: tuple[str, ...] = TARGET_ORDERS,
+    repeats: int = 1,
+) -> list[dict[str, object]]:
     base = make_shape("bunny-closed")
     models = ear_edit_models(base, folder, progress=False)
     rows = []
@@ -203,20 +223,36 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
                     poisson_ratio=EAR_PULL.poisson_ratio,
                     biscale=EAR_PULL.biscale,
                 )
-            t = time.perf_counter()
-            y_mesh = target.signed_distance(X) - f0
-            mesh_result = session.solve(y_mesh, head=0)
-            seconds_mesh = time.perf_counter() - t
-            routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta, None)]
-            for order in TARGET_ORDERS:
+            load_mesh = os.getloadavg()[0]
+            times = []
+            for _ in range(repeats):
                 t = time.perf_counter()
-                brush_result = editor.brush(brush, order=order)
-                seconds = time.perf_counter() - t
+                y_mesh = target.signed_distance(X) - f0
+                mesh_result = session.solve(y_mesh, head=0)
+                times.append(time.perf_counter() - t)
+            seconds_mesh = statistics.median(times)
+            routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta, None)]
+            for order in orders:
+                load_before = os.getloadavg()[0]
+                times = []
+                for _ in range(repeats):
+                    t = time.perf_counter()
+                    brush_result = editor.brush(brush, order=order)
+                    times.append(time.perf_counter() - t)
+                seconds = statistics.median(times)
                 inverse = brush_result.to_dict()["inverse"]
+                if order == "distance":  # untimed: the restricted target against the unrestricted one
+                    change = float(
+                        np.abs(editor.brush_target(brush, order=order) - unrestricted_distance(editor, brush)).max()
+                    )
+                    inverse = {**inverse, "max_abs_change_from_unrestricted_target": change, "load": load_before}
                 routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta, inverse))
             if m.name == "ear lift":
-                routes.extend(exact_lift_routes(editor, f0, step))
+                runs = [exact_lift_routes(editor, f0, step) for _ in range(repeats)]
+                for i, entry in enumerate(runs[-1]):  # the last run's results, the median time of all
+                    routes.append((*entry[:2], statistics.median(r[i][2] for r in runs), *entry[3:]))
             record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
+            record["load_before_mesh_route"] = load_mesh
             for route, delta, seconds, eta, inverse in routes:
                 V, F = mesher.mesh(theta + delta)
                 d = surface_distances(target.V, target.F, V, F, n=metric_samples, seed=0)
@@ -225,6 +261,8 @@ def ear_brushes(folder: Path, resolution: int, n: int, metric_samples: int) -> l
                     record[route]["inverse"] = inverse
             record["seconds_gradients_once"] = editor.seconds_gradients
             record["seconds_surface_distances_once"] = editor.surface.seconds + editor.surface_distances.seconds
+            record["seconds_base_surface_once"] = editor.surface.seconds
+            record["seconds_sample_distances_once"] = editor.surface_distances.seconds
             rows.append(record)
             line = " | ".join(
                 f"{route} CD {record[route]['chamfer']:.4f} HD {record[route]['hausdorff']:.4f} "
@@ -242,7 +280,8 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
 
     The pullback is f_0(phi(psi^-1(x))) - f_0(x); the distance target uses it near the surface and the distance
     to head 0's base-surface points carried by psi o phi^-1 off it. Each is timed end to end (the distance
-    route's time includes the pullback it starts from).
+    route builds its own pullback of f_0 through the composite map, its forward pass restricted as the
+    editor's; the largest change of its target from the unrestricted one is recorded, untimed).
     """
     t = time.perf_counter()
     to_target = replace(EAR_LIFT, angle_degrees=EAR_LIFT.angle_degrees * (1 - step / 4))  # scan -> target
@@ -250,11 +289,11 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     def lowered_head(P: np.ndarray) -> np.ndarray:
         return editor.head_sdf(EAR_LIFT.deformed_vertices(P, 1.0))  # f_0 o phi: phi takes the scan to head 0
 
-    target = pullback_target(
-        editor.session.X, f0, lambda P: brush_displacement(to_target, P), lowered_head, min_move=0.0
-    )
+    def stroke(P: np.ndarray) -> np.ndarray:
+        return brush_displacement(to_target, P)
+
+    target = pullback_target(editor.session.X, f0, stroke, lowered_head, min_move=0.0)
     weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
-    seconds_pullback = time.perf_counter() - t
     result = editor.solve(target.y, weights)
     seconds = time.perf_counter() - t
     inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
@@ -262,13 +301,30 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse)]
     t = time.perf_counter()
     base = editor.surface_distances
+    band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+    # The distance target needs F = f_0(w), w = phi(psi^-1(x)), only where |F| < 2 band, and beyond only its side:
+    # with |grad f_0| <= ASSUMED_LIPSCHITZ, a sample with |f_0(x)| - L |w - x| >= 2 band keeps F = f_0(x) (as the
+    # editor's route, with the composite map's w in place of phi^-1(x)).
+    X = editor.session.X
+    inverse_map = inverse_points(X, stroke)  # psi^-1
+    w = EAR_LIFT.deformed_vertices(inverse_map.points, 1.0)
+    size = np.linalg.norm(inverse_map.points - X, axis=1)
+    moving = (size > UNMOVED * size.max()) & inverse_map.converged  # where pullback_target evaluates (min_move 0)
+    needed = moving & (np.abs(f0) - ASSUMED_LIPSCHITZ * np.linalg.norm(w - X, axis=1) < 2.0 * band)
+    F = f0.copy()
+    F[needed] += editor.head_sdf(w[needed]) - f0[needed]  # f + y, as pullback_target's caller forms it
     scan = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points  # phi^-1
     stroked = to_target.deformed_vertices(scan, 1.0)
-    d, _ = stroked_point_distances(base, editor.session.X, stroked, PULLBACK_MIN_MOVE)
-    band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
-    y = stroked_distance_target(f0, f0 + target.y, d, base.distances, band, tolerance, target.inverse.converged)
+    d, _ = stroked_point_distances(base, X, stroked, PULLBACK_MIN_MOVE)
+    y = stroked_distance_target(f0, F, d, base.distances, band, tolerance, inverse_map.converged)
+    seconds = time.perf_counter() - t
+    unrestricted = stroked_distance_target(  # untimed: the same target from the full pullback
+        f0, f0 + target.y, d, base.distances, band, tolerance, target.inverse.converged
+    )
+    t = time.perf_counter()
     result = editor.solve(y, weights)
-    seconds = seconds_pullback + time.perf_counter() - t
+    seconds += time.perf_counter() - t
+    inverse = {**inverse, "max_abs_change_from_unrestricted_target": float(np.abs(y - unrestricted).max())}
     routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse))
     return routes
 
@@ -284,6 +340,14 @@ def main() -> None:
     parser.add_argument("--metric-samples", type=int, default=100_000)
     parser.add_argument("--skip-ears", action="store_true")
     parser.add_argument("--skip-bunny", action="store_true")
+    parser.add_argument(
+        "--repeats", type=int, default=1, help="time the mesh route and each brush route this often (median)"
+    )
+    parser.add_argument(
+        "--orders",
+        default=",".join(TARGET_ORDERS),
+        help=f"brush target orders to run beside the mesh target, comma-separated (default {','.join(TARGET_ORDERS)})",
+    )
     parser.add_argument(
         "--enriched-drag", action="store_true", help="also drag head 0 of the span-enriched ear-pull model"
     )
@@ -308,7 +372,13 @@ def main() -> None:
         models = ear_edit_models(make_shape("bunny-closed"), args.ear_models, progress=False)
         record["enriched_drag"] = bunny_drags(models[1].checkpoint.model, args.resolution, args.n, 0)
     if not args.skip_ears:
-        record["ears"] = ear_brushes(args.ear_models, args.resolution, args.ear_n, args.metric_samples)
+        orders = tuple(o.strip() for o in args.orders.split(","))
+        unknown = [o for o in orders if o not in TARGET_ORDERS]
+        if unknown:
+            parser.error(f"unknown --orders {unknown}: use {', '.join(TARGET_ORDERS)}")
+        record["ears"] = ear_brushes(
+            args.ear_models, args.resolution, args.ear_n, args.metric_samples, orders, args.repeats
+        )
     record["load_average_at_end"] = os.getloadavg()[0]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(record, indent=2, default=float))

@@ -6,6 +6,7 @@ from scipy.spatial import cKDTree
 
 from genie_inr.edit import (
     drag_displacement,
+    inverse_points,
     near_surface_weight,
     pullback_target,
     stroked_distance_target,
@@ -89,7 +90,7 @@ def test_stroked_distances_are_those_of_a_full_query():
         d, queried = stroked_point_distances(base, X, S1, min_move)
         moved = np.linalg.norm(S1 - S0, axis=1) > min_move
         full, _ = cKDTree(np.where(moved[:, None], S1, S0)).query(X, k=1)
-        np.testing.assert_allclose(d, full, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(d, full)  # exact: every pruned query had nothing nearer
         assert 0 < queried < len(X)  # the far samples keep their base distance without a query
     same, queried = stroked_point_distances(base, X, S0, 0.0)
     np.testing.assert_array_equal(same, base.distances)
@@ -126,3 +127,62 @@ def test_a_departure_of_the_head_above_the_tolerance_is_kept_and_one_below_corre
     assert np.all(np.abs(y[~kept]) < tolerance)  # elsewhere it is the distance, less than a spacing from f
     far = ~kept & (np.abs(f) >= base.spacing)  # beyond twice the band: the distance itself
     np.testing.assert_allclose(y[far] + f[far], np.sign(f[far]) * base.distances[far], atol=1e-12, rtol=0)
+
+
+def _drag(P):
+    return drag_displacement(P, [0.0, 0.0, RADIUS], [0.15, 0.0, 0.1], 0.6)  # a compact stroke
+
+
+def _distance_target_from(f, pulled, X, base, S1):
+    d, _ = stroked_point_distances(base, X, S1, 0.0)
+    return stroked_distance_target(f, pulled, d, base.distances, 0.5 * base.spacing, base.spacing)
+
+
+@pytest.mark.parametrize("slope", [1.0, 3.0])
+def test_the_settled_pullback_gives_the_same_distance_target_with_fewer_forward_points(slope):
+    """f = slope (|x| - 0.5): |grad f| = slope <= 4, so skipping the samples that keep their side changes nothing."""
+    X = np.random.default_rng(3).uniform(-1, 1, size=(4000, 3))
+
+    def sdf(P):
+        return slope * _sphere_sdf(P)
+
+    f = sdf(X)
+    base = surface_point_distances(_sphere_points(4000), X)
+    S1 = base.points + _drag(base.points)
+    full = pullback_target(X, f, _drag, sdf, tolerance=1e-13, min_move=0.0)
+    settled = pullback_target(X, f, _drag, sdf, tolerance=1e-13, min_move=0.0, settled_level=base.spacing)
+    assert settled.evaluated < 0.7 * full.evaluated  # many moving samples keep their side
+    skipped = (full.y != 0.0) & (settled.y == 0.0)
+    assert np.all(np.abs(f[skipped] + full.y[skipped]) >= base.spacing)  # |F| >= 2 band where skipped
+    np.testing.assert_array_equal(settled.y[~skipped], full.y[~skipped])
+    np.testing.assert_array_equal(
+        _distance_target_from(f, f + settled.y, X, base, S1), _distance_target_from(f, f + full.y, X, base, S1)
+    )
+
+
+def test_a_settled_pullback_with_a_lipschitz_bound_below_the_slope_changes_the_target():
+    """The assumed bound is what makes the skip safe: with 0.1 for a field of slope 3, samples change side."""
+    X = np.random.default_rng(4).uniform(-1, 1, size=(4000, 3))
+
+    def sdf(P):
+        return 3.0 * _sphere_sdf(P)
+
+    f = sdf(X)
+    base = surface_point_distances(_sphere_points(4000), X)
+    S1 = base.points + _drag(base.points)
+    full = pullback_target(X, f, _drag, sdf, tolerance=1e-13, min_move=0.0)
+    wrong = pullback_target(X, f, _drag, sdf, tolerance=1e-13, min_move=0.0, settled_level=base.spacing, lipschitz=0.1)
+    differ = _distance_target_from(f, f + wrong.y, X, base, S1) != _distance_target_from(f, f + full.y, X, base, S1)
+    assert np.any(differ)
+    with pytest.raises(GenieInputError, match="settled level"):
+        pullback_target(X, f, _drag, sdf, settled_level=0.0)
+
+
+def test_the_inverse_map_from_given_initial_displacements_is_the_same():
+    X = np.random.default_rng(5).uniform(-1, 1, size=(500, 3))
+    a = inverse_points(X, _drag)
+    b = inverse_points(X, _drag, initial=_drag(X))
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.residual, b.residual)
+    with pytest.raises(GenieInputError, match="initial displacements"):
+        inverse_points(X, _drag, initial=np.zeros((3, 3)))

@@ -242,7 +242,9 @@ class ConstrainedEditor:
         ``"distance"``: the signed distance to the stroked surface (:func:`stroked_distance_target`),
         the pullback within half a point spacing of the surface, the distance to the base surface's
         points pushed through phi beyond (its side from the pullback), plus the head's own departure
-        from a distance where that exceeds a point spacing.
+        from a distance where that exceeds a point spacing; the pullback's forward pass skips the
+        samples whose side, and |F| >= a spacing, follow from |grad f| <=
+        :data:`~genie_inr.edit.targets.ASSUMED_LIPSCHITZ`.
         ``weights`` (N,) at the samples, or a function of points (the pullback and distance need one).
         """
         return self._brush_target(deformation, weights, order)[0]
@@ -271,12 +273,14 @@ class ConstrainedEditor:
             self._values = self.session.head_output(self.head)
         if order == "transported":
             return transported_target(X, self._values, self.gradients, u), u, None
-        target = pullback_target(X, self._values, stroke, self.head_sdf)
         if order == "pullback":
+            target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u)
             return target.y, u, target.inverse
         base = self.surface_distances
-        d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
         band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward pass
+        target = pullback_target(X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u)
+        d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
         F = self._values + target.y
         y = stroked_distance_target(self._values, F, d, base.distances, band, tolerance, target.inverse.converged)
         return y, u, target.inverse

@@ -113,6 +113,7 @@ def inverse_points(
     tolerance: float = INVERSE_TOLERANCE,
     steps: int = INVERSE_STEPS,
     newton_steps: int = NEWTON_STEPS,
+    initial: ArrayLike | None = None,
 ) -> InversePoints:
     """Return z with z + u(z) = x at each x (N, 3): the inverse of the stroke's map phi(x) = x + u(x).
 
@@ -122,12 +123,15 @@ def inverse_points(
     started again from x - u(x), with the Jacobian I + grad u by central differences and step
     halving. Where phi folds (det(I + grad u) <= 0), no inverse need exist: those points keep
     their best z and a residual above the tolerance (:attr:`InversePoints.converged` is False).
+    ``initial`` (N, 3) is u(x) when the caller has it already (the first residual); None evaluates it.
     """
     P = np.asarray(X, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3:
         raise GenieInputError(f"points have shape {P.shape}, expected (N, 3)")
     z = P.copy()
-    r = displacement(z)  # z + u(z) - x at z = x
+    r = displacement(z) if initial is None else np.array(initial, dtype=np.float64)  # z + u(z) - x at z = x
+    if r.shape != P.shape:
+        raise GenieInputError(f"the initial displacements have shape {r.shape}, expected {P.shape}")
     res = np.linalg.norm(r, axis=1)
     active = np.flatnonzero(res > tolerance)
     taken = 0

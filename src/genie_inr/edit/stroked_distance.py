@@ -44,6 +44,10 @@ from genie_inr.errors import GenieInputError
 BAND_PER_SPACING = 0.5
 #: The default departure tolerance of :func:`stroked_distance_target`, in spacings of the surface points.
 TOLERANCE_PER_SPACING = 1.0
+#: :func:`stroked_point_distances` queries the moved points in this many groups of similar bound.
+QUERY_GROUPS = 16
+#: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
+REACH_MARGIN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -91,11 +95,13 @@ def stroked_point_distances(
     """Return the distance (N,) from each sample to the stroked points, and how many queries it took.
 
     ``stroked`` (M, 3) are ``base.points`` after the stroke; a point moved by ``min_move`` or less
-    counts as unmoved. A sample's distance to the unmoved points is its base distance unless its
-    nearest base point moved (then it is queried against the unmoved points); its distance to the
-    moved points is queried only where it can be below that: where the nearest base point moved, and
-    where the sample is closer to the box around the moved points than to its nearest base point.
-    The result is exactly the distance to the nearest stroked point.
+    counts as unmoved. A sample whose nearest base point did not move keeps that distance to the
+    unmoved points, and is queried against the moved points only where it is closer to their box
+    than that; a sample whose nearest base point moved is queried against the moved points, then
+    against the unmoved ones for anything nearer still. Each query carries an upper bound (what
+    the sample already has; for the first, the distance to its old nearest point after the stroke),
+    so the k-d tree prunes what lies farther. The result is exactly the distance to the nearest
+    stroked point.
     """
     P = np.asarray(X, dtype=np.float64)
     S1 = np.asarray(stroked, dtype=np.float64)
@@ -105,16 +111,37 @@ def stroked_point_distances(
     distances = base.distances.copy()
     if not np.any(moved):
         return distances, 0
-    lost = np.flatnonzero(moved[base.nearest])
-    if len(lost):
-        unmoved = base.points[~moved]
-        distances[lost] = cKDTree(unmoved).query(P[lost], k=1)[0] if len(unmoved) else np.inf
+    lost_mask = moved[base.nearest]
+    lost = np.flatnonzero(lost_mask)
     lo, hi = S1[moved].min(axis=0), S1[moved].max(axis=0)
     to_box = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
-    near = np.flatnonzero(to_box < distances)
-    if len(near):
-        distances[near] = np.minimum(distances[near], cKDTree(S1[moved]).query(P[near], k=1)[0])
-    return distances, len(lost) + len(near)
+    near = np.flatnonzero(~lost_mask & (to_box < distances))
+    tree = cKDTree(S1[moved])
+    if len(lost):
+        # the old nearest point, stroked, is a moved point: a little beyond its distance bounds the query
+        reach = np.linalg.norm(P[lost] - S1[base.nearest[lost]], axis=1) * (1.0 + REACH_MARGIN)
+        distances[lost] = _nearer(tree, P[lost], reach)
+    distances[near] = _nearer(tree, P[near], distances[near])
+    unmoved = base.points[~moved]
+    if len(lost) and len(unmoved):
+        distances[lost] = _nearer(cKDTree(unmoved), P[lost], distances[lost])
+    return distances, 2 * len(lost) + len(near)
+
+
+def _nearer(tree: cKDTree, P: NDArray[np.float64], bound: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return min(bound, the distance from each point (n, 3) to the tree's nearest point), exactly.
+
+    The points are queried in groups of similar bound (sorted), each with its group's largest bound
+    as the query's upper bound: a point with nothing nearer than its own bound keeps the bound.
+    """
+    out = bound.copy()
+    if len(out) == 0:
+        return out
+    order = np.argsort(bound, kind="stable")
+    for group in np.array_split(order, min(QUERY_GROUPS, len(order))):
+        found = tree.query(P[group], k=1, distance_upper_bound=float(bound[group[-1]]))[0]
+        out[group] = np.minimum(bound[group], found)
+    return out
 
 
 def near_surface_weight(values: ArrayLike, band: float) -> NDArray[np.float64]:

@@ -49,6 +49,10 @@ UNMOVED = 1e-6
 #: The pullback target skips the forward pass at samples pulled back by less than this (normalized
 #: frame, a sixteenth of a 128^3 cell): their y stays 0, off by at most |grad f| times it.
 PULLBACK_MIN_MOVE = 1e-3
+#: The bound of |grad f| that :func:`pullback_target` assumes when it skips samples that keep their
+#: side (``settled_level``): four times an exact SDF's 1, above the largest |grad f| met at the
+#: samples of the span-enriched ear models (2.4) by a factor of 1.7.
+ASSUMED_LIPSCHITZ = 4.0
 
 
 def parse_mode_coefficients(text: str) -> dict[int, float]:
@@ -285,6 +289,9 @@ def pullback_target(
     tolerance: float = INVERSE_TOLERANCE,
     steps: int = INVERSE_STEPS,
     min_move: float = PULLBACK_MIN_MOVE,
+    settled_level: float | None = None,
+    lipschitz: float = ASSUMED_LIPSCHITZ,
+    initial: ArrayLike | None = None,
 ) -> PullbackTarget:
     """Return y (N,) = f(phi^-1(x)) - f(x): the head's SDF pulled back through the stroke phi(x) = x + u(x).
 
@@ -301,6 +308,12 @@ def pullback_target(
     tolerance, steps : of :func:`~genie_inr.edit.displacement.inverse_points`.
     min_move : samples pulled back by less keep y = 0 (y there is at most |grad f| min_move):
         a Kelvinlet moves every point a little, and the forward pass is the target's cost.
+    settled_level : None: every moving sample is evaluated. A level l > 0: for a caller that needs
+        F = f(phi^-1(x)) only where |F| < l and otherwise only its sign (the stroked-distance target),
+        the samples with |f(x)| - ``lipschitz`` |phi^-1(x) - x| >= l skip the forward pass and keep
+        y = 0 (F = f): if |grad f| <= ``lipschitz`` on the segment from x to phi^-1(x), F has f's sign
+        there and |F| >= l, so that caller's result is the same.
+    initial : (N, 3) u(X) when the caller has it (the inverse map's first residual); None evaluates it.
 
     Samples whose inverse did not converge (a fold of phi) keep y = 0; the caller sees them in
     ``inverse.converged`` and should leave them out of the fit.
@@ -309,13 +322,18 @@ def pullback_target(
     f = np.asarray(values, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or f.shape != (len(P),):
         raise GenieInputError(f"samples {P.shape} and values {f.shape} differ: expected (N, 3) and (N,)")
-    inverse = inverse_points(P, displacement, tolerance, steps)
+    inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
     if not np.all(np.isfinite(inverse.points)):
         raise GenieInputError("the displacement field holds NaN or Inf values")
     size = np.linalg.norm(inverse.points - P, axis=1)
     y = np.zeros(len(P))
     if size.max() == 0.0:
         return PullbackTarget(y, inverse, 0)
-    idx = np.flatnonzero((size > max(UNMOVED * size.max(), min_move)) & inverse.converged)
+    evaluated = (size > max(UNMOVED * size.max(), min_move)) & inverse.converged
+    if settled_level is not None:
+        if not (np.isfinite(settled_level) and settled_level > 0.0 and np.isfinite(lipschitz) and lipschitz > 0.0):
+            raise GenieInputError(f"the settled level {settled_level} and the Lipschitz bound {lipschitz} must be > 0")
+        evaluated &= np.abs(f) - lipschitz * size < settled_level
+    idx = np.flatnonzero(evaluated)
     y[idx] = np.asarray(sdf(inverse.points[idx]), dtype=np.float64) - f[idx]
     return PullbackTarget(y, inverse, len(idx))
