@@ -3,8 +3,14 @@
 Torch starts one intra-op thread per core. When other jobs share the cores those threads thrash: each parallel
 region waits for its slowest thread, and that thread is waiting for a core (measured in issue 17: 2.8x the wall
 time and 4.3x the CPU of one thread on 2 cores shared with other jobs). The policy here counts the cores this
-process may run on (``os.sched_getaffinity``), subtracts the load the other jobs put on them (the one-minute
-load average), and never gives a batch of work fewer than ``POINTS_PER_THREAD`` points per thread.
+process may run on (``os.sched_getaffinity``), subtracts the cores the other jobs keep busy *now*, and never
+gives a batch of work fewer than ``POINTS_PER_THREAD`` points per thread.
+
+"Now" is measured, not averaged: the machine's busy CPU time (``/proc/stat``) minus this process's own
+(``time.process_time``) over the window from importing this module to choosing (the CLI imports torch in
+between, so the window costs nothing; it is stretched to ``MIN_WINDOW_SECONDS`` if shorter). The one-minute load
+average, used where ``/proc/stat`` is missing, lags: a command started right after another one finished still
+sees the first one's load and would run on too few threads on free cores.
 
 The library never changes torch's thread count by itself: importing it leaves the global state alone. The CLI
 calls :func:`apply_thread_policy` once at start, and a user's own script may do the same.
@@ -15,6 +21,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -30,6 +37,37 @@ POINTS_PER_THREAD = 4096
 """Fewest points per network batch worth another thread; smaller batches run on one thread."""
 
 _LIBRARY_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+MIN_WINDOW_SECONDS = 0.2
+"""Shortest window over which the other jobs' CPU use is measured."""
+
+
+@dataclass(frozen=True)
+class CpuSnapshot:
+    """The machine's busy CPU seconds (all cores, ``/proc/stat``), this process's CPU seconds, and the wall clock."""
+
+    machine_busy: float
+    own: float
+    wall: float
+
+
+def cpu_snapshot() -> CpuSnapshot | None:
+    """Return a :class:`CpuSnapshot` now, or None where ``/proc/stat`` cannot be read (not Linux)."""
+    try:
+        with open("/proc/stat", encoding="ascii") as stat:
+            fields = stat.readline().split()
+        ticks = [int(v) for v in fields[1:]]
+        hz = os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if fields[0] != "cpu" or len(ticks) < 4:
+        return None
+    idle = ticks[3] + (ticks[4] if len(ticks) > 4 else 0)  # idle + iowait
+    busy = sum(ticks[:8]) - idle  # user nice system idle iowait irq softirq steal (guest is inside user)
+    return CpuSnapshot(busy / hz, time.process_time(), time.monotonic())
+
+
+_IMPORTED = cpu_snapshot()
 
 
 @dataclass(frozen=True)
@@ -56,12 +94,27 @@ def usable_cores() -> int:
         return os.cpu_count() or 1
 
 
-def busy_cores() -> float:
-    """Return the one-minute load average (runnable jobs averaged over the last minute), 0 where unknown."""
+def busy_cores(since: CpuSnapshot | None = None) -> tuple[float, str]:
+    """Return (cores kept busy by other jobs, how it was measured).
+
+    Other jobs' CPU seconds per wall second from ``since`` (default: when this module was imported) to now,
+    the window stretched to :data:`MIN_WINDOW_SECONDS`; the one-minute load average where ``/proc/stat`` is
+    missing; 0 where neither is known.
+    """
+    start = _IMPORTED if since is None else since
+    if start is not None:
+        wait = MIN_WINDOW_SECONDS - (time.monotonic() - start.wall)
+        if wait > 0:
+            time.sleep(wait)
+        end = cpu_snapshot()
+        if end is not None and end.wall > start.wall:
+            window = end.wall - start.wall
+            others = (end.machine_busy - start.machine_busy) - (end.own - start.own)
+            return max(0.0, others / window), f"measured over {window:.2f} s"
     try:
-        return os.getloadavg()[0]
+        return os.getloadavg()[0], "the one-minute load average"
     except (AttributeError, OSError):  # not on Unix
-        return 0.0
+        return 0.0, "unknown"
 
 
 def policy_threads(cores: int, load: float, work_points: int | None = None) -> int:
@@ -72,7 +125,7 @@ def policy_threads(cores: int, load: float, work_points: int | None = None) -> i
     cores
         Cores this process may run on (at least 1).
     load
-        Load the other jobs put on them (the one-minute load average, measured before this process starts work).
+        Cores the other jobs keep busy (:func:`busy_cores`, measured before this process starts work).
     work_points
         Points in one batch of network evaluations, or None when the batches are large (meshing, features).
 
@@ -118,10 +171,10 @@ def choose_threads(requested: int | None = None, work_points: int | None = None)
     for name in _LIBRARY_VARIABLES:
         if os.environ.get(name, "").strip():
             return None
-    cores, load = usable_cores(), busy_cores()
+    cores, (load, how) = usable_cores(), busy_cores()
     threads = policy_threads(cores, load, work_points)
     batch = f", batches of {work_points} points" if work_points is not None else ""
-    return ThreadChoice(threads, f"{cores} usable cores, load average {load:.2f}{batch}")
+    return ThreadChoice(threads, f"{cores} usable cores, {load:.2f} busy with other jobs ({how}){batch}")
 
 
 def apply_thread_policy(requested: int | None = None, work_points: int | None = None) -> int:

@@ -35,9 +35,13 @@ def test_choose_threads_precedence(monkeypatch: pytest.MonkeyPatch) -> None:
     for name in ("GENIE_INR_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setattr("genie_inr.threads.usable_cores", lambda: 8)
-    monkeypatch.setattr("genie_inr.threads.busy_cores", lambda: 5.0)
+    monkeypatch.setattr("genie_inr.threads.busy_cores", lambda: (5.0, "measured over 1.00 s"))
     choice = choose_threads()
-    assert choice is not None and choice.threads == 3 and "8 usable cores, load average 5.00" in choice.reason
+    assert (
+        choice is not None
+        and choice.threads == 3
+        and "8 usable cores, 5.00 busy with other jobs (measured over 1.00 s)" in choice.reason
+    )
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
     assert choose_threads() is None  # the user's OpenMP setting stands
     monkeypatch.setenv("GENIE_INR_THREADS", "4")
@@ -74,3 +78,31 @@ def test_main_restores_the_callers_thread_count(tmp_path, capsys):
         assert torch.get_num_threads() == 1
     finally:
         torch.set_num_threads(previous)
+
+
+def test_busy_cores_counts_other_processes_and_not_this_one() -> None:
+    import subprocess
+    import sys
+    import time
+
+    from genie_inr.threads import busy_cores, cpu_snapshot
+
+    if cpu_snapshot() is None:
+        pytest.skip("no /proc/stat: the policy falls back to the load average")
+
+    def spin(seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            pass
+
+    start = cpu_snapshot()
+    spin(0.5)  # this process's own work is not another job's
+    own, how = busy_cores(start)
+    assert how.startswith("measured over")
+    start = cpu_snapshot()
+    subprocess.run(
+        [sys.executable, "-c", "import time\nend = time.monotonic() + 0.5\nwhile time.monotonic() < end: pass"]
+    )
+    other, _ = busy_cores(start)
+    # One core kept busy by a child process in the second window, none by another process in the first.
+    assert other - own > 0.5

@@ -80,7 +80,7 @@ def _add_threads_option(parser: argparse.ArgumentParser, default: object) -> Non
         default=default,
         metavar="N",
         help=f"torch intra-op threads (default: ${THREADS_VARIABLE}, else $OMP_NUM_THREADS, else the cores "
-        "that are free, by the load average; see docs/benchmarks.md)",
+        "that other jobs leave free, measured at start; see docs/benchmarks.md)",
     )
 
 
