@@ -45,7 +45,7 @@ from skimage import measure
 
 from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
 from genie_inr.edit import EditSession, mode_parameters
-from genie_inr.mesh import GRID_LOW, NarrowBandMesher, crossing_blocks_mesh, edge_face_counts
+from genie_inr.mesh import GRID_LOW, NarrowBandMesher, crossing_blocks_mesh, edge_face_counts, flying_edges_mesh
 from genie_inr.mesh.block_marching import crossing_cells_mask
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
@@ -164,25 +164,9 @@ def grid_unmasked(values: NDArray[np.float32], crossing: NDArray[np.bool_], b: i
 
 
 def vtk_flying_edges(values: NDArray[np.float32], lo: NDArray[np.int64], h: float) -> Mesh:
-    import vtk
-    from vtk.util import numpy_support
-
-    image = vtk.vtkImageData()
-    image.SetDimensions(values.shape[2], values.shape[1], values.shape[0])  # VTK's x is the fastest axis
-    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(values.reshape(-1), deep=False))
-    edges = vtk.vtkFlyingEdges3D()
-    edges.SetInputData(image)
-    edges.SetValue(0, 0.0)
-    edges.ComputeNormalsOff()
-    edges.ComputeGradientsOff()
-    edges.ComputeScalarsOff()
-    edges.Update()
-    out = edges.GetOutput()
-    if out.GetNumberOfPoints() == 0:
-        return np.empty((0, 3)), np.empty((0, 3), dtype=np.int64)
-    P = numpy_support.vtk_to_numpy(out.GetPoints().GetData())[:, ::-1].astype(np.float64)
-    F = numpy_support.vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3).astype(np.int64)
-    return normalized(P + lo, h), F
+    """VTK's flying edges of a (cropped) grid whose first node is node ``lo`` of the full grid."""
+    V, F = flying_edges_mesh(values, h)
+    return V + lo * h, F
 
 
 def vtk_grid(values: NDArray[np.float32], crossing: NDArray[np.bool_], b: int, h: float) -> Mesh:
