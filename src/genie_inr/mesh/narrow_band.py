@@ -392,7 +392,10 @@ class NarrowBandMesher:
         only if all 8 of its corners have lo > margin, or all have hi < -margin (:attr:`margin`).
         With lo = hi = the values of one theta this is the coarse test of :meth:`mesh`.
         """
-        lo, hi = self._block_corner_range(np.asarray(corner_lo), np.asarray(corner_hi))
+        return self._near_zero(*self._block_corner_range(np.asarray(corner_lo), np.asarray(corner_hi)))
+
+    def _near_zero(self, lo: NDArray, hi: NDArray) -> NDArray[np.bool_]:
+        """Return blocks whose corner range [lo, hi] (nb, nb, nb) comes within the coarse margin of zero."""
         return ~((lo > self.margin) | (hi < -self.margin))
 
     def _block_corner_range(self, corner_lo: NDArray, corner_hi: NDArray) -> tuple[NDArray, NDArray]:
@@ -407,7 +410,7 @@ class NarrowBandMesher:
     def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
         """Return (active (nb, nb, nb), sign of each block's corners) from the coarse level's values."""
         lo, hi = self._block_corner_range(corner_values, corner_values)
-        active = ~((lo > self.margin) | (hi < -self.margin))
+        active = self._near_zero(lo, hi)
         sign = np.where(lo > 0, 1, -1).astype(np.int8)
         return active, sign
 
