@@ -183,7 +183,7 @@ def _render_pyvista(
                 plotter.add_mesh(
                     surface,
                     scalars=value,
-                    cmap=VALUE_COLORMAP,  # type: ignore[arg-type]  # pyvista's stub lists the names
+                    cmap=VALUE_COLORMAP,
                     clim=colours[1],
                     smooth_shading=True,
                     scalar_bar_args={"color": TEXT_COLOR, "title": "", "n_labels": 3, "fmt": "%.3g"},
