@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -24,11 +25,15 @@ def sphere_mesh() -> tuple[np.ndarray, np.ndarray]:
 def pytest_configure(config: pytest.Config) -> None:
     """Run the suite under the CLI's thread policy (free cores, or OMP_NUM_THREADS / GENIE_INR_THREADS when set).
 
-    Torch's default, one thread per core, thrashes when the cores are shared (docs/benchmarks.md).
+    Torch's default, one thread per core, thrashes when the cores are shared (docs/benchmarks.md). Under
+    pytest-xdist each worker takes its share of the usable cores instead of measuring the others, which are
+    busy or idle by chance at that moment (the workers start together).
     """
-    from genie_inr.threads import apply_thread_policy
+    from genie_inr.threads import THREADS_VARIABLE, apply_thread_policy, usable_cores
 
-    apply_thread_policy()
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    fixed = any(os.environ.get(name, "").strip() for name in (THREADS_VARIABLE, "OMP_NUM_THREADS", "MKL_NUM_THREADS"))
+    apply_thread_policy(max(1, usable_cores() // workers) if workers > 1 and not fixed else None)
 
 
 @pytest.fixture(scope="session")

@@ -95,14 +95,24 @@ def test_busy_cores_counts_other_processes_and_not_this_one() -> None:
         while time.monotonic() < end:
             pass
 
-    start = cpu_snapshot()
-    spin(0.5)  # this process's own work is not another job's
-    own, how = busy_cores(start)
-    assert how.startswith("measured over")
-    start = cpu_snapshot()
-    subprocess.run(
-        [sys.executable, "-c", "import time\nend = time.monotonic() + 0.5\nwhile time.monotonic() < end: pass"]
-    )
-    other, _ = busy_cores(start)
-    # One core kept busy by a child process in the second window, none by another process in the first.
+    def windows() -> tuple[float, float]:
+        start = cpu_snapshot()
+        spin(0.5)  # this process's own work is not another job's
+        own, how = busy_cores(start)
+        assert how.startswith("measured over")
+        start = cpu_snapshot()
+        subprocess.run(
+            [sys.executable, "-c", "import time\nend = time.monotonic() + 0.5\nwhile time.monotonic() < end: pass"]
+        )
+        other, _ = busy_cores(start)
+        return own, other
+
+    # One core kept busy by a child process in the second window, none by another process in the first. The
+    # machine's other jobs (and the suite's other xdist worker) count in both windows but change between them,
+    # so a pair of windows may drown the child: up to three pairs are measured. A policy that counted its own
+    # process (own about 1, other about 1) or missed the other processes (other about 0) fails all three.
+    for _ in range(3):
+        own, other = windows()
+        if other - own > 0.5:
+            break
     assert other - own > 0.5
