@@ -3,6 +3,7 @@
     python bench/editor_latency.py in-process [--resolutions 128 256] [--moves 30] [--baseline]
         [--marching-cubes lewiner flying-edges] [--two-head-resolutions 128]
     python bench/editor_latency.py browser [--resolution 128] [--moves 20] [--idle-seconds 5] [--out FILE.json]
+        [--variants default scale-0.5 no-vsync] [--rounds 2]
     python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--out FILE.json]
 
 ``in-process``: the bundled bunny in a :class:`~genie_inr.view.ShapeEditor` with 10 mode sliders at
@@ -17,24 +18,28 @@ marching cubes) and whether it evaluated the network (``RemeshStats.evaluated_bl
 editor before it), side by side in the same run. Prints a markdown table, writes JSON (``--out``).
 
 ``browser``: the bundled bunny served in-process (:class:`EditorServer`) and opened in headless Chromium
-through Playwright (the system ``/usr/bin/chromium``, software WebGL). Server and page share this
-process's clock (``time.perf_counter``), so each move is split into
+through Playwright (the system ``/usr/bin/chromium``, software WebGL). Everything is read from the page
+(``genie_inr.view.headless.TIMELINE_PROBE_SCRIPT``) or the server, on clocks mapped onto this process's
+``time.perf_counter`` (page and worker clocks by their shortest ``evaluate`` round trip, about 1 ms). Each
+move is timed from the page's input event (the ``input`` event of a value typed into a mode's number box,
+or the ``pointermove`` of one mouse move of the handle's arrow) through these stages (:data:`STAGES`):
+viser's worker sends the control's message; the server's callback starts; the mesh is handed to viser;
+viser's websocket send starts; the frame arrives at the page's websocket (in viser's worker: the
+acceptance's *arrival in the page*); it is decoded and posted to the main thread; the main thread gets it;
+the first frame with WebGL draws starts and ends (its callback; software rasterization follows). Also per
+stage gap: how long the main thread was in tasks over 50 ms between the post and its receipt.
 
-- *input -> frame*: from the input event (a value typed into a mode's number box and Enter, or one mouse
-  move of the handle's arrow) to the arrival of the mesh frame at the page's websocket;
-- of which *server*: the editor's work (slider: theta and re-mesh; drag: solve and re-mesh), and
-  *shown -> frame*: from handing the mesh to viser to its arrival (serialization and transfer);
-- *socket without a browser*: the same mesh frame re-sent to a plain Python websocket client (viser's
-  serialization and the loopback transfer, no Chromium competing for the cores);
-- *draw*, reported apart: the page's first animation frame with WebGL draws after the arrival (its
-  callback's duration) and the interval between its drawing frames (which includes the software
-  rasterization). Headless Chromium here draws WebGL in software: this says little about a user's GPU.
-
-Moves are sequential: each waits for its mesh and for the page to stop drawing (2.5 s without a drawing
-frame) before the next. Then the page is left alone for ``--idle-seconds`` and its frames with draws are
-counted, once as served (viser's 1 s heartbeat skipped) and once as viser serves it. Slider moves are
-random modes 0-9 at random amplitudes in the slider range (seed 0); the drag grabs the handle's x arrow
-at the surface point nearest the camera and moves it 20 times by 2 pixels.
+Moves run *settled* (each waits until the page stopped drawing, 2.5 s without a drawing frame: a user's GPU
+browser draws in a few ms) and *back to back* (the next as soon as the previous mesh reached the page's main
+thread, while software WebGL still rasterizes). ``--variants`` compares Chromium set-ups (a device scale
+factor of 0.5; no GPU vsync and no frame-rate limit), each in a fresh browser, ``--rounds`` times, alternating.
+Then the same settled slider moves with Playwright copying every mesh frame to Python through the DevTools
+protocol (``MeshFrames``, as the tests read frames and as this benchmark timed the arrival before): the page's
+arrival beside the copy's. A plain Python websocket client gets the same frame for reference (no browser).
+Finally the page is left alone for ``--idle-seconds`` and its frames with draws are counted, once as served
+(viser's 1 s heartbeat skipped) and once as viser serves it. Slider moves are random modes 0-9 at random
+amplitudes in the slider range (seed 0); the drag grabs the handle's x arrow at the surface point nearest the
+camera and moves it by 2 pixels a move.
 
 ``drag-events``: in-process, warm handle-drag events beside slider moves in one run (see :func:`drag_events`).
 """
@@ -207,6 +212,27 @@ HEADER = (
 QUIET_MS = 2500.0
 IDLE_QUIET_MS = 4000.0
 
+#: Chromium set-ups compared side by side (fresh browser each, alternating): (device scale factor, extra flags).
+#: A scale factor of 0.5 draws a quarter of the pixels (viser's canvas follows ``devicePixelRatio``).
+BROWSER_VARIANTS: dict[str, tuple[float | None, tuple[str, ...]]] = {
+    "default": (None, ()),
+    "scale-0.5": (0.5, ()),
+    "no-vsync": (None, ("--disable-gpu-vsync", "--disable-frame-rate-limit")),
+}
+
+#: The stages of one move, in order, as keys of :func:`_move_stages` (seconds after the page's input event).
+STAGES = (
+    "worker_send",  # viser's worker sends the control's message
+    "callback",  # the server's control callback starts (slider) / the solve starts (drag)
+    "handed_to_viser",  # the mesh is queued in viser (EditorServer.shown_at)
+    "socket_send",  # viser's websocket send of the mesh frame starts (after its window and serialization)
+    "worker_arrival",  # the frame arrives at the page's websocket (in viser's worker)
+    "worker_posted",  # decoded (zstd + msgpack), posted to the page's main thread
+    "page_batch",  # the decoded batch arrives on the main thread
+    "draw_start",  # the first animation frame with WebGL draws after it starts
+    "draw_end",  # ... and its callback ends (software rasterization follows in the GPU process)
+)
+
 
 def _spread(values: list[float]) -> dict[str, float]:
     a = np.asarray(values, dtype=np.float64)
@@ -262,114 +288,285 @@ def socket_frames(server, repeats: int = 20) -> dict[str, object]:
     return {"shown_to_frame": _spread(seconds), "frame_bytes": _spread(sizes)}
 
 
-def _add_draws(record: dict[str, list[float]], draws: tuple[float | None, float | None]) -> None:
-    for key, value in zip(("draw_callback", "draw_frame_interval"), draws, strict=True):
-        if value is not None:
-            record.setdefault(key, []).append(value)
+class _ServerProbe:
+    """Server-side timestamps (``time.perf_counter``): control callbacks, and the websocket sends of mesh frames.
+
+    Wraps the server's ``set_mode`` and ``move_stroke`` (instance attributes) and, while active, the websockets
+    connections' ``send`` (class-wide; restored by :meth:`close`).
+    """
+
+    def __init__(self, server) -> None:
+        import websockets.asyncio.connection as connection
+
+        from genie_inr.view.headless import MESH_FRAME_BYTES
+
+        self.callbacks: list[float] = []
+        self.sends: list[tuple[float, float, int]] = []
+        self._connection = connection.Connection
+        self._send = send0 = connection.Connection.send
+        probe = self
+
+        async def send(ws: Any, message: Any, *args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            result = await send0(ws, message, *args, **kwargs)
+            if isinstance(message, bytes | bytearray) and len(message) >= MESH_FRAME_BYTES:
+                probe.sends.append((t0, time.perf_counter(), len(message)))
+            return result
+
+        connection.Connection.send = send  # type: ignore[method-assign]
+        for name in ("set_mode", "move_stroke"):
+            method = getattr(server, name)
+
+            def timed(*args: Any, _method: Any = method, **kwargs: Any) -> Any:
+                self.callbacks.append(time.perf_counter())
+                return _method(*args, **kwargs)
+
+            setattr(server, name, timed)
+
+    def close(self) -> None:
+        self._connection.send = self._send  # type: ignore[method-assign]
 
 
-def browser(resolution: int = 128, moves: int = 20, idle_seconds: float = 5.0, seed: int = 0) -> dict[str, object]:
-    """Return the end-to-end latencies of ``moves`` slider moves and ``moves`` handle-drag moves, and idle draws."""
+def _batches(page) -> int:
+    return int(page.evaluate("() => window.__genieTimeline.batches.length"))
+
+
+def _wait_for_batch(page, count: int, timeout_ms: float = 60_000) -> None:
+    """Wait until the page's main thread has received more than ``count`` decoded mesh batches."""
+    page.wait_for_function("n => window.__genieTimeline.batches.length > n", arg=count, polling=5, timeout=timeout_ms)
+
+
+def _move_stages(page, worker, marks: list[dict[str, Any]], probe: _ServerProbe) -> list[dict[str, float]]:
+    """Return each move's stages (:data:`STAGES`, seconds after its input event) from the page's timeline.
+
+    ``marks``: per move, the counts of the page's and the server's records before it (``inputs``, ``batches``,
+    ``arrivals``, ``callbacks``, ``sends``, ``draws``), its ``input`` event type, and ``shown`` (the server's
+    ``shown_at`` after it). Every move brings exactly one mesh frame (checked), so records align by index.
+    """
+    from genie_inr.view.headless import draw_state, page_clock_offset, page_timeline
+
+    page_offset, worker_offset = page_clock_offset(page)[0], page_clock_offset(worker)[0]
+    timeline, draws = page_timeline(page), draw_state(page)
+    origin = float(page.evaluate("() => performance.timeOrigin"))
+    wk = timeline["worker"]
+    assert len(wk["arrivals"]) == len(wk["posts"]) == len(timeline["batches"]), "a mesh frame was merged or lost"
+
+    def on_page(ms: float) -> float:
+        return ms / 1000 + page_offset
+
+    def in_worker(ms: float) -> float:
+        return ms / 1000 + worker_offset
+
+    rows = []
+    for m in marks:
+        inputs = [on_page(t) for kind, t in timeline["inputs"][m["inputs"] :] if kind == m["input"]]
+        t_in = inputs[0]
+        j = m["arrivals"]
+        assert wk["arrivals"][j][1] == probe.sends[m["sends"]][2], "the page's frame is not the one sent"
+        batch = on_page(timeline["batches"][j][0])
+        drawn = next(
+            (i for i in range(m["draws"], len(draws["starts"])) if on_page(origin + draws["starts"][i]) >= batch),
+            None,
+        )
+        sends = [in_worker(t) for t in wk["sends"] if in_worker(t) >= t_in - 0.002]
+        row = {
+            "worker_send": sends[0] if sends else float("nan"),
+            "callback": probe.callbacks[m["callbacks"]],
+            "handed_to_viser": m["shown"],
+            "socket_send": probe.sends[m["sends"]][0],
+            "worker_arrival": in_worker(wk["arrivals"][j][0]),
+            "worker_posted": in_worker(wk["posts"][j][0]),
+            "page_batch": batch,
+            "draw_start": on_page(origin + draws["starts"][drawn]) if drawn is not None else float("nan"),
+            "draw_end": on_page(origin + draws["ends"][drawn]) if drawn is not None else float("nan"),
+        }
+        busy = sum(
+            max(0.0, min(on_page(t + d), row["page_batch"]) - max(on_page(t), row["worker_posted"]))
+            for t, d in timeline["longTasks"]
+        )
+        rows.append(
+            {k: v - t_in for k, v in row.items()}
+            | {"playwright_to_input": t_in - m["start"], "main_thread_busy_before_batch": busy}
+        )
+    return rows
+
+
+def _stage_summary(rows: list[dict[str, float]]) -> dict[str, Any]:
+    """Medians of the stages, the steps between them (ms), and the acceptance's input -> frame arrival spread."""
+    keys = (*STAGES, "playwright_to_input", "main_thread_busy_before_batch")
+    med = {k: 1000 * float(np.nanmedian([r[k] for r in rows])) for k in keys}
+    steps = {}
+    for a, b in zip(STAGES, STAGES[1:], strict=False):
+        steps[f"{a} -> {b}"] = 1000 * float(np.nanmedian([r[b] - r[a] for r in rows]))
+    return {
+        "input_to_frame_arrival": _spread([r["worker_arrival"] for r in rows]),
+        "input_to_page_batch": _spread([r["page_batch"] for r in rows]),
+        "stage_medians_ms": med,
+        "step_medians_ms": steps,
+        "moves": rows,
+    }
+
+
+def _slider_moves(page, server, probe, rng, moves: int, settled: bool) -> list[dict[str, float]]:
+    """Type ``moves`` random amplitudes into random modes' number boxes; settled: wait until the page stops drawing."""
+    from genie_inr.view import MODE_RANGE
+    from genie_inr.view.headless import wait_until_quiet
+
+    boxes = page.locator("input[inputmode=decimal]")
+    marks = []
+    wait_until_quiet(page, QUIET_MS)
+    for _ in range(moves):
+        k, a = int(rng.integers(server.editor.num_modes)), float(np.round(rng.uniform(-MODE_RANGE, MODE_RANGE), 3))
+        box = boxes.nth(k)
+        box.click()
+        page.keyboard.press("Control+A")
+        mark = _marks(page, probe, "input")
+        box.fill(f"{a}")
+        _wait_for_batch(page, mark["batches"])
+        mark["shown"] = server.shown_at
+        marks.append(mark)
+        if settled:
+            wait_until_quiet(page, QUIET_MS)
+    wait_until_quiet(page, QUIET_MS)
+    return marks
+
+
+def _marks(page, probe, input_kind: str) -> dict[str, Any]:
+    from genie_inr.view.headless import draw_state
+
+    counts = page.evaluate(
+        "() => ({inputs: window.__genieTimeline.inputs.length, batches: window.__genieTimeline.batches.length})"
+    )
+    return {
+        **counts,
+        "arrivals": counts["batches"],
+        "draws": int(draw_state(page)["frames"]),
+        "callbacks": len(probe.callbacks),
+        "sends": len(probe.sends),
+        "input": input_kind,
+        "start": time.perf_counter(),
+    }
+
+
+def _handle_drag(page, server, probe, moves: int, settled: bool) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Click the surface point nearest the camera and drag the handle's x arrow ``moves`` times by 2 pixels."""
+    from genie_inr.view.headless import screen_point, wait_until_quiet
+    from genie_inr.view.server import HANDLE_SCALE
+
+    editor = server.editor
+    camera = next(iter(server.server.get_clients().values())).camera
+    canvas = page.locator("canvas").first.bounding_box()
+    size = (canvas["width"], canvas["height"])
+    V = editor.last_update.V
+    nearest = V[np.argmin(np.linalg.norm(V - camera.position, axis=1))]
+    x, y = screen_point(camera, size, nearest)
+    c0 = time.perf_counter()
+    page.mouse.click(canvas["x"] + x, canvas["y"] + y)
+    page.get_by_text("set up in").first.wait_for(timeout=120_000)
+    info: dict[str, Any] = {"stroke_setup_seconds": time.perf_counter() - c0}
+    wait_until_quiet(page, QUIET_MS)
+    p0 = editor.stroke.point
+    a0 = screen_point(camera, size, p0 + [0.9 * HANDLE_SCALE, 0.0, 0.0])
+    a1 = screen_point(camera, size, p0 + [1.9 * HANDLE_SCALE, 0.0, 0.0])
+    step = (a1 - a0) / np.linalg.norm(a1 - a0) * 2.0  # 2 pixels along the arrow per mouse move
+    count = _batches(page)
+    page.mouse.move(canvas["x"] + a0[0], canvas["y"] + a0[1])
+    page.mouse.down()
+    _wait_for_batch(page, count)  # the grab itself (phase "start") re-solves at the start pose
+    wait_until_quiet(page, QUIET_MS)
+    marks, solve = [], []
+    for i in range(1, moves + 1):
+        q = a0 + i * step
+        mark = _marks(page, probe, "pointermove")
+        page.mouse.move(canvas["x"] + q[0], canvas["y"] + q[1])
+        _wait_for_batch(page, mark["batches"])
+        mark["shown"] = server.shown_at
+        marks.append(mark)
+        stroke = editor.last_stroke
+        assert stroke is not None
+        solve.append(stroke.seconds_solve)
+        if settled:
+            wait_until_quiet(page, QUIET_MS)
+    page.mouse.up()
+    wait_until_quiet(page, QUIET_MS)
+    info["solve_seconds"] = _spread(solve)
+    info["handle_miss"] = editor.last_stroke.handle_miss if editor.last_stroke else None
+    info["move"] = float(np.linalg.norm(np.asarray(editor.stroke.record["target"]) - p0))
+    return marks, info
+
+
+def browser(
+    resolution: int = 128,
+    moves: int = 20,
+    idle_seconds: float = 5.0,
+    seed: int = 0,
+    variants: tuple[str, ...] = ("default",),
+    rounds: int = 1,
+) -> dict[str, object]:
+    """Return the end-to-end latencies of slider moves and handle-drag moves, read from the page, and idle draws.
+
+    For each Chromium variant (:data:`BROWSER_VARIANTS`; ``rounds`` times, alternating, a fresh browser each):
+    ``moves`` slider moves *settled* (each after the page stopped drawing) and ``moves`` *back to back*
+    (each as soon as the previous mesh reached the page's main thread, while the software draw still
+    runs), then the same for a handle drag (first round only); one run with Playwright copying every
+    mesh frame to Python (how this benchmark measured before), and the idle page.
+    """
     from playwright.sync_api import sync_playwright
 
     from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
-    from genie_inr.view import MODE_RANGE, EditorServer, ShapeEditor
-    from genie_inr.view.headless import draw_state, idle_draws, open_editor_page, screen_point, wait_until_quiet
-    from genie_inr.view.server import HANDLE_SCALE
+    from genie_inr.view import EditorServer, ShapeEditor
+    from genie_inr.view.headless import idle_draws, open_editor_page, wait_until_quiet
 
     t0 = time.perf_counter()
     editor = ShapeEditor(load_checkpoint(bundled_checkpoint("bunny")), resolution, 10)
     startup = time.perf_counter() - t0
     server = EditorServer(editor, port=0)
     rng = np.random.default_rng(seed)
-    out: dict[str, object] = {"resolution": resolution, "startup_seconds": startup, "load_before": os.getloadavg()}
+    out: dict[str, Any] = {"resolution": resolution, "startup_seconds": startup, "load_before": os.getloadavg()}
+    probe = _ServerProbe(server)
+    runs: list[dict[str, Any]] = []
+    out["runs"] = runs
     try:
         out["socket_without_browser"] = socket_frames(server, moves)
-        with tempfile.TemporaryDirectory() as profile, sync_playwright() as p:
-            opened = open_editor_page(p, server.url, profile, viewport=(1280, 760))
-            page, frames = opened.page, opened.frames
-            wait_until_quiet(page, QUIET_MS)
-            boxes = page.locator("input[inputmode=decimal]")
-
-            # -- slider moves through the number boxes --
-            slider: dict[str, list[float]] = {k: [] for k in ("input_to_frame", "server", "shown_to_frame")}
-            chamfer, sizes, sends, network = [], [], [], 0
-            for _ in range(moves):
-                k, a = int(rng.integers(editor.num_modes)), float(np.round(rng.uniform(-MODE_RANGE, MODE_RANGE), 3))
-                count, drawn = len(frames.received), draw_state(page)["frames"]
-                box = boxes.nth(k)
-                box.click()
-                page.keyboard.press("Control+A")
-                start = time.perf_counter()
-                box.fill(f"{a}")
-                i = frames.wait_for_mesh(page, count)
-                arrival, payload = frames.received[i]
-                update = editor.last_update
-                slider["input_to_frame"].append(arrival - start)
-                slider["server"].append(update.seconds)
-                network += update.seconds_network > 0
-                slider["shown_to_frame"].append(arrival - server.shown_at)
-                sizes.append(len(payload))
-                sends.append(server.seconds_send)
-                _add_draws(slider, _draws_after(page, drawn))
-                c0 = time.perf_counter()
-                editor.chamfer_to_base()
-                chamfer.append(time.perf_counter() - c0)
-            out["slider"] = {key: _spread(v) for key, v in slider.items() if v}
-            out["slider_moves_with_network"] = network
-            out["frame_bytes"] = _spread([float(s) for s in sizes])
-            out["add_mesh_simple_seconds"] = _spread(sends)
-            out["chamfer_to_base_seconds"] = _spread(chamfer)
-            server.reset()
-            wait_until_quiet(page, QUIET_MS)
-
-            # -- a handle drag: click the surface, then mouse moves along the handle's x arrow --
-            camera = next(iter(server.server.get_clients().values())).camera
-            canvas = page.locator("canvas").first.bounding_box()
-            size = (canvas["width"], canvas["height"])
-            V = editor.last_update.V
-            nearest = V[np.argmin(np.linalg.norm(V - camera.position, axis=1))]
-            x, y = screen_point(camera, size, nearest)
-            c0 = time.perf_counter()
-            page.mouse.click(canvas["x"] + x, canvas["y"] + y)
-            page.get_by_text("set up in").first.wait_for(timeout=120_000)
-            out["stroke_setup_seconds"] = time.perf_counter() - c0
-            wait_until_quiet(page, QUIET_MS)
-            p0 = editor.stroke.point
-            a0 = screen_point(camera, size, p0 + [0.9 * HANDLE_SCALE, 0.0, 0.0])
-            a1 = screen_point(camera, size, p0 + [1.9 * HANDLE_SCALE, 0.0, 0.0])
-            step = (a1 - a0) / np.linalg.norm(a1 - a0) * 2.0  # 2 pixels along the arrow per mouse move
-            count = len(frames.received)
-            page.mouse.move(canvas["x"] + a0[0], canvas["y"] + a0[1])
-            page.mouse.down()
-            frames.wait_for_mesh(page, count)  # the grab itself (phase "start") re-solves at the start pose
-            wait_until_quiet(page, QUIET_MS)
-            keys = ("input_to_frame", "server", "solve", "shown_to_frame")
-            drag: dict[str, list[float]] = {k: [] for k in keys}
-            for i in range(1, moves + 1):
-                q = a0 + i * step
-                count, drawn = len(frames.received), draw_state(page)["frames"]
-                start = time.perf_counter()
-                page.mouse.move(canvas["x"] + q[0], canvas["y"] + q[1])
-                j = frames.wait_for_mesh(page, count)
-                arrival = frames.received[j][0]
-                stroke = editor.last_stroke
-                assert stroke is not None
-                drag["input_to_frame"].append(arrival - start)
-                drag["server"].append(stroke.seconds_solve + stroke.mesh.seconds)
-                drag["solve"].append(stroke.seconds_solve)
-                drag["shown_to_frame"].append(arrival - server.shown_at)
-                _add_draws(drag, _draws_after(page, drawn))
-            page.mouse.up()
-            out["drag"] = {key: _spread(v) for key, v in drag.items() if v}
-            out["drag_handle_miss"] = editor.last_stroke.handle_miss if editor.last_stroke else None
-            out["drag_move"] = float(np.linalg.norm(np.asarray(editor.stroke.record["target"]) - p0))
-            server.reset()
-
-            # -- idle: frames with draws while nothing changes --
-            wait_until_quiet(page, IDLE_QUIET_MS)
-            out["idle_draws"] = {"seconds": idle_seconds, "frames": idle_draws(page, idle_seconds)}
-            opened.close()
+        with sync_playwright() as p:
+            for round_ in range(rounds):
+                for v, variant in enumerate(variants):
+                    scale, flags = BROWSER_VARIANTS[variant]
+                    with tempfile.TemporaryDirectory() as profile:
+                        opened = open_editor_page(
+                            p,
+                            server.url,
+                            profile,
+                            viewport=(1280, 760),
+                            timeline=True,
+                            record_frames=False,
+                            flags=flags,
+                            device_scale_factor=scale,
+                        )
+                        page = opened.page
+                        worker = page.workers[0]
+                        wait_until_quiet(page, QUIET_MS)
+                        run: dict[str, Any] = {"variant": variant, "round": round_, "load": os.getloadavg()}
+                        for mode in ("settled", "back_to_back"):
+                            marks = _slider_moves(page, server, probe, rng, moves, mode == "settled")
+                            run[f"slider_{mode}"] = _stage_summary(_move_stages(page, worker, marks, probe))
+                            server.reset()
+                            wait_until_quiet(page, QUIET_MS)
+                        run["draw_frame_interval"] = _frame_intervals(page)
+                        if round_ == 0:
+                            for mode in ("settled", "back_to_back"):
+                                marks, info = _handle_drag(page, server, probe, moves, mode == "settled")
+                                run[f"drag_{mode}"] = _stage_summary(_move_stages(page, worker, marks, probe)) | info
+                                server.reset()
+                                wait_until_quiet(page, QUIET_MS)
+                        run["load_after"] = os.getloadavg()
+                        runs.append(run)
+                        print(_browser_row(run), flush=True)
+                        if round_ == rounds - 1 and v == 0:
+                            wait_until_quiet(page, IDLE_QUIET_MS)
+                            out["idle_draws"] = {"seconds": idle_seconds, "frames": idle_draws(page, idle_seconds)}
+                        opened.close()
+            out["relayed_frames"] = _relayed_frames(p, server, probe, rng, min(moves, 10))
             plain = EditorServer(editor, port=0, idle_page=False)
             try:
                 with tempfile.TemporaryDirectory() as profile2:
@@ -383,9 +580,57 @@ def browser(resolution: int = 128, moves: int = 20, idle_seconds: float = 5.0, s
             finally:
                 plain.stop()
     finally:
+        probe.close()
         server.stop()
     out["load_after"] = os.getloadavg()
     return out
+
+
+def _frame_intervals(page) -> dict[str, float] | None:
+    """The intervals between the page's consecutive drawing frames, where under 10 s apart (software raster)."""
+    from genie_inr.view.headless import draw_state
+
+    ends = np.asarray(draw_state(page)["ends"], dtype=np.float64)
+    gaps = np.diff(ends) / 1000
+    gaps = gaps[gaps < 10.0]
+    return _spread(list(gaps)) if len(gaps) else None
+
+
+def _relayed_frames(p, server, probe, rng, moves: int) -> dict[str, Any]:
+    """Settled slider moves with Playwright copying every mesh frame to Python (``MeshFrames``, the tests' way).
+
+    Returns the page's own input -> frame arrival beside the time the frame's copy reached Python (what this
+    benchmark reported as the arrival before), and the DevTools relay between the two.
+    """
+    from genie_inr.view.headless import open_editor_page, page_clock_offset
+
+    with tempfile.TemporaryDirectory() as profile:
+        opened = open_editor_page(p, server.url, profile, viewport=(1280, 760), timeline=True)
+        page, frames = opened.page, opened.frames
+        count = len(frames.received)
+        marks = _slider_moves(page, server, probe, rng, moves, settled=True)
+        rows = _move_stages(page, page.workers[0], marks, probe)
+        offset = page_clock_offset(page)[0]
+        timeline = page.evaluate("() => window.__genieTimeline.inputs")
+        relayed = []
+        for m in marks:
+            t_in = next(t for kind, t in timeline[m["inputs"] :] if kind == "input") / 1000 + offset
+            i = frames.wait_for_mesh(page, count + m["batches"] - marks[0]["batches"])
+            relayed.append(frames.received[i][0] - t_in)
+        opened.close()
+    return {
+        "input_to_frame_arrival": _spread([r["worker_arrival"] for r in rows]),
+        "input_to_python_copy": _spread(relayed),
+        "relay": _spread([a - r["worker_arrival"] for a, r in zip(relayed, rows, strict=True)]),
+    }
+
+
+def _browser_row(run: dict[str, Any]) -> str:
+    parts = [f"{run['variant']} (round {run['round']}, load {run['load'][0]:.1f})"]
+    for key in ("slider_settled", "slider_back_to_back", "drag_settled", "drag_back_to_back"):
+        if key in run:
+            parts.append(f"{key} {1000 * run[key]['input_to_frame_arrival']['median']:.0f} ms")
+    return ", ".join(parts)
 
 
 def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[str, object]:
@@ -491,6 +736,8 @@ def main() -> None:
     b.add_argument("--moves", type=int, default=20)
     b.add_argument("--idle-seconds", type=float, default=5.0)
     b.add_argument("--out", type=Path, default=None)
+    b.add_argument("--variants", nargs="+", default=["default"], choices=sorted(BROWSER_VARIANTS))
+    b.add_argument("--rounds", type=int, default=1, help="times each variant runs, alternating")
     d = sub.add_parser("drag-events", help="in-process: warm handle-drag events beside slider moves")
     d.add_argument("--resolution", type=int, default=128)
     d.add_argument("--moves", type=int, default=20)
@@ -498,7 +745,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.command in ("browser", "drag-events"):
         result = (
-            browser(args.resolution, args.moves, args.idle_seconds)
+            browser(args.resolution, args.moves, args.idle_seconds, variants=tuple(args.variants), rounds=args.rounds)
             if args.command == "browser"
             else drag_events(args.resolution, args.moves)
         )

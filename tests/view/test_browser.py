@@ -31,6 +31,7 @@ from genie_inr.view.headless import (
     draw_state,
     idle_draws,
     open_editor_page,
+    page_timeline,
     screen_point,
     wait_until_quiet,
 )
@@ -163,7 +164,10 @@ def page_editor(closed_form_model, tmp_path_factory):
     editor = ShapeEditor(Checkpoint(closed_form_model, head_names=["torus", "sphere"]), 40, 3, num_samples=4000)
     server = EditorServer(editor, port=0, root=tmp_path_factory.mktemp("editor-root"))
     with sync_playwright() as p:
-        opened = open_editor_page(p, server.url, str(tmp_path_factory.mktemp("profile")), chromium=executable)
+        # With the timeline probe: every test below also shows that viser's worker, wrapped by it, still works.
+        opened = open_editor_page(
+            p, server.url, str(tmp_path_factory.mktemp("profile")), chromium=executable, timeline=True
+        )
         try:
             yield server, opened
         finally:
@@ -259,4 +263,24 @@ def test_an_idle_page_does_not_redraw_and_a_change_still_draws(page_fresh):
     while draw_state(page)["frames"] == before and time.monotonic() < deadline:
         page.wait_for_timeout(20)
     assert draw_state(page)["frames"] > before  # the new mesh is drawn without the heartbeat
+    server.undo()
+
+
+def test_the_page_timeline_follows_one_mesh_frame_from_the_socket_to_the_main_thread(page_fresh):
+    server, opened = page_fresh
+    page, frames = opened.page, opened.frames
+    before = page_timeline(page)
+    count = len(frames.received)
+    server.set_mode(2, -0.02)
+    i = frames.wait_for_mesh(page, count)
+    page.wait_for_function("n => window.__genieTimeline.batches.length > n", arg=len(before["batches"]), timeout=60_000)
+    after = page_timeline(page)
+    arrivals, posts = after["worker"]["arrivals"], after["worker"]["posts"]
+    n = len(before["worker"]["arrivals"])
+    assert len(arrivals) == n + 1 and len(posts) == n + 1 and len(after["batches"]) == len(before["batches"]) + 1
+    frame_bytes = len(frames.received[i][1])
+    assert arrivals[n][1] == frame_bytes and posts[n][1] == frame_bytes  # the websocket's frame, whole
+    assert posts[n][0] >= arrivals[n][0]  # decoded after it arrived (the worker's clock)
+    update = server.editor.last_update
+    assert after["batches"][-1][1] == 12 * len(update.V) + 12 * len(update.F)  # float32 vertices, uint32 faces
     server.undo()

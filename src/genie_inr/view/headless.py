@@ -13,6 +13,7 @@ Playwright is a development dependency: nothing here imports it; the callers pas
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -33,7 +34,7 @@ CHROMIUM_FLAGS = [
 ]
 
 DRAW_PROBE_SCRIPT = """(() => {
-  const st = window.__genieDraws = {calls: 0, frames: 0, durations: [], ends: []};
+  const st = window.__genieDraws = {calls: 0, frames: 0, durations: [], ends: [], starts: []};
   for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
     if (!C) continue;
     for (const m of ["drawElements", "drawArrays", "drawElementsInstanced", "drawArraysInstanced",
@@ -49,6 +50,7 @@ DRAW_PROBE_SCRIPT = """(() => {
     try { cb(t); } finally {
       if (st.calls > before) {
         st.frames += 1; st.durations.push(performance.now() - t0); st.ends.push(performance.now());
+        st.starts.push(t0);
       }
     }
   });
@@ -56,6 +58,85 @@ DRAW_PROBE_SCRIPT = """(() => {
 
 #: A websocket frame this large (bytes) carries a mesh; GUI and camera messages are far smaller.
 MESH_FRAME_BYTES = 50_000
+
+#: Runs in viser's websocket worker before viser's own code (:data:`TIMELINE_PROBE_SCRIPT` puts it there):
+#: records, on the worker's clock (``performance.timeOrigin + performance.now()``, ms), each outgoing
+#: message (``sends``), each mesh frame's arrival at the socket (``arrivals``: time, bytes) and the moment
+#: its decoded batch is posted to the page (``posts``: time, bytes; after zstd + msgpack decoding, viser's
+#: in-order lock and its pacing timer), and any pacing delay viser's worker schedules (``pacing``: ms).
+WORKER_PROBE = """() => {
+  const clock = () => performance.timeOrigin + performance.now();
+  const tl = self.__genieWorkerTimeline = {sends: [], arrivals: [], posts: [], pacing: []};
+  const WS = self.WebSocket;
+  self.WebSocket = class extends WS {
+    constructor(...args) {
+      super(...args);
+      this.addEventListener("message", (e) => {
+        const n = e.data.byteLength ?? e.data.size ?? 0;
+        if (n >= MIN_BYTES) tl.arrivals.push([clock(), n]);
+      });
+    }
+    send(data) { tl.sends.push(clock()); return super.send(data); }
+  };
+  const post = self.postMessage.bind(self);
+  self.postMessage = (data, transfer) => {
+    const n = transfer && transfer[0] ? transfer[0].byteLength : 0;
+    if (data && data.type === "message_batch" && n >= MIN_BYTES) tl.posts.push([clock(), n]);
+    return post(data, transfer);
+  };
+  const setTimeout0 = self.setTimeout.bind(self);
+  self.setTimeout = (fn, ms, ...rest) => { if (ms > 0) tl.pacing.push(ms); return setTimeout0(fn, ms, ...rest); };
+  self.addEventListener("message", (e) => {
+    if (e.data && e.data.type === "genie_timeline") post({type: "genie_timeline", timeline: tl});
+  });
+}"""
+
+#: A page init script (Playwright ``add_init_script``) that times a mesh's way through the page, all on the
+#: page's clocks (``performance.timeOrigin + performance.now()``, ms): the input events (``window.__genieTimeline``
+#: ``.inputs``: type, event time), viser's websocket worker (its code is prefixed with :data:`WORKER_PROBE`;
+#: the worker's records are fetched with :func:`page_timeline`), the arrival of each decoded mesh batch on the
+#: page's main thread (``batches``: time, bytes), the main thread's tasks over 50 ms (``longTasks``: start,
+#: duration) and, with :data:`DRAW_PROBE_SCRIPT`, the frames that draw.
+#: Viser builds its worker from a blob URL and revokes it at once, so the wrapper reads the worker's code
+#: synchronously while the URL is still valid.
+_TIMELINE_TEMPLATE = """(() => {
+  const clock = () => performance.timeOrigin + performance.now();
+  const tl = window.__genieTimeline = {inputs: [], batches: [], longTasks: [], worker: null};
+  try {
+    new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) tl.longTasks.push([performance.timeOrigin + e.startTime, e.duration]);
+    }).observe({type: "longtask", buffered: true});
+  } catch (e) { /* no long-task timing in this browser */ }
+  for (const type of ["input", "keydown", "pointerdown", "pointermove", "pointerup"]) {
+    window.addEventListener(type, (e) => {
+      if (tl.inputs.length < 100000) tl.inputs.push([type, performance.timeOrigin + e.timeStamp]);
+    }, true);
+  }
+  const Worker0 = window.Worker;
+  window.Worker = function (url, options) {
+    const xhr = new XMLHttpRequest();
+    xhr.open("GET", String(url), false);
+    xhr.send();
+    const probe = "(" + WORKER_PROBE + ")();\\n";
+    const blob = new Blob([probe + xhr.responseText], {type: "text/javascript"});
+    const worker = new Worker0(URL.createObjectURL(blob), options);
+    worker.addEventListener("message", (e) => {
+      const d = e.data;
+      if (d && d.type === "genie_timeline") { tl.worker = d.timeline; return; }
+      if (d && d.type === "message_batch") {
+        let n = 0;
+        for (const m of d.messages) for (const v of Object.values(m.props ?? {})) n += v?.byteLength ?? 0;
+        if (n >= MIN_BYTES) tl.batches.push([clock(), n]);
+      }
+    });
+    window.__genieWorker = worker;
+    return worker;
+  };
+  window.Worker.prototype = Worker0.prototype;
+})();"""
+TIMELINE_PROBE_SCRIPT = _TIMELINE_TEMPLATE.replace("WORKER_PROBE", json.dumps(WORKER_PROBE)).replace(
+    "MIN_BYTES", str(MESH_FRAME_BYTES)
+)
 
 
 @dataclass
@@ -117,22 +198,71 @@ class EditorPage:
 
 
 def open_editor_page(
-    playwright: Any, url: str, profile: str, viewport: tuple[int, int] = (1100, 700), chromium: str = CHROMIUM
+    playwright: Any,
+    url: str,
+    profile: str,
+    viewport: tuple[int, int] = (1100, 700),
+    chromium: str = CHROMIUM,
+    timeline: bool = False,
+    record_frames: bool = True,
+    flags: tuple[str, ...] = (),
+    device_scale_factor: float | None = None,
 ) -> EditorPage:
-    """Launch Chromium with a fresh profile, count draws, open the editor and wait until its status shows."""
+    """Launch Chromium with a fresh profile, count draws, open the editor and wait until its status shows.
+
+    ``timeline``: add :data:`TIMELINE_PROBE_SCRIPT` (read with :func:`page_timeline`); ``record_frames``: copy
+    the mesh frames to Python (:class:`MeshFrames`, through the DevTools protocol: each frame's payload is
+    sent to Playwright base64-encoded); ``flags``: more Chromium switches; ``device_scale_factor``: the
+    page's pixel ratio (None: Chromium's default, 1 headless).
+    """
+    extra: dict[str, Any] = {} if device_scale_factor is None else {"device_scale_factor": device_scale_factor}
     context = playwright.chromium.launch_persistent_context(
         profile,
         executable_path=chromium,
         headless=True,
-        args=CHROMIUM_FLAGS,
+        args=[*CHROMIUM_FLAGS, *flags],
         viewport={"width": viewport[0], "height": viewport[1]},
+        **extra,
     )
     context.add_init_script(DRAW_PROBE_SCRIPT)
+    if timeline:
+        context.add_init_script(TIMELINE_PROBE_SCRIPT)
     page = context.pages[0] if context.pages else context.new_page()
-    frames = MeshFrames.attach(page)
+    frames = MeshFrames.attach(page) if record_frames else MeshFrames()
     page.goto(url)
     page.get_by_text("re-mesh").first.wait_for(timeout=120_000)
     return EditorPage(context, page, frames)
+
+
+def page_timeline(page: Any, timeout: float = 30.0) -> dict[str, Any]:
+    """Return :data:`TIMELINE_PROBE_SCRIPT`'s records: the page's (inputs, batches) and its worker's (``worker``)."""
+    page.evaluate(
+        "() => { window.__genieTimeline.worker = null; __genieWorker.postMessage({type: 'genie_timeline'}); }"
+    )
+    deadline = time.monotonic() + timeout
+    while True:
+        timeline = page.evaluate("() => window.__genieTimeline")
+        if timeline["worker"] is not None:
+            return dict(timeline)
+        if time.monotonic() > deadline:
+            raise TimeoutError("the websocket worker did not report its timeline")
+        page.wait_for_timeout(10)
+
+
+def page_clock_offset(context: Any, samples: int = 15) -> tuple[float, float]:
+    """Return (offset, uncertainty) in seconds with ``time.perf_counter() = page clock / 1000 + offset``.
+
+    ``context``: a Playwright page or worker; its clock is ``performance.timeOrigin + performance.now()`` (ms).
+    The offset comes from the round trip with the shortest time; the uncertainty is half that round trip.
+    """
+    best = (np.inf, 0.0)
+    for _ in range(samples):
+        t0 = time.perf_counter()
+        clock = float(context.evaluate("() => performance.timeOrigin + performance.now()"))
+        t1 = time.perf_counter()
+        if t1 - t0 < best[0]:
+            best = (t1 - t0, 0.5 * (t0 + t1) - clock / 1000)
+    return best[1], best[0] / 2
 
 
 def mesh_buffers(payload: bytes) -> bytes:

@@ -221,6 +221,10 @@ class EditorServer:
             lines.append(note if note != "applied" else "target edit applied")
         self.status_text = "  \n".join(lines)
         self.status.content = self.status_text
+        # viser sends its queue in windows: after a quiet spell it still waits one window (1/60 s) before
+        # sending a new message. Flush, so the mesh and its status leave now (about 20 ms sooner, measured
+        # in bench/editor_latency.py browser).
+        self.server.flush()
 
     def _set_status(self, text: str) -> None:
         self.status_text = f"{self.status_text}  \n{text}"
