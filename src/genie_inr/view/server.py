@@ -21,6 +21,7 @@ import numpy as np
 from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
+from genie_inr.view.control_queue import ControlQueue
 from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate, mesh_chamfer
 from genie_inr.view.strokes import KEEP_BEYOND_RANGE, RADIUS_RANGE, TOOLS, StrokeSettings
 
@@ -87,15 +88,13 @@ class EditorServer:
         self.shown_at = 0.0
         """``time.perf_counter()`` when the last mesh was handed to viser."""
         self.handle: Any = None
-        self._pending_pose: tuple[Any, Any] | None = None
-        self._pose_ready = threading.Condition()
-        self._stopping = False
         self._chamfer_timer: threading.Timer | None = None
+        self.controls = ControlQueue(self._guarded)
+        """The page's control events, run in order on one thread; a burst of one slider's or the handle's moves
+        is reduced to the latest (:mod:`genie_inr.view.control_queue`)."""
         self._build_gui()
         self._show(editor.last_update)
         self.server.scene.on_click()(self._on_scene_click)
-        self._pose_worker = threading.Thread(target=self._follow_handle, name="genie-inr-handle", daemon=True)
-        self._pose_worker.start()
 
     @property
     def url(self) -> str:
@@ -107,9 +106,7 @@ class EditorServer:
 
     def stop(self) -> None:
         """Stop serving."""
-        with self._pose_ready:
-            self._stopping = True
-            self._pose_ready.notify()
+        self.controls.stop()
         if self._chamfer_timer is not None:
             self._chamfer_timer.cancel()
         self.server.stop()
@@ -134,13 +131,13 @@ class EditorServer:
             options = [f"{h}: {n}" for h, n in enumerate(names)]
             self.head_dropdown = gui.add_dropdown("edit head", options, initial_value=options[ed.head])
             self.head_dropdown.on_update(
-                lambda _e: self._guarded(self.select_head, options.index(self.head_dropdown.value))
+                lambda _e: self.controls.submit(None, self.select_head, options.index(self.head_dropdown.value))
             )
             self.blend_dropdown = gui.add_dropdown("blend with", options, initial_value=options[ed.blend_head])
             self.blend_slider = gui.add_slider("blend t", ed.blend_range[0], ed.blend_range[1], 0.01, 0.0)
             self.blend_slider.on_update(
-                lambda _e: self._guarded(
-                    self.set_blend, float(self.blend_slider.value), options.index(self.blend_dropdown.value)
+                lambda _e: self.controls.submit(
+                    "blend", self.set_blend, float(self.blend_slider.value), options.index(self.blend_dropdown.value)
                 )
             )
         with gui.add_folder("Drag / brush"):
@@ -152,33 +149,33 @@ class EditorServer:
                 "keep-beyond radius", KEEP_BEYOND_RANGE[0], KEEP_BEYOND_RANGE[1], 0.05, 0.45
             )
             self.volume_checkbox = gui.add_checkbox("keep volume", False)
-            gui.add_button("Release handle").on_click(lambda _e: self._guarded(self.end_stroke))
+            gui.add_button("Release handle").on_click(lambda _e: self.controls.submit(None, self.end_stroke))
         with gui.add_folder("Target edit"):
             self.target_path = gui.add_text("target mesh (server path)", "")
             gui.add_button("Solve toward path").on_click(
-                lambda _e: self._guarded(self.propose_target, self.target_path.value)
+                lambda _e: self.controls.submit(None, self.propose_target, self.target_path.value)
             )
             upload = gui.add_upload_button("Upload target mesh", mime_type="*/*")
-            upload.on_upload(lambda _e: self._guarded(self._propose_upload, upload.value))
-            gui.add_button("Apply edit").on_click(lambda _e: self._guarded(self.apply_proposal))
+            upload.on_upload(lambda _e: self.controls.submit(None, self._propose_upload, upload.value))
+            gui.add_button("Apply edit").on_click(lambda _e: self.controls.submit(None, self.apply_proposal))
         with gui.add_folder("History"):
-            gui.add_button("Commit edits").on_click(lambda _e: self._guarded(self.commit))
-            gui.add_button("Undo").on_click(lambda _e: self._guarded(self.undo))
-            gui.add_button("Reset").on_click(lambda _e: self._guarded(self.reset))
+            gui.add_button("Commit edits").on_click(lambda _e: self.controls.submit(None, self.commit))
+            gui.add_button("Undo").on_click(lambda _e: self.controls.submit(None, self.undo))
+            gui.add_button("Reset").on_click(lambda _e: self.controls.submit(None, self.reset))
         with gui.add_folder("Save"):
             self.save_path = gui.add_text("checkpoint path", "edited.safetensors")
             self.overwrite = gui.add_checkbox("overwrite existing files", False)
             gui.add_button("Save checkpoint").on_click(
-                lambda _e: self._guarded(self.save, self.save_path.value, bool(self.overwrite.value))
+                lambda _e: self.controls.submit(None, self.save, self.save_path.value, bool(self.overwrite.value))
             )
             self.export_path = gui.add_text("mesh path (.ply/.obj)", "edited.ply")
             gui.add_button("Export mesh").on_click(
-                lambda _e: self._guarded(self.export, self.export_path.value, bool(self.overwrite.value))
+                lambda _e: self.controls.submit(None, self.export, self.export_path.value, bool(self.overwrite.value))
             )
 
     def _mode_callback(self, k: int, slider: Any) -> Any:
         def callback(_event: Any) -> None:
-            self._guarded(self.set_mode, k, float(slider.value))
+            self.controls.submit(("mode", k), self.set_mode, k, float(slider.value))
 
         return callback
 
@@ -242,7 +239,7 @@ class EditorServer:
         )
 
     def _on_scene_click(self, event: Any) -> None:
-        self._guarded(self.click, event.ray_origin, event.ray_direction)
+        self.controls.submit(None, self.click, event.ray_origin, event.ray_direction)
 
     def click(self, origin: Any, direction: Any) -> Any:
         """Start a stroke where the ray first meets the shown surface (a handle appears there); None on a miss."""
@@ -274,22 +271,9 @@ class EditorServer:
             self._set_status(f"**{s.tool}** at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}): set up in {1000 * seconds:.0f} ms")
 
     async def _on_handle_update(self, event: Any) -> None:
-        # Runs on viser's event loop in message order; the worker thread solves for the latest pose only.
-        with self._pose_ready:
-            target = event.target
-            self._pending_pose = (np.asarray(target.position), np.asarray(target.wxyz))
-            self._pose_ready.notify()
-
-    def _follow_handle(self) -> None:
-        while True:
-            with self._pose_ready:
-                while self._pending_pose is None and not self._stopping:
-                    self._pose_ready.wait()
-                if self._stopping:
-                    return
-                position, wxyz = self._pending_pose  # type: ignore[misc]
-                self._pending_pose = None
-            self._guarded(self.move_stroke, position, wxyz)
+        # Runs on viser's event loop in message order; the control queue solves for the latest pose only.
+        target = event.target
+        self.controls.submit("handle", self.move_stroke, np.asarray(target.position), np.asarray(target.wxyz))
 
     def move_stroke(self, target: Any, wxyz: Any = None) -> StrokeUpdate | None:
         """Move the stroke's handle (and rotation, for a twist): solve, re-mesh, show; None when no stroke is active."""
@@ -333,7 +317,9 @@ class EditorServer:
                 self._set_status(f"**CD vs base** {cd:.3g}")
 
     def settle(self, timeout: float = 120.0) -> None:
-        """Wait until the deferred numbers of the last change (the Chamfer distance to the base) are shown."""
+        """Wait until the page's waiting control events have run and the deferred numbers of the last change (the
+        Chamfer distance to the base) are shown."""
+        self.controls.wait_idle(timeout)
         timer = self._chamfer_timer
         if timer is not None:
             timer.join(timeout)
