@@ -12,8 +12,10 @@ between, so the window costs nothing; it is stretched to ``MIN_WINDOW_SECONDS`` 
 average, used where ``/proc/stat`` is missing, lags: a command started right after another one finished still
 sees the first one's load and would run on too few threads on free cores.
 
-The library never changes torch's thread count by itself: importing it leaves the global state alone. The CLI
-calls :func:`apply_thread_policy` once at start, and a user's own script may do the same.
+The library never chooses torch's thread count by itself: importing it leaves the global state alone. The CLI
+calls :func:`apply_thread_policy` once at start, and a user's own script may do the same. (Code that runs its
+own pool of that many worker threads, :func:`genie_inr.gram.host_features`, sets the intra-op count to 1 for
+the pool's duration: :func:`intra_op_threads`.)
 """
 
 from __future__ import annotations
@@ -206,5 +208,24 @@ def thread_policy(requested: int | None = None, work_points: int | None = None) 
     previous = torch.get_num_threads()
     try:
         yield apply_thread_policy(requested, work_points)
+    finally:
+        torch.set_num_threads(previous)
+
+
+@contextmanager
+def intra_op_threads(count: int) -> Iterator[None]:
+    """Run the ``with`` block with torch's intra-op thread count at ``count``; restore the old count after.
+
+    For library code that runs its own worker threads (each on one intra-op thread) for the block's duration.
+    """
+    import torch
+
+    previous = torch.get_num_threads()
+    if previous == count:
+        yield
+        return
+    torch.set_num_threads(count)
+    try:
+        yield
     finally:
         torch.set_num_threads(previous)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
@@ -9,8 +11,14 @@ from torch import nn
 
 from genie_inr.distributed import ProcessGroup
 from genie_inr.model import EditableModel, last_layer, model_device
+from genie_inr.threads import intra_op_threads
 
 DEFAULT_CHUNK = 65536
+
+HOST_CHUNK = 2048
+"""Points per network call of :func:`host_features`: each layer's (chunk, width) activations stay in a core's
+cache. On the bundled 8 x 128 SIREN one thread took 5.5 us a point this way against 12-16 us in chunks of
+65,536 (32 MiB an activation; 2-core VM under load 8, CPU time per point, docs/viewer.md)."""
 
 
 def feature_dim(model: nn.Module | EditableModel, bias: bool = True) -> int:
@@ -74,6 +82,50 @@ def feature_matrix(
         H[start : start + len(h), : h.shape[1]] = h
     if distributed and group is not None:
         H = np.asarray(group.sum(H), order="F" if order == "F" else "C")
+    if bias:
+        H[:, -1] = 1.0
+    return H
+
+
+def host_features(
+    model: EditableModel, X: ArrayLike, bias: bool = True, workers: int | None = None, chunk_size: int = HOST_CHUNK
+) -> NDArray[np.float32]:
+    """Return the features H (N, D[+1]) at points X (N, 3) as float32, for a model on the host (CPU).
+
+    The same values as ``feature_matrix(model, X, bias).astype(np.float32)``, computed in chunks of
+    ``chunk_size`` points by ``workers`` threads (default: torch's intra-op thread count) that each run
+    whole chunks on one intra-op thread. Torch's own threads would split every layer of a small chunk and
+    wait for each other at every layer, which on cores shared with other jobs cost 5-20x (measured); the
+    chunks here are independent, so a descheduled worker holds nobody up.
+
+    Examples
+    --------
+    >>> from genie_inr.model import Siren, SirenConfig
+    >>> model = Siren(SirenConfig(hidden_dim=8, hidden_layers=3, skip_in=(2,)))
+    >>> X = np.random.default_rng(0).uniform(-1, 1, (5000, 3))
+    >>> H = host_features(model, X, workers=2, chunk_size=512)
+    >>> H.dtype, H.shape, bool(np.array_equal(H, feature_matrix(model, X).astype(np.float32)))
+    (dtype('float32'), (5000, 9), True)
+    """
+    P = np.asarray(X, dtype=np.float32)
+    if model_device(model).type != "cpu":
+        raise ValueError("host_features evaluates a model on the CPU; use feature_tensor on other devices")
+    H = np.empty((len(P), feature_dim(model, bias)), dtype=np.float32)
+    width = H.shape[1] - (1 if bias else 0)
+
+    def run(start: int) -> None:
+        with torch.no_grad():  # grad mode is per thread: the pool's threads do not inherit the caller's
+            h = model.features(torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])))
+            H[start : start + len(h), :width] = h.numpy()
+
+    starts = range(0, len(P), chunk_size)
+    n = max(1, min(torch.get_num_threads() if workers is None else workers, len(starts)))
+    if n == 1:
+        for start in starts:
+            run(start)
+    else:
+        with intra_op_threads(1), ThreadPoolExecutor(n) as pool:
+            list(pool.map(run, starts))
     if bias:
         H[:, -1] = 1.0
     return H

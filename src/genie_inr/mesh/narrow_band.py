@@ -32,7 +32,7 @@ import torch
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_dim, feature_matrix, feature_tensor
+from genie_inr.gram import feature_dim, feature_tensor, host_features
 from genie_inr.mesh.band_store import BandFeatureStore, band_feature_store
 from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks_mesh
@@ -128,7 +128,9 @@ class NarrowBandMesher:
         Bytes of cached features allowed; blocks beyond it are evicted least recently used
         first, and if one mesh alone needs more, the excess is evaluated without caching.
     batch_size : int
-        Points per network call when blocks are first evaluated.
+        Points per batch of blocks evaluated at once (a store's batch, a network call on CUDA); on the
+        host the network runs on :data:`~genie_inr.gram.HOST_CHUNK` points at a time within it
+        (:func:`~genie_inr.gram.host_features`).
     marching_cubes : str
         ``"lewiner"`` (skimage, the same mesh as :func:`~genie_inr.mesh.extract_mesh`) or
         ``"flying-edges"`` (VTK, several times faster, differs only in how ambiguous cells are
@@ -179,7 +181,7 @@ class NarrowBandMesher:
         self._axis = np.linspace(GRID_LOW, GRID_HIGH, R)
         corner_index = np.minimum(np.arange(nb + 1) * b, R - 1)
         C = np.stack(np.meshgrid(*(self._axis[corner_index],) * 3, indexing="ij"), axis=-1).reshape(-1, 3)
-        self._corner_features = feature_matrix(model, C, bias).astype(np.float32)
+        self._corner_features = self._host_features(C)
         block_bytes = b**3 * self.dim * 4
         self.memory_budget = int(memory_budget)
         self.capacity = max(0, (self.memory_budget - self._corner_features.nbytes) // block_bytes)
@@ -358,8 +360,13 @@ class NarrowBandMesher:
 
     def _evaluate_blocks(self, blocks: NDArray[np.int64]) -> NDArray[np.float32]:
         """Return network features (n, block^3, D) of the blocks' nodes."""
-        H = feature_matrix(self.model, self._block_points(blocks), self.bias, chunk_size=self.batch_size)
-        return H.astype(np.float32).reshape(len(blocks), self.block**3, self.dim)
+        return self._host_features(self._block_points(blocks)).reshape(len(blocks), self.block**3, self.dim)
+
+    def _host_features(self, points: NDArray[np.float64]) -> NDArray[np.float32]:
+        """Return network features (n, D) float32 on the host of points (n, 3), from a model on any device."""
+        if model_device(self.model).type == "cpu":
+            return host_features(self.model, points, self.bias)
+        return feature_tensor(self.model, points, self.bias, chunk_size=self.batch_size).float().cpu().numpy()
 
     def _evaluate_blocks_on_device(self, blocks: NDArray[np.int64]) -> torch.Tensor:
         """Return network features (n, block^3, D) of the blocks' nodes as a float32 tensor on the model's device."""

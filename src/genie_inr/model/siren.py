@@ -81,7 +81,11 @@ class SineLayer(nn.Module):
             self.linear.weight.uniform_(-bound, bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.sin(self.w0 * self.linear(x))
+        if torch.is_grad_enabled():
+            return torch.sin(self.w0 * self.linear(x))
+        # Without autograd the same operations run in place on the linear layer's output: the same values
+        # bit for bit, with one (n, out) temporary instead of three (a third less memory traffic per layer).
+        return self.linear(x).mul_(self.w0).sin_()
 
 
 class Siren(LastLayerModel):
