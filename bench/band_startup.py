@@ -13,7 +13,8 @@ On the bundled bunny with 10 mode sliders at ±0.05 (``ShapeEditor``'s defaults)
   network as the mesher did before (``feature_matrix`` in chunks of 65,536 points with torch's intra-op
   threads, SIREN layers out of place, then float32) and as it does now (``host_features``: chunks of
   ``HOST_CHUNK`` points, one worker thread per core, sine layers in place), for each ``--threads``, the
-  variants interleaved over ``--rounds`` (best and median wall time, and CPU time, per node). Nodes times the
+  variants interleaved over ``--rounds`` (best and median wall time, and CPU time, per node; the two give the
+  same features bit for bit, checked first). Nodes times the
   per-node cost estimates the band's share of the start-up on idle cores.
 - ``--startup``: the whole ``ShapeEditor`` start-up (Gram and modes, coarse corners, the reachable band),
   with the band's own seconds, on torch's thread count (``--threads``' last entry).
@@ -103,7 +104,11 @@ def node_costs(mesher: NarrowBandMesher, blocks: np.ndarray, threads: list[int],
     def now() -> object:
         return mesher._evaluate_blocks(blocks)
 
-    variants = [(f"{name}, {t} thread{'s' * (t > 1)}", t, f) for t in threads for name, f in (("before", before), ("now", now))]
+    if not np.array_equal(np.asarray(before()).reshape(-1), np.asarray(now()).reshape(-1)):
+        raise AssertionError("the features differ from the mesher's before")
+    variants = [
+        (f"{name}, {t} thread{'s' * (t > 1)}", t, f) for t in threads for name, f in (("before", before), ("now", now))
+    ]
     wall: dict[str, list[float]] = {v[0]: [] for v in variants}
     cpu: dict[str, list[float]] = {v[0]: [] for v in variants}
     load: dict[str, list[float]] = {v[0]: [] for v in variants}
@@ -191,7 +196,8 @@ def main() -> None:
         s = result["startup"]
         print(
             f"start-up: {s['seconds']:.1f} s on {s['threads']} thread(s), band {s['band_seconds']:.1f} s "
-            f"({s['band_blocks']:,} blocks, {s['band_mib']:.0f} MiB), load {s['load_at_start']:.1f} -> {s['load_at_end']:.1f}"
+            f"({s['band_blocks']:,} blocks, {s['band_mib']:.0f} MiB), "
+            f"load {s['load_at_start']:.1f} -> {s['load_at_end']:.1f}"
         )
     if args.out:
         args.out.write_text(json.dumps(result, indent=2) + "\n")

@@ -174,10 +174,13 @@ def band_feature_store(
             batch = missing[s : s + batch_blocks]
             H = evaluate(batch)
             pos = np.searchsorted(order, batch)
+            # A batch of sorted blocks (the full store's order) fills a run of slots: a slice, not a gather.
+            run = slice(int(pos[0]), int(pos[-1]) + 1) if int(pos[-1] - pos[0]) == len(pos) - 1 else pos
             if F is not None:
-                F[pos] = H
+                F[run] = H
             if P is not None and basis is not None:
-                P[pos] = H @ basis
+                # One 2-D product: numpy's stacked (n, nodes, D) @ (D, r) runs a small product per block.
+                P[run] = (H.reshape(-1, dim) @ basis).reshape(len(batch), per_block, -1)
             if sink is not None:
                 sink(batch, H)
             bar.update(len(batch))
