@@ -56,10 +56,15 @@ def _radii(radius: float, biscale: bool) -> tuple[tuple[float, float], ...]:
     return ((radius, 1.0), (BISCALE_RATIO * radius, -1.0)) if biscale else ((radius, 1.0),)
 
 
-def _grab_matrix_times(r: NDArray[np.float64], f: NDArray[np.float64], eps: float, b_over_a: float) -> NDArray:
-    """Return the grab Kelvinlet (n, 3) with a = 1, for offsets r (n, 3) and force f (3,)."""
-    re = np.sqrt(np.einsum("ij,ij->i", r, r) + eps**2)[:, None]
-    return (1.0 - b_over_a) / re * f + b_over_a / re**3 * r * (r @ f)[:, None] + eps**2 / (2.0 * re**3) * f
+def _grab_coefficients(rr: NDArray[np.float64], eps: float, b_over_a: float) -> tuple[NDArray, NDArray]:
+    """Return (alpha, beta) (n,) of the grab Kelvinlet with a = 1, K f = alpha f + beta (r . f) r, for |r|^2 ``rr``.
+
+    alpha = (1 - b/a) / r_eps + eps^2 / (2 r_eps^3), beta = (b/a) / r_eps^3: per-point scalars, so the
+    field costs a few passes over n numbers and one over (n, 3) (no (n, 3) temporaries per term).
+    """
+    inverse = 1.0 / np.sqrt(rr + eps**2)
+    cubed = inverse * inverse * inverse
+    return (1.0 - b_over_a) * inverse + 0.5 * eps**2 * cubed, b_over_a * cubed
 
 
 def _radial_profile(r: NDArray[np.float64], eps: float) -> NDArray[np.float64]:
@@ -100,12 +105,19 @@ def grab_displacement(
         raise GenieInputError(f"grab move must be 3 finite numbers, got {m.tolist()}")
     b_over_a = 1.0 / (4.0 * (1.0 - poisson_ratio))
     r = P - c
-    u = np.zeros_like(P)
+    rr = np.einsum("ij,ij->i", r, r)
+    alpha, beta = np.zeros(len(P)), np.zeros(len(P))
     at_center = 0.0
     for eps, sign in _radii(radius, biscale):
-        u += sign * _grab_matrix_times(r, m, eps, b_over_a)
+        a_term, b_term = _grab_coefficients(rr, eps, b_over_a)
+        alpha += sign * a_term
+        beta += sign * b_term
         at_center += sign * ((1.0 - b_over_a) / eps + 0.5 / eps)  # K(0) is this scalar times I
-    return u / at_center
+    alpha /= at_center
+    beta *= (r @ m) / at_center
+    u = np.multiply.outer(alpha, m)
+    u += beta[:, None] * r
+    return u
 
 
 def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, biscale: bool = False) -> NDArray:

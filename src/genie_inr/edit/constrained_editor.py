@@ -54,7 +54,13 @@ from genie_inr.edit.stroked_distance import (
     stroked_point_distances,
     surface_point_distances,
 )
-from genie_inr.edit.targets import PULLBACK_MIN_MOVE, displacement_target, pullback_target, transported_target
+from genie_inr.edit.targets import (
+    PULLBACK_MIN_MOVE,
+    check_raw_target,
+    displacement_target,
+    pullback_target,
+    transported_target,
+)
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
@@ -359,21 +365,30 @@ class ConstrainedEditor:
             ridge = self.cache.get(np.ones(session.num_points) if weights is None else weights)
         C = no_constraints(D) if constraints is None else constraints
         check_constraints(C)
-        yv = np.asarray(y, dtype=np.float64)
+        yv = check_raw_target(y, session.num_points)
         support = np.flatnonzero(yv)
-        b = ridge.right_hand_side(yv, support)
+        # Rows of the support only when it is small (a drag); a copy of most of H would cost more than H itself.
+        small = len(support) < session.num_points // 4
+        if small:
+            b = ridge.right_hand_side(yv, support)
+        else:  # one pass over H serves the solve and eta, unless many samples are reweighted (a keep region)
+            plain = session.H.T @ yv
+            few = len(ridge.reweighted) < session.num_points // 8
+            b = ridge.reweighted_right_hand_side(plain, yv) if few else ridge.right_hand_side(yv, support)
         delta = constrained_solve(ridge.solver.solve, b, C)
         t1 = time.perf_counter()
         ys = yv[support]
         yy = float(ys @ ys)
-        # Rows of the support only when it is small (a drag); a copy of most of H would cost more than H itself.
-        Hs = session.H[support] if len(support) < session.num_points // 4 else session.H
-        ys_or_y = ys if Hs is not session.H else yv
+        Hs = session.H[support] if small else session.H
         # eta as in the paper: the share of y in the span, from the session's own (unweighted) projection.
-        d0 = session.solver.solve(Hs.T @ ys_or_y)
+        d0 = session.solver.solve(Hs.T @ ys if small else plain)
         eta = float(d0 @ g.G @ d0) / yy if yy > 0 else 1.0
-        misfit = (Hs @ delta - ys_or_y)[support] if Hs is session.H else Hs @ delta - ys
-        residual = float(np.sqrt(misfit @ misfit / yy)) if yy > 0 else 0.0
+        if small:
+            misfit = Hs @ delta - ys
+            misfit_sq = float(misfit @ misfit)
+        else:
+            misfit_sq = self._support_misfit(yv, yy, plain, delta)
+        residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
         norm = float(np.linalg.norm(delta))
@@ -398,6 +413,27 @@ class ConstrainedEditor:
             seconds_diagnostics=t2 - t1,
         )
         return ConstrainedEditResult(delta, diagnostics, locality, seconds_target)
+
+    def _support_misfit(
+        self, y: NDArray[np.float64], yy: float, plain: NDArray[np.float64], delta: NDArray[np.float64]
+    ) -> float:
+        """Return ||H dtheta - y||^2 over the samples where y != 0, given ||y||^2 and H^T y (``plain``).
+
+        Over all samples it is ||y||^2 - 2 dtheta^T H^T y + dtheta^T G dtheta (O(D^2)); the rows off
+        the support, where y = 0, add (H dtheta)_i^2 each, read from those rows only when they are few.
+        Otherwise, or when the difference loses its digits to cancellation (below 1e-8 ||y||^2, as in
+        :meth:`EditSession.solve`), H dtheta is formed directly.
+        """
+        H = self.session.H
+        off = np.flatnonzero(y == 0.0)
+        if len(off) < len(y) // 8 and yy > 0.0:
+            total = yy - 2.0 * float(delta @ plain) + float(delta @ self.session.gram.G @ delta)
+            fit_off = H[off] @ delta
+            misfit_sq = total - float(fit_off @ fit_off)
+            if misfit_sq >= 1e-8 * yy:
+                return misfit_sq
+        misfit = (H @ delta - y)[y != 0.0]
+        return float(misfit @ misfit)
 
     def _locality(self, ridge, C, delta, handles, handle_rows, far_distance, largest_move) -> LocalityDiagnostics:
         miss: list[float] = []

@@ -134,18 +134,26 @@ def inverse_points(
         raise GenieInputError(f"the initial displacements have shape {r.shape}, expected {P.shape}")
     res = np.linalg.norm(r, axis=1)
     active = np.flatnonzero(res > tolerance)
+    # the active points' z, residual and x, compacted: each step works on contiguous arrays of the points left
+    za, ra, Pa = z[active], r[active], P[active]
     taken = 0
     for _ in range(steps):
         if len(active) == 0:
             break
         taken += 1
-        z[active] -= r[active]  # z <- x - u(z)
-        r[active] = z[active] + displacement(z[active]) - P[active]
-        res[active] = np.linalg.norm(r[active], axis=1)
-        active = active[res[active] > tolerance]
+        za -= ra  # z <- x - u(z)
+        ra = za + displacement(za) - Pa
+        resa = np.linalg.norm(ra, axis=1)
+        done = resa <= tolerance
+        if np.any(done):
+            z[active[done]], res[active[done]] = za[done], resa[done]
+            keep = ~done
+            active, za, ra, Pa, resa = active[keep], za[keep], ra[keep], Pa[keep], resa[keep]
+        if taken == steps or len(active) == 0:
+            z[active], res[active] = za, resa
     newton = len(active)
     if newton:
-        zn, rn = _newton_inverse(P[active], displacement, tolerance, newton_steps)
+        zn, rn = _newton_inverse(Pa, displacement, tolerance, newton_steps)
         better = rn < res[active]
         z[active[better]], res[active[better]] = zn[better], rn[better]
     return InversePoints(z, res, float(tolerance), taken, newton)
@@ -172,14 +180,18 @@ def _newton_inverse(
         step = np.zeros_like(za)
         step[ok] = np.linalg.solve(J[ok], r[active][ok][:, :, None])[:, :, 0]
         scale = np.ones(len(active))
-        for _ in range(8):  # halve the step where the residual does not drop
-            trial = za - scale[:, None] * step
-            rt = trial + displacement(trial) - P[active]
-            rest = np.linalg.norm(rt, axis=1)
+        trial = za - step
+        rt = trial + displacement(trial) - P[active]
+        rest = np.linalg.norm(rt, axis=1)
+        for _ in range(7):  # halve the step where the residual does not drop (only those points again)
             worse = rest >= res[active]
-            if not np.any(worse & ok):
-                break
             scale[worse] *= 0.5
+            again = np.flatnonzero(worse & ok)
+            if len(again) == 0:
+                break
+            trial[again] = za[again] - scale[again, None] * step[again]
+            rt[again] = trial[again] + displacement(trial[again]) - P[active[again]]
+            rest[again] = np.linalg.norm(rt[again], axis=1)
         accept = ok & (rest < res[active])
         idx = active[accept]
         z[idx], r[idx], res[idx] = trial[accept], rt[accept], rest[accept]

@@ -46,6 +46,9 @@ BAND_PER_SPACING = 0.5
 TOLERANCE_PER_SPACING = 1.0
 #: :func:`stroked_point_distances` queries the moved points in this many groups of similar bound.
 QUERY_GROUPS = 16
+#: Leaf size of the k-d trees of :func:`stroked_point_distances`: many samples lie far from the surface, where
+#: larger leaves prune faster than scipy's default of 16 (the distances do not depend on it).
+QUERY_LEAF_SIZE = 32
 #: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
 REACH_MARGIN = 1e-6
 
@@ -97,8 +100,9 @@ def stroked_point_distances(
     ``stroked`` (M, 3) are ``base.points`` after the stroke; a point moved by ``min_move`` or less
     counts as unmoved. A sample whose nearest base point did not move keeps that distance to the
     unmoved points, and is queried against the moved points only where it is closer to their box
-    than that; a sample whose nearest base point moved is queried against the moved points, then
-    against the unmoved ones for anything nearer still. Each query carries an upper bound (what
+    than that; a sample whose nearest base point moved is queried against the moved points, then,
+    if that distance exceeds its old one (every unmoved point lies at least that far), against the
+    unmoved ones for anything nearer still. Each query carries an upper bound (what
     the sample already has; for the first, the distance to its old nearest point after the stroke),
     so the k-d tree prunes what lies farther. The result is exactly the distance to the nearest
     stroked point.
@@ -116,16 +120,19 @@ def stroked_point_distances(
     lo, hi = S1[moved].min(axis=0), S1[moved].max(axis=0)
     to_box = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
     near = np.flatnonzero(~lost_mask & (to_box < distances))
-    tree = cKDTree(S1[moved])
+    tree = cKDTree(S1[moved], leafsize=QUERY_LEAF_SIZE)
     if len(lost):
         # the old nearest point, stroked, is a moved point: a little beyond its distance bounds the query
         reach = np.linalg.norm(P[lost] - S1[base.nearest[lost]], axis=1) * (1.0 + REACH_MARGIN)
         distances[lost] = _nearer(tree, P[lost], reach)
     distances[near] = _nearer(tree, P[near], distances[near])
     unmoved = base.points[~moved]
-    if len(lost) and len(unmoved):
-        distances[lost] = _nearer(cKDTree(unmoved), P[lost], distances[lost])
-    return distances, 2 * len(lost) + len(near)
+    # every unmoved point lies at least the old distance away: only a lost sample now farther than that can
+    # have an unmoved point nearer than its moved ones
+    farther = lost[distances[lost] > base.distances[lost]] if len(unmoved) else lost[:0]
+    if len(farther):
+        distances[farther] = _nearer(cKDTree(unmoved, leafsize=QUERY_LEAF_SIZE), P[farther], distances[farther])
+    return distances, len(lost) + len(near) + len(farther)
 
 
 def _nearer(tree: cKDTree, P: NDArray[np.float64], bound: NDArray[np.float64]) -> NDArray[np.float64]:

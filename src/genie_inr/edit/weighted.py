@@ -103,6 +103,17 @@ class WeightedRidge:
             return self.session.H.T @ (self.weights * yv)
         return self.session.H[support].T @ (self.weights[support] * yv[support])
 
+    def reweighted_right_hand_side(self, plain: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return H^T W y (D,) from the unweighted H^T y (``plain``, D) and y (N,): plus H_c^T ((w_c - 1) y_c).
+
+        Only the reweighted rows c are read, so with few of them (samples left out of a fit) this
+        costs far less than another pass over H; equal to :meth:`right_hand_side` up to rounding.
+        """
+        c = self.reweighted
+        if len(c) == 0:
+            return plain
+        return plain + self.session.H[c].T @ ((self.weights[c] - 1.0) * y[c])
+
     def solve(self, y: ArrayLike) -> NDArray[np.float64]:
         """Return the weighted ridge update dtheta = (H^T W H + gamma I)^-1 H^T W y (D,)."""
         return self.solver.solve(self.right_hand_side(y))
