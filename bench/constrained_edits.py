@@ -223,36 +223,51 @@ def ear_brushes(
                     poisson_ratio=EAR_PULL.poisson_ratio,
                     biscale=EAR_PULL.biscale,
                 )
+            # The routes side by side, alternating: each repeat runs the mesh route, then every brush route.
+            # Before each brush edit the weighted factorizations other than the unit one (paid once per
+            # session) are dropped, so an edit that leaves samples out (a fold) pays for its own, as a new
+            # stroke would; the repeats of one stroke do not reuse it.
             load_mesh = os.getloadavg()[0]
-            times = []
+            mesh_times: list[float] = []
+            brush_times: dict[str, list[float]] = {order: [] for order in orders}
+            brush_results = {}
+            runs = []
             for _ in range(repeats):
                 t = time.perf_counter()
                 y_mesh = target.signed_distance(X) - f0
                 mesh_result = session.solve(y_mesh, head=0)
-                times.append(time.perf_counter() - t)
-            seconds_mesh = statistics.median(times)
+                mesh_times.append(time.perf_counter() - t)
+                for order in orders:
+                    fresh_factorizations(editor)
+                    t = time.perf_counter()
+                    brush_results[order] = editor.brush(brush, order=order)
+                    brush_times[order].append(time.perf_counter() - t)
+                if m.name == "ear lift":
+                    fresh_factorizations(editor)
+                    runs.append(exact_lift_routes(editor, f0, step))
+            load_end = os.getloadavg()[0]
+            seconds_mesh = statistics.median(mesh_times)
             routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta, None)]
             for order in orders:
-                load_before = os.getloadavg()[0]
-                times = []
-                for _ in range(repeats):
-                    t = time.perf_counter()
-                    brush_result = editor.brush(brush, order=order)
-                    times.append(time.perf_counter() - t)
-                seconds = statistics.median(times)
+                brush_result = brush_results[order]
                 inverse = brush_result.to_dict()["inverse"]
                 if order == "distance":  # untimed: the restricted target against the unrestricted one
                     change = float(
                         np.abs(editor.brush_target(brush, order=order) - unrestricted_distance(editor, brush)).max()
                     )
-                    inverse = {**inverse, "max_abs_change_from_unrestricted_target": change, "load": load_before}
+                    inverse = {**inverse, "max_abs_change_from_unrestricted_target": change}
+                seconds = statistics.median(brush_times[order])
                 routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta, inverse))
-            if m.name == "ear lift":
-                runs = [exact_lift_routes(editor, f0, step) for _ in range(repeats)]
+            if runs:
                 for i, entry in enumerate(runs[-1]):  # the last run's results, the median time of all
                     routes.append((*entry[:2], statistics.median(r[i][2] for r in runs), *entry[3:]))
             record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
-            record["load_before_mesh_route"] = load_mesh
+            record["load_before_routes"] = load_mesh
+            record["load_after_routes"] = load_end
+            all_times = {"mesh target": mesh_times, **{f"brush ({o})": v for o, v in brush_times.items()}}
+            if runs:
+                all_times.update({entry[0]: [r[i][2] for r in runs] for i, entry in enumerate(runs[-1])})
+            record["seconds_all_repeats"] = all_times
             for route, delta, seconds, eta, inverse in routes:
                 V, F = mesher.mesh(theta + delta)
                 d = surface_distances(target.V, target.F, V, F, n=metric_samples, seed=0)
@@ -273,6 +288,12 @@ def ear_brushes(
             once += " base surface and distances"
             print(f"{target.name:20s} {line} (+ {once} once)", flush=True)
     return rows
+
+
+def fresh_factorizations(editor: ConstrainedEditor) -> None:
+    """Drop the editor's cached weighted factorizations but the unit one, which a session builds once (untimed)."""
+    editor.cache.clear()
+    editor.cache.get(np.ones(editor.session.num_points))
 
 
 def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> list[tuple]:

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from genie_inr.deform import grab_displacement, rotated_points, scale_displacement, twist_angles
+from genie_inr.deform import (
+    grab_displacement,
+    grab_displacement_envelope,
+    rotated_points,
+    scale_displacement,
+    twist_angles,
+)
 from genie_inr.errors import GenieInputError
 
 CENTER = np.array([0.1, -0.2, 0.3])
@@ -89,3 +95,22 @@ def test_bad_brush_inputs_are_refused():
         scale_displacement(CENTER[None], CENTER, 0.1, 1.2, poisson_ratio=0.5)
     with pytest.raises(GenieInputError, match="move"):
         grab_displacement(CENTER[None], CENTER, 0.1, [1, 0])
+
+
+@pytest.mark.parametrize("biscale", [False, True])
+@pytest.mark.parametrize("nu", [0.0, 0.4, 0.5])
+def test_grab_envelope_is_the_largest_displacement_over_the_directions_at_each_distance(biscale, nu):
+    move = np.array([0.1, -0.2, 0.05])
+    m = move / np.linalg.norm(move)
+    across = np.cross(m, [1.0, 0.0, 0.0])
+    across /= np.linalg.norm(across)
+    rho = np.array([0.0, 0.05, 0.2, 0.5, 0.9, 2.0, 7.0])
+    envelope = grab_displacement_envelope(rho, 0.25, move, nu, biscale)
+    directions = np.random.default_rng(2).normal(size=(2000, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    for r, e in zip(rho, envelope, strict=True):
+        sampled = np.linalg.norm(grab_displacement(CENTER + r * directions, CENTER, 0.25, move, nu, biscale), axis=1)
+        assert sampled.max() <= e * (1 + 1e-12)  # no direction moves more
+        ends = grab_displacement(CENTER + r * np.stack([m, across]), CENTER, 0.25, move, nu, biscale)
+        assert np.linalg.norm(ends, axis=1).max() == pytest.approx(e, rel=1e-12)  # along or across the move
+    assert envelope[0] == pytest.approx(np.linalg.norm(move), rel=1e-15)

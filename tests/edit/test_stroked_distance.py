@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from genie_inr.deform import Deformation
 from genie_inr.edit import (
+    brush_displacement,
     drag_displacement,
     inverse_points,
     near_surface_weight,
@@ -13,6 +15,7 @@ from genie_inr.edit import (
     stroked_point_distances,
     surface_point_distances,
 )
+from genie_inr.edit.displacement import ENVELOPE_MARGIN, inverse_move_bound, stroke_move_bound
 from genie_inr.errors import GenieInputError
 
 RADIUS = 0.5
@@ -186,3 +189,66 @@ def test_the_inverse_map_from_given_initial_displacements_is_the_same():
     np.testing.assert_array_equal(a.residual, b.residual)
     with pytest.raises(GenieInputError, match="initial displacements"):
         inverse_points(X, _drag, initial=np.zeros((3, 3)))
+
+
+_GRABS = {
+    "smooth": Deformation("grab", center=(0.2, 0.1, 0.5), radius=0.4, move=(0.15, 0.0, 0.1)),
+    "folding": Deformation("grab", center=(0.0, 0.0, 0.5), radius=0.12, move=(0.3, 0.0, 0.25), biscale=True),
+}
+
+
+@pytest.mark.parametrize("name", list(_GRABS))
+def test_the_move_bound_of_a_grab_holds_at_every_inverted_point_and_is_tight(name):
+    grab = _GRABS[name]
+    X = np.random.default_rng(6).uniform(-1, 1, size=(20_000, 3))
+    inverse = inverse_points(X, lambda P: brush_displacement(grab, P))
+    size = np.linalg.norm(inverse.points - X, axis=1)
+    bound = stroke_move_bound(grab, X)
+    ok = inverse.converged
+    assert np.all(size[ok] <= bound[ok])  # every preimage found lies within the bound
+    assert np.all(bound <= np.linalg.norm(grab.move) * ENVELOPE_MARGIN)  # never more than the centre's move
+    moving = size > 1e-6
+    assert np.min(bound[moving] / size[moving]) < 1.02  # and it is tight: the 1% grid margin, nearly
+    twist = Deformation("twist", center=(0, 0, 0), radius=0.3, angle_degrees=30, axis=(0, 0, 1))
+    assert stroke_move_bound(twist, X) is None  # no envelope: every sample is inverted
+
+
+def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_margin():
+    bound = inverse_move_bound(np.array([0.0, 0.3, 5.0]), lambda r: np.full(len(r), 0.02), 0.1)
+    np.testing.assert_allclose(bound, 0.02 * ENVELOPE_MARGIN, rtol=1e-15)
+    with pytest.raises(GenieInputError, match="distances"):
+        inverse_move_bound(np.array([-1.0]), lambda r: r, 0.1)
+
+
+@pytest.mark.parametrize("name", list(_GRABS))
+def test_a_bounded_pullback_gives_the_same_distance_target_without_inverting_the_far_samples(name):
+    """On |x| - 0.5 (slope 1 <= 4): the samples the bound shows skipped anyway are not inverted, and nothing changes."""
+    grab = _GRABS[name]
+    X = np.random.default_rng(7).uniform(-1, 1, size=(20_000, 3))
+    f = _sphere_sdf(X)
+
+    def stroke(P):
+        return brush_displacement(grab, P)
+
+    base = surface_point_distances(_sphere_points(4000), X)
+    S1 = base.points + stroke(base.points)
+    level = base.spacing
+    full = pullback_target(X, f, stroke, _sphere_sdf, settled_level=level)
+    bounded = pullback_target(X, f, stroke, _sphere_sdf, settled_level=level, move_bound=stroke_move_bound(grab, X))
+    assert bounded.inverse.bounded_points > len(X) // 2  # most samples need no inverse
+    b = bounded.inverse.bounded
+    assert b is not None and np.all(bounded.inverse.converged[b]) and np.all(np.isnan(bounded.inverse.residual[b]))
+    np.testing.assert_array_equal(bounded.y, full.y)
+    np.testing.assert_array_equal(bounded.inverse.converged, full.inverse.converged)
+    assert bounded.evaluated == full.evaluated
+    valid = full.inverse.converged
+    np.testing.assert_array_equal(
+        stroked_distance_target(f, f + bounded.y, *_distances(base, X, S1), 0.5 * level, level, valid),
+        stroked_distance_target(f, f + full.y, *_distances(base, X, S1), 0.5 * level, level, valid),
+    )
+    with pytest.raises(GenieInputError, match="move bound"):
+        pullback_target(X, f, stroke, _sphere_sdf, move_bound=np.ones(3))
+
+
+def _distances(base, X, S1):
+    return stroked_point_distances(base, X, S1, 0.0)[0], base.distances

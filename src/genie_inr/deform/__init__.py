@@ -5,6 +5,7 @@ from genie_inr.deform.kelvinlets import (
     BISCALE_RATIO,
     DEFAULT_POISSON_RATIO,
     grab_displacement,
+    grab_displacement_envelope,
     scale_displacement,
     twist_angles,
 )
@@ -22,6 +23,7 @@ __all__ = [
     "bent_points",
     "deformation_sequence",
     "grab_displacement",
+    "grab_displacement_envelope",
     "load_vertex_selection",
     "rotated_points",
     "scale_displacement",

@@ -103,10 +103,20 @@ def grab_displacement(
     m = np.asarray(move, dtype=np.float64)
     if m.shape != (3,) or not np.all(np.isfinite(m)):
         raise GenieInputError(f"grab move must be 3 finite numbers, got {m.tolist()}")
-    b_over_a = 1.0 / (4.0 * (1.0 - poisson_ratio))
     r = P - c
-    rr = np.einsum("ij,ij->i", r, r)
-    alpha, beta = np.zeros(len(P)), np.zeros(len(P))
+    alpha, beta = _grab_field(np.einsum("ij,ij->i", r, r), radius, poisson_ratio, biscale)
+    beta *= r @ m
+    u = np.multiply.outer(alpha, m)
+    u += beta[:, None] * r
+    return u
+
+
+def _grab_field(
+    rr: NDArray[np.float64], radius: float, poisson_ratio: float, biscale: bool
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return (alpha, beta) (n,) with u = alpha m + beta (r . m) r, normalized so that u(center) = m."""
+    b_over_a = 1.0 / (4.0 * (1.0 - poisson_ratio))
+    alpha, beta = np.zeros(len(rr)), np.zeros(len(rr))
     at_center = 0.0
     for eps, sign in _radii(radius, biscale):
         a_term, b_term = _grab_coefficients(rr, eps, b_over_a)
@@ -114,10 +124,34 @@ def grab_displacement(
         beta += sign * b_term
         at_center += sign * ((1.0 - b_over_a) / eps + 0.5 / eps)  # K(0) is this scalar times I
     alpha /= at_center
-    beta *= (r @ m) / at_center
-    u = np.multiply.outer(alpha, m)
-    u += beta[:, None] * r
-    return u
+    beta /= at_center
+    return alpha, beta
+
+
+def grab_displacement_envelope(
+    distances: ArrayLike,
+    radius: float,
+    move: ArrayLike,
+    poisson_ratio: float = DEFAULT_POISSON_RATIO,
+    biscale: bool = False,
+) -> NDArray[np.float64]:
+    """Return the largest |u| (n,) of the grab Kelvinlet over the points at each distance rho (n,) from its centre.
+
+    u = alpha(rho) m + beta(rho) (r . m) r with scalars that depend on rho = |r| only, so over the
+    directions at one distance |u|^2 = alpha^2 |m|^2 + (r . m)^2 (2 alpha beta + beta^2 rho^2) is linear
+    in (r . m)^2, and its largest value is max(|alpha|, |alpha + beta rho^2|)^2 |m|^2 (r across or along m).
+
+    Examples
+    --------
+    >>> float(grab_displacement_envelope([0.0], 0.5, [0.0, 0.3, 0.4])[0])  # the centre moves by |move|
+    0.5
+    """
+    rho = np.asarray(distances, dtype=np.float64)
+    check_poisson_ratio(poisson_ratio)
+    if not (radius > 0.0 and np.isfinite(radius)):
+        raise GenieInputError(f"brush radius must be a positive number, got {radius}")
+    alpha, beta = _grab_field(rho * rho, radius, poisson_ratio, biscale)
+    return np.maximum(np.abs(alpha), np.abs(alpha + beta * rho * rho)) * float(np.linalg.norm(move))
 
 
 def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, biscale: bool = False) -> NDArray:

@@ -37,7 +37,13 @@ from genie_inr.edit.constraints import (
     handle_constraints,
     no_constraints,
 )
-from genie_inr.edit.displacement import InversePoints, brush_displacement, check_drag, drag_falloff
+from genie_inr.edit.displacement import (
+    InversePoints,
+    brush_displacement,
+    check_drag,
+    drag_falloff,
+    stroke_move_bound,
+)
 from genie_inr.edit.locality import (
     DEFAULT_SURFACE_RESOLUTION,
     BaseSurface,
@@ -116,7 +122,7 @@ class ConstrainedEditResult:
             out.append(
                 f"the stroke's map x + u(x) has no inverse found at {self.inverse.unconverged} of "
                 f"{len(self.inverse.residual)} samples (it folds there, |grad u| >= 1; largest residual "
-                f"{float(self.inverse.residual.max()):.2e}): they are left out of the fit (weight 0)"
+                f"{self.inverse.max_unconverged_residual:.2e}): they are left out of the fit (weight 0)"
             )
         return out
 
@@ -296,13 +302,17 @@ class ConstrainedEditor:
             self._values = self.session.H @ self.theta
         if order == "transported":
             return transported_target(X, self._values, self.gradients, u), u, None
+        bound = None if weights is not None else stroke_move_bound(deformation, X)
         if order == "pullback":
-            target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u)
+            target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u, move_bound=bound)
             return target.y, u, target.inverse
         base = self.surface_distances
         band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
-        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward pass
-        target = pullback_target(X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u)
+        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward
+        # pass, and with a bound on the stroke's reach (a grab) the inverse map too
+        target = pullback_target(
+            X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u, move_bound=bound
+        )
         d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
         F = self._values + target.y
         y = stroked_distance_target(self._values, F, d, base.distances, band, tolerance, target.inverse.converged)
@@ -573,4 +583,5 @@ def _inverse_record(inverse: InversePoints) -> dict[str, object]:
         "unconverged_samples": inverse.unconverged,
         "fixed_point_steps": inverse.fixed_point_steps,
         "newton_points": inverse.newton_points,
+        "bounded_samples": inverse.bounded_points,
     }

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.deform import Deformation
+from genie_inr.deform import Deformation, grab_displacement_envelope
 from genie_inr.errors import GenieInputError
 
 
@@ -63,6 +63,24 @@ def brush_displacement(deformation: Deformation, X: ArrayLike, weights: ArrayLik
     return deformation.deformed_vertices(P, 1.0, weights) - P
 
 
+def stroke_move_bound(deformation: Deformation, X: ArrayLike) -> NDArray[np.float64] | None:
+    """Return :func:`inverse_move_bound` (N,) of the brush's full stroke at X (N, 3), or None without an envelope.
+
+    The grab Kelvinlet has one (:func:`~genie_inr.deform.grab_displacement_envelope`, with the brush's own
+    region, weight 1); for the other brushes None (every sample is inverted).
+    """
+    d = deformation
+    move = d.move
+    if d.brush != "grab" or move is None:
+        return None
+
+    def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
+        return grab_displacement_envelope(rho, d.radius, move, d.poisson_ratio, d.biscale)
+
+    rho = np.linalg.norm(np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64), axis=1)
+    return inverse_move_bound(rho, envelope, d.radius)
+
+
 #: A point's inverse has converged when |z + u(z) - x| is at most this (normalized frame).
 INVERSE_TOLERANCE = 1e-8
 #: Fixed-point steps z <- x - u(z) of :func:`inverse_points`, at most.
@@ -89,11 +107,15 @@ class InversePoints:
     """Fixed-point steps taken (until every point converged, or the limit)."""
     newton_points: int
     """Points handed to Newton because the fixed-point iteration did not converge there (|grad u| >= 1)."""
+    bounded: NDArray[np.bool_] | None = None
+    """(N,) the points not inverted, because a bound on |z - x| told the caller all it needed (their z is x
+    and their residual NaN); None: every point was inverted."""
 
     @property
     def converged(self) -> NDArray[np.bool_]:
-        """(N,) whether |z + u(z) - x| <= tolerance."""
-        return self.residual <= self.tolerance
+        """(N,) whether |z + u(z) - x| <= tolerance, or the point was not needed (:attr:`bounded`)."""
+        ok = self.residual <= self.tolerance
+        return ok if self.bounded is None else ok | self.bounded
 
     @property
     def unconverged(self) -> int:
@@ -101,10 +123,81 @@ class InversePoints:
         return int(np.sum(~self.converged))
 
     @property
+    def bounded_points(self) -> int:
+        """Points left out of the inverse map by a bound (:attr:`bounded`)."""
+        return 0 if self.bounded is None else int(np.sum(self.bounded))
+
+    @property
     def max_residual(self) -> float:
-        """The largest residual over the converged points (0 when none converged)."""
-        ok = self.residual[self.converged]
+        """The largest residual over the converged, inverted points (0 when there are none)."""
+        ok = self.residual[self.converged if self.bounded is None else self.converged & ~self.bounded]
         return float(ok.max()) if len(ok) else 0.0
+
+    @property
+    def max_unconverged_residual(self) -> float:
+        """The largest residual over the points without an inverse (0 when there are none)."""
+        bad = self.residual[~self.converged]
+        return float(bad.max()) if len(bad) else 0.0
+
+
+def scattered_inverse(inverse: InversePoints, needed: NDArray[np.bool_], X: NDArray[np.float64]) -> InversePoints:
+    """Return ``inverse`` of the points X[needed] as the inverse of all of X (N, 3): the others :attr:`bounded`."""
+    z = X.copy()
+    z[needed] = inverse.points
+    residual = np.full(len(X), np.nan)
+    residual[needed] = inverse.residual
+    return InversePoints(z, residual, inverse.tolerance, inverse.fixed_point_steps, inverse.newton_points, ~needed)
+
+
+#: Grid ratio of the radial envelope in :func:`inverse_move_bound` (geometric, from a thousandth of the brush radius).
+ENVELOPE_RATIO = 1.005
+#: Relative margin on the envelope's grid values, for what lies between two grid points.
+ENVELOPE_MARGIN = 1.01
+#: The envelope's grid reaches this many brush radii beyond the farthest point (the Kelvinlets decay there).
+ENVELOPE_REACH = 100.0
+#: Steps of the bound's fixed point in :func:`inverse_move_bound`.
+BOUND_STEPS = 4
+
+
+def inverse_move_bound(
+    distances: ArrayLike, envelope: Callable[[NDArray[np.float64]], NDArray[np.float64]], radius: float
+) -> NDArray[np.float64]:
+    """Return s (n,) >= |z - x| for every z with z + u(z) = x, at points x at ``distances`` from the brush centre.
+
+    ``envelope(rho)`` (k,) is the largest |u| over the points at distance rho from the centre (for the grab
+    Kelvinlet :func:`genie_inr.deform.grab_displacement_envelope`, exact). Let E(rho) be its largest value at
+    distances >= rho, taken on a geometric grid from ``radius`` / 1000 to ``ENVELOPE_REACH`` radii beyond the
+    farthest point (ratio :data:`ENVELOPE_RATIO`; each grid value times :data:`ENVELOPE_MARGIN` for what lies
+    between grid points; the envelope is taken to decrease beyond the grid, as a Kelvinlet's does, as 1/rho or
+    1/rho^3). Any preimage z has s = |z - x| = |u(z)| <= E(|z - c|) <= E(max(0, rho_x - s)); from s = E(0),
+    each step s <- min(s, E(max(0, rho_x - s))) is again such a bound ( :data:`BOUND_STEPS` of them). So the
+    bound holds at folds too, for every preimage, and needs no evaluation of u at the points.
+
+    Examples
+    --------
+    >>> s = inverse_move_bound([0.0, 10.0], lambda r: 0.1 / (1.0 + r**2), 1.0)  # |u| <= 0.1 / (1 + rho^2)
+    >>> bool(s[0] >= 0.1 and 0.1 / 101 < s[1] < 1.02 * 0.1 / (1 + 9.9**2))
+    True
+    """
+    rho = np.asarray(distances, dtype=np.float64)
+    if rho.ndim != 1 or not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
+        raise GenieInputError(f"distances must be finite, non-negative and of shape (n,), got {rho.shape}")
+    start = radius * 1e-3
+    end = (float(rho.max(initial=0.0)) + ENVELOPE_REACH * radius) / start
+    count = int(np.ceil(np.log(end) / np.log(ENVELOPE_RATIO))) + 1
+    grid = np.concatenate([[0.0], start * ENVELOPE_RATIO ** np.arange(count)])
+    values = ENVELOPE_MARGIN * np.asarray(envelope(grid), dtype=np.float64)
+    # M_i >= the envelope on [grid_i, inf): the larger end of each interval, then the running maximum inwards
+    ends = np.maximum(values, np.append(values[1:], values[-1]))
+    largest = np.maximum.accumulate(ends[::-1])[::-1]
+    s = np.full(len(rho), largest[0])
+    for _ in range(BOUND_STEPS):
+        inner = np.maximum(rho - s, start)  # below the first grid point the index is 0 or 1: both bound it
+        # the grid point at or below each distance: its index from the logarithm, one down where rounding overshot
+        index = np.minimum(np.log(inner / start) / np.log(ENVELOPE_RATIO), count - 1).astype(np.int64) + 1
+        index -= grid[index] > np.maximum(rho - s, 0.0)
+        s = np.minimum(s, largest[index])
+    return s
 
 
 def inverse_points(

@@ -38,7 +38,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from genie_inr.edit.displacement import INVERSE_STEPS, INVERSE_TOLERANCE, Displacement, InversePoints, inverse_points
+from genie_inr.edit.displacement import (
+    INVERSE_STEPS,
+    INVERSE_TOLERANCE,
+    Displacement,
+    InversePoints,
+    inverse_points,
+    scattered_inverse,
+)
 from genie_inr.errors import GenieInputError
 from genie_inr.modes import DeformationModes, check_mode_count, check_mode_index
 
@@ -292,6 +299,7 @@ def pullback_target(
     settled_level: float | None = None,
     lipschitz: float = ASSUMED_LIPSCHITZ,
     initial: ArrayLike | None = None,
+    move_bound: ArrayLike | None = None,
 ) -> PullbackTarget:
     """Return y (N,) = f(phi^-1(x)) - f(x): the head's SDF pulled back through the stroke phi(x) = x + u(x).
 
@@ -314,6 +322,11 @@ def pullback_target(
         y = 0 (F = f): if |grad f| <= ``lipschitz`` on the segment from x to phi^-1(x), F has f's sign
         there and |F| >= l, so that caller's result is the same.
     initial : (N, 3) u(X) when the caller has it (the inverse map's first residual); None evaluates it.
+    move_bound : (N,) an upper bound on |z - x| for every preimage z of each sample
+        (:func:`~genie_inr.edit.displacement.inverse_move_bound`), or None. The samples it shows to be
+        skipped anyway (a bound <= ``min_move``, or with ``settled_level`` |f(x)| - ``lipschitz`` bound
+        >= l) are not inverted at all (``inverse.bounded``): y there is 0 either way, and, since every
+        preimage keeps f's side, they count as converged even where phi folds.
 
     Samples whose inverse did not converge (a fold of phi) keep y = 0; the caller sees them in
     ``inverse.converged`` and should leave them out of the fit.
@@ -322,7 +335,21 @@ def pullback_target(
     f = np.asarray(values, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or f.shape != (len(P),):
         raise GenieInputError(f"samples {P.shape} and values {f.shape} differ: expected (N, 3) and (N,)")
-    inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
+    if settled_level is not None and not (
+        np.isfinite(settled_level) and settled_level > 0.0 and np.isfinite(lipschitz) and lipschitz > 0.0
+    ):
+        raise GenieInputError(f"the settled level {settled_level} and the Lipschitz bound {lipschitz} must be > 0")
+    if move_bound is None:
+        inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
+    else:
+        bound = np.asarray(move_bound, dtype=np.float64)
+        if bound.shape != f.shape:
+            raise GenieInputError(f"the move bound has shape {bound.shape}, expected {f.shape}")
+        needed = bound > min_move
+        if settled_level is not None:
+            needed &= np.abs(f) - lipschitz * bound < settled_level
+        start = None if initial is None else np.asarray(initial, dtype=np.float64)[needed]
+        inverse = scattered_inverse(inverse_points(P[needed], displacement, tolerance, steps, initial=start), needed, P)
     if not np.all(np.isfinite(inverse.points)):
         raise GenieInputError("the displacement field holds NaN or Inf values")
     size = np.linalg.norm(inverse.points - P, axis=1)
@@ -331,8 +358,6 @@ def pullback_target(
         return PullbackTarget(y, inverse, 0)
     evaluated = (size > max(UNMOVED * size.max(), min_move)) & inverse.converged
     if settled_level is not None:
-        if not (np.isfinite(settled_level) and settled_level > 0.0 and np.isfinite(lipschitz) and lipschitz > 0.0):
-            raise GenieInputError(f"the settled level {settled_level} and the Lipschitz bound {lipschitz} must be > 0")
         evaluated &= np.abs(f) - lipschitz * size < settled_level
     idx = np.flatnonzero(evaluated)
     y[idx] = np.asarray(sdf(inverse.points[idx]), dtype=np.float64) - f[idx]

@@ -144,6 +144,10 @@ class WeightedRidgeCache:
     def __len__(self) -> int:
         return len(self._entries)
 
+    def clear(self) -> None:
+        """Drop every cached factorization (the next edit of each weight vector builds its own again)."""
+        self._entries.clear()
+
     def get(self, weights: ArrayLike) -> WeightedRidge:
         """Return the factorization for ``weights`` (N,), cached."""
         w = check_weights(weights, self.session.num_points)
