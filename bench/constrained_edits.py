@@ -39,8 +39,13 @@ Part 2 (acceptance 3), the span-enriched ear-lift and ear-pull models of ``study
 
 CD/HD (point-to-surface, 100,000 samples, normalized frame) of each 128^3 mesh to the target mesh,
 and the time of each route per edit (target construction plus solve; with ``--repeats R`` the median
-of R runs, for every route alike), with the one-off costs of the brush
-routes (the gradient pass; the base surface and the samples' distances to it) reported beside it.
+of R runs, for every route alike; the routes alternate, each repeat running the mesh route and then
+every brush route, and before each brush edit the weighted factorizations but the unit one are
+dropped, so an edit that leaves samples out pays for its own), with the one-off costs of the brush
+routes (the gradient pass; the base surface and the samples' distances to it) reported beside it;
+every repeat's time is in the record (``seconds_all_repeats``), with the load average before and after,
+and the process (CPU) time of each beside it (``cpu_seconds_all_repeats``, median ``cpu_seconds``), which
+other jobs on a shared machine disturb far less.
 ``--orders`` picks the brush target orders (default all). For the distance target the largest change
 from the unrestricted target (the pullback's forward pass at every moving sample) is recorded, untimed.
 """
@@ -186,11 +191,14 @@ def ear_brushes(
     metric_samples: int,
     orders: tuple[str, ...] = TARGET_ORDERS,
     repeats: int = 1,
+    only: str | None = None,
 ) -> list[dict[str, object]]:
     base = make_shape("bunny-closed")
     models = ear_edit_models(base, folder, progress=False)
     rows = []
     for m in models:
+        if only is not None and m.name != only:
+            continue
         model = m.checkpoint.model
         theta = head_parameters(model, 0)
         X = sample_points(base, parse_distribution(EDIT_SAMPLING), n, 0)
@@ -230,18 +238,21 @@ def ear_brushes(
             load_mesh = os.getloadavg()[0]
             mesh_times: list[float] = []
             brush_times: dict[str, list[float]] = {order: [] for order in orders}
+            cpu: dict[str, list[float]] = {"mesh target": [], **{f"brush ({o})": [] for o in orders}}
             brush_results = {}
             runs = []
             for _ in range(repeats):
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 y_mesh = target.signed_distance(X) - f0
                 mesh_result = session.solve(y_mesh, head=0)
                 mesh_times.append(time.perf_counter() - t)
+                cpu["mesh target"].append(time.process_time() - c)
                 for order in orders:
                     fresh_factorizations(editor)
-                    t = time.perf_counter()
+                    t, c = time.perf_counter(), time.process_time()
                     brush_results[order] = editor.brush(brush, order=order)
                     brush_times[order].append(time.perf_counter() - t)
+                    cpu[f"brush ({order})"].append(time.process_time() - c)
                 if m.name == "ear lift":
                     fresh_factorizations(editor)
                     runs.append(exact_lift_routes(editor, f0, step))
@@ -260,18 +271,21 @@ def ear_brushes(
                 routes.append((f"brush ({order})", brush_result.delta, seconds, brush_result.diagnostics.eta, inverse))
             if runs:
                 for i, entry in enumerate(runs[-1]):  # the last run's results, the median time of all
-                    routes.append((*entry[:2], statistics.median(r[i][2] for r in runs), *entry[3:]))
+                    routes.append((*entry[:2], statistics.median(r[i][2] for r in runs), *entry[3:5]))
             record = {"model": m.name, "target": target.name, "step": step, "brush": brush.to_dict()}
             record["load_before_routes"] = load_mesh
             record["load_after_routes"] = load_end
             all_times = {"mesh target": mesh_times, **{f"brush ({o})": v for o, v in brush_times.items()}}
             if runs:
                 all_times.update({entry[0]: [r[i][2] for r in runs] for i, entry in enumerate(runs[-1])})
+                cpu.update({entry[0]: [r[i][5] for r in runs] for i, entry in enumerate(runs[-1])})
             record["seconds_all_repeats"] = all_times
+            record["cpu_seconds_all_repeats"] = cpu  # process time: what each route itself used of a core
             for route, delta, seconds, eta, inverse in routes:
                 V, F = mesher.mesh(theta + delta)
                 d = surface_distances(target.V, target.F, V, F, n=metric_samples, seed=0)
                 record[route] = {"chamfer": d.chamfer, "hausdorff": d.hausdorff, "seconds": seconds, "eta": eta}
+                record[route]["cpu_seconds"] = statistics.median(cpu[route])
                 if inverse is not None:
                     record[route]["inverse"] = inverse
             record["seconds_gradients_once"] = editor.seconds_gradients
@@ -304,7 +318,7 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     route builds its own pullback of f_0 through the composite map, its forward pass restricted as the
     editor's; the largest change of its target from the unrestricted one is recorded, untimed).
     """
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     to_target = replace(EAR_LIFT, angle_degrees=EAR_LIFT.angle_degrees * (1 - step / 4))  # scan -> target
 
     def lowered_head(P: np.ndarray) -> np.ndarray:
@@ -316,11 +330,11 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     target = pullback_target(editor.session.X, f0, stroke, lowered_head, min_move=0.0)
     weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
     result = editor.solve(target.y, weights)
-    seconds = time.perf_counter() - t
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
     inverse["max_residual_converged"] = target.inverse.max_residual
-    routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse)]
-    t = time.perf_counter()
+    routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse, cpu)]
+    t, c = time.perf_counter(), time.process_time()
     base = editor.surface_distances
     band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
     # The distance target needs F = f_0(w), w = phi(psi^-1(x)), only where |F| < 2 band, and beyond only its side:
@@ -338,15 +352,15 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     stroked = to_target.deformed_vertices(scan, 1.0)
     d, _ = stroked_point_distances(base, X, stroked, PULLBACK_MIN_MOVE)
     y = stroked_distance_target(f0, F, d, base.distances, band, tolerance, inverse_map.converged)
-    seconds = time.perf_counter() - t
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     unrestricted = stroked_distance_target(  # untimed: the same target from the full pullback
         f0, f0 + target.y, d, base.distances, band, tolerance, target.inverse.converged
     )
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     result = editor.solve(y, weights)
-    seconds += time.perf_counter() - t
+    seconds, cpu = seconds + time.perf_counter() - t, cpu + time.process_time() - c
     inverse = {**inverse, "max_abs_change_from_unrestricted_target": float(np.abs(y - unrestricted).max())}
-    routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse))
+    routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse, cpu))
     return routes
 
 
@@ -372,6 +386,7 @@ def main() -> None:
     parser.add_argument(
         "--enriched-drag", action="store_true", help="also drag head 0 of the span-enriched ear-pull model"
     )
+    parser.add_argument("--only", choices=("ear lift", "ear pull"), help="run the brush comparison on one model only")
     args = parser.parse_args()
     load = os.getloadavg()
     machine = (
@@ -398,7 +413,7 @@ def main() -> None:
         if unknown:
             parser.error(f"unknown --orders {unknown}: use {', '.join(TARGET_ORDERS)}")
         record["ears"] = ear_brushes(
-            args.ear_models, args.resolution, args.ear_n, args.metric_samples, orders, args.repeats
+            args.ear_models, args.resolution, args.ear_n, args.metric_samples, orders, args.repeats, args.only
         )
     record["load_average_at_end"] = os.getloadavg()[0]
     args.out.parent.mkdir(parents=True, exist_ok=True)
