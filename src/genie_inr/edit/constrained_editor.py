@@ -37,7 +37,13 @@ from genie_inr.edit.constraints import (
     handle_constraints,
     no_constraints,
 )
-from genie_inr.edit.displacement import InversePoints, brush_displacement, check_drag, drag_falloff
+from genie_inr.edit.displacement import (
+    InversePoints,
+    brush_displacement,
+    check_drag,
+    drag_falloff,
+    stroke_move_bound,
+)
 from genie_inr.edit.locality import (
     DEFAULT_SURFACE_RESOLUTION,
     BaseSurface,
@@ -54,7 +60,13 @@ from genie_inr.edit.stroked_distance import (
     stroked_point_distances,
     surface_point_distances,
 )
-from genie_inr.edit.targets import PULLBACK_MIN_MOVE, displacement_target, pullback_target, transported_target
+from genie_inr.edit.targets import (
+    PULLBACK_MIN_MOVE,
+    check_raw_target,
+    displacement_target,
+    pullback_target,
+    transported_target,
+)
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
@@ -110,7 +122,7 @@ class ConstrainedEditResult:
             out.append(
                 f"the stroke's map x + u(x) has no inverse found at {self.inverse.unconverged} of "
                 f"{len(self.inverse.residual)} samples (it folds there, |grad u| >= 1; largest residual "
-                f"{float(self.inverse.residual.max()):.2e}): they are left out of the fit (weight 0)"
+                f"{self.inverse.max_unconverged_residual:.2e}): they are left out of the fit (weight 0)"
             )
         return out
 
@@ -290,13 +302,17 @@ class ConstrainedEditor:
             self._values = self.session.H @ self.theta
         if order == "transported":
             return transported_target(X, self._values, self.gradients, u), u, None
+        bound = None if weights is not None else stroke_move_bound(deformation, X)
         if order == "pullback":
-            target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u)
+            target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u, move_bound=bound)
             return target.y, u, target.inverse
         base = self.surface_distances
         band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
-        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward pass
-        target = pullback_target(X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u)
+        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward
+        # pass, and with a bound on the stroke's reach (a grab) the inverse map too
+        target = pullback_target(
+            X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u, move_bound=bound
+        )
         d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
         F = self._values + target.y
         y = stroked_distance_target(self._values, F, d, base.distances, band, tolerance, target.inverse.converged)
@@ -359,21 +375,30 @@ class ConstrainedEditor:
             ridge = self.cache.get(np.ones(session.num_points) if weights is None else weights)
         C = no_constraints(D) if constraints is None else constraints
         check_constraints(C)
-        yv = np.asarray(y, dtype=np.float64)
+        yv = check_raw_target(y, session.num_points)
         support = np.flatnonzero(yv)
-        b = ridge.right_hand_side(yv, support)
+        # Rows of the support only when it is small (a drag); a copy of most of H would cost more than H itself.
+        small = len(support) < session.num_points // 4
+        if small:
+            b = ridge.right_hand_side(yv, support)
+        else:  # one pass over H serves the solve and eta, unless many samples are reweighted (a keep region)
+            plain = session.H.T @ yv
+            few = len(ridge.reweighted) < session.num_points // 8
+            b = ridge.reweighted_right_hand_side(plain, yv) if few else ridge.right_hand_side(yv, support)
         delta = constrained_solve(ridge.solver.solve, b, C)
         t1 = time.perf_counter()
         ys = yv[support]
         yy = float(ys @ ys)
-        # Rows of the support only when it is small (a drag); a copy of most of H would cost more than H itself.
-        Hs = session.H[support] if len(support) < session.num_points // 4 else session.H
-        ys_or_y = ys if Hs is not session.H else yv
+        Hs = session.H[support] if small else session.H
         # eta as in the paper: the share of y in the span, from the session's own (unweighted) projection.
-        d0 = session.solver.solve(Hs.T @ ys_or_y)
+        d0 = session.solver.solve(Hs.T @ ys if small else plain)
         eta = float(d0 @ g.G @ d0) / yy if yy > 0 else 1.0
-        misfit = (Hs @ delta - ys_or_y)[support] if Hs is session.H else Hs @ delta - ys
-        residual = float(np.sqrt(misfit @ misfit / yy)) if yy > 0 else 0.0
+        if small:
+            misfit = Hs @ delta - ys
+            misfit_sq = float(misfit @ misfit)
+        else:
+            misfit_sq = self._support_misfit(yv, yy, plain, delta)
+        residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
         norm = float(np.linalg.norm(delta))
@@ -398,6 +423,27 @@ class ConstrainedEditor:
             seconds_diagnostics=t2 - t1,
         )
         return ConstrainedEditResult(delta, diagnostics, locality, seconds_target)
+
+    def _support_misfit(
+        self, y: NDArray[np.float64], yy: float, plain: NDArray[np.float64], delta: NDArray[np.float64]
+    ) -> float:
+        """Return ||H dtheta - y||^2 over the samples where y != 0, given ||y||^2 and H^T y (``plain``).
+
+        Over all samples it is ||y||^2 - 2 dtheta^T H^T y + dtheta^T G dtheta (O(D^2)); the rows off
+        the support, where y = 0, add (H dtheta)_i^2 each, read from those rows only when they are few.
+        Otherwise, or when the difference loses its digits to cancellation (below 1e-8 ||y||^2, as in
+        :meth:`EditSession.solve`), H dtheta is formed directly.
+        """
+        H = self.session.H
+        off = np.flatnonzero(y == 0.0)
+        if len(off) < len(y) // 8 and yy > 0.0:
+            total = yy - 2.0 * float(delta @ plain) + float(delta @ self.session.gram.G @ delta)
+            fit_off = H[off] @ delta
+            misfit_sq = total - float(fit_off @ fit_off)
+            if misfit_sq >= 1e-8 * yy:
+                return misfit_sq
+        misfit = (H @ delta - y)[y != 0.0]
+        return float(misfit @ misfit)
 
     def _locality(self, ridge, C, delta, handles, handle_rows, far_distance, largest_move) -> LocalityDiagnostics:
         miss: list[float] = []
@@ -537,4 +583,5 @@ def _inverse_record(inverse: InversePoints) -> dict[str, object]:
         "unconverged_samples": inverse.unconverged,
         "fixed_point_steps": inverse.fixed_point_steps,
         "newton_points": inverse.newton_points,
+        "bounded_samples": inverse.bounded_points,
     }
