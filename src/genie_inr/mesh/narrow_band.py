@@ -44,9 +44,6 @@ log = logging.getLogger(__name__)
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 """Bytes of cached features (coarse corners plus fine blocks) a mesher may hold by default."""
 
-UPPER_NEIGHBOURS = ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1))
-"""Block offsets whose nodes a block's cells use (a cell's upper corner is the next block's first node)."""
-
 
 def blocks_with_upper_neighbours(active: NDArray[np.bool_]) -> NDArray[np.bool_]:
     """Return blocks (nb, nb, nb) whose values the cells of the ``active`` blocks (nb, nb, nb) read.
@@ -58,11 +55,18 @@ def blocks_with_upper_neighbours(active: NDArray[np.bool_]) -> NDArray[np.bool_]
     >>> int(blocks_with_upper_neighbours(a).sum()), bool(blocks_with_upper_neighbours(a)[1, 1, 1])
     (8, True)
     """
-    nb = active.shape[0]
     needed = active.copy()
-    for di, dj, dk in UPPER_NEIGHBOURS:
-        needed[di:, dj:, dk:] |= active[: nb - di, : nb - dj, : nb - dk]
+    for axis in range(3):  # the 2 x 2 x 2 union, one axis at a time
+        upper, lower = _shifted(axis)
+        needed[upper] |= needed[lower]
     return needed
+
+
+def _shifted(axis: int) -> tuple[tuple[slice, ...], tuple[slice, ...]]:
+    """Return the index tuples (1:, :-1) along ``axis`` of a 3-D array: each block and its lower neighbour."""
+    upper, lower = [slice(None)] * 3, [slice(None)] * 3
+    upper[axis], lower[axis] = slice(1, None), slice(None, -1)
+    return tuple(upper), tuple(lower)
 
 
 @dataclass(frozen=True)
@@ -93,14 +97,52 @@ class RemeshStats:
         return self.seconds_field + self.seconds_marching_cubes
 
 
+class _ComputedBlocks:
+    """The blocks one field pass wrote true values of: which, whether they hold values <= 0 and >= 0, and their faces.
+
+    Filled as the values are written (:meth:`add`), so the repair pass and marching cubes' mask
+    never read the grid back. A block's signs are kept as bit masks over its nodes (C order), so
+    the sign tests of its lowest faces are a bitwise and.
+    """
+
+    def __init__(self, num_blocks: int, block: int) -> None:
+        shape = (num_blocks,) * 3
+        self.mask = np.zeros(shape, dtype=bool)
+        """(nb, nb, nb) blocks holding true values."""
+        self.nonpositive = np.zeros(shape, dtype=bool)
+        self.nonnegative = np.zeros(shape, dtype=bool)
+        """(nb, nb, nb) whether a computed block has a value <= 0, and a value >= 0."""
+        self.face_crossing = np.zeros((3, *shape), dtype=bool)
+        """(3, nb, nb, nb) whether a computed block's lowest layer of nodes along each axis has values <= 0 and >= 0."""
+        self._words = -(-(block**3) // 64)
+        lowest = np.zeros((3, block, block, block), dtype=bool)
+        for axis in range(3):
+            np.moveaxis(lowest[axis], axis, 0)[0] = True
+        self._faces = self._bits(lowest.reshape(3, -1))  # (3, words)
+
+    def _bits(self, flags: NDArray[np.bool_]) -> NDArray[np.uint64]:
+        """Return flags (n, nodes) packed into 64-bit words (n, words)."""
+        packed = np.packbits(flags, axis=1, bitorder="little")
+        if packed.shape[1] != 8 * self._words:
+            packed = np.pad(packed, ((0, 0), (0, 8 * self._words - packed.shape[1])))
+        return np.ascontiguousarray(packed).view(np.uint64)
+
+    def add(self, blocks: NDArray[np.int64], values: NDArray[np.float32]) -> None:
+        """Record the values (n, block^3) of ``blocks`` (n,), nodes in C order within each block."""
+        le, ge = self._bits(values <= 0), self._bits(values >= 0)
+        self.nonpositive.reshape(-1)[blocks] = le.any(axis=1)
+        self.nonnegative.reshape(-1)[blocks] = ge.any(axis=1)
+        for axis in range(3):
+            face = self._faces[axis]
+            self.face_crossing[axis].reshape(-1)[blocks] = (le & face).any(axis=1) & (ge & face).any(axis=1)
+
+
 @dataclass(frozen=True)
 class _FieldPass:
     """What one evaluation of the grid values found, for marching cubes and :class:`RemeshStats`."""
 
-    computed: NDArray[np.bool_]
-    """Blocks (nb, nb, nb) holding true values (active blocks and their lower neighbours)."""
-    value_range: tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float32]]
-    """(computed blocks (n,), the min (n,) and max (n,) of each one's values) from the last repair pass."""
+    computed: _ComputedBlocks
+    """Blocks holding true values (active blocks and their lower neighbours) and their value ranges."""
     active_blocks: int
     evaluated_blocks: int
     seconds: float
@@ -408,10 +450,10 @@ class NarrowBandMesher:
     def _block_corner_range(self, corner_lo: NDArray, corner_hi: NDArray) -> tuple[NDArray, NDArray]:
         """Return (min of lo, max of hi) (nb, nb, nb) over each block's 8 corners."""
         n = self.num_blocks + 1
-        cl, ch = corner_lo.reshape(n, n, n), corner_hi.reshape(n, n, n)
-        corners = [(i, j, k) for i in (0, 1) for j in (0, 1) for k in (0, 1)]
-        lo = np.minimum.reduce([cl[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i, j, k in corners])
-        hi = np.maximum.reduce([ch[i : i + n - 1, j : j + n - 1, k : k + n - 1] for i, j, k in corners])
+        lo, hi = corner_lo.reshape(n, n, n), corner_hi.reshape(n, n, n)
+        for axis in range(3):  # the 8 corners' extremes, one axis at a time (3 passes instead of 7)
+            upper, lower = _shifted(axis)
+            lo, hi = np.minimum(lo[lower], lo[upper]), np.maximum(hi[lower], hi[upper])
         return lo, hi
 
     def _active_blocks(self, corner_values: NDArray[np.float32]) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
@@ -455,14 +497,14 @@ class NarrowBandMesher:
         nb = self.num_blocks
         seconds_network = 0.0
         evaluated = 0
-        computed = np.zeros((nb,) * 3, dtype=bool)
+        computed = _ComputedBlocks(nb, self.block)
         flat = self._volume.reshape(-1)
         all_values: NDArray[np.float32] | None = None
         while True:
-            todo = np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed)
+            todo = np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed.mask)
             if len(todo):
-                computed.reshape(-1)[todo] = True
-                todo = self._fill_stored(todo, theta32, coords)
+                computed.mask.reshape(-1)[todo] = True
+                todo = self._fill_stored(todo, theta32, coords, computed)
             if len(todo):
                 tn = time.perf_counter()
                 cached, overflow, n_eval = self._cache.fetch(todo)
@@ -472,25 +514,27 @@ class NarrowBandMesher:
                         # One contiguous mat-vec over the whole cache beats gathering the needed blocks first.
                         all_values = self._cache.slot_values(theta32, coords)
                     slots = self._cache.slots(cached)
-                    flat[self._cache.slot_nodes(slots)] = all_values[slots]
+                    values = all_values[slots]
+                    flat[self._cache.slot_nodes(slots)] = values
+                    computed.add(cached, values)
                 if len(overflow):
                     log.warning(
                         "narrow band needs %d blocks beyond the memory budget; evaluating them uncached", len(overflow)
                     )
-                    flat[self._block_nodes(overflow)] = self._evaluate_blocks(overflow) @ theta32
+                    values = self._evaluate_blocks(overflow) @ theta32
+                    flat[self._block_nodes(overflow)] = values
+                    computed.add(overflow, values)
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
-            grown, value_range = self._repair(active, computed)
-            if not grown:
+            if not self._repair(active, computed):
                 break
         # Blocks that were true values before but are not now, or whose constant flipped sign, get a constant.
-        state = np.where(computed, 0, sign).astype(np.int8).reshape(-1)
+        state = np.where(computed.mask, 0, sign).astype(np.int8).reshape(-1)
         stale = np.flatnonzero((state != self._state) & (state != 0))
         if len(stale):
             flat[self._nodes_of(stale)] = state[stale][:, None].astype(np.float32)
         self._state = state
         return _FieldPass(
             computed=computed,
-            value_range=value_range,
             active_blocks=int(active.sum()),
             evaluated_blocks=evaluated,
             seconds=time.perf_counter() - t0,
@@ -499,7 +543,11 @@ class NarrowBandMesher:
         )
 
     def _fill_stored(
-        self, todo: NDArray[np.int64], theta32: NDArray[np.float32], coords: NDArray[np.float32] | None
+        self,
+        todo: NDArray[np.int64],
+        theta32: NDArray[np.float32],
+        coords: NDArray[np.float32] | None,
+        computed: _ComputedBlocks,
     ) -> NDArray[np.int64]:
         """Write the values of the blocks in ``todo`` (sorted) that the band store serves; return the others."""
         store = self._store
@@ -510,41 +558,29 @@ class NarrowBandMesher:
         if not held.any():
             return todo
         s = slots[held]
-        self._volume.reshape(-1)[store.nodes[s]] = store.values(s, theta32, coords)
+        values = store.values(s, theta32, coords)
+        self._volume.reshape(-1)[store.nodes[s]] = values
+        computed.add(todo[held], values)
         return todo[~held]
 
-    def _repair(
-        self, active: NDArray[np.bool_], computed: NDArray[np.bool_]
-    ) -> tuple[bool, tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float32]]]:
-        """Activate inactive neighbours across faces with a sign change; return (whether any were added, value range).
+    def _repair(self, active: NDArray[np.bool_], computed: _ComputedBlocks) -> bool:
+        """Activate inactive neighbours across faces with a sign change; return whether any were added.
 
         The face between blocks k - e and k (along axis e) is block k's lowest layer of owned nodes,
         so its sign range comes from k's own values; k is computed whenever either side is active.
-        The value range is (computed blocks (n,), the min (n,) and max (n,) of each one's values).
         """
-        nb, b = self.num_blocks, self.block
-        blocks = np.flatnonzero(computed)
-        flat_vals = self._volume.reshape(-1)[self._nodes_of(blocks)]
-        value_range = (blocks, flat_vals.min(axis=1, initial=np.inf), flat_vals.max(axis=1, initial=-np.inf))
-        vals = flat_vals.reshape(-1, b, b, b)
         grown = False
         for axis in range(3):
-            face = np.take(vals, 0, axis=axis + 1).reshape(len(blocks), b * b)
-            crossing = np.zeros(nb**3, dtype=bool)
-            crossing[blocks] = (face.min(axis=1, initial=np.inf) <= 0) & (face.max(axis=1, initial=-np.inf) >= 0)
-            cross = crossing.reshape((nb,) * 3)
-            upper = [slice(None)] * 3
-            lower = [slice(None)] * 3
-            upper[axis], lower[axis] = slice(1, None), slice(None, -1)
-            hi_side, lo_side = active[tuple(upper)], active[tuple(lower)]
-            c = cross[tuple(upper)]
+            upper, lower = _shifted(axis)
+            c = computed.face_crossing[axis][upper]
+            hi_side, lo_side = active[upper], active[lower]
             add_lower = c & hi_side & ~lo_side
             add_upper = c & lo_side & ~hi_side
             if add_lower.any() or add_upper.any():
-                active[tuple(lower)] |= add_lower
-                active[tuple(upper)] |= add_upper
+                active[lower] |= add_lower
+                active[upper] |= add_upper
                 grown = True
-        return grown, value_range
+        return grown
 
     def _crossing_blocks(self, field: _FieldPass) -> NDArray[np.bool_]:
         """Return blocks (nb, nb, nb) whose cells can hold a sign change, for marching cubes' mask.
@@ -552,17 +588,13 @@ class NarrowBandMesher:
         Block k's cells use the nodes owned by k and by its upper neighbours k + e, e in {0, 1}^3,
         so it is needed only if the value range over those 8 blocks straddles zero.
         """
-        nb = self.num_blocks
-        blocks, block_lo, block_hi = field.value_range  # from the last (unchanged) repair pass
-        lo = np.full(nb**3, np.inf, dtype=np.float32)
-        hi = np.full(nb**3, -np.inf, dtype=np.float32)
-        lo[blocks], hi[blocks] = block_lo, block_hi
-        lo3, hi3 = lo.reshape((nb,) * 3), hi.reshape((nb,) * 3)
-        lo8, hi8 = lo3.copy(), hi3.copy()
-        for di, dj, dk in UPPER_NEIGHBOURS:
-            lo8[: nb - di, : nb - dj, : nb - dk] = np.minimum(lo8[: nb - di, : nb - dj, : nb - dk], lo3[di:, dj:, dk:])
-            hi8[: nb - di, : nb - dj, : nb - dk] = np.maximum(hi8[: nb - di, : nb - dj, : nb - dk], hi3[di:, dj:, dk:])
-        return field.computed & (lo8 <= 0) & (hi8 >= 0)
+        computed = field.computed
+        le8, ge8 = computed.nonpositive.copy(), computed.nonnegative.copy()
+        for axis in range(3):  # over k + {0, 1}^3, one axis at a time
+            upper, lower = _shifted(axis)
+            le8[lower] |= le8[upper]
+            ge8[lower] |= ge8[upper]
+        return computed.mask & le8 & ge8
 
     def mesh(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """Return (V, F) of the zero level set of theta (D,), in the normalized frame.
