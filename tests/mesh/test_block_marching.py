@@ -135,3 +135,23 @@ def test_an_unknown_marching_cubes_method_is_refused():
     values = field_on_grid(sphere((0, 0, 0), 0.5), 20)
     with pytest.raises(GenieInputError, match="unknown marching-cubes method 'dual'"):
         crossing_blocks_mesh(values, crossing_blocks_of(values, 4), 4, 2 / 19, method="dual")
+
+
+def test_flying_edges_gives_the_same_mesh_on_one_and_two_threads():
+    import torch
+
+    from genie_inr.mesh import flying_edges_mesh
+
+    values = field_on_grid(three_balls, 41)
+    before = torch.get_num_threads()
+    try:
+        meshes = []
+        for threads in (1, 2):
+            torch.set_num_threads(threads)
+            meshes.append(flying_edges_mesh(values, 2 / 40))
+    finally:
+        torch.set_num_threads(before)
+    (V1, F1), (V2, F2) = meshes
+    assert len(F1) > 0
+    np.testing.assert_array_equal(V1, V2)
+    np.testing.assert_array_equal(F1, F2)

@@ -51,7 +51,7 @@ def run_values(features: NDArray[np.float32], slots: NDArray[np.int64], vector: 
     c = features.shape[2]
     for a, b in zip(starts, ends, strict=True):
         first = int(slots[a])
-        out[a:b] = (features[first : first + (b - a)].reshape(-1, c) @ vector).reshape(b - a, -1)
+        np.matmul(features[first : first + (b - a)].reshape(-1, c), vector, out=out[a:b].reshape(-1))
     return out
 
 

@@ -23,12 +23,16 @@ edges, to float32 rounding) but triangulates some ambiguous cells (a face with t
 corners of each sign) differently from Lewiner's tables, so its mesh is a valid, watertight
 marching-cubes mesh of the same field that is not bit for bit ``extract_mesh``'s. The editor
 draws with it; ``lewiner`` stays the default everywhere else. Cells outside the crossing blocks
-hold no sign change (the mesher's repair pass guarantees it), so no mask is needed.
+hold no sign change (the mesher's repair pass guarantees it), so no mask is needed. Flying edges
+runs on torch's thread count (:func:`use_vtk_threads`); its mesh is the same on any count.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
+import torch
 from numpy.typing import NDArray
 from skimage import measure
 
@@ -121,6 +125,21 @@ def check_marching_cubes_method(method: str) -> None:
         raise GenieInputError(f"unknown marching-cubes method '{method}': use {' or '.join(MARCHING_CUBES_METHODS)}")
 
 
+@functools.lru_cache(maxsize=1)  # set again only when the count changes
+def use_vtk_threads(threads: int) -> None:
+    """Run VTK's parallel loops (flying edges) on ``threads`` threads, through its STDThread backend.
+
+    :func:`flying_edges_mesh` passes torch's thread count, so VTK follows the process's thread
+    policy (:mod:`genie_inr.threads`). Its output does not depend on the count: flying edges
+    counts each row's triangles first and writes them in row order.
+    """
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+
+    if threads > 1:
+        vtkSMPTools.SetBackend("STDThread")  # stays Sequential where the build lacks it
+    vtkSMPTools.Initialize(max(1, threads))
+
+
 def flying_edges_mesh(values: NDArray[np.float32], step: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Return (V (n, 3) float64, F (m, 3) int64) of the zero level set of grid values by VTK's flying edges.
 
@@ -143,6 +162,7 @@ def flying_edges_mesh(values: NDArray[np.float32], step: float) -> tuple[NDArray
     from vtkmodules.vtkCommonDataModel import vtkImageData
     from vtkmodules.vtkFiltersCore import vtkFlyingEdges3D
 
+    use_vtk_threads(torch.get_num_threads())
     volume = np.ascontiguousarray(values, dtype=np.float32)
     n0, n1, n2 = volume.shape
     image = vtkImageData()
