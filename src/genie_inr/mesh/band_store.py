@@ -15,8 +15,10 @@ basis' span (the sliders and blends) are served from it.
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import torch
 from numpy.typing import NDArray
 from tqdm.auto import tqdm
 
@@ -28,7 +30,9 @@ BlockNodes = Callable[[NDArray[np.int64]], NDArray[np.int64]]
 FeatureSink = Callable[[NDArray[np.int64], NDArray[np.float32]], None]
 
 
-def run_values(features: NDArray[np.float32], slots: NDArray[np.int64], vector: NDArray[np.float32]) -> NDArray:
+def run_values(
+    features: NDArray[np.float32], slots: NDArray[np.int64], vector: NDArray[np.float32], threads: int = 1
+) -> NDArray:
     """Return ``features[slots] @ vector`` (n, nodes) for increasing ``slots`` (n,): one mat-vec per run of them.
 
     Parameters
@@ -36,6 +40,10 @@ def run_values(features: NDArray[np.float32], slots: NDArray[np.int64], vector: 
     features : (m, nodes, c) float32 array
     slots : (n,) int array, increasing
     vector : (c,) float32 array
+    threads : int
+        Threads sharing the runs (NumPy's mat-vec releases the GIL): each gets consecutive runs
+        of about n / threads blocks. Every run is the same mat-vec on any count, so the values are
+        bit for bit the same.
 
     Examples
     --------
@@ -47,11 +55,23 @@ def run_values(features: NDArray[np.float32], slots: NDArray[np.int64], vector: 
     if len(slots) == 0:
         return out
     cut = np.flatnonzero(np.diff(slots) != 1) + 1
-    starts, ends = np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [len(slots)]]).tolist()
+    starts, ends = np.concatenate([[0], cut]), np.concatenate([cut, [len(slots)]])
     c = features.shape[2]
-    for a, b in zip(starts, ends, strict=True):
-        first = int(slots[a])
-        np.matmul(features[first : first + (b - a)].reshape(-1, c), vector, out=out[a:b].reshape(-1))
+
+    def runs(first_run: int, last_run: int) -> None:
+        for a, b in zip(starts[first_run:last_run].tolist(), ends[first_run:last_run].tolist(), strict=True):
+            first = int(slots[a])
+            np.matmul(features[first : first + (b - a)].reshape(-1, c), vector, out=out[a:b].reshape(-1))
+
+    if threads <= 1 or len(starts) < 2:
+        runs(0, len(starts))
+        return out
+    # Split the runs where the blocks done so far pass each k n / threads.
+    split = np.searchsorted(ends, np.arange(1, threads) * len(slots) / threads).tolist()
+    bounds = [0, *split, len(starts)]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for job in [pool.submit(runs, bounds[i], bounds[i + 1]) for i in range(threads)]:
+            job.result()
     return out
 
 
@@ -103,11 +123,12 @@ class BandFeatureStore:
         self, slots: NDArray[np.int64], theta: NDArray[np.float32], coords: NDArray[np.float32] | None
     ) -> NDArray[np.float32]:
         """Return the values (n, nodes) of the blocks in increasing ``slots``: projected . coords, else full . theta."""
+        threads = torch.get_num_threads()  # the process's thread policy, as flying edges
         if coords is not None and self.projected is not None:
-            return run_values(self.projected, slots, coords)
+            return run_values(self.projected, slots, coords, threads)
         if self.full is None:
             raise ValueError("the band store holds projected features only: give coordinates in the basis")
-        return run_values(self.full, slots, theta)
+        return run_values(self.full, slots, theta, threads)
 
     def reproject(self, basis: NDArray[np.float32] | None) -> None:
         """Project the full features onto a new basis (D, r); without full features the projection is dropped."""
