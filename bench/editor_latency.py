@@ -4,7 +4,7 @@
         [--marching-cubes lewiner flying-edges] [--two-head-resolutions 128]
     python bench/editor_latency.py browser [--resolution 128] [--moves 20] [--idle-seconds 5] [--out FILE.json]
         [--variants default scale-0.5 no-vsync] [--rounds 2]
-    python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--out FILE.json]
+    python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--threads 2] [--out FILE.json]
 
 ``in-process``: the bundled bunny in a :class:`~genie_inr.view.ShapeEditor` with 10 mode sliders at
 ±0.05, per resolution: the start-up seconds (Gram and modes, coarse corners, the reachable band's
@@ -644,7 +644,11 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
     from genie_inr.view import MODE_RANGE, ShapeEditor
     from genie_inr.view.strokes import MAX_MOVE
 
-    out: dict[str, object] = {"resolution": resolution, "load_before": os.getloadavg()}
+    out: dict[str, object] = {
+        "resolution": resolution,
+        "torch_threads": torch.get_num_threads(),
+        "load_before": os.getloadavg(),
+    }
     editor = ShapeEditor(load_checkpoint(bundled_checkpoint("bunny")), resolution, 10)
     camera = np.array([0.6, 0.5, 2.4])  # EditorServer's initial camera
     V = editor.last_update.V
@@ -742,7 +746,10 @@ def main() -> None:
     d.add_argument("--resolution", type=int, default=128)
     d.add_argument("--moves", type=int, default=20)
     d.add_argument("--out", type=Path, default=None)
+    d.add_argument("--threads", type=int, default=2, help="torch threads (the band mat-vec and flying edges follow)")
     args = parser.parse_args()
+    if args.command == "drag-events":
+        torch.set_num_threads(args.threads)
     if args.command in ("browser", "drag-events"):
         result = (
             browser(args.resolution, args.moves, args.idle_seconds, variants=tuple(args.variants), rounds=args.rounds)
