@@ -401,26 +401,22 @@ class ConstrainedEditor:
         residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
-        norm = float(np.linalg.norm(delta))
-        diagnostics = EditDiagnostics(
+        diagnostics = EditDiagnostics.of_update(
+            delta,
+            self.theta,
+            ridge.solver,
             eta=eta,
             relative_residual=residual,
-            eta_deformation=None,
-            condition_number=ridge.solver.condition_number,
-            gram_condition_number=ridge.solver.gram_condition_number,
-            gamma=ridge.solver.gamma,
-            update_norm=norm,
-            update_relative=norm / max(float(np.linalg.norm(self.theta)), 1e-300),
-            rms_change=float(np.sqrt(max(float(delta @ g.G @ delta), 0.0) / session.num_points)),
+            change_sq=float(delta @ g.G @ delta),
             target_rms=float(np.sqrt(yy / session.num_points)),
             num_points=session.num_points,
-            dim=D,
-            method=ridge.solver.method,
-            seconds_features=g.seconds_features + self.seconds_gradients,
-            seconds_gram=g.seconds_gram + ridge.seconds_gram,
-            seconds_factorization=session.seconds_factorization + ridge.seconds_factorization,
-            seconds_solve=t1 - t0,
-            seconds_diagnostics=t2 - t1,
+            seconds=(
+                g.seconds_features + self.seconds_gradients,
+                g.seconds_gram + ridge.seconds_gram,
+                session.seconds_factorization + ridge.seconds_factorization,
+                t1 - t0,
+                t2 - t1,
+            ),
         )
         return ConstrainedEditResult(delta, diagnostics, locality, seconds_target)
 

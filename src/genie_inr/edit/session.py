@@ -75,6 +75,49 @@ class EditDiagnostics:
     seconds_diagnostics: float
     """Time for eta and the residual (O(D^2), plus one pass over H when the residual is tiny)."""
 
+    @classmethod
+    def of_update(
+        cls,
+        delta: NDArray[np.float64],
+        theta: NDArray[np.float64],
+        solver: RidgeSolver,
+        *,
+        eta: float,
+        relative_residual: float,
+        change_sq: float,
+        target_rms: float,
+        num_points: int,
+        eta_deformation: float | None = None,
+        seconds: tuple[float, float, float, float, float],
+    ) -> EditDiagnostics:
+        """Return the diagnostics of update ``delta`` (D,) of head parameters ``theta`` (D,), solved by ``solver``.
+
+        ``change_sq`` is ||H delta||^2 over the samples and ``target_rms`` the rms of y; ``seconds`` holds
+        (features, Gram, factorization, solve, diagnostics). The norms and the solver's numbers are read here,
+        so every kind of edit reports them the same way.
+        """
+        norm = float(np.linalg.norm(delta))
+        return cls(
+            eta=eta,
+            relative_residual=relative_residual,
+            eta_deformation=eta_deformation,
+            condition_number=solver.condition_number,
+            gram_condition_number=solver.gram_condition_number,
+            gamma=solver.gamma,
+            update_norm=norm,
+            update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),
+            rms_change=float(np.sqrt(max(change_sq, 0.0) / num_points)),
+            target_rms=target_rms,
+            num_points=num_points,
+            dim=int(len(delta)),
+            method=solver.method,
+            seconds_features=seconds[0],
+            seconds_gram=seconds[1],
+            seconds_factorization=seconds[2],
+            seconds_solve=seconds[3],
+            seconds_diagnostics=seconds[4],
+        )
+
     @property
     def seconds_total(self) -> float:
         """Features + Gram + factorization + solve + diagnostics: the cold cost of a first edit."""
@@ -204,28 +247,18 @@ class EditSession:
             y_def = check_raw_target(y_deformation, self.num_points)
             b_def = self.H.T @ y_def
             eta_def, _, _ = self._eta_and_residual(y_def, b_def, self.solver.solve(b_def))
-        theta = head_parameters(self.model, head, self.bias)
-        norm = float(np.linalg.norm(delta))
         g = self.gram
-        diagnostics = EditDiagnostics(
+        diagnostics = EditDiagnostics.of_update(
+            delta,
+            head_parameters(self.model, head, self.bias),
+            self.solver,
             eta=eta,
             relative_residual=residual,
-            eta_deformation=eta_def,
-            condition_number=self.solver.condition_number,
-            gram_condition_number=self.solver.gram_condition_number,
-            gamma=self.solver.gamma,
-            update_norm=norm,
-            update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),
-            rms_change=float(np.sqrt(yhat_sq / self.num_points)),
+            change_sq=yhat_sq,
             target_rms=float(np.sqrt(np.mean(y**2))),
             num_points=self.num_points,
-            dim=int(self.H.shape[1]),
-            method=self.solver.method,
-            seconds_features=g.seconds_features,
-            seconds_gram=g.seconds_gram,
-            seconds_factorization=self.seconds_factorization,
-            seconds_solve=t1 - t0,
-            seconds_diagnostics=seconds_diagnostics,
+            eta_deformation=eta_def,
+            seconds=(g.seconds_features, g.seconds_gram, self.seconds_factorization, t1 - t0, seconds_diagnostics),
         )
         return EditResult(delta, diagnostics)
 
