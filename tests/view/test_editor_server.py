@@ -1,31 +1,15 @@
 import numpy as np
 import pytest
 
-from genie_inr.checkpoint import Checkpoint, load_checkpoint
+from genie_inr.checkpoint import load_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import NarrowBandMesher
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.shapes import load_mesh, save_mesh
-from genie_inr.view import EditorServer, ShapeEditor
 
 R = 40
-
-
-@pytest.fixture(scope="module")
-def server(closed_form_model, tmp_path_factory):
-    editor = ShapeEditor(
-        Checkpoint(closed_form_model, head_names=["torus", "sphere"]), R, num_modes=4, num_samples=4000
-    )
-    srv = EditorServer(editor, port=0, root=tmp_path_factory.mktemp("editor-root"))
-    yield srv
-    srv.stop()
-
-
-@pytest.fixture()
-def fresh(server):
-    server.reset()
-    return server
+NUM_MODES = 4
 
 
 def chamfer(a, b):

@@ -7,7 +7,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from genie_inr.checkpoint import Checkpoint
 from genie_inr.deform import Deformation
 from genie_inr.edit import ConstrainedEditor, Drag, EditSession
 from genie_inr.errors import GenieInputError
@@ -15,30 +14,14 @@ from genie_inr.mesh import NarrowBandMesher
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import mesh_unsigned_distance
-from genie_inr.view import EditorServer, ShapeEditor
 from genie_inr.view.editor import STROKE_SURFACE_RESOLUTION
 from genie_inr.view.picking import first_ray_hit
 from genie_inr.view.strokes import MAX_MOVE, MAX_TWIST_DEGREES, StrokeSettings, bounded_move
 
 R = 40
+NUM_MODES = 3
 # The torus head (major radius 0.55, minor 0.25) crosses the +x axis at x = 0.8.
 RAY = ((1.5, 0.0, 0.0), (-1.0, 0.0, 0.0))
-
-
-@pytest.fixture(scope="module")
-def server(closed_form_model, tmp_path_factory):
-    editor = ShapeEditor(
-        Checkpoint(closed_form_model, head_names=["torus", "sphere"]), R, num_modes=3, num_samples=4000
-    )
-    srv = EditorServer(editor, port=0, root=tmp_path_factory.mktemp("editor-root"))
-    yield srv
-    srv.stop()
-
-
-@pytest.fixture()
-def fresh(server):
-    server.reset()
-    return server
 
 
 def chamfer(a, b):
