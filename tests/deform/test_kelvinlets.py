@@ -114,3 +114,18 @@ def test_grab_envelope_is_the_largest_displacement_over_the_directions_at_each_d
         ends = grab_displacement(CENTER + r * np.stack([m, across]), CENTER, 0.25, move, nu, biscale)
         assert np.linalg.norm(ends, axis=1).max() == pytest.approx(e, rel=1e-12)  # along or across the move
     assert envelope[0] == pytest.approx(np.linalg.norm(move), rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    "distances, radius, move",
+    [
+        ([0.1, np.nan], 0.25, [0.1, 0.0, 0.0]),
+        ([-0.1], 0.25, [0.1, 0.0, 0.0]),
+        ([0.1], 0.0, [0.1, 0.0, 0.0]),
+        ([0.1], 0.25, [np.nan, 0.0, 0.0]),
+        ([0.1], 0.25, [0.1, 0.0]),
+    ],
+)
+def test_grab_envelope_refuses_bad_distances_radii_and_moves(distances, radius, move):
+    with pytest.raises(GenieInputError):
+        grab_displacement_envelope(distances, radius, move)

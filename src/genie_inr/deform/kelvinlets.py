@@ -46,9 +46,20 @@ def _check_brush(X: ArrayLike, center: ArrayLike, radius: float) -> tuple[NDArra
         raise GenieInputError(f"points must have shape (n, 3), got {P.shape}")
     if c.shape != (3,) or not np.all(np.isfinite(c)):
         raise GenieInputError(f"brush centre must be 3 finite numbers, got {c.tolist()}")
+    _check_radius(radius)
+    return P, c
+
+
+def _check_radius(radius: float) -> None:
     if not (radius > 0.0 and np.isfinite(radius)):
         raise GenieInputError(f"brush radius must be a positive number, got {radius}")
-    return P, c
+
+
+def _check_move(move: ArrayLike) -> NDArray[np.float64]:
+    m = np.asarray(move, dtype=np.float64)
+    if m.shape != (3,) or not np.all(np.isfinite(m)):
+        raise GenieInputError(f"grab move must be 3 finite numbers, got {m.tolist()}")
+    return m
 
 
 def _radii(radius: float, biscale: bool) -> tuple[tuple[float, float], ...]:
@@ -71,6 +82,16 @@ def _radial_profile(r: NDArray[np.float64], eps: float) -> NDArray[np.float64]:
     """Return 1 / r_eps^3 + 3 eps^2 / (2 r_eps^5) (n,), the profile shared by twist and scale."""
     re2 = np.einsum("ij,ij->i", r, r) + eps**2
     return re2**-1.5 + 1.5 * eps**2 * re2**-2.5
+
+
+def _radial_profile_sum(r: NDArray[np.float64], radius: float, biscale: bool) -> tuple[NDArray[np.float64], float]:
+    """Return (p (n,), p(0)): the twist's and scale's radial profile summed over the brush's radii."""
+    p = np.zeros(len(r))
+    at_center = 0.0
+    for eps, sign in _radii(radius, biscale):
+        p += sign * _radial_profile(r, eps)
+        at_center += sign * 2.5 / eps**3
+    return p, at_center
 
 
 def grab_displacement(
@@ -100,9 +121,7 @@ def grab_displacement(
     """
     P, c = _check_brush(X, center, radius)
     check_poisson_ratio(poisson_ratio)
-    m = np.asarray(move, dtype=np.float64)
-    if m.shape != (3,) or not np.all(np.isfinite(m)):
-        raise GenieInputError(f"grab move must be 3 finite numbers, got {m.tolist()}")
+    m = _check_move(move)
     r = P - c
     alpha, beta = _grab_field(np.einsum("ij,ij->i", r, r), radius, poisson_ratio, biscale)
     beta *= r @ m
@@ -147,11 +166,13 @@ def grab_displacement_envelope(
     0.5
     """
     rho = np.asarray(distances, dtype=np.float64)
+    if not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
+        raise GenieInputError("distances from the brush centre must be finite and non-negative")
     check_poisson_ratio(poisson_ratio)
-    if not (radius > 0.0 and np.isfinite(radius)):
-        raise GenieInputError(f"brush radius must be a positive number, got {radius}")
+    _check_radius(radius)
+    m = _check_move(move)
     alpha, beta = _grab_field(rho * rho, radius, poisson_ratio, biscale)
-    return np.maximum(np.abs(alpha), np.abs(alpha + beta * rho * rho)) * float(np.linalg.norm(move))
+    return np.maximum(np.abs(alpha), np.abs(alpha + beta * rho * rho)) * float(np.linalg.norm(m))
 
 
 def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, biscale: bool = False) -> NDArray:
@@ -162,12 +183,7 @@ def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, b
     the rotation of each point by w(|r|) |q| t; normalized so that the angle at the centre is ``angle``.
     """
     P, c = _check_brush(X, center, radius)
-    r = P - c
-    w = np.zeros(len(P))
-    at_center = 0.0
-    for eps, sign in _radii(radius, biscale):
-        w += sign * _radial_profile(r, eps)
-        at_center += sign * 2.5 / eps**3
+    w, at_center = _radial_profile_sum(P - c, radius, biscale)
     return angle * w / at_center
 
 
@@ -192,9 +208,5 @@ def scale_displacement(
     if not (factor > 0.0 and np.isfinite(factor)):
         raise GenieInputError(f"scale factor must be a positive number, got {factor}")
     r = P - c
-    p = np.zeros(len(P))
-    at_center = 0.0
-    for eps, sign in _radii(radius, biscale):
-        p += sign * _radial_profile(r, eps)
-        at_center += sign * 2.5 / eps**3
+    p, at_center = _radial_profile_sum(r, radius, biscale)
     return (factor - 1.0) * (p / at_center)[:, None] * r
