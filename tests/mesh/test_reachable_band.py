@@ -85,3 +85,16 @@ def test_run_values_equal_a_gather_and_store_blocks_are_checked():
         mesher.store_band([mesher.num_blocks**3])
     with pytest.raises(GenieInputError, match="basis"):
         mesher.store_band([0], full=False)
+
+
+def test_a_parameter_box_refuses_nan_entries_and_wrong_shapes():
+    good = dict(anchor=[1.0, 0.0], blend_anchor=[0.0, 1.0], blend_range=(0.0, 1.0), directions=[[1.0, 0.0]])
+    assert ParameterBox(**good, amplitudes=[0.1]).anchor.dtype == np.float64  # lists are taken as arrays
+    for bad in (
+        {**good, "anchor": [np.nan, 0.0], "amplitudes": [0.1]},
+        {**good, "amplitudes": [np.inf]},
+        {**good, "anchor": [[1.0, 0.0]], "amplitudes": [0.1]},
+        {**good, "amplitudes": [-0.1]},
+    ):
+        with pytest.raises(GenieInputError, match="parameter box"):
+            ParameterBox(**bad)

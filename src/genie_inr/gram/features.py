@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
 from genie_inr.distributed import ProcessGroup
+from genie_inr.errors import GenieInputError
 from genie_inr.model import EditableModel, last_layer, model_device
 from genie_inr.threads import intra_op_threads
 
@@ -108,6 +109,8 @@ def host_features(
     (dtype('float32'), (5000, 9), True)
     """
     P = np.asarray(X, dtype=np.float32)
+    if P.ndim != 2:
+        raise GenieInputError(f"points must be an (n, d) array, got shape {P.shape}")
     if model_device(model).type != "cpu":
         raise ValueError("host_features evaluates a model on the CPU; use feature_tensor on other devices")
     H = np.empty((len(P), feature_dim(model, bias)), dtype=np.float32)

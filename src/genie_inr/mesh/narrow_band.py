@@ -142,7 +142,7 @@ class _FieldPass:
     """What one evaluation of the grid values found, for marching cubes and :class:`RemeshStats`."""
 
     computed: _ComputedBlocks
-    """Blocks holding true values (active blocks and their lower neighbours) and their value ranges."""
+    """Blocks holding true values (active blocks and their lower neighbours) and their sign flags."""
     active_blocks: int
     evaluated_blocks: int
     seconds: float
@@ -465,11 +465,22 @@ class NarrowBandMesher:
 
     def blocks_by_distance(self, theta: ArrayLike, blocks: ArrayLike) -> NDArray[np.int64]:
         """Return ``blocks`` (n,) ordered by how far theta's corner values keep each from zero, nearest first."""
-        c = self._corner_features @ np.asarray(theta, dtype=np.float32)
+        c = self._corner_features @ self._checked_theta(theta).astype(np.float32)
         lo, hi = self._block_corner_range(c, c)
         gap = np.maximum(np.maximum(lo, -hi), 0.0).reshape(-1)
         b = np.asarray(blocks, dtype=np.int64)
+        if b.ndim != 1 or (len(b) and (b.min() < 0 or b.max() >= gap.size)):
+            raise GenieInputError(f"block indices must be a flat list in [0, {gap.size})")
         return b[np.argsort(gap[b], kind="stable")]
+
+    def _checked_theta(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Return theta as float64 (D,), or raise GenieInputError for a wrong size or NaN/Inf entries."""
+        t = np.asarray(theta, dtype=np.float64)
+        if t.shape != (self.dim,):
+            raise GenieInputError(f"parameter vector has {t.size} entries, the features have {self.dim}")
+        if not np.all(np.isfinite(t)):
+            raise GenieInputError("parameter vector holds NaN or Inf values")
+        return t
 
     def field(self, theta: ArrayLike) -> NDArray[np.float32]:
         """Return grid values (R, R, R): exact on active blocks, a constant of the right sign elsewhere.
@@ -481,11 +492,7 @@ class NarrowBandMesher:
 
     def _fill_field(self, theta: ArrayLike) -> _FieldPass:
         """Write theta's grid values into the mesher's buffer (see :meth:`field`); return what the pass found."""
-        t = np.asarray(theta, dtype=np.float64)
-        if t.shape != (self.dim,):
-            raise GenieInputError(f"parameter vector has {t.size} entries, the features have {self.dim}")
-        if not np.all(np.isfinite(t)):
-            raise GenieInputError("parameter vector holds NaN or Inf values")
+        t = self._checked_theta(theta)
         theta32 = t.astype(np.float32)
         t0 = time.perf_counter()
         coords = self._coordinates(t)

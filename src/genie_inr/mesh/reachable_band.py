@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh.narrow_band import NarrowBandMesher, blocks_with_upper_neighbours
+from genie_inr.mesh.narrow_band import NarrowBandMesher, _shifted, blocks_with_upper_neighbours
 
 ROUNDING_SLACK = 1e-4
 """SDF units added to each corner interval: the mesher's float32 corner values round by far less."""
@@ -59,9 +59,15 @@ class ParameterBox:
     amplitudes: NDArray[np.float64]
 
     def __post_init__(self) -> None:
+        for name in ("anchor", "blend_anchor", "directions", "amplitudes"):
+            value = np.asarray(getattr(self, name), dtype=np.float64)
+            if not np.all(np.isfinite(value)):
+                raise GenieInputError(f"parameter box: {name} holds NaN or Inf values")
+            object.__setattr__(self, name, value)
         D = len(self.anchor)
         ok = (
-            self.blend_anchor.shape == (D,)
+            self.anchor.ndim == 1
+            and self.blend_anchor.shape == (D,)
             and self.directions.ndim == 2
             and self.directions.shape[1] == D
             and self.amplitudes.shape == (len(self.directions),)
@@ -115,8 +121,7 @@ def reachable_blocks(mesher: NarrowBandMesher, box: ParameterBox) -> NDArray[np.
     active = mesher.blocks_near_zero(lo - ROUNDING_SLACK, hi + ROUNDING_SLACK)
     repaired = active.copy()
     for axis in range(3):
-        lower, upper = [slice(None)] * 3, [slice(None)] * 3
-        lower[axis], upper[axis] = slice(None, -1), slice(1, None)
-        repaired[tuple(lower)] |= active[tuple(upper)]
-        repaired[tuple(upper)] |= active[tuple(lower)]
+        upper, lower = _shifted(axis)
+        repaired[lower] |= active[upper]
+        repaired[upper] |= active[lower]
     return np.flatnonzero(blocks_with_upper_neighbours(repaired))
