@@ -75,6 +75,10 @@ def test_a_budget_that_holds_only_the_projected_band_of_half_the_range_halves_th
             assert stats is not None and stats.evaluated_blocks == 0
         dense = extract_mesh(with_head_parameters(model, 0, small.theta()), R)
         assert surface_distances(update.V, update.F, *dense, n=4000, seed=0).chamfer < 1e-6
+    # With room again, the band stored after a commit covers the asked range, not the shrunk one.
+    small.mesher.memory_budget = roomy.mesher.memory_budget
+    small.commit()
+    assert small.band.kind == "full" and small.mode_range == asked and small.band.mode_range == asked
 
 
 def test_the_editor_draws_with_flying_edges_and_exports_lewiners_mesh(editor, tmp_path):

@@ -147,13 +147,18 @@ def test_grab_and_twist_brushes_are_constrained_editor_brushes(fresh):
     assert abs(twist.result.locality.constraint_residuals[0]) < 1e-10  # the first-order volume is held
 
 
-def test_the_handle_callback_solves_for_the_latest_pose(fresh):
+def test_the_handle_callback_solves_for_the_latest_pose_of_the_shown_handle(fresh):
     p = fresh.click(*RAY)
     version = fresh.mesh_version
     q = p + np.array([0.04, 0.0, 0.0])
+    # A late pose of a handle no longer shown (a new click replaced it) is dropped, whatever comes after it.
+    stale = SimpleNamespace(position=p + 0.1, wxyz=np.array([1.0, 0, 0, 0]))
+    asyncio.run(fresh._on_handle_update(SimpleNamespace(target=stale, phase="update")))
+    assert fresh.controls.wait_idle(60)
+    assert fresh.mesh_version == version and "target" not in fresh.editor.stroke.record
     for target in (p + 0.01, q):  # two poses at once: the worker may skip the first, never the last
-        event = SimpleNamespace(target=SimpleNamespace(position=target, wxyz=np.array([1.0, 0, 0, 0])), phase="update")
-        asyncio.run(fresh._on_handle_update(event))
+        fresh.handle.position = tuple(target)
+        asyncio.run(fresh._on_handle_update(SimpleNamespace(target=fresh.handle, phase="update")))
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (
         fresh.editor.stroke is not None and fresh.editor.stroke.record.get("target") == q.tolist()
@@ -161,6 +166,7 @@ def test_the_handle_callback_solves_for_the_latest_pose(fresh):
         time.sleep(0.05)
     assert fresh.editor.stroke.record["target"] == q.tolist()
     assert fresh.mesh_version > version
+    assert fresh.controls.wait_idle(60) and fresh.editor.stroke.record["target"] == q.tolist()
 
 
 def test_strokes_are_bounded_and_bad_input_is_refused(fresh):

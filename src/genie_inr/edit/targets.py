@@ -345,6 +345,8 @@ def pullback_target(
         bound = np.asarray(move_bound, dtype=np.float64)
         if bound.shape != f.shape:
             raise GenieInputError(f"the move bound has shape {bound.shape}, expected {f.shape}")
+        if not np.all(np.isfinite(bound)) or np.any(bound < 0.0):
+            raise GenieInputError("the move bound must be finite and non-negative at every sample")
         needed = bound > min_move
         if settled_level is not None:
             needed &= np.abs(f) - lipschitz * bound < settled_level

@@ -275,6 +275,7 @@ class ShapeEditor:
     def _store_reachable_band(self) -> BandReport:
         """Store the features of the blocks the sliders and the blend can reach from the current anchors."""
         t0 = time.perf_counter()
+        self.mode_range = self.asked_mode_range  # a band stored earlier may have shrunk it
         mesher = self.mesher
         anchor = self._heads[self.head].anchor
         box = self.parameter_box(self.asked_mode_range)
@@ -300,7 +301,6 @@ class ShapeEditor:
                 scale /= 2
                 blocks = reachable_blocks(mesher, box.with_amplitudes(box.amplitudes * scale))
             if len(blocks) * node_bytes * r > room:
-                self.mode_range = self.asked_mode_range
                 note = (
                     f"reachable band not stored: even its projection onto the {r} slider directions exceeds the "
                     f"{mesher.memory_budget / mib:.0f} MiB memory budget; slider moves evaluate the network for "
@@ -338,8 +338,8 @@ class ShapeEditor:
         return self.remesh()
 
     def set_blend(self, t: float, blend_head: int | None = None) -> MeshUpdate:
-        """Blend the edited head toward ``blend_head`` with weight t in [-0.5, 1.5] and re-mesh."""
-        lo, hi = BLEND_RANGE
+        """Blend the edited head toward ``blend_head`` with weight t in :attr:`blend_range` and re-mesh."""
+        lo, hi = self.blend_range
         if not lo <= t <= hi:
             raise GenieInputError(f"blend weight must be in [{lo}, {hi}], got {t}")
         if blend_head is not None:

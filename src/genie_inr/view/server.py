@@ -273,7 +273,13 @@ class EditorServer:
     async def _on_handle_update(self, event: Any) -> None:
         # Runs on viser's event loop in message order; the control queue solves for the latest pose only.
         target = event.target
-        self.controls.submit("handle", self.move_stroke, np.asarray(target.position), np.asarray(target.wxyz))
+        self.controls.submit("handle", self._move_handle, target, np.asarray(target.position), np.asarray(target.wxyz))
+
+    def _move_handle(self, handle: Any, target: Any, wxyz: Any) -> None:
+        """Follow a pose of ``handle``; a late pose of a handle already removed (a new click came) is dropped."""
+        with self._lock:
+            if handle is self.handle:
+                self.move_stroke(target, wxyz)
 
     def move_stroke(self, target: Any, wxyz: Any = None) -> StrokeUpdate | None:
         """Move the stroke's handle (and rotation, for a twist): solve, re-mesh, show; None when no stroke is active."""
@@ -393,8 +399,7 @@ class EditorServer:
         """Undo the sliders or the last committed edit."""
         with self._lock:
             update = self.editor.undo()
-            if self.editor.stroke is None:
-                self._remove_handle()
+            self._remove_handle()  # undo always ends a stroke in progress
             self._reset_sliders()
             self._show(update, "undone")
             return update
@@ -427,6 +432,8 @@ class EditorServer:
         """Put the GUI sliders back to 0 without triggering their callbacks' re-meshing twice."""
         ed = self.editor
         for k, slider in enumerate(self.mode_sliders):
+            if slider.max != ed.mode_range:  # a band stored again may cover another range
+                slider.min, slider.max = -ed.mode_range, ed.mode_range
             if slider.value != ed.coefficients[k]:
                 slider.value = float(ed.coefficients[k])  # type: ignore[misc]
         if self.blend_slider.value != ed.blend:
