@@ -127,3 +127,43 @@ def test_flying_edges_meshes_the_same_surface_after_an_edit(torus_model, dense):
         assert d.chamfer < 1e-6 and d.hausdorff < 1e-5
     with pytest.raises(GenieInputError, match="unknown marching-cubes method"):
         NarrowBandMesher(torus_model, R, marching_cubes="skimage")
+
+
+def test_flying_edges_leaves_certified_upper_neighbours_constant_and_meshes_the_same(torus_model):
+    # Flying edges reads values only on edges that change sign: an inactive upper neighbour whose computed lower
+    # neighbours keep its sign keeps its constant, and the mesh is bit for bit the one of all true values.
+    from genie_inr.mesh import flying_edges_mesh
+
+    theta = head_parameters(torus_model, 0)
+    rng = np.random.default_rng(3)
+    mesher = NarrowBandMesher(torus_model, R, marching_cubes="flying-edges")
+    for t in (theta, theta + 0.002 * rng.standard_normal(theta.shape), 1.5 * theta, theta):  # 1.5x: steeper
+        V, F = mesher.mesh(t)
+        stats = mesher.last_stats
+        values, _ = mesher.marching_cubes_input(t)  # every upper neighbour computed, for any method
+        Vf, Ff = flying_edges_mesh(values, mesher.step)
+        np.testing.assert_array_equal(V, Vf)
+        np.testing.assert_array_equal(F, Ff)
+        full = NarrowBandMesher(torus_model, R, marching_cubes="lewiner")
+        full.mesh(t)
+        assert full.last_stats.active_blocks == stats.active_blocks
+        assert stats.active_blocks <= stats.computed_blocks < full.last_stats.computed_blocks
+
+
+def test_an_upper_neighbour_is_certified_only_when_every_computed_node_below_keeps_its_sign(torus_model):
+    mesher = NarrowBandMesher(torus_model, R, marching_cubes="flying-edges")
+    nb, b, step = mesher.num_blocks, mesher.block, mesher.step
+    threshold = 2.0 * mesher.lipschitz * step
+    upper = np.zeros((nb,) * 3, dtype=bool)
+    computed = np.zeros_like(upper)
+    sign = np.ones((nb,) * 3, dtype=np.int8)
+    upper[2, 2, 3] = upper[2, 3, 2] = upper[3, 2, 2] = upper[5, 5, 5] = True
+    computed[2, 2, 2] = True  # the lower neighbour of the first three; (5, 5, 5) has none
+    sign[2, 3, 2] = -1  # a constant of the other sign than the computed values below it
+    mesher._volume[:] = 1.0
+    mesher._volume[2 * b : 3 * b, 2 * b : 3 * b, 2 * b : 3 * b] = 1.01 * threshold
+    mesher._volume[3 * b - 1, 2 * b, 2 * b] = 0.99 * threshold  # one node of the top layer along axis 0 too close
+    certified = mesher._certified_signs(upper, computed, sign)
+    assert certified[2, 2, 3] and certified[5, 5, 5]
+    assert not certified[2, 3, 2] and not certified[3, 2, 2]
+    assert int(certified.sum()) == 2

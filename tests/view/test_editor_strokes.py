@@ -165,8 +165,9 @@ def test_the_handle_callback_solves_for_the_latest_pose_of_the_shown_handle(fres
     ):
         time.sleep(0.05)
     assert fresh.editor.stroke.record["target"] == q.tolist()
-    assert fresh.mesh_version > version
+    # the record is written before the mesh is shown: wait for the worker before counting meshes
     assert fresh.controls.wait_idle(60) and fresh.editor.stroke.record["target"] == q.tolist()
+    assert fresh.mesh_version > version
 
 
 def test_strokes_are_bounded_and_bad_input_is_refused(fresh):

@@ -15,6 +15,12 @@ nodes never change. :class:`NarrowBandMesher` keeps them only where the surface 
 3. **Repair**: an active block whose face has a sign change activates its inactive neighbour,
    until no crossing touches an inactive block; inactive blocks get a constant of their sign.
 
+The cells of an active block read the lowest nodes of its upper neighbours too, so those get their
+values as well. For flying edges, which reads values only on edges whose ends differ in sign, an
+inactive upper neighbour keeps its constant where the computed nodes one step below it keep its sign
+with room to spare (``SIGN_CERTIFICATE_CELLS``): the same triangles for about two thirds of the
+mat-vec on the bundled bunny's band.
+
 Marching cubes then runs on the cells of blocks whose values straddle zero
 (:func:`~genie_inr.mesh.block_marching.crossing_blocks_mesh`). Every cell with a
 sign change lies in an active block, so the mesh equals the dense one (same vertices up to
@@ -40,6 +46,10 @@ from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW, MIN_RESOLUTION
 from genie_inr.model import EditableModel, model_device
 
 log = logging.getLogger(__name__)
+
+SIGN_CERTIFICATE_CELLS = 2.0
+"""Margin, in multiples of lipschitz x step, by which the computed nodes next to an inactive upper neighbour must
+keep its sign for flying edges to mesh it from its constant (:meth:`NarrowBandMesher._certified_signs`)."""
 
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 """Bytes of cached features (coarse corners plus fine blocks) a mesher may hold by default."""
@@ -75,6 +85,9 @@ class RemeshStats:
 
     active_blocks: int
     """Blocks that may hold the zero level set (after the repair pass)."""
+    computed_blocks: int
+    """Blocks given their true values: the active ones and their upper neighbours, whose nodes the active blocks'
+    cells read, less (flying edges) the neighbours whose constant sign their computed neighbours certify."""
     evaluated_blocks: int
     """Blocks whose features had to come from the network in this call (0 once the band is cached)."""
     cached_blocks: int
@@ -142,7 +155,7 @@ class _FieldPass:
     """What one evaluation of the grid values found, for marching cubes and :class:`RemeshStats`."""
 
     computed: _ComputedBlocks
-    """Blocks holding true values (active blocks and their lower neighbours) and their sign flags."""
+    """Blocks holding true values (active blocks and their upper neighbours) and their sign flags."""
     active_blocks: int
     evaluated_blocks: int
     seconds: float
@@ -234,6 +247,8 @@ class NarrowBandMesher:
             )
         local = np.arange(b)
         self._local = np.stack(np.meshgrid(local, local, local, indexing="ij"), axis=-1).reshape(-1, 3)
+        # (block^2, 3) local coordinates of the top layer of nodes a block owns along each axis
+        self._top_layers = [self._local[self._local[:, axis] == b - 1] for axis in range(3)]
         device = model_device(model)
         on_device = device.type == "cuda"  # the band's features stay on the GPU, the mat-vec runs there
         evaluate = self._evaluate_blocks_on_device if on_device else self._evaluate_blocks
@@ -490,8 +505,15 @@ class NarrowBandMesher:
         self._fill_field(theta)
         return self._volume
 
-    def _fill_field(self, theta: ArrayLike) -> _FieldPass:
-        """Write theta's grid values into the mesher's buffer (see :meth:`field`); return what the pass found."""
+    def _fill_field(self, theta: ArrayLike, signs_suffice: bool = False) -> _FieldPass:
+        """Write theta's grid values into the mesher's buffer (see :meth:`field`); return what the pass found.
+
+        ``signs_suffice``: the values go to a marching cubes that reads only the signs of nodes on edges
+        without a sign change (flying edges). Then an inactive upper neighbour of active blocks keeps its
+        constant where :meth:`_certified_signs` shows that every edge into it from a computed node keeps
+        one sign; otherwise (Lewiner's mask and its tests of ambiguous cells read values) every upper
+        neighbour of an active block gets its true values, as the cells of active blocks read them.
+        """
         t = self._checked_theta(theta)
         theta32 = t.astype(np.float32)
         t0 = time.perf_counter()
@@ -507,8 +529,9 @@ class NarrowBandMesher:
         computed = _ComputedBlocks(nb, self.block)
         flat = self._volume.reshape(-1)
         all_values: NDArray[np.float32] | None = None
-        while True:
-            todo = np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed.mask)
+
+        def fill(todo: NDArray[np.int64]) -> None:
+            nonlocal all_values, evaluated, seconds_network
             if len(todo):
                 computed.mask.reshape(-1)[todo] = True
                 todo = self._fill_stored(todo, theta32, coords, computed)
@@ -532,6 +555,18 @@ class NarrowBandMesher:
                     flat[self._block_nodes(overflow)] = values
                     computed.add(overflow, values)
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
+
+        while True:
+            if not signs_suffice:
+                fill(np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed.mask))
+            else:
+                fill(np.flatnonzero(active & ~computed.mask))
+                while True:  # until every upper neighbour left out is certified by all its computed lower neighbours
+                    upper = blocks_with_upper_neighbours(active) & ~computed.mask
+                    doubtful = upper & ~self._certified_signs(upper, computed.mask, sign)
+                    if not doubtful.any():
+                        break
+                    fill(np.flatnonzero(doubtful))
             if not self._repair(active, computed):
                 break
         # Blocks that were true values before but are not now, or whose constant flipped sign, get a constant.
@@ -589,6 +624,39 @@ class NarrowBandMesher:
                 grown = True
         return grown
 
+    def _certified_signs(
+        self, upper: NDArray[np.bool_], computed: NDArray[np.bool_], sign: NDArray[np.int8]
+    ) -> NDArray[np.bool_]:
+        """Return the blocks of ``upper`` (nb, nb, nb) whose constant sign their computed lower neighbours confirm.
+
+        Block k's lowest layer of nodes along axis e lies one step from the top layer of block k - e. Where
+        k - e holds true values and each of those has k's sign with |f| >= :data:`SIGN_CERTIFICATE_CELLS` x
+        lipschitz x step, k's nodes there have that sign too for any field whose gradient stays below that
+        many times the assumed bound over one cell (the coarse test assumes the bound itself over a whole
+        block): no edge from a computed node into k changes sign, so marching cubes that reads signs there
+        (flying edges) meshes the same triangles with k's constant as with its true values. Blocks with no
+        computed lower neighbour across a face pass (their nodes meet computed ones only across edges of
+        cells of other upper neighbours, which hold constants or true values of the same sign as far as the
+        coarse test can tell, as every inactive block).
+        """
+        certified = upper.copy()
+        threshold = SIGN_CERTIFICATE_CELLS * self.lipschitz * self.step
+        flat, R, b = self._volume.reshape(-1), self.resolution, self.block
+        for axis in range(3):
+            up, low = _shifted(axis)
+            pairs = upper[up] & computed[low]
+            if not pairs.any():
+                continue
+            lower = np.argwhere(pairs)  # (n, 3) block coordinates of k - e
+            nodes = np.minimum(lower[:, None, :] * b + self._top_layers[axis][None], R - 1)
+            top = flat[(nodes[..., 0] * R + nodes[..., 1]) * R + nodes[..., 2]]
+            k = lower.copy()
+            k[:, axis] += 1
+            s = sign[k[:, 0], k[:, 1], k[:, 2]].astype(np.float32)[:, None]
+            doubtful = k[~(top * s >= threshold).all(axis=1)]
+            certified[doubtful[:, 0], doubtful[:, 1], doubtful[:, 2]] = False
+        return certified
+
     def _crossing_blocks(self, field: _FieldPass) -> NDArray[np.bool_]:
         """Return blocks (nb, nb, nb) whose cells can hold a sign change, for marching cubes' mask.
 
@@ -611,7 +679,7 @@ class NarrowBandMesher:
         GenieInputError
             If theta has the wrong size or the field has no zero crossing on the grid.
         """
-        field = self._fill_field(theta)
+        field = self._fill_field(theta, signs_suffice=self.marching_cubes == "flying-edges")
         t0 = time.perf_counter()
         if field.active_blocks == 0:
             raise GenieInputError("the field has no zero crossing on the grid: nothing to mesh")
@@ -621,6 +689,7 @@ class NarrowBandMesher:
         seconds_mc = time.perf_counter() - t0
         self.last_stats = RemeshStats(
             active_blocks=field.active_blocks,
+            computed_blocks=int(field.computed.mask.sum()),
             evaluated_blocks=field.evaluated_blocks,
             cached_blocks=len(self._cache),
             cache_bytes=self.cache_bytes,
