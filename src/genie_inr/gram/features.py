@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -12,7 +13,7 @@ from torch import nn
 from genie_inr.distributed import ProcessGroup
 from genie_inr.errors import GenieInputError
 from genie_inr.model import EditableModel, last_layer, model_device
-from genie_inr.threads import intra_op_threads
+from genie_inr.threads import POINTS_PER_THREAD, intra_op_threads
 
 DEFAULT_CHUNK = 65536
 
@@ -76,11 +77,15 @@ def feature_matrix(
     H = allocate((len(P), D), dtype=np.float64, order=order)  # type: ignore[call-overload]
     starts = range(0, len(P), chunk_size)
     mine = group.owned_chunks(len(starts)) if distributed and group is not None else range(len(starts))
-    for i in mine:
-        start = starts[i]
-        xb = torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])).to(device)
-        h = model.features(xb).double().cpu().numpy()
-        H[start : start + len(h), : h.shape[1]] = h
+    # A few points (a handle, fixed points) run on one intra-op thread: torch's team would gain nothing on them and
+    # then spin, holding cores that the caller's next step (a band mat-vec, marching cubes) needs.
+    few = device.type == "cpu" and len(P) < POINTS_PER_THREAD
+    with intra_op_threads(1) if few else contextlib.nullcontext():
+        for i in mine:
+            start = starts[i]
+            xb = torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])).to(device)
+            h = model.features(xb).double().cpu().numpy()
+            H[start : start + len(h), : h.shape[1]] = h
     if distributed and group is not None:
         H = np.asarray(group.sum(H), order="F" if order == "F" else "C")
     if bias:
