@@ -69,8 +69,8 @@ from genie_inr.edit.targets import (
 )
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_matrix
-from genie_inr.model import head_parameters, sdf_and_gradient, with_head_parameters
+from genie_inr.gram import feature_matrix, host_features
+from genie_inr.model import head_parameters, model_device, sdf_and_gradient, with_head_parameters
 
 #: Brush targets: first order in u, the SDF transported along u, the SDF pulled back through x + u, or the
 #: signed distance to the stroked surface (the pullback near the surface).
@@ -106,8 +106,9 @@ class ConstrainedEditResult:
     """(D,) dtheta."""
     diagnostics: EditDiagnostics
     """eta of the target (the paper's, from the session's unweighted projection: how much of y the span
-    holds), the relative residual of this edit over the target's support (samples with y != 0;
-    constraints and keep weights trade it away), the weighted factorization's conditioning, the
+    holds), the relative residual of this edit (a drag: over the target's support, the samples with
+    y != 0; a brush: over all samples, as its target is one at every sample; constraints and keep
+    weights trade it away), the weighted factorization's conditioning, the
     update's size and the timings."""
     locality: LocalityDiagnostics
     seconds_target: float
@@ -319,8 +320,15 @@ class ConstrainedEditor:
         return y, u, target.inverse
 
     def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64."""
-        return feature_matrix(self.session.model, P, self.session.bias) @ self.theta
+        """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64.
+
+        The features come from :func:`~genie_inr.gram.host_features` (cache-sized chunks; the same values as
+        :func:`~genie_inr.gram.feature_matrix`'s) on the host, from the model's device otherwise.
+        """
+        model, bias = self.session.model, self.session.bias
+        if model_device(model).type == "cpu":
+            return host_features(model, P, bias).astype(np.float64) @ self.theta
+        return feature_matrix(model, P, bias) @ self.theta
 
     def handle_constraints(self, targets: ArrayLike) -> LinearConstraints:
         """Return the constraints that the edited surface passes through each target (k, 3)."""
@@ -348,6 +356,7 @@ class ConstrainedEditor:
         far_distance: float | None = None,
         largest_move: float = 0.0,
         seconds_target: float = 0.0,
+        whole_target: bool = False,
     ) -> ConstrainedEditResult:
         """Return the weighted, constrained update for target y (N,) with its diagnostics.
 
@@ -364,6 +373,9 @@ class ConstrainedEditor:
         far_distance : None skips the far-surface numbers (and the base surface, unless the
             constraints already needed it).
         largest_move : the scale the leakage warning compares with.
+        whole_target : y is a target at every sample, 0 meaning "no change here" (a brush), so the relative
+            residual is over all samples, as :meth:`EditSession.solve`'s; False: over the samples where
+            y != 0 (a drag's ball).
         """
         t0 = time.perf_counter()
         session = self.session
@@ -397,7 +409,7 @@ class ConstrainedEditor:
             misfit = Hs @ delta - ys
             misfit_sq = float(misfit @ misfit)
         else:
-            misfit_sq = self._support_misfit(yv, yy, plain, delta)
+            misfit_sq = self._support_misfit(yv, yy, plain, delta, over_support=not whole_target)
         residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
@@ -421,9 +433,14 @@ class ConstrainedEditor:
         return ConstrainedEditResult(delta, diagnostics, locality, seconds_target)
 
     def _support_misfit(
-        self, y: NDArray[np.float64], yy: float, plain: NDArray[np.float64], delta: NDArray[np.float64]
+        self,
+        y: NDArray[np.float64],
+        yy: float,
+        plain: NDArray[np.float64],
+        delta: NDArray[np.float64],
+        over_support: bool = True,
     ) -> float:
-        """Return ||H dtheta - y||^2 over the samples where y != 0, given ||y||^2 and H^T y (``plain``).
+        """Return ||H dtheta - y||^2 over the samples where y != 0 (or all), given ||y||^2 and H^T y (``plain``).
 
         Over all samples it is ||y||^2 - 2 dtheta^T H^T y + dtheta^T G dtheta (O(D^2)); the rows off
         the support, where y = 0, add (H dtheta)_i^2 each, read from those rows only when they are few.
@@ -431,14 +448,16 @@ class ConstrainedEditor:
         :meth:`EditSession.solve`), H dtheta is formed directly.
         """
         H = self.session.H
-        off = np.flatnonzero(y == 0.0)
+        off = np.flatnonzero(y == 0.0) if over_support else np.empty(0, dtype=np.int64)
         if len(off) < len(y) // 8 and yy > 0.0:
             total = yy - 2.0 * float(delta @ plain) + float(delta @ self.session.gram.G @ delta)
             fit_off = H[off] @ delta
             misfit_sq = total - float(fit_off @ fit_off)
             if misfit_sq >= 1e-8 * yy:
                 return misfit_sq
-        misfit = (H @ delta - y)[y != 0.0]
+        misfit = H @ delta - y
+        if over_support:
+            misfit = misfit[y != 0.0]
         return float(misfit @ misfit)
 
     def _locality(self, ridge, C, delta, handles, handle_rows, far_distance, largest_move) -> LocalityDiagnostics:
@@ -557,7 +576,7 @@ class ConstrainedEditor:
         far = keep_beyond if far_distance is None else far_distance
         largest = float(np.max(np.linalg.norm(u, axis=1)))
         seconds_target = time.perf_counter() - t0
-        result = self.solve(y, weights, C, center, None, far, largest, seconds_target)
+        result = self.solve(y, weights, C, center, None, far, largest, seconds_target, whole_target=True)
         return result if inverse is None else replace(result, inverse=inverse)
 
 
