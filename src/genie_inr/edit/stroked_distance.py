@@ -51,6 +51,10 @@ QUERY_GROUPS = 16
 QUERY_LEAF_SIZE = 32
 #: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
 REACH_MARGIN = 1e-6
+#: Nearest surface points kept per sample (:class:`SurfacePointDistances`): a sample whose nearest point
+#: moved takes its new distance from them and the moved points alone wherever all points nearer than that
+#: are among them, which spares most of the queries against the unmoved points.
+NEIGHBOURS = 8
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,10 @@ class SurfacePointDistances:
     """(N,) distance from each sample to the nearest point."""
     nearest: NDArray[np.int64]
     """(N,) index of that point."""
+    neighbours: NDArray[np.int64]
+    """(N, k) indices of the k nearest points (k = min(NEIGHBOURS, M)), nearest first; column 0 is ``nearest``."""
+    neighbour_distances: NDArray[np.float64]
+    """(N, k) their distances, increasing; column 0 is ``distances``."""
     spacing: float
     """Median distance from a point to its nearest other point."""
     seconds: float
@@ -87,9 +95,10 @@ def surface_point_distances(points: ArrayLike, X: ArrayLike) -> SurfacePointDist
         raise GenieInputError(f"samples have shape {P.shape}, expected (N, 3)")
     tree = cKDTree(S)
     gaps, _ = tree.query(S, k=2)
-    distances, nearest = tree.query(P, k=1)
+    r, j = tree.query(P, k=min(NEIGHBOURS, len(S)))
+    j = j.astype(np.int64)
     spacing = float(np.median(gaps[:, 1]))
-    return SurfacePointDistances(S, distances, nearest.astype(np.int64), spacing, time.perf_counter() - t0)
+    return SurfacePointDistances(S, r[:, 0].copy(), j[:, 0].copy(), j, r, spacing, time.perf_counter() - t0)
 
 
 def stroked_point_distances(
@@ -100,12 +109,12 @@ def stroked_point_distances(
     ``stroked`` (M, 3) are ``base.points`` after the stroke; a point moved by ``min_move`` or less
     counts as unmoved. A sample whose nearest base point did not move keeps that distance to the
     unmoved points, and is queried against the moved points only where it is closer to their box
-    than that; a sample whose nearest base point moved is queried against the moved points, then,
-    if that distance exceeds its old one (every unmoved point lies at least that far), against the
-    unmoved ones for anything nearer still. Each query carries an upper bound (what
-    the sample already has; for the first, the distance to its old nearest point after the stroke),
-    so the k-d tree prunes what lies farther. The result is exactly the distance to the nearest
-    stroked point.
+    than that; a sample whose nearest base point moved starts from its k nearest base points
+    (``base.neighbours``: the moved ones stroked, the unmoved ones where they are), is queried against
+    the moved points for anything nearer, and against the unmoved ones only where that distance exceeds
+    the k-th nearest base distance (every unmoved point outside the k lies at least that far, where it
+    was). Each query carries an upper bound (what the sample already has), so the k-d tree prunes what
+    lies farther. The result is exactly the distance to the nearest stroked point.
     """
     P = np.asarray(X, dtype=np.float64)
     S1 = np.asarray(stroked, dtype=np.float64)
@@ -121,16 +130,19 @@ def stroked_point_distances(
     to_box = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
     near = np.flatnonzero(~lost_mask & (to_box < distances))
     tree = cKDTree(S1[moved], leafsize=QUERY_LEAF_SIZE)
+    farther = lost[:0]
     if len(lost):
-        # the old nearest point, stroked, is a moved point: a little beyond its distance bounds the query
-        reach = np.linalg.norm(P[lost] - S1[base.nearest[lost]], axis=1) * (1.0 + REACH_MARGIN)
-        distances[lost] = _nearer(tree, P[lost], reach)
+        # the k nearest base points, the moved ones stroked, bound the distance; a little beyond it bounds the query
+        J = base.neighbours[lost]
+        known = np.where(moved[J], np.linalg.norm(P[lost, None, :] - S1[J], axis=2), base.neighbour_distances[lost])
+        bound = known.min(axis=1)
+        distances[lost] = np.minimum(bound, _nearer(tree, P[lost], bound * (1.0 + REACH_MARGIN)))
+        # an unmoved point outside the k lies at least the k-th distance away, where it was
+        if not moved.all():
+            farther = lost[distances[lost] > base.neighbour_distances[lost, -1]]
     distances[near] = _nearer(tree, P[near], distances[near])
-    unmoved = base.points[~moved]
-    # every unmoved point lies at least the old distance away: only a lost sample now farther than that can
-    # have an unmoved point nearer than its moved ones
-    farther = lost[distances[lost] > base.distances[lost]] if len(unmoved) else lost[:0]
     if len(farther):
+        unmoved = base.points[~moved]
         distances[farther] = _nearer(cKDTree(unmoved, leafsize=QUERY_LEAF_SIZE), P[farther], distances[farther])
     return distances, len(lost) + len(near) + len(farther)
 
