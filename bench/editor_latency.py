@@ -658,12 +658,15 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
     targets = [p + np.array([MAX_MOVE * i / moves, 0.0, 0.0]) for i in range(1, moves + 1)]
     for q in targets:
         editor.move_stroke(q)
-    event, solve, network = [], [], 0
+    event, solve, network, blocks = [], [], 0, []
     for q in targets:
         u = editor.move_stroke(q)
         event.append(u.seconds_solve + u.mesh.seconds)
         solve.append(u.seconds_solve)
         network += u.mesh.seconds_network > 0
+        stats = editor.mesher.last_stats
+        assert stats is not None
+        blocks.append((stats.active_blocks, stats.computed_blocks))
     editor.undo()
     rng = np.random.default_rng(seed)
     sliders = [(int(rng.integers(editor.num_modes)), float(rng.uniform(-MODE_RANGE, MODE_RANGE))) for _ in range(moves)]
@@ -679,6 +682,7 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
         drag_event=_spread(event),
         drag_solve=_spread(solve),
         drag_moves_with_network=network,
+        drag_active_and_computed_blocks_median=np.median(np.array(blocks), axis=0).tolist(),
         slider_move=_spread(slider),
         slider_moves_with_network=slider_network,
         load_after=os.getloadavg(),

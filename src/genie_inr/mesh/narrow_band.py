@@ -509,10 +509,11 @@ class NarrowBandMesher:
         """Write theta's grid values into the mesher's buffer (see :meth:`field`); return what the pass found.
 
         ``signs_suffice``: the values go to a marching cubes that reads only the signs of nodes on edges
-        without a sign change (flying edges). Then an inactive upper neighbour of active blocks keeps its
-        constant where :meth:`_certified_signs` shows that every edge into it from a computed node keeps
-        one sign; otherwise (Lewiner's mask and its tests of ambiguous cells read values) every upper
-        neighbour of an active block gets its true values, as the cells of active blocks read them.
+        without a sign change (flying edges). Then, where the full features serve theta (129 columns, not the
+        basis' few), an inactive upper neighbour of active blocks keeps its constant where
+        :meth:`_certified_signs` shows that every edge into it from a computed node keeps one sign; otherwise
+        (Lewiner's mask and its tests of ambiguous cells read values) every upper neighbour of an active block
+        gets its true values, as the cells of active blocks read them.
         """
         t = self._checked_theta(theta)
         theta32 = t.astype(np.float32)
@@ -556,8 +557,10 @@ class NarrowBandMesher:
                     computed.add(overflow, values)
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
 
+        # The certificate costs about what a narrow mat-vec (theta in the basis' span: a few columns) saves by it.
+        certify = signs_suffice and coords is None
         while True:
-            if not signs_suffice:
+            if not certify:
                 fill(np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed.mask))
             else:
                 fill(np.flatnonzero(active & ~computed.mask))
