@@ -51,7 +51,7 @@ from genie_inr.edit.locality import (
     base_surface,
     nearest_distance,
 )
-from genie_inr.edit.session import EditDiagnostics, EditSession
+from genie_inr.edit.session import EditDiagnostics, EditSession, gram_residual_sq
 from genie_inr.edit.stroked_distance import (
     BAND_PER_SPACING,
     TOLERANCE_PER_SPACING,
@@ -399,6 +399,7 @@ class ConstrainedEditor:
             b = ridge.reweighted_right_hand_side(plain, yv) if few else ridge.right_hand_side(yv, support)
         delta = constrained_solve(ridge.solver.solve, b, C)
         t1 = time.perf_counter()
+        change_sq = float(delta @ g.G @ delta)  # ||H dtheta||^2 over all samples
         ys = yv[support]
         yy = float(ys @ ys)
         Hs = session.H[support] if small else session.H
@@ -409,7 +410,7 @@ class ConstrainedEditor:
             misfit = Hs @ delta - ys
             misfit_sq = float(misfit @ misfit)
         else:
-            misfit_sq = self._support_misfit(yv, yy, plain, delta, over_support=not whole_target)
+            misfit_sq = self._support_misfit(yv, yy, plain, delta, change_sq, over_support=not whole_target)
         residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
@@ -419,7 +420,7 @@ class ConstrainedEditor:
             ridge.solver,
             eta=eta,
             relative_residual=residual,
-            change_sq=float(delta @ g.G @ delta),
+            change_sq=change_sq,
             target_rms=float(np.sqrt(yy / session.num_points)),
             num_points=session.num_points,
             seconds=(
@@ -438,22 +439,23 @@ class ConstrainedEditor:
         yy: float,
         plain: NDArray[np.float64],
         delta: NDArray[np.float64],
+        change_sq: float,
         over_support: bool = True,
     ) -> float:
-        """Return ||H dtheta - y||^2 over the samples where y != 0 (or all), given ||y||^2 and H^T y (``plain``).
+        """Return ||H dtheta - y||^2 over the samples where y != 0 (or all), given ||y||^2, H^T y, ||H dtheta||^2.
 
         Over all samples it is ||y||^2 - 2 dtheta^T H^T y + dtheta^T G dtheta (O(D^2)); the rows off
         the support, where y = 0, add (H dtheta)_i^2 each, read from those rows only when they are few.
-        Otherwise, or when the difference loses its digits to cancellation (below 1e-8 ||y||^2, as in
+        Otherwise, or when the difference loses its digits to cancellation (:func:`gram_residual_sq`, as in
         :meth:`EditSession.solve`), H dtheta is formed directly.
         """
         H = self.session.H
         off = np.flatnonzero(y == 0.0) if over_support else np.empty(0, dtype=np.int64)
         if len(off) < len(y) // 8 and yy > 0.0:
-            total = yy - 2.0 * float(delta @ plain) + float(delta @ self.session.gram.G @ delta)
-            fit_off = H[off] @ delta
-            misfit_sq = total - float(fit_off @ fit_off)
-            if misfit_sq >= 1e-8 * yy:
+            fit_off = H[off] @ delta  # ||H dtheta||^2 over the support is the whole one less these rows'
+            fit_sq = change_sq - float(fit_off @ fit_off)
+            misfit_sq = gram_residual_sq(yy, plain, delta, fit_sq)
+            if misfit_sq is not None:
                 return misfit_sq
         misfit = H @ delta - y
         if over_support:

@@ -275,12 +275,26 @@ class EditSession:
         if yy == 0.0:
             return 1.0, 0.0, 0.0  # nothing asked for: trivially realized
         yhat_sq = float(delta @ (self.gram.G @ delta))
-        residual_sq = yy - 2.0 * float(delta @ b) + yhat_sq
-        if residual_sq < 1e-8 * yy:
+        residual_sq = gram_residual_sq(yy, b, delta, yhat_sq)
+        if residual_sq is None:
             y_hat = self.H @ delta
             yhat_sq = float(y_hat @ y_hat)
             residual_sq = float(np.sum((y_hat - y) ** 2))
         return yhat_sq / yy, float(np.sqrt(max(residual_sq, 0.0) / yy)), yhat_sq
+
+
+#: Below this share of ||y||^2, ||y||^2 - 2 dtheta^T b + dtheta^T G dtheta has lost its digits to cancellation.
+CANCELLATION_SHARE = 1e-8
+
+
+def gram_residual_sq(yy: float, b: NDArray[np.float64], delta: NDArray[np.float64], fit_sq: float) -> float | None:
+    """Return ||H dtheta - y||^2 = ||y||^2 - 2 dtheta^T H^T y + ||H dtheta||^2 in O(D), or None where it cancels.
+
+    ``yy`` = ||y||^2, ``b`` = H^T y, ``fit_sq`` = dtheta^T G dtheta. None when the difference is below
+    :data:`CANCELLATION_SHARE` of ``yy`` (a residual under 1e-4 of ||y||): then form H dtheta directly.
+    """
+    residual_sq = yy - 2.0 * float(delta @ b) + fit_sq
+    return residual_sq if residual_sq >= CANCELLATION_SHARE * yy else None
 
 
 ModelT = TypeVar("ModelT", bound=nn.Module)
