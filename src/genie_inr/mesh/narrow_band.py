@@ -294,6 +294,16 @@ class NarrowBandMesher:
         """The basis (D, r) parameters are projected onto, or None."""
         return self._basis
 
+    @property
+    def band_room(self) -> int:
+        """Bytes of the memory budget left beside the coarse level, for a band store and the cache."""
+        return self.memory_budget - self._corner_features.nbytes
+
+    def band_bytes(self, blocks: int, full: bool) -> int:
+        """Return the bytes of a band store of ``blocks`` blocks: float32, D columns if ``full``, plus the basis' r."""
+        r = 0 if self._basis is None else self._basis.shape[1]
+        return blocks * self.block**3 * ((self.dim if full else 0) + r) * 4
+
     def store_band(self, blocks: ArrayLike, full: bool = True, progress: bool = False) -> BandFeatureStore:
         """Keep the features of ``blocks`` (n,) for good: no later mesh evaluates the network for them.
 
@@ -319,11 +329,8 @@ class NarrowBandMesher:
         if not full and self._basis is None:
             raise GenieInputError("a band store of projected features needs a basis: call set_basis first")
         r = 0 if self._basis is None else self._basis.shape[1]
-        per_block = self.block**3 * ((self.dim if full else 0) + r) * 4
         block_bytes = self.block**3 * self.dim * 4
-        self.capacity = max(
-            0, (self.memory_budget - self._corner_features.nbytes - len(order) * per_block) // block_bytes
-        )
+        self.capacity = max(0, (self.band_room - self.band_bytes(len(order), full)) // block_bytes)
         self._cache.set_capacity(self.capacity)
         old = self._store
         if (

@@ -281,12 +281,11 @@ class ShapeEditor:
         box = self.parameter_box(self.asked_mode_range)
         basis = mesher.basis
         r = 0 if basis is None else basis.shape[1]
-        node_bytes = mesher.block**3 * 4
-        room = mesher.memory_budget - mesher.corner_features.nbytes
+        room = mesher.band_room
         grid = mesher.num_blocks**3
         mib = 1024**2
         blocks = reachable_blocks(mesher, box)
-        full_bytes = len(blocks) * node_bytes * (mesher.dim + r)
+        full_bytes = mesher.band_bytes(len(blocks), full=True)
         if full_bytes <= room:
             mesher.store_band(blocks, full=True, progress=self.progress)
             kind, what = "full", "full features"
@@ -296,11 +295,11 @@ class ShapeEditor:
         else:
             scale = 1.0
             for _ in range(RANGE_HALVINGS + 1):
-                if len(blocks) * node_bytes * r <= room:
+                if mesher.band_bytes(len(blocks), full=False) <= room:
                     break
                 scale /= 2
                 blocks = reachable_blocks(mesher, box.with_amplitudes(box.amplitudes * scale))
-            if len(blocks) * node_bytes * r > room:
+            if mesher.band_bytes(len(blocks), full=False) > room:
                 note = (
                     f"reachable band not stored: even its projection onto the {r} slider directions exceeds the "
                     f"{mesher.memory_budget / mib:.0f} MiB memory budget; slider moves evaluate the network for "
