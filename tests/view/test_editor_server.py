@@ -1,12 +1,13 @@
 import numpy as np
 import pytest
 
-from genie_inr.checkpoint import load_checkpoint
+from genie_inr.checkpoint import Checkpoint, load_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import NarrowBandMesher
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.shapes import load_mesh, save_mesh
+from genie_inr.view import EditorServer, ShapeEditor
 
 R = 40
 NUM_MODES = 4
@@ -78,3 +79,13 @@ def test_bad_input_shows_a_one_line_error(fresh):
     assert "**error:** no target edit" in fresh.status_text
     with pytest.raises(GenieInputError, match=r"\.ply or \.obj"):
         fresh.export(str(tmp_path / "mesh.txt"))
+
+
+def test_a_chamfer_distance_that_comes_after_stop_is_not_posted(closed_form_model, tmp_path):
+    editor = ShapeEditor(Checkpoint(closed_form_model, head_names=["torus", "sphere"]), 24, 2, num_samples=2000)
+    srv = EditorServer(editor, port=0, root=tmp_path)
+    srv.set_mode(0, 0.01)  # schedules the deferred Chamfer distance
+    version, status = srv.mesh_version, srv.status_text
+    srv.stop()
+    srv._post_chamfer(version)  # what a timer already past its cancel point would run
+    assert srv.status_text == status

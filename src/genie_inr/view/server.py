@@ -89,6 +89,7 @@ class EditorServer:
         """``time.perf_counter()`` when the last mesh was handed to viser."""
         self.handle: Any = None
         self._chamfer_timer: threading.Timer | None = None
+        self._stopped = False  # set by stop(): a Chamfer timer already running then posts nothing
         self.controls = ControlQueue(self._guarded)
         """The page's control events, run in order on one thread; a burst of one slider's or the handle's moves
         is reduced to the latest (:mod:`genie_inr.view.control_queue`)."""
@@ -107,8 +108,10 @@ class EditorServer:
     def stop(self) -> None:
         """Stop serving."""
         self.controls.stop()
-        if self._chamfer_timer is not None:
-            self._chamfer_timer.cancel()
+        with self._lock:
+            self._stopped = True
+            if self._chamfer_timer is not None:
+                self._chamfer_timer.cancel()
         self.server.stop()
         # viser joins its event-loop thread for a few seconds at most; on loaded cores the thread can outlive
         # that and print "(viser) Server stopped" into whatever runs next. Wait for it (bounded).
@@ -305,6 +308,8 @@ class EditorServer:
 
     def _show_chamfer(self) -> None:
         """Show the Chamfer distance to the base once no new mesh has come for CHAMFER_DELAY seconds."""
+        if self._stopped:
+            return
         if self._chamfer_timer is not None:
             self._chamfer_timer.cancel()
         timer = threading.Timer(CHAMFER_DELAY, self._guarded, (self._post_chamfer, self.mesh_version))
@@ -314,12 +319,12 @@ class EditorServer:
 
     def _post_chamfer(self, version: int) -> None:
         with self._lock:
-            if version != self.mesh_version:
+            if self._stopped or version != self.mesh_version:
                 return  # a newer mesh came: a slider's schedules its own (a drag shows its leakage instead)
             base, update = self.editor.base_mesh(), self.editor.last_update
         cd = mesh_chamfer(base, update)  # outside the lock: moves go on meanwhile
         with self._lock:
-            if version == self.mesh_version:
+            if not self._stopped and version == self.mesh_version:
                 self._set_status(f"**CD vs base** {cd:.3g}")
 
     def settle(self, timeout: float = 120.0) -> None:
