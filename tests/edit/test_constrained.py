@@ -428,3 +428,18 @@ def test_a_region_given_as_a_function_is_the_region_at_the_samples(radial):
     np.testing.assert_array_equal(pulled[~evaluated], 0.0)
     # |grad f| = 1 and |u(x) - u(z)| <= |grad u| |x - z| with |grad u| < 0.3 here: y is small where skipped
     assert np.max(np.abs(at_samples[~evaluated])) <= 1.3 * PULLBACK_MIN_MOVE
+
+
+def test_a_brush_residual_is_over_all_samples_whatever_its_support(radial):
+    # A brush's target is one at every sample (0: no change there), as a mesh target's: small support or not.
+    _, editor = radial
+    X, H = editor.session.X, editor.session.H
+    grab = Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.0, 0.02))
+    for region in (None, (np.linalg.norm(X - [0.5, 0.0, 0.0], axis=1) < 0.3).astype(float)):
+        y = editor.brush_target(grab, region)
+        support = np.count_nonzero(y) / len(y)
+        result = editor.brush(grab, region)
+        misfit = H @ result.delta - y
+        expected = np.sqrt(misfit @ misfit / (y @ y))
+        np.testing.assert_allclose(result.diagnostics.relative_residual, expected, rtol=1e-9)
+        assert (support < 0.25) == (region is not None)  # both of solve's paths: a few rows, and all of H

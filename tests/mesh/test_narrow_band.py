@@ -131,7 +131,7 @@ def test_flying_edges_meshes_the_same_surface_after_an_edit(torus_model, dense):
 
 def test_flying_edges_leaves_certified_upper_neighbours_constant_and_meshes_the_same(torus_model):
     # Flying edges reads values only on edges that change sign: an inactive upper neighbour whose computed lower
-    # neighbours keep its sign keeps its constant, and the mesh is bit for bit the one of all true values.
+    # neighbours keep its sign keeps its constant, and the mesh is the one of all true values.
     from genie_inr.mesh import flying_edges_mesh
 
     theta = head_parameters(torus_model, 0)
@@ -142,8 +142,8 @@ def test_flying_edges_leaves_certified_upper_neighbours_constant_and_meshes_the_
         stats = mesher.last_stats
         values, _ = mesher.marching_cubes_input(t)  # every upper neighbour computed, for any method
         Vf, Ff = flying_edges_mesh(values, mesher.step)
-        np.testing.assert_array_equal(V, Vf)
-        np.testing.assert_array_equal(F, Ff)
+        np.testing.assert_array_equal(F, Ff)  # the same triangles: only signs are read at the constants
+        np.testing.assert_allclose(V, Vf, rtol=0, atol=1e-6)  # a mat-vec over other rows may round differently
         full = NarrowBandMesher(torus_model, R, marching_cubes="lewiner")
         full.mesh(t)
         assert full.last_stats.active_blocks == stats.active_blocks

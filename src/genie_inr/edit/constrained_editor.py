@@ -407,8 +407,10 @@ class ConstrainedEditor:
         d0 = session.solver.solve(Hs.T @ ys if small else plain)
         eta = float(d0 @ g.G @ d0) / yy if yy > 0 else 1.0
         if small:
-            misfit = Hs @ delta - ys
-            misfit_sq = float(misfit @ misfit)
+            fit = Hs @ delta
+            misfit_sq = float((fit - ys) @ (fit - ys))
+            if whole_target:  # the rows off the support, where y = 0, add ||H dtheta||^2 there
+                misfit_sq += max(change_sq - float(fit @ fit), 0.0)
         else:
             misfit_sq = self._support_misfit(yv, yy, plain, delta, change_sq, over_support=not whole_target)
         residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0

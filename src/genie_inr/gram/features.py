@@ -128,9 +128,10 @@ def host_features(
 
     starts = range(0, len(P), chunk_size)
     n = max(1, min(torch.get_num_threads() if workers is None else workers, len(starts)))
-    if n == 1:
-        for start in starts:
-            run(start)
+    if n == 1:  # on one intra-op thread too: a team would split each small layer and spin after it
+        with intra_op_threads(1):
+            for start in starts:
+                run(start)
     else:
         with intra_op_threads(1), ThreadPoolExecutor(n) as pool:
             list(pool.map(run, starts))

@@ -18,8 +18,8 @@ nodes never change. :class:`NarrowBandMesher` keeps them only where the surface 
 The cells of an active block read the lowest nodes of its upper neighbours too, so those get their
 values as well. For flying edges, which reads values only on edges whose ends differ in sign, an
 inactive upper neighbour keeps its constant where the computed nodes one step below it keep its sign
-with room to spare (``SIGN_CERTIFICATE_CELLS``): the same triangles for about two thirds of the
-mat-vec on the bundled bunny's band.
+with room to spare (``SIGN_CERTIFICATE_CELLS``), where the full features serve theta: the same triangles
+(vertices to float32 rounding of the mat-vec) for about two thirds of the mat-vec on the bundled bunny's band.
 
 Marching cubes then runs on the cells of blocks whose values straddle zero
 (:func:`~genie_inr.mesh.block_marching.crossing_blocks_mesh`). Every cell with a
@@ -642,12 +642,13 @@ class NarrowBandMesher:
         Block k's lowest layer of nodes along axis e lies one step from the top layer of block k - e. Where
         k - e holds true values and each of those has k's sign with |f| >= :data:`SIGN_CERTIFICATE_CELLS` x
         lipschitz x step, k's nodes there have that sign too for any field whose gradient stays below that
-        many times the assumed bound over one cell (the coarse test assumes the bound itself over a whole
-        block): no edge from a computed node into k changes sign, so marching cubes that reads signs there
-        (flying edges) meshes the same triangles with k's constant as with its true values. Blocks with no
-        computed lower neighbour across a face pass (their nodes meet computed ones only across edges of
-        cells of other upper neighbours, which hold constants or true values of the same sign as far as the
-        coarse test can tell, as every inactive block).
+        many times the assumed bound over one cell: no edge from a computed node into k changes sign, so
+        marching cubes that reads signs there (flying edges) meshes the same triangles with k's constant as
+        with its true values. Inside k, the constant is right as far as the coarse test is, as for every
+        inactive block: for a field steeper than ``lipschitz``, a pocket of the other sign that the coarse
+        test misses inside k is left out (computing every upper neighbour would mesh it there, and only
+        there). Blocks with no computed lower neighbour across a face pass: grid edges run along one axis,
+        so their nodes meet computed nodes across faces only.
         """
         certified = upper.copy()
         threshold = SIGN_CERTIFICATE_CELLS * self.lipschitz * self.step
