@@ -46,9 +46,11 @@ BAND_PER_SPACING = 0.5
 TOLERANCE_PER_SPACING = 1.0
 #: :func:`stroked_point_distances` queries the moved points in this many groups of similar bound.
 QUERY_GROUPS = 16
-#: Leaf size of the k-d trees of :func:`stroked_point_distances`: many samples lie far from the surface, where
-#: larger leaves prune faster than scipy's default of 16 (the distances do not depend on it).
-QUERY_LEAF_SIZE = 32
+#: Leaf size of the k-d trees of :func:`stroked_point_distances`, which split at the sliding midpoint
+#: (``balanced_tree=False``): many samples lie far from the surface, where a query visits many leaves, and larger
+#: leaves prune faster there than scipy's defaults (16, median splits). On the ear pull's three strokes, 64 and the
+#: midpoint took 8-11% less time than 32 and medians (same distances; the distances never depend on it).
+QUERY_LEAF_SIZE = 64
 #: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
 REACH_MARGIN = 1e-6
 #: Nearest surface points kept per sample (:class:`SurfacePointDistances`): a sample whose nearest point
@@ -129,7 +131,7 @@ def stroked_point_distances(
     lo, hi = S1[moved].min(axis=0), S1[moved].max(axis=0)
     to_box = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
     near = np.flatnonzero(~lost_mask & (to_box < distances))
-    tree = cKDTree(S1[moved], leafsize=QUERY_LEAF_SIZE)
+    tree = cKDTree(S1[moved], leafsize=QUERY_LEAF_SIZE, balanced_tree=False)
     farther = lost[:0]
     if len(lost):
         # the k nearest base points, the moved ones stroked, bound the distance; a little beyond it bounds the query
@@ -143,7 +145,9 @@ def stroked_point_distances(
     distances[near] = _nearer(tree, P[near], distances[near])
     if len(farther):
         unmoved = base.points[~moved]
-        distances[farther] = _nearer(cKDTree(unmoved, leafsize=QUERY_LEAF_SIZE), P[farther], distances[farther])
+        distances[farther] = _nearer(
+            cKDTree(unmoved, leafsize=QUERY_LEAF_SIZE, balanced_tree=False), P[farther], distances[farther]
+        )
     return distances, len(lost) + len(near) + len(farther)
 
 
