@@ -16,7 +16,11 @@ def siren():
 @pytest.mark.parametrize("workers, chunk", [(1, 1000), (2, 333), (3, 4096)])
 def test_host_features_are_feature_matrix_in_float32_bit_for_bit(siren, workers, chunk):
     X = np.random.default_rng(0).uniform(-1, 1, (2500, 3))
-    expected = feature_matrix(siren, X).astype(np.float32)
+    with torch.no_grad():  # the reference: the whole batch in one call, torch's own threads
+        h = siren.features(torch.from_numpy(X.astype(np.float32))).numpy()
+    expected = np.hstack([h, np.ones((len(X), 1), dtype=np.float32)])
+    np.testing.assert_array_equal(feature_matrix(siren, X), expected.astype(np.float64))
+    np.testing.assert_array_equal(feature_matrix(siren, X, order="F"), expected.astype(np.float64))
     H = host_features(siren, X, workers=workers, chunk_size=chunk)
     assert H.dtype == np.float32 and H.shape == (2500, 33)
     np.testing.assert_array_equal(H, expected)

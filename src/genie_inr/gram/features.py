@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -13,7 +12,7 @@ from torch import nn
 from genie_inr.distributed import ProcessGroup
 from genie_inr.errors import GenieInputError
 from genie_inr.model import EditableModel, last_layer, model_device
-from genie_inr.threads import POINTS_PER_THREAD, intra_op_threads
+from genie_inr.threads import intra_op_threads
 
 DEFAULT_CHUNK = 65536
 
@@ -64,6 +63,10 @@ def feature_matrix(
     layer's bias is a parameter of the edit too: then f(x) = [h(x); 1] . [w; b] exactly.
     ``order="F"`` stores H column-major, which makes H^T y about twice as fast.
 
+    On the host the network runs as :func:`host_features` does (cache-sized chunks on a pool of one-thread
+    workers; the same values); ``chunk_size`` sets the rows of a network call on a device and the chunks the
+    ranks share.
+
     With a distributed ``group`` (every rank passing the same X), rank r evaluates the chunks
     r, r + W, ... of ``chunk_size`` rows and the rows are summed over the ranks: each row is
     computed on one rank only and the others add exact zeros, so H is bit-identical to a single
@@ -75,12 +78,11 @@ def feature_matrix(
     distributed = group is not None and group.distributed
     allocate = np.zeros if distributed else np.empty
     H = allocate((len(P), D), dtype=np.float64, order=order)  # type: ignore[call-overload]
-    starts = range(0, len(P), chunk_size)
-    mine = group.owned_chunks(len(starts)) if distributed and group is not None else range(len(starts))
-    # A few points (a handle, fixed points) run on one intra-op thread: torch's team would gain nothing on them and
-    # then spin, holding cores that the caller's next step (a band mat-vec, marching cubes) needs.
-    few = device.type == "cpu" and len(P) < POINTS_PER_THREAD
-    with intra_op_threads(1) if few else contextlib.nullcontext():
+    if device.type == "cpu" and not distributed:
+        _host_rows(model, P, H, None, HOST_CHUNK)
+    else:
+        starts = range(0, len(P), chunk_size)
+        mine = group.owned_chunks(len(starts)) if distributed and group is not None else range(len(starts))
         for i in mine:
             start = starts[i]
             xb = torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])).to(device)
@@ -119,7 +121,20 @@ def host_features(
     if model_device(model).type != "cpu":
         raise ValueError("host_features evaluates a model on the CPU; use feature_tensor on other devices")
     H = np.empty((len(P), feature_dim(model, bias)), dtype=np.float32)
-    width = H.shape[1] - (1 if bias else 0)
+    _host_rows(model, P, H, workers, chunk_size)
+    if bias:
+        H[:, -1] = 1.0
+    return H
+
+
+def _host_rows(model: EditableModel, P: NDArray[np.float32], H: NDArray, workers: int | None, chunk_size: int) -> None:
+    """Write the features of points P (N, 3) into the first columns of H (N, D[+1]) of any float dtype and order.
+
+    Chunks of ``chunk_size`` points go to ``workers`` threads (default: torch's intra-op thread count), each on
+    one intra-op thread, also when there is one chunk or one worker: torch's own team would split each small
+    layer, wait for its slowest thread at every layer and then spin, holding cores the caller needs next.
+    """
+    width = last_layer(model).in_features
 
     def run(start: int) -> None:
         with torch.no_grad():  # grad mode is per thread: the pool's threads do not inherit the caller's
@@ -128,13 +143,10 @@ def host_features(
 
     starts = range(0, len(P), chunk_size)
     n = max(1, min(torch.get_num_threads() if workers is None else workers, len(starts)))
-    if n == 1:  # on one intra-op thread too: a team would split each small layer and spin after it
-        with intra_op_threads(1):
+    with intra_op_threads(1):
+        if n == 1:
             for start in starts:
                 run(start)
-    else:
-        with intra_op_threads(1), ThreadPoolExecutor(n) as pool:
-            list(pool.map(run, starts))
-    if bias:
-        H[:, -1] = 1.0
-    return H
+        else:
+            with ThreadPoolExecutor(n) as pool:
+                list(pool.map(run, starts))
