@@ -69,8 +69,8 @@ from genie_inr.edit.targets import (
 )
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_matrix, host_features
-from genie_inr.model import head_parameters, model_device, sdf_and_gradient, with_head_parameters
+from genie_inr.gram import feature_matrix
+from genie_inr.model import head_parameters, sdf_and_gradient, with_head_parameters
 
 #: Brush targets: first order in u, the SDF transported along u, the SDF pulled back through x + u, or the
 #: signed distance to the stroked surface (the pullback near the surface).
@@ -320,15 +320,8 @@ class ConstrainedEditor:
         return y, u, target.inverse
 
     def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64.
-
-        The features come from :func:`~genie_inr.gram.host_features` (cache-sized chunks; the same values as
-        :func:`~genie_inr.gram.feature_matrix`'s) on the host, from the model's device otherwise.
-        """
-        model, bias = self.session.model, self.session.bias
-        if model_device(model).type == "cpu":
-            return host_features(model, P, bias).astype(np.float64) @ self.theta
-        return feature_matrix(model, P, bias) @ self.theta
+        """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64."""
+        return feature_matrix(self.session.model, P, self.session.bias) @ self.theta
 
     def handle_constraints(self, targets: ArrayLike) -> LinearConstraints:
         """Return the constraints that the edited surface passes through each target (k, 3)."""

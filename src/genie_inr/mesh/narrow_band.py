@@ -398,9 +398,12 @@ class NarrowBandMesher:
 
     def _block_nodes(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
         """Return flat grid indices (n, block^3) of the nodes each block owns (clipped at the border)."""
-        nb, R = self.num_blocks, self.resolution
-        ijk = np.stack(np.unravel_index(blocks, (nb,) * 3), axis=-1) * self.block
-        nodes = np.minimum(ijk[:, None, :] + self._local[None], R - 1)
+        return self._local_nodes(np.stack(np.unravel_index(blocks, (self.num_blocks,) * 3), axis=-1), self._local)
+
+    def _local_nodes(self, block_ijk: NDArray[np.int64], local: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Return flat grid indices (n, m) of the nodes at ``local`` (m, 3) offsets in blocks ``block_ijk`` (n, 3)."""
+        R = self.resolution
+        nodes = np.minimum(block_ijk[:, None, :] * self.block + local[None], R - 1)
         return (nodes[..., 0] * R + nodes[..., 1]) * R + nodes[..., 2]
 
     def _nodes_of(self, blocks: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -652,15 +655,14 @@ class NarrowBandMesher:
         """
         certified = upper.copy()
         threshold = SIGN_CERTIFICATE_CELLS * self.lipschitz * self.step
-        flat, R, b = self._volume.reshape(-1), self.resolution, self.block
+        flat = self._volume.reshape(-1)
         for axis in range(3):
             up, low = _shifted(axis)
             pairs = upper[up] & computed[low]
             if not pairs.any():
                 continue
             lower = np.argwhere(pairs)  # (n, 3) block coordinates of k - e
-            nodes = np.minimum(lower[:, None, :] * b + self._top_layers[axis][None], R - 1)
-            top = flat[(nodes[..., 0] * R + nodes[..., 1]) * R + nodes[..., 2]]
+            top = flat[self._local_nodes(lower, self._top_layers[axis])]
             k = lower.copy()
             k[:, axis] += 1
             s = sign[k[:, 0], k[:, 1], k[:, 2]].astype(np.float32)[:, None]
