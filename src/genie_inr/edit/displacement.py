@@ -268,10 +268,8 @@ def _newton_inverse(
         # the six displaced copies of the points in one call of u: (z + h e_a, z - h e_a) for a = 0, 1, 2
         e = JACOBIAN_STEP * np.eye(3)
         shifted = displacement(np.concatenate([za + e[a] * sign for a in range(3) for sign in (1.0, -1.0)]))
-        J = np.repeat(np.eye(3)[None], n, axis=0)
-        for a in range(3):
-            plus, minus = shifted[2 * a * n : (2 * a + 1) * n], shifted[(2 * a + 1) * n : (2 * a + 2) * n]
-            J[:, :, a] += (plus - minus) / (2.0 * JACOBIAN_STEP)
+        shifted = shifted.reshape(3, 2, n, 3)  # (axis a, +/-, point, component)
+        J = np.eye(3) + np.moveaxis((shifted[:, 0] - shifted[:, 1]) / (2.0 * JACOBIAN_STEP), 0, -1)
         ok = np.abs(np.linalg.det(J)) > 1e-12
         step = np.zeros_like(za)
         step[ok] = np.linalg.solve(J[ok], r[active][ok][:, :, None])[:, :, 0]

@@ -339,6 +339,13 @@ def pullback_target(
         np.isfinite(settled_level) and settled_level > 0.0 and np.isfinite(lipschitz) and lipschitz > 0.0
     ):
         raise GenieInputError(f"the settled level {settled_level} and the Lipschitz bound {lipschitz} must be > 0")
+
+    def settled(move: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Where a pull-back by at most ``move`` keeps F on f's side with |F| >= the settled level."""
+        if settled_level is None:
+            return np.zeros(len(move), dtype=bool)
+        return np.abs(f) - lipschitz * move >= settled_level
+
     if move_bound is None:
         inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
     else:
@@ -347,9 +354,7 @@ def pullback_target(
             raise GenieInputError(f"the move bound has shape {bound.shape}, expected {f.shape}")
         if not np.all(np.isfinite(bound)) or np.any(bound < 0.0):
             raise GenieInputError("the move bound must be finite and non-negative at every sample")
-        needed = bound > min_move
-        if settled_level is not None:
-            needed &= np.abs(f) - lipschitz * bound < settled_level
+        needed = (bound > min_move) & ~settled(bound)
         start = None if initial is None else np.asarray(initial, dtype=np.float64)[needed]
         inverse = scattered_inverse(inverse_points(P[needed], displacement, tolerance, steps, initial=start), needed, P)
     if not np.all(np.isfinite(inverse.points)):
@@ -358,9 +363,7 @@ def pullback_target(
     y = np.zeros(len(P))
     if size.max() == 0.0:
         return PullbackTarget(y, inverse, 0)
-    evaluated = (size > max(UNMOVED * size.max(), min_move)) & inverse.converged
-    if settled_level is not None:
-        evaluated &= np.abs(f) - lipschitz * size < settled_level
+    evaluated = (size > max(UNMOVED * size.max(), min_move)) & inverse.converged & ~settled(size)
     idx = np.flatnonzero(evaluated)
     y[idx] = np.asarray(sdf(inverse.points[idx]), dtype=np.float64) - f[idx]
     return PullbackTarget(y, inverse, len(idx))
