@@ -4,7 +4,8 @@
         [--marching-cubes lewiner flying-edges] [--two-head-resolutions 128]
     python bench/editor_latency.py browser [--resolution 128] [--moves 20] [--idle-seconds 5] [--out FILE.json]
         [--variants default scale-0.5 no-vsync] [--rounds 2]
-    python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--threads 2] [--out FILE.json]
+    python bench/editor_latency.py drag-events [--resolution 128] [--moves 20] [--threads 2] [--ab-rounds 2]
+        [--out FILE.json]
 
 ``in-process``: the bundled bunny in a :class:`~genie_inr.view.ShapeEditor` with 10 mode sliders at
 ±0.05, per resolution: the start-up seconds (Gram and modes, coarse corners, the reachable band's
@@ -633,12 +634,14 @@ def _browser_row(run: dict[str, Any]) -> str:
     return ", ".join(parts)
 
 
-def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[str, object]:
+def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0, ab_rounds: int = 2) -> dict[str, object]:
     """Return warm per-event times of a handle drag and, in the same run, of slider moves (in-process, no browser).
 
     The drag starts at the surface point nearest the editor's camera and moves the handle along +x in ``moves``
     steps to the longest move (0.15); the sequence runs once cold (new band features), then again, timed. The
     slider moves (random modes and amplitudes, seed ``seed``) likewise run once, are undone, then run timed.
+    Between the two, ``ab_rounds`` rounds replay the drag with the mesher's certified upper neighbours
+    (``NarrowBandMesher.certify_neighbours``) on and off, alternating, against the meshes of the first pass.
     """
     from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
     from genie_inr.view import MODE_RANGE, ShapeEditor
@@ -667,6 +670,19 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
         stats = editor.mesher.last_stats
         assert stats is not None
         blocks.append((stats.active_blocks, stats.computed_blocks))
+    # The certified upper neighbours against computing them all, alternating passes over the same drag
+    certified: dict[bool, list[float]] = {True: [], False: []}
+    same_faces, vertex_gap = True, 0.0
+    reference = [(u.V, u.F) for u in (editor.move_stroke(q).mesh for q in targets)]
+    for k in range(2 * ab_rounds):
+        flag = k % 4 in (0, 3)  # on, off, off, on, ...: each setting as often first as second
+        editor.mesher.certify_neighbours = flag
+        for q, (V0, F0) in zip(targets, reference, strict=True):
+            u = editor.move_stroke(q)
+            certified[flag].append(u.seconds_solve + u.mesh.seconds)
+            same_faces &= bool(np.array_equal(u.mesh.F, F0))
+            vertex_gap = max(vertex_gap, float(np.abs(u.mesh.V - V0).max()) if u.mesh.V.shape == V0.shape else np.inf)
+    editor.mesher.certify_neighbours = True
     editor.undo()
     rng = np.random.default_rng(seed)
     sliders = [(int(rng.integers(editor.num_modes)), float(rng.uniform(-MODE_RANGE, MODE_RANGE))) for _ in range(moves)]
@@ -683,6 +699,10 @@ def drag_events(resolution: int = 128, moves: int = 20, seed: int = 0) -> dict[s
         drag_solve=_spread(solve),
         drag_moves_with_network=network,
         drag_active_and_computed_blocks_median=np.median(np.array(blocks), axis=0).tolist(),
+        drag_event_certified_neighbours=_spread(certified[True]) if ab_rounds else None,
+        drag_event_all_neighbours_computed=_spread(certified[False]) if ab_rounds else None,
+        drag_ab_same_faces=same_faces,
+        drag_ab_largest_vertex_difference=vertex_gap,
         slider_move=_spread(slider),
         slider_moves_with_network=slider_network,
         load_after=os.getloadavg(),
@@ -751,6 +771,9 @@ def main() -> None:
     d.add_argument("--moves", type=int, default=20)
     d.add_argument("--out", type=Path, default=None)
     d.add_argument("--threads", type=int, default=2, help="torch threads (the band mat-vec and flying edges follow)")
+    d.add_argument(
+        "--ab-rounds", type=int, default=2, help="rounds of the drag with certified upper neighbours on and off"
+    )
     args = parser.parse_args()
     if args.command == "drag-events":
         torch.set_num_threads(args.threads)
@@ -758,7 +781,7 @@ def main() -> None:
         result = (
             browser(args.resolution, args.moves, args.idle_seconds, variants=tuple(args.variants), rounds=args.rounds)
             if args.command == "browser"
-            else drag_events(args.resolution, args.moves)
+            else drag_events(args.resolution, args.moves, ab_rounds=args.ab_rounds)
         )
         text = json.dumps(result, indent=2)
         print(text)

@@ -218,6 +218,9 @@ class NarrowBandMesher:
     ) -> None:
         check_marching_cubes_method(marching_cubes)
         self.marching_cubes = marching_cubes
+        self.certify_neighbours = True
+        """With flying edges, leave certified upper neighbours at their constants (:meth:`_certified_signs`);
+        False computes every upper neighbour, the same triangles at more cost (for comparison)."""
         if resolution < MIN_RESOLUTION:
             raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
         if block < 1:
@@ -568,7 +571,7 @@ class NarrowBandMesher:
                 seconds_network += time.perf_counter() - tn if n_eval else 0.0
 
         # The certificate costs about what a narrow mat-vec (theta in the basis' span: a few columns) saves by it.
-        certify = signs_suffice and coords is None
+        certify = signs_suffice and coords is None and self.certify_neighbours
         while True:
             if not certify:
                 fill(np.flatnonzero(blocks_with_upper_neighbours(active) & ~computed.mask))
