@@ -148,6 +148,11 @@ def test_flying_edges_leaves_certified_upper_neighbours_constant_and_meshes_the_
         full.mesh(t)
         assert full.last_stats.active_blocks == stats.active_blocks
         assert stats.active_blocks <= stats.computed_blocks < full.last_stats.computed_blocks
+    mesher.certify_neighbours = False  # the comparison switch: every upper neighbour computed, the same mesh
+    Vo, Fo = mesher.mesh(theta)
+    assert mesher.last_stats.computed_blocks == full.last_stats.computed_blocks
+    np.testing.assert_array_equal(Fo, F)
+    np.testing.assert_allclose(Vo, V, rtol=0, atol=1e-6)
 
 
 def test_an_upper_neighbour_is_certified_only_when_every_computed_node_below_keeps_its_sign(torus_model):
