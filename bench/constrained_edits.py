@@ -72,6 +72,7 @@ from genie_inr.edit import (
     ConstrainedEditor,
     Drag,
     EditSession,
+    PullbackTarget,
     brush_displacement,
     inverse_points,
     pullback_target,
@@ -79,7 +80,7 @@ from genie_inr.edit import (
     stroked_point_distances,
 )
 from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
-from genie_inr.edit.targets import ASSUMED_LIPSCHITZ, PULLBACK_MIN_MOVE, UNMOVED
+from genie_inr.edit.targets import ASSUMED_LIPSCHITZ, UNMOVED
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
@@ -179,7 +180,7 @@ def unrestricted_distance(editor: ConstrainedEditor, brush: Deformation) -> np.n
     X, f = editor.session.X, editor.session.head_output(editor.head)
     target = pullback_target(X, f, lambda P: brush_displacement(brush, P), editor.head_sdf)
     base = editor.surface_distances
-    d, _ = stroked_point_distances(base, X, base.points + brush_displacement(brush, base.points), PULLBACK_MIN_MOVE)
+    d, _ = stroked_point_distances(base, X, base.points + brush_displacement(brush, base.points))
     band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
     return stroked_distance_target(f, f + target.y, d, base.distances, band, tolerance, target.inverse.converged)
 
@@ -206,6 +207,10 @@ def ear_brushes(
         editor = ConstrainedEditor(session)
         _ = editor.gradients  # the one-off gradient pass of the brush route
         _ = editor.surface_distances  # and the distance target's: the base surface and the samples' distances
+        t = time.perf_counter()
+        if m.name == "ear lift":
+            scan_points(editor)  # and the exact stroke's: the base-surface points in the scan's pose
+        seconds_scan = time.perf_counter() - t
         mesher = NarrowBandMesher(model, resolution)
         f0 = session.head_output(0)
         for k, target in enumerate(m.targets):
@@ -292,6 +297,8 @@ def ear_brushes(
             record["seconds_surface_distances_once"] = editor.surface.seconds + editor.surface_distances.seconds
             record["seconds_base_surface_once"] = editor.surface.seconds
             record["seconds_sample_distances_once"] = editor.surface_distances.seconds
+            if m.name == "ear lift":
+                record["seconds_scan_points_once"] = seconds_scan
             rows.append(record)
             line = " | ".join(
                 f"{route} CD {record[route]['chamfer']:.4f} HD {record[route]['hausdorff']:.4f} "
@@ -308,6 +315,17 @@ def fresh_factorizations(editor: ConstrainedEditor) -> None:
     """Drop the editor's cached weighted factorizations but the unit one, which a session builds once (untimed)."""
     editor.cache.clear()
     editor.cache.get(np.ones(editor.session.num_points))
+
+
+_SCAN_POINTS: dict[int, np.ndarray] = {}
+
+
+def scan_points(editor: ConstrainedEditor) -> np.ndarray:
+    """Return head 0's base-surface points carried back to the scan's pose, phi^-1(S) (once per editor, untimed)."""
+    if id(editor) not in _SCAN_POINTS:
+        base = editor.surface_distances
+        _SCAN_POINTS[id(editor)] = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points
+    return _SCAN_POINTS[id(editor)]
 
 
 def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> list[tuple]:
@@ -329,35 +347,40 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
 
     target = pullback_target(editor.session.X, f0, stroke, lowered_head, min_move=0.0)
     weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
-    result = editor.solve(target.y, weights)
+    result = editor.solve(target.y, weights, whole_target=True)
     seconds, cpu = time.perf_counter() - t, time.process_time() - c
     inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
     inverse["max_residual_converged"] = target.inverse.max_residual
     routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse, cpu)]
+    X = editor.session.X
+
+    def pull_back(level: float) -> PullbackTarget:
+        # F = f_0(w), w = phi(psi^-1(x)), is needed only where |F| < level, and beyond only its side: with
+        # |grad f_0| <= ASSUMED_LIPSCHITZ, a sample with |f_0(x)| - L |w - x| >= level keeps F = f_0(x) (as the
+        # editor's route, with the composite map's w in place of phi^-1(x)); w only where psi^-1 moves the sample
+        inverse_map = inverse_points(X, stroke)  # psi^-1
+        size = np.linalg.norm(inverse_map.points - X, axis=1)
+        moving = np.flatnonzero((size > UNMOVED * size.max()) & inverse_map.converged)  # pullback_target's, min_move 0
+        w = EAR_LIFT.deformed_vertices(inverse_map.points[moving], 1.0)
+        near = np.abs(f0[moving]) - ASSUMED_LIPSCHITZ * np.linalg.norm(w - X[moving], axis=1) < level
+        y = np.zeros(len(X))
+        y[moving[near]] = editor.head_sdf(w[near]) - f0[moving[near]]
+        return PullbackTarget(y, inverse_map, int(near.sum()))
+
     t, c = time.perf_counter(), time.process_time()
+    stroked = to_target.deformed_vertices(scan_points(editor), 1.0)
+    y, distance_pullback, _ = editor.distance_target(stroked, pull_back)
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     base = editor.surface_distances
     band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
-    # The distance target needs F = f_0(w), w = phi(psi^-1(x)), only where |F| < 2 band, and beyond only its side:
-    # with |grad f_0| <= ASSUMED_LIPSCHITZ, a sample with |f_0(x)| - L |w - x| >= 2 band keeps F = f_0(x) (as the
-    # editor's route, with the composite map's w in place of phi^-1(x)).
-    X = editor.session.X
-    inverse_map = inverse_points(X, stroke)  # psi^-1
-    w = EAR_LIFT.deformed_vertices(inverse_map.points, 1.0)
-    size = np.linalg.norm(inverse_map.points - X, axis=1)
-    moving = (size > UNMOVED * size.max()) & inverse_map.converged  # where pullback_target evaluates (min_move 0)
-    needed = moving & (np.abs(f0) - ASSUMED_LIPSCHITZ * np.linalg.norm(w - X, axis=1) < 2.0 * band)
-    F = f0.copy()
-    F[needed] += editor.head_sdf(w[needed]) - f0[needed]  # f + y, as pullback_target's caller forms it
-    scan = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points  # phi^-1
-    stroked = to_target.deformed_vertices(scan, 1.0)
-    d, _ = stroked_point_distances(base, X, stroked, PULLBACK_MIN_MOVE)
-    y = stroked_distance_target(f0, F, d, base.distances, band, tolerance, inverse_map.converged)
-    seconds, cpu = time.perf_counter() - t, time.process_time() - c
+    d, _ = stroked_point_distances(base, X, stroked)
     unrestricted = stroked_distance_target(  # untimed: the same target from the full pullback
         f0, f0 + target.y, d, base.distances, band, tolerance, target.inverse.converged
     )
+    inverse_map = distance_pullback.inverse
+    weights = None if inverse_map.unconverged == 0 else np.where(inverse_map.converged, 1.0, 0.0)
     t, c = time.perf_counter(), time.process_time()
-    result = editor.solve(y, weights)
+    result = editor.solve(y, weights, whole_target=True)
     seconds, cpu = seconds + time.perf_counter() - t, cpu + time.process_time() - c
     inverse = {**inverse, "max_abs_change_from_unrestricted_target": float(np.abs(y - unrestricted).max())}
     routes.append(("brush (distance, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse, cpu))

@@ -16,6 +16,14 @@ from genie_inr.deform import (
 )
 from genie_inr.errors import GenieInputError
 
+#: One stroke of each brush.
+STROKES = [
+    Deformation("grab", (0.1, 0.2, 0.0), 0.3, move=(0.0, 0.1, 0.05), biscale=True),
+    Deformation("twist", (0.0, 0.1, 0.0), 0.4, angle_degrees=30.0, axis=(0.0, 1.0, 0.0)),
+    Deformation("scale", (0.0, 0.0, 0.1), 0.5, factor=1.2),
+    Deformation("bend", (0.0, 0.5, 0.0), 0.3, angle_degrees=20.0, axis=(0, 0, 1), hinge=(0.0, 0.3, 0.0)),
+]
+
 
 def test_bend_at_angle_zero_is_the_identity(sphere_mesh):
     V, _ = sphere_mesh
@@ -92,17 +100,22 @@ def test_bad_strokes_are_refused():
         trajectory_times(1)
 
 
-@pytest.mark.parametrize(
-    "stroke",
-    [
-        Deformation("grab", (0.1, 0.2, 0.0), 0.3, move=(0.0, 0.1, 0.05), biscale=True),
-        Deformation("twist", (0.0, 0.1, 0.0), 0.4, angle_degrees=30.0, axis=(0.0, 1.0, 0.0)),
-        Deformation("scale", (0.0, 0.0, 0.1), 0.5, factor=1.2),
-        Deformation("bend", (0.0, 0.5, 0.0), 0.3, angle_degrees=20.0, axis=(0, 0, 1), hinge=(0.0, 0.3, 0.0)),
-    ],
-)
+@pytest.mark.parametrize("stroke", STROKES)
 def test_strokes_are_covariant_under_a_similarity(stroke):
     V = np.random.default_rng(0).uniform(-1, 1, size=(200, 3))
     origin, scale = np.array([0.3, -0.2, 0.1]), 2.5
     moved = stroke.in_frame(origin, scale).deformed_vertices((V - origin) * scale, 0.7)
     np.testing.assert_allclose(moved, (stroke.deformed_vertices(V, 0.7) - origin) * scale, atol=1e-12)
+
+
+@pytest.mark.parametrize("stroke", STROKES)
+def test_the_displacement_is_the_full_stroke_less_the_points(stroke):
+    rng = np.random.default_rng(1)
+    V = rng.uniform(-1, 1, size=(300, 3))
+    w = rng.uniform(0, 1, size=300)
+    for weights in (None, w):
+        u = stroke.displacement(V, weights)
+        np.testing.assert_allclose(u, stroke.deformed_vertices(V, 1.0, weights) - V, rtol=0, atol=1e-15)
+        assert np.abs(u).max() > 1e-3  # the stroke moves these points
+    with pytest.raises(GenieInputError, match="weights have shape"):
+        stroke.displacement(V, w[:5])

@@ -23,8 +23,12 @@ from genie_inr.edit import (
     edited_copy,
     inverse_points,
     pullback_target,
+    stroked_distance_target,
+    stroked_point_distances,
+    surface_point_distances,
     transported_target,
 )
+from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
 from genie_inr.edit.targets import PULLBACK_MIN_MOVE
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import enclosed_volume, extract_mesh
@@ -409,6 +413,58 @@ def test_distance_brush_on_the_sphere_moves_the_radius_by_the_stroke(radial):
         assert _radius_of_zero_level_set(model, result.delta, direction) == pytest.approx(wanted, abs=1e-3)
     with pytest.raises(GenieInputError, match="the distance target evaluates the stroke"):
         editor.brush(scale, np.ones(editor.session.num_points), order="distance")
+
+
+@pytest.mark.parametrize(
+    "stroke",
+    [
+        Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.05, 0.1), biscale=True),  # a bound
+        Deformation("scale", center=(0.0, 0.0, 0.0), radius=0.6, factor=1.3),  # no bound: every sample inverted
+    ],
+)
+def test_the_distance_brush_is_its_parts_assembled_one_after_the_other(radial, stroke):
+    """The editor computes the distances on a second thread and bounds the pull-backs it needs: the same target."""
+    _, editor = radial
+    X, f = editor.session.X, editor.session.head_output(0)
+    base = editor.surface_distances
+    band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
+
+    def u(P):
+        return brush_displacement(stroke, P)
+
+    target = pullback_target(X, f, u, editor.head_sdf, settled_level=2.0 * band)
+    d, _ = stroked_point_distances(base, X, base.points + u(base.points))
+    wanted = stroked_distance_target(f, f + target.y, d, base.distances, band, tolerance, target.inverse.converged)
+    np.testing.assert_array_equal(editor.brush_target(stroke, order="distance"), wanted)
+
+
+def test_the_distance_target_of_a_map_that_is_no_brush_is_the_distance_to_the_moved_surface(radial):
+    """A stroke that is no :class:`Deformation` calls distance_target itself: a translation by t, |x - t| - R."""
+    _, editor = radial
+    X, f = editor.session.X, editor.session.head_output(0)
+    t = np.array([0.05, -0.03, 0.02])
+
+    def shift(P):
+        return np.broadcast_to(t, P.shape).copy()
+
+    def pull_back(level):
+        return pullback_target(X, f, shift, editor.head_sdf, settled_level=level)
+
+    base = editor.surface_distances
+    y, target, u = editor.distance_target(base.points + t, pull_back, shift)
+    np.testing.assert_array_equal(u, shift(X))
+    assert target.inverse.unconverged == 0
+    exact = np.linalg.norm(X - t, axis=1) - RADIUS
+    T = f + y
+    near = np.abs(exact) <= 0.4 * base.spacing  # within the band: the pullback, f(x - t) itself
+    assert near.sum() > 10
+    np.testing.assert_allclose(T[near], exact[near], rtol=0, atol=1e-7)  # the features are float32
+    assert np.all(np.sign(T) == np.sign(exact))
+    # beyond: the distance to the moved points, off by at most how far a point of the sphere can lie from them
+    on_sphere = np.random.default_rng(9).normal(size=(20_000, 3))
+    on_sphere *= RADIUS / np.linalg.norm(on_sphere, axis=1, keepdims=True)
+    cover = surface_point_distances(base.points, on_sphere).distances.max()
+    assert np.max(np.abs(T - exact)) <= cover
 
 
 def test_a_region_given_as_a_function_is_the_region_at_the_samples(radial):

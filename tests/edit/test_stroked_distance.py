@@ -16,6 +16,7 @@ from genie_inr.edit import (
     surface_point_distances,
 )
 from genie_inr.edit.displacement import ENVELOPE_MARGIN, inverse_move_bound, stroke_move_bound
+from genie_inr.edit.stroked_distance import MIN_MOVE_PER_SPACING
 from genie_inr.errors import GenieInputError
 
 RADIUS = 0.5
@@ -98,6 +99,11 @@ def test_stroked_distances_are_those_of_a_full_query():
     same, queried = stroked_point_distances(base, X, S0, 0.0)
     np.testing.assert_array_equal(same, base.distances)
     assert queried == 0
+    # by default a point moved by a quarter spacing or less counts as unmoved: each distance is off by at most that
+    default, _ = stroked_point_distances(base, X, S1)
+    np.testing.assert_array_equal(default, stroked_point_distances(base, X, S1, MIN_MOVE_PER_SPACING * base.spacing)[0])
+    off = np.abs(default - cKDTree(S1).query(X, k=1)[0])
+    assert 0.0 < off.max() <= MIN_MOVE_PER_SPACING * base.spacing
 
 
 def test_the_band_weight_and_bad_input():
@@ -209,6 +215,12 @@ def test_the_move_bound_of_a_grab_holds_at_every_inverted_point_and_is_tight(nam
     assert np.all(bound <= np.linalg.norm(grab.move) * ENVELOPE_MARGIN)  # never more than the centre's move
     moving = size > 1e-6
     assert np.min(bound[moving] / size[moving]) < 1.02  # and it is tight: the 1% grid margin, nearly
+    floor = float(np.median(bound))
+    floored = stroke_move_bound(grab, X, floor=floor)  # a point stops once its bound is at most the floor
+    above = floored > floor
+    assert 0 < above.sum() < len(X)
+    np.testing.assert_array_equal(floored[above], bound[above])  # above it, the full iteration
+    assert np.all(bound[~above] <= floored[~above])  # below, still a bound, and at most the floor
     twist = Deformation("twist", center=(0, 0, 0), radius=0.3, angle_degrees=30, axis=(0, 0, 1))
     assert stroke_move_bound(twist, X) is None  # no envelope: every sample is inverted
 

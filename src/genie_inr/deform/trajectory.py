@@ -21,6 +21,8 @@ from genie_inr.deform.rotation import rotated_points, unit_axis
 from genie_inr.errors import GenieInputError
 
 BRUSHES = ("grab", "twist", "scale", "bend")
+#: The brushes that are displacement fields (Kelvinlets), where the others rotate points.
+KELVINLET_FIELDS = ("grab", "scale")
 MIN_STEPS = 2
 
 Vec3 = tuple[float, float, float]
@@ -100,14 +102,8 @@ class Deformation:
         w = self.region_weights(P) if weights is None else np.asarray(weights, dtype=np.float64)
         if w.shape != (len(P),):
             raise GenieInputError(f"weights have shape {w.shape}, expected ({len(P)},)")
-        if self.brush == "grab":
-            assert self.move is not None
-            u = grab_displacement(P, self.center, self.radius, self.move, self.poisson_ratio, self.biscale)
-            return P + t * w[:, None] * u
-        if self.brush == "scale":
-            assert self.factor is not None
-            u = scale_displacement(P, self.center, self.radius, self.factor, self.poisson_ratio, self.biscale)
-            return P + t * w[:, None] * u
+        if self.brush in KELVINLET_FIELDS:
+            return P + t * w[:, None] * self._kelvinlet_field(P)
         assert self.angle_degrees is not None and self.axis is not None
         angle = np.deg2rad(self.angle_degrees) * t
         if self.brush == "twist":
@@ -115,6 +111,32 @@ class Deformation:
                 P, self.center, self.axis, w * twist_angles(P, self.center, self.radius, angle, self.biscale)
             )
         return bent_points(P, self.center if self.hinge is None else self.hinge, self.axis, angle, w)
+
+    def displacement(self, V: ArrayLike, weights: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Return u (n, 3) = the full stroke (t = 1) at V minus V, as :meth:`deformed_vertices` has it.
+
+        A grab or scale Kelvinlet is a displacement field: u is the field itself (times ``weights``,
+        when given), not a difference of moved and unmoved points, so it costs one pass less and
+        carries no cancellation. Twist and bend move points by a rotation: u is that difference.
+        """
+        P = np.asarray(V, dtype=np.float64)
+        if self.brush not in KELVINLET_FIELDS:
+            return self.deformed_vertices(P, 1.0, weights) - P
+        u = self._kelvinlet_field(P)
+        if weights is None:  # a Kelvinlet's own region weighs 1 everywhere
+            return u
+        w = np.asarray(weights, dtype=np.float64)
+        if w.shape != (len(P),):
+            raise GenieInputError(f"weights have shape {w.shape}, expected ({len(P)},)")
+        return w[:, None] * u
+
+    def _kelvinlet_field(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return the grab or scale Kelvinlet's displacement (n, 3) at P, unweighted."""
+        if self.brush == "grab":
+            assert self.move is not None
+            return grab_displacement(P, self.center, self.radius, self.move, self.poisson_ratio, self.biscale)
+        assert self.factor is not None
+        return scale_displacement(P, self.center, self.radius, self.factor, self.poisson_ratio, self.biscale)
 
     def in_frame(self, origin: ArrayLike, scale: float) -> Deformation:
         """Return the same stroke seen in the frame x' = (x - origin) * scale (a translation and uniform scale).

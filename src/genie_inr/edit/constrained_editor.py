@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -61,7 +62,9 @@ from genie_inr.edit.stroked_distance import (
     surface_point_distances,
 )
 from genie_inr.edit.targets import (
+    ASSUMED_LIPSCHITZ,
     PULLBACK_MIN_MOVE,
+    PullbackTarget,
     check_raw_target,
     displacement_target,
     pullback_target,
@@ -296,28 +299,69 @@ class ConstrainedEditor:
             return brush_displacement(deformation, P, w)
 
         X = self.session.X
-        u = stroke(X)
         if order == "linear":
+            u = stroke(X)
             return displacement_target(self.gradients, u), u, None
         if self._values is None:
             self._values = self.session.H @ self.theta
         if order == "transported":
+            u = stroke(X)
             return transported_target(X, self._values, self.gradients, u), u, None
-        bound = None if weights is not None else stroke_move_bound(deformation, X)
         if order == "pullback":
+            u = stroke(X)
+            bound = None if weights is not None else stroke_move_bound(deformation, X, PULLBACK_MIN_MOVE)
             target = pullback_target(X, self._values, stroke, self.head_sdf, initial=u, move_bound=bound)
             return target.y, u, target.inverse
+        values = self._values
+
+        def pull_back(level: float) -> PullbackTarget:
+            # F is needed only where |F| < level (beyond, only its sign): with a bound on the stroke's reach (a
+            # grab) the samples that keep their side or hardly move skip the inverse map, and all that keep their
+            # side the forward pass; a sample's bound is refined only while it could still change that
+            floor = np.maximum(PULLBACK_MIN_MOVE, (np.abs(values) - level) / ASSUMED_LIPSCHITZ)
+            bound = None if weights is not None else stroke_move_bound(deformation, X, floor)
+            return pullback_target(X, values, stroke, self.head_sdf, settled_level=level, move_bound=bound)
+
+        base = self.surface_distances
+        # u at the samples (for the largest move) beside the distances, unless it calls a region's own weights
+        y, target, moves = self.distance_target(
+            base.points + stroke(base.points), pull_back, stroke if weights is None else None
+        )
+        return y, stroke(X) if moves is None else moves, target.inverse
+
+    def distance_target(
+        self,
+        stroked_points: ArrayLike,
+        pull_back: Callable[[float], PullbackTarget],
+        displacement: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+    ) -> tuple[NDArray[np.float64], PullbackTarget, NDArray[np.float64] | None]:
+        """Return y (N,) of the stroked-distance target (:func:`stroked_distance_target`), its pullback and u.
+
+        ``stroked_points`` (M, 3) are the base surface's points (:attr:`surface_distances`) after the stroke;
+        ``pull_back(level)`` returns the head's SDF pulled back through the stroke less f at the samples
+        (:func:`pullback_target`), exact where |F| < ``level`` (twice the band, ``settled_level=level``) and of
+        the right side elsewhere. ``displacement``: u, evaluated at the samples as well (the third result;
+        None: not evaluated). :meth:`brush` builds both from a :class:`Deformation`; a stroke that is not one
+        (a composite map, say) can call this directly.
+
+        The distances to the stroked points (and u) need nothing of the pullback, so a second thread computes
+        them while this one pulls back; both spend their time outside the GIL, in k-d tree queries and in the
+        forward pass.
+        """
+        X = self.session.X
+        if self._values is None:
+            self._values = self.session.H @ self.theta
         base = self.surface_distances
         band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
-        # the distance target needs F only where |F| < 2 band (beyond, only its sign): the rest skip the forward
-        # pass, and with a bound on the stroke's reach (a grab) the inverse map too
-        target = pullback_target(
-            X, self._values, stroke, self.head_sdf, settled_level=2.0 * band, initial=u, move_bound=bound
-        )
-        d, _ = stroked_point_distances(base, X, base.points + stroke(base.points), PULLBACK_MIN_MOVE)
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            pending = pool.submit(stroked_point_distances, base, X, stroked_points)
+            moves = None if displacement is None else pool.submit(displacement, X)
+            target = pull_back(2.0 * band)
+            d, _ = pending.result()
+            u = None if moves is None else moves.result()
         F = self._values + target.y
         y = stroked_distance_target(self._values, F, d, base.distances, band, tolerance, target.inverse.converged)
-        return y, u, target.inverse
+        return y, target, u
 
     def head_sdf(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the head's SDF (n,) at points P (n, 3): one forward pass, h(P) theta in float64."""

@@ -59,15 +59,15 @@ def brush_displacement(deformation: Deformation, X: ArrayLike, weights: ArrayLik
     ``weights`` (N,) restricts the stroke to a region as in :meth:`Deformation.deformed_vertices`
     (a selection's falloff evaluated at X); None uses the brush's own region.
     """
-    P = np.asarray(X, dtype=np.float64)
-    return deformation.deformed_vertices(P, 1.0, weights) - P
+    return deformation.displacement(X, weights)
 
 
-def stroke_move_bound(deformation: Deformation, X: ArrayLike) -> NDArray[np.float64] | None:
+def stroke_move_bound(deformation: Deformation, X: ArrayLike, floor: ArrayLike = 0.0) -> NDArray[np.float64] | None:
     """Return :func:`inverse_move_bound` (N,) of the brush's full stroke at X (N, 3), or None without an envelope.
 
     The grab Kelvinlet has one (:func:`~genie_inr.deform.grab_displacement_envelope`, with the brush's own
-    region, weight 1); for the other brushes None (every sample is inverted).
+    region, weight 1); for the other brushes None (every sample is inverted). ``floor``: as in
+    :func:`inverse_move_bound`.
     """
     d = deformation
     move = d.move
@@ -77,8 +77,8 @@ def stroke_move_bound(deformation: Deformation, X: ArrayLike) -> NDArray[np.floa
     def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
         return grab_displacement_envelope(rho, d.radius, move, d.poisson_ratio, d.biscale)
 
-    rho = np.linalg.norm(np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64), axis=1)
-    return inverse_move_bound(rho, envelope, d.radius)
+    r = np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64)
+    return inverse_move_bound(np.sqrt(np.einsum("ij,ij->i", r, r)), envelope, d.radius, floor)
 
 
 #: A point's inverse has converged when |z + u(z) - x| is at most this (normalized frame).
@@ -160,7 +160,10 @@ BOUND_STEPS = 4
 
 
 def inverse_move_bound(
-    distances: ArrayLike, envelope: Callable[[NDArray[np.float64]], NDArray[np.float64]], radius: float
+    distances: ArrayLike,
+    envelope: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    radius: float,
+    floor: ArrayLike = 0.0,
 ) -> NDArray[np.float64]:
     """Return s (n,) >= |z - x| for every z with z + u(z) = x, at points x at ``distances`` from the brush centre.
 
@@ -171,7 +174,9 @@ def inverse_move_bound(
     between grid points; the envelope is taken to decrease beyond the grid, as a Kelvinlet's does, as 1/rho or
     1/rho^3). Any preimage z has s = |z - x| = |u(z)| <= E(|z - c|) <= E(max(0, rho_x - s)); from s = E(0),
     each step s <- min(s, E(max(0, rho_x - s))) is again such a bound ( :data:`BOUND_STEPS` of them). So the
-    bound holds at folds too, for every preimage, and needs no evaluation of u at the points.
+    bound holds at folds too, for every preimage, and needs no evaluation of u at the points. A point whose
+    bound is at most ``floor`` (a number, or one per point) stops there: for a caller to whom any move up to
+    the floor is the same.
 
     Examples
     --------
@@ -190,13 +195,18 @@ def inverse_move_bound(
     # M_i >= the envelope on [grid_i, inf): the larger end of each interval, then the running maximum inwards
     ends = np.maximum(values, np.append(values[1:], values[-1]))
     largest = np.maximum.accumulate(ends[::-1])[::-1]
+    low = np.broadcast_to(np.asarray(floor, dtype=np.float64), rho.shape)
     s = np.full(len(rho), largest[0])
+    active = np.arange(len(rho))
     for _ in range(BOUND_STEPS):
-        inner = np.maximum(rho - s, start)  # below the first grid point the index is 0 or 1: both bound it
+        r, sa = rho[active], s[active]
+        inner = np.maximum(r - sa, start)  # below the first grid point the index is 0 or 1: both bound it
         # the grid point at or below each distance: its index from the logarithm, one down where rounding overshot
         index = np.minimum(np.log(inner / start) / np.log(ENVELOPE_RATIO), count - 1).astype(np.int64) + 1
-        index -= grid[index] > np.maximum(rho - s, 0.0)
-        s = np.minimum(s, largest[index])
+        index -= grid[index] > np.maximum(r - sa, 0.0)
+        sa = np.minimum(sa, largest[index])
+        s[active] = sa
+        active = active[sa > low[active]]
     return s
 
 

@@ -53,6 +53,12 @@ QUERY_GROUPS = 16
 QUERY_LEAF_SIZE = 64
 #: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
 REACH_MARGIN = 1e-6
+#: :func:`stroked_point_distances` counts a surface point moved by at most this many spacings as unmoved. The
+#: nearest-point distance is itself a spacing-scale approximation of the distance to the surface (the band and the
+#: tolerance of :func:`stroked_distance_target` are a half and a whole spacing), and the far field of a Kelvinlet moves
+#: a third of the bunny's points by a few 1e-3: counting those as moved sent 35,121 samples of ear pull step 6 to
+#: the k-d trees, against 18,000 at a quarter spacing. A distance changes by at most the largest move left out.
+MIN_MOVE_PER_SPACING = 0.25
 #: Nearest surface points kept per sample (:class:`SurfacePointDistances`): a sample whose nearest point
 #: moved takes its new distance from them and the moved points alone wherever all points nearer than that
 #: are among them, which spares most of the queries against the unmoved points.
@@ -104,40 +110,52 @@ def surface_point_distances(points: ArrayLike, X: ArrayLike) -> SurfacePointDist
 
 
 def stroked_point_distances(
-    base: SurfacePointDistances, X: ArrayLike, stroked: ArrayLike, min_move: float
+    base: SurfacePointDistances, X: ArrayLike, stroked: ArrayLike, min_move: float | None = None
 ) -> tuple[NDArray[np.float64], int]:
     """Return the distance (N,) from each sample to the stroked points, and how many queries it took.
 
     ``stroked`` (M, 3) are ``base.points`` after the stroke; a point moved by ``min_move`` or less
-    counts as unmoved. A sample whose nearest base point did not move keeps that distance to the
-    unmoved points, and is queried against the moved points only where it is closer to their box
-    than that; a sample whose nearest base point moved starts from its k nearest base points
-    (``base.neighbours``: the moved ones stroked, the unmoved ones where they are), is queried against
-    the moved points for anything nearer, and against the unmoved ones only where that distance exceeds
-    the k-th nearest base distance (every unmoved point outside the k lies at least that far, where it
-    was). Each query carries an upper bound (what the sample already has), so the k-d tree prunes what
-    lies farther. The result is exactly the distance to the nearest stroked point.
+    counts as unmoved (None: ``MIN_MOVE_PER_SPACING`` spacings of the points), so each distance is
+    within ``min_move`` of the distance to all the stroked points. A sample whose nearest base point
+    did not move keeps that distance to the unmoved points, and is queried against the moved points
+    only where it is closer to their box than that; a sample whose nearest base point moved starts
+    from its k nearest base points (``base.neighbours``: the moved ones stroked, the unmoved ones where
+    they are), is queried against the moved points for anything nearer, and against the unmoved ones
+    only where that distance exceeds the k-th nearest base distance (every unmoved point outside the k
+    lies at least that far, where it was). Each query carries an upper bound (what the sample already
+    has), so the k-d tree prunes what lies farther. The result is exactly the distance to the nearest
+    point of the stroked moved points and the unmoved points where they were.
     """
     P = np.asarray(X, dtype=np.float64)
     S1 = np.asarray(stroked, dtype=np.float64)
     if S1.shape != base.points.shape or not np.all(np.isfinite(S1)):
         raise GenieInputError(f"stroked points {S1.shape} must be finite and shaped like the surface points")
+    if min_move is None:
+        min_move = MIN_MOVE_PER_SPACING * base.spacing
     moved = np.linalg.norm(S1 - base.points, axis=1) > min_move
     distances = base.distances.copy()
     if not np.any(moved):
         return distances, 0
     lost_mask = moved[base.nearest]
     lost = np.flatnonzero(lost_mask)
+    # the squared distance to the moved points' box, a coordinate at a time (no (N, 3) temporaries)
     lo, hi = S1[moved].min(axis=0), S1[moved].max(axis=0)
-    to_box = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
-    near = np.flatnonzero(~lost_mask & (to_box < distances))
+    to_box = np.zeros(len(P))
+    for k in range(3):
+        gap = np.maximum(np.maximum(lo[k] - P[:, k], P[:, k] - hi[k]), 0.0)
+        to_box += gap * gap
+    reach = distances * (1.0 + REACH_MARGIN)
+    near = np.flatnonzero(~lost_mask & (to_box < reach * reach))  # nearer the moved points' box than they are now
     tree = cKDTree(S1[moved], leafsize=QUERY_LEAF_SIZE, balanced_tree=False)
     farther = lost[:0]
     if len(lost):
         # the k nearest base points, the moved ones stroked, bound the distance; a little beyond it bounds the query
         J = base.neighbours[lost]
-        known = np.where(moved[J], np.linalg.norm(P[lost, None, :] - S1[J], axis=2), base.neighbour_distances[lost])
-        bound = known.min(axis=1)
+        squared = np.zeros(J.shape)
+        for k in range(3):  # summed in the order np.linalg.norm and the tree's query sum, so the same roundings
+            gap = P[lost, k, None] - S1[J, k]
+            squared += gap * gap
+        bound = np.where(moved[J], np.sqrt(squared), base.neighbour_distances[lost]).min(axis=1)
         distances[lost] = np.minimum(bound, _nearer(tree, P[lost], bound * (1.0 + REACH_MARGIN)))
         # an unmoved point outside the k lies at least the k-th distance away, where it was
         if not moved.all():
