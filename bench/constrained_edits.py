@@ -79,6 +79,7 @@ from genie_inr.edit import (
     stroked_distance_target,
     stroked_point_distances,
 )
+from genie_inr.edit.displacement import scattered_inverse, stroke_move_bound
 from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
 from genie_inr.edit.targets import ASSUMED_LIPSCHITZ, UNMOVED
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
@@ -345,20 +346,22 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
     def stroke(P: np.ndarray) -> np.ndarray:
         return brush_displacement(to_target, P)
 
-    target = pullback_target(editor.session.X, f0, stroke, lowered_head, min_move=0.0)
+    X = editor.session.X
+    bound = stroke_move_bound(to_target, X)  # the bend's region holds still beyond its reach: no inverse there
+    target = pullback_target(X, f0, stroke, lowered_head, min_move=0.0, move_bound=bound)
     weights = None if target.inverse.unconverged == 0 else np.where(target.inverse.converged, 1.0, 0.0)
     result = editor.solve(target.y, weights, whole_target=True)
     seconds, cpu = time.perf_counter() - t, time.process_time() - c
     inverse = {"unconverged_samples": target.inverse.unconverged, "newton_points": target.inverse.newton_points}
     inverse["max_residual_converged"] = target.inverse.max_residual
     routes = [("brush (pullback, exact stroke)", result.delta, seconds, result.diagnostics.eta, inverse, cpu)]
-    X = editor.session.X
 
     def pull_back(level: float) -> PullbackTarget:
         # F = f_0(w), w = phi(psi^-1(x)), is needed only where |F| < level, and beyond only its side: with
         # |grad f_0| <= ASSUMED_LIPSCHITZ, a sample with |f_0(x)| - L |w - x| >= level keeps F = f_0(x) (as the
         # editor's route, with the composite map's w in place of phi^-1(x)); w only where psi^-1 moves the sample
-        inverse_map = inverse_points(X, stroke)  # psi^-1
+        moves = stroke_move_bound(to_target, X) > 0.0
+        inverse_map = scattered_inverse(inverse_points(X[moves], stroke), moves, X)  # psi^-1
         size = np.linalg.norm(inverse_map.points - X, axis=1)
         moving = np.flatnonzero((size > UNMOVED * size.max()) & inverse_map.converged)  # pullback_target's, min_move 0
         w = EAR_LIFT.deformed_vertices(inverse_map.points[moving], 1.0)

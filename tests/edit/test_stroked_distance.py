@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from genie_inr.deform import Deformation
+from genie_inr.deform import Deformation, bend_displacement_envelope
 from genie_inr.edit import (
     brush_displacement,
     drag_displacement,
@@ -225,6 +225,26 @@ def test_the_move_bound_of_a_grab_holds_at_every_inverted_point_and_is_tight(nam
     assert stroke_move_bound(twist, X) is None  # no envelope: every sample is inverted
 
 
+_BEND = Deformation("bend", center=(0.0, 0.0, 0.5), radius=0.2, angle_degrees=50.0, axis=(0, 1, 0), hinge=(0, 0, 0.3))
+
+
+def test_the_move_bound_of_a_bend_holds_at_every_inverted_point_and_is_zero_beyond_its_region():
+    X = np.random.default_rng(8).uniform(-1, 1, size=(20_000, 3))
+    u = brush_displacement(_BEND, X)
+    rho = np.linalg.norm(X - _BEND.center, axis=1)
+    reach = _BEND.radius + _BEND.bend_falloff
+    envelope = bend_displacement_envelope(rho, _BEND.center, reach, _BEND.hinge, np.deg2rad(50.0))
+    assert np.all(np.linalg.norm(u, axis=1) <= envelope + 1e-15)  # every point moves by at most its envelope
+    inverse = inverse_points(X, lambda P: brush_displacement(_BEND, P))
+    size = np.linalg.norm(inverse.points - X, axis=1)
+    bound = stroke_move_bound(_BEND, X)
+    ok = inverse.converged
+    assert np.all(size[ok] <= bound[ok])  # every preimage found lies within the bound
+    still = bound == 0.0
+    assert 0 < still.sum() < len(X) and np.all(size[still] == 0.0)  # beyond the region's reach nothing moves
+    assert np.all(rho[still] >= reach)
+
+
 def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_margin():
     bound = inverse_move_bound(np.array([0.0, 0.3, 5.0]), lambda r: np.full(len(r), 0.02), 0.1)
     np.testing.assert_allclose(bound, 0.02 * ENVELOPE_MARGIN, rtol=1e-15)
@@ -232,10 +252,10 @@ def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_ma
         inverse_move_bound(np.array([-1.0]), lambda r: r, 0.1)
 
 
-@pytest.mark.parametrize("name", list(_GRABS))
+@pytest.mark.parametrize("name", [*_GRABS, "bend"])
 def test_a_bounded_pullback_gives_the_same_distance_target_without_inverting_the_far_samples(name):
     """On |x| - 0.5 (slope 1 <= 4): the samples the bound shows skipped anyway are not inverted, and nothing changes."""
-    grab = _GRABS[name]
+    grab = _BEND if name == "bend" else _GRABS[name]
     X = np.random.default_rng(7).uniform(-1, 1, size=(20_000, 3))
     f = _sphere_sdf(X)
 

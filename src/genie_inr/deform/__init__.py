@@ -1,6 +1,6 @@
 """Deformation authoring: regularized Kelvinlet brushes, hinge bends, regions and trajectories."""
 
-from genie_inr.deform.bend import bent_points
+from genie_inr.deform.bend import bend_displacement_envelope, bent_points
 from genie_inr.deform.kelvinlets import (
     BISCALE_RATIO,
     DEFAULT_POISSON_RATIO,
@@ -20,6 +20,7 @@ __all__ = [
     "Deformation",
     "anchor_weights",
     "ball_weights",
+    "bend_displacement_envelope",
     "bent_points",
     "deformation_sequence",
     "grab_displacement",

@@ -32,5 +32,9 @@ def rotated_points(X: ArrayLike, pivot: ArrayLike, axis: ArrayLike, angles: Arra
     r = P - np.asarray(pivot, dtype=np.float64)
     theta = np.broadcast_to(np.asarray(angles, dtype=np.float64), (len(P),))[:, None]
     cos, sin = np.cos(theta), np.sin(theta)
+    # k x r by components, the products and differences np.cross forms, without its per-call axis handling
+    across = np.stack(
+        [k[1] * r[:, 2] - k[2] * r[:, 1], k[2] * r[:, 0] - k[0] * r[:, 2], k[0] * r[:, 1] - k[1] * r[:, 0]], 1
+    )
     # P + (R - I) r rather than pivot + R r, so an angle of 0 returns P bit for bit.
-    return P + r * (cos - 1.0) + np.cross(k, r) * sin + k * (r @ k)[:, None] * (1.0 - cos)
+    return P + r * (cos - 1.0) + across * sin + k * (r @ k)[:, None] * (1.0 - cos)

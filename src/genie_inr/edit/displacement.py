@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.deform import Deformation, grab_displacement_envelope
+from genie_inr.deform import Deformation, bend_displacement_envelope, grab_displacement_envelope
 from genie_inr.errors import GenieInputError
 
 
@@ -66,16 +66,25 @@ def stroke_move_bound(deformation: Deformation, X: ArrayLike, floor: ArrayLike =
     """Return :func:`inverse_move_bound` (N,) of the brush's full stroke at X (N, 3), or None without an envelope.
 
     The grab Kelvinlet has one (:func:`~genie_inr.deform.grab_displacement_envelope`, with the brush's own
-    region, weight 1); for the other brushes None (every sample is inverted). ``floor``: as in
-    :func:`inverse_move_bound`.
+    region, weight 1), and so has the bend (:func:`~genie_inr.deform.bend_displacement_envelope`: its ball
+    region holds still beyond radius + falloff); for twist and scale None (every sample is inverted).
+    ``floor``: as in :func:`inverse_move_bound`.
     """
     d = deformation
-    move = d.move
-    if d.brush != "grab" or move is None:
-        return None
+    move, angle = d.move, d.angle_degrees
+    if d.brush == "grab" and move is not None:
 
-    def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
-        return grab_displacement_envelope(rho, d.radius, move, d.poisson_ratio, d.biscale)
+        def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
+            return grab_displacement_envelope(rho, d.radius, move, d.poisson_ratio, d.biscale)
+
+    elif d.brush == "bend" and angle is not None:
+        hinge = d.center if d.hinge is None else d.hinge
+
+        def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
+            return bend_displacement_envelope(rho, d.center, d.radius + d.bend_falloff, hinge, np.deg2rad(angle))
+
+    else:
+        return None
 
     r = np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64)
     return inverse_move_bound(np.sqrt(np.einsum("ij,ij->i", r, r)), envelope, d.radius, floor)

@@ -14,7 +14,9 @@ compromise lands on the surface. This target (``order="distance"``) is instead
   T is F, so its zero level set is exactly phi of the head's;
 - d_1: the distance to the stroked surface phi(S), the head's own zero level set S sampled at
   points (the base-surface vertices of :class:`~genie_inr.edit.locality.BaseSurface`) pushed
-  through the stroke, nearest point by a k-d tree (no target mesh, no mesh distance queries);
+  through the stroke, nearest point by a k-d tree (no target mesh, no mesh distance queries); a
+  point the stroke moves by a quarter spacing or less counts as unmoved, so d_1 is within that of
+  the distance to all the moved points;
 - e = f - sign(f) d_0, with d_0 the distance to the unstroked points: how far the head's field
   departs from the distance to its own zero level set. Departures below ``tolerance`` are dropped
   (e_kept = 0: the target is a distance there, so it also corrects the head's ordinary fit error,
