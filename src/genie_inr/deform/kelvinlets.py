@@ -67,17 +67,6 @@ def _radii(radius: float, biscale: bool) -> tuple[tuple[float, float], ...]:
     return ((radius, 1.0), (BISCALE_RATIO * radius, -1.0)) if biscale else ((radius, 1.0),)
 
 
-def _grab_coefficients(rr: NDArray[np.float64], eps: float, b_over_a: float) -> tuple[NDArray, NDArray]:
-    """Return (alpha, beta) (n,) of the grab Kelvinlet with a = 1, K f = alpha f + beta (r . f) r, for |r|^2 ``rr``.
-
-    alpha = (1 - b/a) / r_eps + eps^2 / (2 r_eps^3), beta = (b/a) / r_eps^3: per-point scalars, so the
-    field costs a few passes over n numbers and one over (n, 3) (no (n, 3) temporaries per term).
-    """
-    inverse = 1.0 / np.sqrt(rr + eps**2)
-    cubed = inverse * inverse * inverse
-    return (1.0 - b_over_a) * inverse + 0.5 * eps**2 * cubed, b_over_a * cubed
-
-
 def _radial_profile(r: NDArray[np.float64], eps: float) -> NDArray[np.float64]:
     """Return 1 / r_eps^3 + 3 eps^2 / (2 r_eps^5) (n,), the profile shared by twist and scale."""
     re2 = np.einsum("ij,ij->i", r, r) + eps**2
@@ -133,17 +122,26 @@ def grab_displacement(
 def _grab_field(
     rr: NDArray[np.float64], radius: float, poisson_ratio: float, biscale: bool
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return (alpha, beta) (n,) with u = alpha m + beta (r . m) r, normalized so that u(center) = m."""
+    """Return (alpha, beta) (n,) with u = alpha m + beta (r . m) r at |r|^2 ``rr``, normalized so that u(center) = m.
+
+    With a = 1, each Kelvinlet K_eps f = a_eps f + b_eps (r . f) r has per-point scalars
+    a_eps = (1 - b/a) / r_eps + eps^2 / (2 r_eps^3) and b_eps = (b/a) / r_eps^3, r_eps = sqrt(|r|^2 + eps^2);
+    K(0) = ((1 - b/a) + 1/2) / eps times I. The field costs a few passes over n numbers per term, with the
+    signs and the normalization folded into each term's constants.
+    """
     b_over_a = 1.0 / (4.0 * (1.0 - poisson_ratio))
+    terms = _radii(radius, biscale)
+    at_center = sum(sign * ((1.0 - b_over_a) / eps + 0.5 / eps) for eps, sign in terms)
     alpha, beta = np.zeros(len(rr)), np.zeros(len(rr))
-    at_center = 0.0
-    for eps, sign in _radii(radius, biscale):
-        a_term, b_term = _grab_coefficients(rr, eps, b_over_a)
-        alpha += sign * a_term
-        beta += sign * b_term
-        at_center += sign * ((1.0 - b_over_a) / eps + 0.5 / eps)  # K(0) is this scalar times I
-    alpha /= at_center
-    beta /= at_center
+    for eps, sign in terms:
+        q = rr + eps**2
+        inverse = np.sqrt(q)
+        np.divide(1.0, inverse, out=inverse)  # 1 / r_eps
+        cubed = inverse / q  # 1 / r_eps^3
+        scale = sign / at_center
+        alpha += (scale * (1.0 - b_over_a)) * inverse
+        alpha += (scale * 0.5 * eps**2) * cubed
+        beta += (scale * b_over_a) * cubed
     return alpha, beta
 
 

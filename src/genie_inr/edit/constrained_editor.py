@@ -615,7 +615,7 @@ class ConstrainedEditor:
             weights = np.where(inverse.converged, 1.0 if weights is None else weights, 0.0)
         C = self._constraints([], keep_volume, volume_change, fixed_points)
         far = keep_beyond if far_distance is None else far_distance
-        largest = float(np.max(np.linalg.norm(u, axis=1)))
+        largest = float(np.sqrt(np.max(np.einsum("ij,ij->i", u, u))))
         seconds_target = time.perf_counter() - t0
         result = self.solve(y, weights, C, center, None, far, largest, seconds_target, whole_target=True)
         return result if inverse is None else replace(result, inverse=inverse)

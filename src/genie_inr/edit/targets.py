@@ -348,6 +348,9 @@ def pullback_target(
 
     if move_bound is None:
         inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
+        if not np.all(np.isfinite(inverse.points)):
+            raise GenieInputError("the displacement field holds NaN or Inf values")
+        size = np.linalg.norm(inverse.points - P, axis=1)
     else:
         bound = np.asarray(move_bound, dtype=np.float64)
         if bound.shape != f.shape:
@@ -356,10 +359,12 @@ def pullback_target(
             raise GenieInputError("the move bound must be finite and non-negative at every sample")
         needed = (bound > min_move) & ~settled(bound)
         start = None if initial is None else np.asarray(initial, dtype=np.float64)[needed]
-        inverse = scattered_inverse(inverse_points(P[needed], displacement, tolerance, steps, initial=start), needed, P)
-    if not np.all(np.isfinite(inverse.points)):
-        raise GenieInputError("the displacement field holds NaN or Inf values")
-    size = np.linalg.norm(inverse.points - P, axis=1)
+        inverted = inverse_points(P[needed], displacement, tolerance, steps, initial=start)
+        if not np.all(np.isfinite(inverted.points)):
+            raise GenieInputError("the displacement field holds NaN or Inf values")
+        inverse = scattered_inverse(inverted, needed, P)
+        size = np.zeros(len(P))  # the others are their own preimage
+        size[needed] = np.linalg.norm(inverted.points - P[needed], axis=1)
     y = np.zeros(len(P))
     if size.max() == 0.0:
         return PullbackTarget(y, inverse, 0)
