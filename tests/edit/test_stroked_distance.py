@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from genie_inr.deform import Deformation
+from genie_inr.deform import Deformation, bend_displacement_envelope
 from genie_inr.edit import (
     brush_displacement,
     drag_displacement,
@@ -16,6 +16,7 @@ from genie_inr.edit import (
     surface_point_distances,
 )
 from genie_inr.edit.displacement import ENVELOPE_MARGIN, inverse_move_bound, stroke_move_bound
+from genie_inr.edit.stroked_distance import MIN_MOVE_PER_SPACING
 from genie_inr.errors import GenieInputError
 
 RADIUS = 0.5
@@ -98,6 +99,11 @@ def test_stroked_distances_are_those_of_a_full_query():
     same, queried = stroked_point_distances(base, X, S0, 0.0)
     np.testing.assert_array_equal(same, base.distances)
     assert queried == 0
+    # by default a point moved by a quarter spacing or less counts as unmoved: each distance is off by at most that
+    default, _ = stroked_point_distances(base, X, S1)
+    np.testing.assert_array_equal(default, stroked_point_distances(base, X, S1, MIN_MOVE_PER_SPACING * base.spacing)[0])
+    off = np.abs(default - cKDTree(S1).query(X, k=1)[0])
+    assert 0.0 < off.max() <= MIN_MOVE_PER_SPACING * base.spacing
 
 
 def test_the_band_weight_and_bad_input():
@@ -209,8 +215,34 @@ def test_the_move_bound_of_a_grab_holds_at_every_inverted_point_and_is_tight(nam
     assert np.all(bound <= np.linalg.norm(grab.move) * ENVELOPE_MARGIN)  # never more than the centre's move
     moving = size > 1e-6
     assert np.min(bound[moving] / size[moving]) < 1.02  # and it is tight: the 1% grid margin, nearly
+    floor = float(np.median(bound))
+    floored = stroke_move_bound(grab, X, floor=floor)  # a point stops once its bound is at most the floor
+    above = floored > floor
+    assert 0 < above.sum() < len(X)
+    np.testing.assert_array_equal(floored[above], bound[above])  # above it, the full iteration
+    assert np.all(bound[~above] <= floored[~above])  # below, still a bound, and at most the floor
     twist = Deformation("twist", center=(0, 0, 0), radius=0.3, angle_degrees=30, axis=(0, 0, 1))
     assert stroke_move_bound(twist, X) is None  # no envelope: every sample is inverted
+
+
+_BEND = Deformation("bend", center=(0.0, 0.0, 0.5), radius=0.2, angle_degrees=50.0, axis=(0, 1, 0), hinge=(0, 0, 0.3))
+
+
+def test_the_move_bound_of_a_bend_holds_at_every_inverted_point_and_is_zero_beyond_its_region():
+    X = np.random.default_rng(8).uniform(-1, 1, size=(20_000, 3))
+    u = brush_displacement(_BEND, X)
+    rho = np.linalg.norm(X - _BEND.center, axis=1)
+    reach = _BEND.radius + _BEND.bend_falloff
+    envelope = bend_displacement_envelope(rho, _BEND.center, reach, _BEND.hinge, np.deg2rad(50.0))
+    assert np.all(np.linalg.norm(u, axis=1) <= envelope + 1e-15)  # every point moves by at most its envelope
+    inverse = inverse_points(X, lambda P: brush_displacement(_BEND, P))
+    size = np.linalg.norm(inverse.points - X, axis=1)
+    bound = stroke_move_bound(_BEND, X)
+    ok = inverse.converged
+    assert np.all(size[ok] <= bound[ok])  # every preimage found lies within the bound
+    still = bound == 0.0
+    assert 0 < still.sum() < len(X) and np.all(size[still] == 0.0)  # beyond the region's reach nothing moves
+    assert np.all(rho[still] >= reach)
 
 
 def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_margin():
@@ -220,10 +252,10 @@ def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_ma
         inverse_move_bound(np.array([-1.0]), lambda r: r, 0.1)
 
 
-@pytest.mark.parametrize("name", list(_GRABS))
+@pytest.mark.parametrize("name", [*_GRABS, "bend"])
 def test_a_bounded_pullback_gives_the_same_distance_target_without_inverting_the_far_samples(name):
     """On |x| - 0.5 (slope 1 <= 4): the samples the bound shows skipped anyway are not inverted, and nothing changes."""
-    grab = _GRABS[name]
+    grab = _BEND if name == "bend" else _GRABS[name]
     X = np.random.default_rng(7).uniform(-1, 1, size=(20_000, 3))
     f = _sphere_sdf(X)
 
