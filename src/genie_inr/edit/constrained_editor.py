@@ -316,8 +316,8 @@ class ConstrainedEditor:
 
         def pull_back(level: float) -> PullbackTarget:
             # F is needed only where |F| < level (beyond, only its sign): with a bound on the stroke's reach (a
-            # grab) the samples that keep their side or hardly move skip the inverse map, and all that keep their
-            # side the forward pass; a sample's bound is refined only while it could still change that
+            # grab, a bend) the samples that keep their side or hardly move skip the inverse map, and all that keep
+            # their side the forward pass; a sample's bound is refined only while it could still change that
             floor = np.maximum(PULLBACK_MIN_MOVE, (np.abs(values) - level) / ASSUMED_LIPSCHITZ)
             bound = None if weights is not None else stroke_move_bound(deformation, X, floor)
             return pullback_target(X, values, stroke, self.head_sdf, settled_level=level, move_bound=bound)
