@@ -415,27 +415,33 @@ def test_distance_brush_on_the_sphere_moves_the_radius_by_the_stroke(radial):
         editor.brush(scale, np.ones(editor.session.num_points), order="distance")
 
 
+def _half_space(P):
+    return (P[:, 2] > 0.0).astype(float)
+
+
 @pytest.mark.parametrize(
-    "stroke",
+    "stroke, region",
     [
-        Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.05, 0.1), biscale=True),  # a bound
-        Deformation("scale", center=(0.0, 0.0, 0.0), radius=0.6, factor=1.3),  # no bound: every sample inverted
+        (Deformation("grab", center=(0.5, 0.0, 0.0), radius=0.2, move=(0.0, 0.05, 0.1), biscale=True), None),
+        (Deformation("scale", center=(0.0, 0.0, 0.0), radius=0.6, factor=1.3), None),
+        (Deformation("twist", center=(0.3, 0.0, 0.2), radius=0.3, angle_degrees=40, axis=(0, 0, 1)), _half_space),
     ],
 )
-def test_the_distance_brush_is_its_parts_assembled_one_after_the_other(radial, stroke):
-    """The editor computes the distances on a second thread and bounds the pull-backs it needs: the same target."""
+def test_the_distance_brush_is_its_parts_assembled_one_after_the_other(radial, stroke, region):
+    """The editor computes the distances on a second thread and bounds the pull-backs it needs (none with a
+    region of its own, which has no bound): the same target."""
     _, editor = radial
     X, f = editor.session.X, editor.session.head_output(0)
     base = editor.surface_distances
     band, tolerance = BAND_PER_SPACING * base.spacing, TOLERANCE_PER_SPACING * base.spacing
 
     def u(P):
-        return brush_displacement(stroke, P)
+        return brush_displacement(stroke, P, None if region is None else region(P))
 
     target = pullback_target(X, f, u, editor.head_sdf, settled_level=2.0 * band)
     d, _ = stroked_point_distances(base, X, base.points + u(base.points))
     wanted = stroked_distance_target(f, f + target.y, d, base.distances, band, tolerance, target.inverse.converged)
-    np.testing.assert_array_equal(editor.brush_target(stroke, order="distance"), wanted)
+    np.testing.assert_array_equal(editor.brush_target(stroke, region, order="distance"), wanted)
 
 
 def test_the_distance_target_of_a_map_that_is_no_brush_is_the_distance_to_the_moved_surface(radial):

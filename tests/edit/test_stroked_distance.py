@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from genie_inr.deform import Deformation, bend_displacement_envelope
+from genie_inr.deform import (
+    Deformation,
+    bend_displacement_envelope,
+    scale_displacement_envelope,
+    twist_displacement_envelope,
+)
 from genie_inr.edit import (
     brush_displacement,
     drag_displacement,
@@ -221,11 +226,38 @@ def test_the_move_bound_of_a_grab_holds_at_every_inverted_point_and_is_tight(nam
     assert 0 < above.sum() < len(X)
     np.testing.assert_array_equal(floored[above], bound[above])  # above it, the full iteration
     assert np.all(bound[~above] <= floored[~above])  # below, still a bound, and at most the floor
-    twist = Deformation("twist", center=(0, 0, 0), radius=0.3, angle_degrees=30, axis=(0, 0, 1))
-    assert stroke_move_bound(twist, X) is None  # no envelope: every sample is inverted
 
 
 _BEND = Deformation("bend", center=(0.0, 0.0, 0.5), radius=0.2, angle_degrees=50.0, axis=(0, 1, 0), hinge=(0, 0, 0.3))
+#: The other brushes with a move bound: the bend, twist and scale.
+_TURNS = {
+    "bend": _BEND,
+    "twist": Deformation(
+        "twist", center=(0.0, 0.1, 0.5), radius=0.15, angle_degrees=60.0, axis=(1, 0, 1), biscale=True
+    ),
+    "scale": Deformation("scale", center=(0.1, 0.0, 0.5), radius=0.15, factor=1.4),
+}
+
+
+@pytest.mark.parametrize("name", ["twist", "scale"])
+def test_the_move_bound_of_a_twist_or_scale_holds_at_every_inverted_point(name):
+    stroke = _TURNS[name]
+    X = np.random.default_rng(9).uniform(-1, 1, size=(20_000, 3))
+    u = np.linalg.norm(brush_displacement(stroke, X), axis=1)
+    rho = np.linalg.norm(X - stroke.center, axis=1)
+    if name == "twist":
+        envelope = twist_displacement_envelope(rho, stroke.radius, np.deg2rad(60.0), biscale=True)
+        assert np.all(u <= envelope + 1e-15)  # a turn about an axis through the centre moves a point at most this
+    else:
+        envelope = scale_displacement_envelope(rho, stroke.radius, 1.4)
+        np.testing.assert_allclose(u, envelope, rtol=1e-12, atol=1e-16)  # radial: exactly the envelope
+    inverse = inverse_points(X, lambda P: brush_displacement(stroke, P))
+    size = np.linalg.norm(inverse.points - X, axis=1)
+    bound = stroke_move_bound(stroke, X)
+    ok = inverse.converged
+    assert ok.mean() > 0.99 and np.all(size[ok] <= bound[ok])  # every preimage found lies within the bound
+    moving = size > 1e-6
+    assert np.min(bound[moving] / size[moving]) < 1.1  # and it comes close to the true move somewhere
 
 
 def test_the_move_bound_of_a_bend_holds_at_every_inverted_point_and_is_zero_beyond_its_region():
@@ -252,10 +284,10 @@ def test_the_move_bound_of_a_constant_envelope_is_that_constant_with_the_grid_ma
         inverse_move_bound(np.array([-1.0]), lambda r: r, 0.1)
 
 
-@pytest.mark.parametrize("name", [*_GRABS, "bend"])
+@pytest.mark.parametrize("name", [*_GRABS, *_TURNS])
 def test_a_bounded_pullback_gives_the_same_distance_target_without_inverting_the_far_samples(name):
     """On |x| - 0.5 (slope 1 <= 4): the samples the bound shows skipped anyway are not inverted, and nothing changes."""
-    grab = _BEND if name == "bend" else _GRABS[name]
+    grab = _TURNS[name] if name in _TURNS else _GRABS[name]
     X = np.random.default_rng(7).uniform(-1, 1, size=(20_000, 3))
     f = _sphere_sdf(X)
 

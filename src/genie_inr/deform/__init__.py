@@ -7,7 +7,9 @@ from genie_inr.deform.kelvinlets import (
     grab_displacement,
     grab_displacement_envelope,
     scale_displacement,
+    scale_displacement_envelope,
     twist_angles,
+    twist_displacement_envelope,
 )
 from genie_inr.deform.region import anchor_weights, ball_weights, load_vertex_selection, selection_weights, smoothstep
 from genie_inr.deform.rotation import rotated_points, unit_axis
@@ -28,9 +30,11 @@ __all__ = [
     "load_vertex_selection",
     "rotated_points",
     "scale_displacement",
+    "scale_displacement_envelope",
     "selection_weights",
     "smoothstep",
     "trajectory_times",
     "twist_angles",
+    "twist_displacement_envelope",
     "unit_axis",
 ]

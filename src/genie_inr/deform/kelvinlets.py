@@ -185,6 +185,49 @@ def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, b
     return angle * w / at_center
 
 
+def _profile_ratio(distances: ArrayLike, radius: float, biscale: bool) -> NDArray[np.float64]:
+    """Return p(rho) / p(0) (n,) of the twist's and scale's radial profile at distances rho (n,) from the centre."""
+    rho = np.asarray(distances, dtype=np.float64)
+    if not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
+        raise GenieInputError("distances from the brush centre must be finite and non-negative")
+    _check_radius(radius)
+    p, at_center = _radial_profile_sum(np.stack([rho, np.zeros_like(rho), np.zeros_like(rho)], axis=1), radius, biscale)
+    return p / at_center
+
+
+def twist_displacement_envelope(
+    distances: ArrayLike, radius: float, angle: float, biscale: bool = False
+) -> NDArray[np.float64]:
+    """Return a bound (n,) on the twist's |u| over the points at each distance rho (n,) from its centre.
+
+    The twist turns every point at distance rho by alpha = angle p(rho) / p(0) about an axis through the centre,
+    which moves it by 2 |sin(alpha / 2)| times its distance to the axis: at most min(2, |alpha|) rho.
+
+    Examples
+    --------
+    >>> twist_displacement_envelope([0.0, 0.1], 0.5, np.pi / 2).round(4).tolist()  # a quarter turn at the centre
+    [0.0, 0.1447]
+    """
+    rho = np.asarray(distances, dtype=np.float64)
+    return np.minimum(2.0, np.abs(angle * _profile_ratio(rho, radius, biscale))) * rho
+
+
+def scale_displacement_envelope(
+    distances: ArrayLike, radius: float, factor: float, biscale: bool = False
+) -> NDArray[np.float64]:
+    """Return the scale Kelvinlet's |u| (n,) at each distance rho (n,) from its centre: |factor - 1| |p| / p(0) rho.
+
+    The field is radial, (factor - 1) p(|r|) / p(0) r, so this is its size at every point at that distance.
+
+    Examples
+    --------
+    >>> float(scale_displacement_envelope([0.01], 0.5, 1.2)[0].round(6))  # near the centre, about (1.2 - 1) rho
+    0.001998
+    """
+    rho = np.asarray(distances, dtype=np.float64)
+    return np.abs((factor - 1.0) * _profile_ratio(rho, radius, biscale)) * rho
+
+
 def scale_displacement(
     X: ArrayLike,
     center: ArrayLike,

@@ -16,7 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.deform import Deformation, bend_displacement_envelope, grab_displacement_envelope
+from genie_inr.deform import (
+    Deformation,
+    bend_displacement_envelope,
+    grab_displacement_envelope,
+    scale_displacement_envelope,
+    twist_displacement_envelope,
+)
 from genie_inr.errors import GenieInputError
 
 
@@ -62,29 +68,41 @@ def brush_displacement(deformation: Deformation, X: ArrayLike, weights: ArrayLik
     return deformation.displacement(X, weights)
 
 
-def stroke_move_bound(deformation: Deformation, X: ArrayLike, floor: ArrayLike = 0.0) -> NDArray[np.float64] | None:
-    """Return :func:`inverse_move_bound` (N,) of the brush's full stroke at X (N, 3), or None without an envelope.
+def stroke_move_bound(deformation: Deformation, X: ArrayLike, floor: ArrayLike = 0.0) -> NDArray[np.float64]:
+    """Return :func:`inverse_move_bound` (N,) of the brush's full stroke at X (N, 3), with its own region (weight 1).
 
-    The grab Kelvinlet has one (:func:`~genie_inr.deform.grab_displacement_envelope`, with the brush's own
-    region, weight 1), and so has the bend (:func:`~genie_inr.deform.bend_displacement_envelope`: its ball
-    region holds still beyond radius + falloff); for twist and scale None (every sample is inverted).
+    Every brush has an envelope: the grab, twist and scale Kelvinlets
+    (:func:`~genie_inr.deform.grab_displacement_envelope`, :func:`~genie_inr.deform.twist_displacement_envelope`,
+    :func:`~genie_inr.deform.scale_displacement_envelope`) and the bend
+    (:func:`~genie_inr.deform.bend_displacement_envelope`: its ball region holds still beyond radius + falloff).
     ``floor``: as in :func:`inverse_move_bound`.
     """
     d = deformation
-    move, angle = d.move, d.angle_degrees
-    if d.brush == "grab" and move is not None:
+    envelope: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+    if d.brush == "grab":
+        move = d.move
+        assert move is not None
 
         def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
             return grab_displacement_envelope(rho, d.radius, move, d.poisson_ratio, d.biscale)
 
-    elif d.brush == "bend" and angle is not None:
-        hinge = d.center if d.hinge is None else d.hinge
+    elif d.brush == "scale":
+        factor = d.factor
+        assert factor is not None
 
         def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
-            return bend_displacement_envelope(rho, d.center, d.radius + d.bend_falloff, hinge, np.deg2rad(angle))
+            return scale_displacement_envelope(rho, d.radius, factor, d.biscale)
 
     else:
-        return None
+        assert d.angle_degrees is not None
+        angle = float(np.deg2rad(d.angle_degrees))
+        hinge = d.center if d.hinge is None else d.hinge
+        reach = d.radius + d.bend_falloff
+
+        def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
+            if d.brush == "twist":
+                return twist_displacement_envelope(rho, d.radius, angle, d.biscale)
+            return bend_displacement_envelope(rho, d.center, reach, hinge, angle)
 
     r = np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64)
     return inverse_move_bound(np.sqrt(np.einsum("ij,ij->i", r, r)), envelope, d.radius, floor)
