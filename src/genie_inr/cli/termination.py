@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import signal
-import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
+
+from genie_inr.signal_hold import signal_handlers
 
 
 def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
@@ -20,13 +21,5 @@ def terminate_as_interrupt() -> Iterator[None]:
     So ``finally`` blocks run (atomic writes remove their temporary files) instead of the process
     dying mid-write. Outside the main thread signals cannot be handled, and nothing changes.
     """
-    if threading.current_thread() is not threading.main_thread():
+    with signal_handlers(_raise_interrupt, [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])):
         yield
-        return
-    signals = [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
-    previous = {s: signal.signal(s, _raise_interrupt) for s in signals}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path
 from genie_inr.shapes import check_mesh
+from genie_inr.signal_hold import signals_held
 
 log = logging.getLogger(__name__)
 
@@ -92,7 +93,10 @@ def render_meshes(
     with atomic_output_path(out) as tmp:
         if backend in ("auto", "pyvista"):
             try:
-                _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
+                # VTK runs Python code from C++ (its imports, its callbacks): a signal handled there can crash the
+                # interpreter, so an interrupt waits until the picture is drawn, and then removes it
+                with signals_held():
+                    _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
                 if backend == "pyvista":
