@@ -266,15 +266,27 @@ def test_an_idle_page_does_not_redraw_and_a_change_still_draws(page_fresh):
     server.undo()
 
 
+def _settled_timeline(page, batches, timeout=60.0):
+    """Return :func:`page_timeline` once the page has drawn ``batches`` or more and every frame that arrived."""
+    deadline = time.monotonic() + timeout
+    while True:
+        timeline = page_timeline(page)
+        worker = timeline["worker"]
+        if len(worker["arrivals"]) == len(worker["posts"]) == len(timeline["batches"]) >= batches:
+            return timeline
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"the page's mesh frames did not settle within {timeout:g} s")
+        page.wait_for_timeout(10)
+
+
 def test_the_page_timeline_follows_one_mesh_frame_from_the_socket_to_the_main_thread(page_fresh):
     server, opened = page_fresh
     page, frames = opened.page, opened.frames
-    before = page_timeline(page)
+    before = _settled_timeline(page, 0)  # no frame of an earlier change still on its way to the page
     count = len(frames.received)
     server.set_mode(2, -0.02)
     i = frames.wait_for_mesh(page, count)
-    page.wait_for_function("n => window.__genieTimeline.batches.length > n", arg=len(before["batches"]), timeout=60_000)
-    after = page_timeline(page)
+    after = _settled_timeline(page, len(before["batches"]) + 1)
     arrivals, posts = after["worker"]["arrivals"], after["worker"]["posts"]
     n = len(before["worker"]["arrivals"])
     assert len(arrivals) == n + 1 and len(posts) == n + 1 and len(after["batches"]) == len(before["batches"]) + 1
