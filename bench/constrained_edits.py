@@ -75,13 +75,14 @@ from genie_inr.edit import (
     PullbackTarget,
     brush_displacement,
     inverse_points,
+    pullback_skip_move,
     pullback_target,
     stroked_distance_target,
     stroked_point_distances,
 )
 from genie_inr.edit.displacement import scattered_inverse, stroke_move_bound
 from genie_inr.edit.stroked_distance import BAND_PER_SPACING, TOLERANCE_PER_SPACING
-from genie_inr.edit.targets import ASSUMED_LIPSCHITZ, UNMOVED
+from genie_inr.edit.targets import UNMOVED
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, newton_projection
@@ -209,8 +210,7 @@ def ear_brushes(
         _ = editor.gradients  # the one-off gradient pass of the brush route
         _ = editor.surface_distances  # and the distance target's: the base surface and the samples' distances
         t = time.perf_counter()
-        if m.name == "ear lift":
-            scan_points(editor)  # and the exact stroke's: the base-surface points in the scan's pose
+        scan = scan_points(editor) if m.name == "ear lift" else None  # the exact stroke's, in the scan's pose
         seconds_scan = time.perf_counter() - t
         mesher = NarrowBandMesher(model, resolution)
         f0 = session.head_output(0)
@@ -261,7 +261,8 @@ def ear_brushes(
                     cpu[f"brush ({order})"].append(time.process_time() - c)
                 if m.name == "ear lift":
                     fresh_factorizations(editor)
-                    runs.append(exact_lift_routes(editor, f0, step))
+                    assert scan is not None
+                    runs.append(exact_lift_routes(editor, f0, step, scan))
             load_end = os.getloadavg()[0]
             seconds_mesh = statistics.median(mesh_times)
             routes = [("mesh target", mesh_result.delta, seconds_mesh, mesh_result.diagnostics.eta, None)]
@@ -318,18 +319,12 @@ def fresh_factorizations(editor: ConstrainedEditor) -> None:
     editor.cache.get(np.ones(editor.session.num_points))
 
 
-_SCAN_POINTS: dict[int, np.ndarray] = {}
-
-
 def scan_points(editor: ConstrainedEditor) -> np.ndarray:
-    """Return head 0's base-surface points carried back to the scan's pose, phi^-1(S) (once per editor, untimed)."""
-    if id(editor) not in _SCAN_POINTS:
-        base = editor.surface_distances
-        _SCAN_POINTS[id(editor)] = inverse_points(base.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points
-    return _SCAN_POINTS[id(editor)]
+    """Return head 0's base-surface points carried back to the scan's pose, phi^-1(S) (once per model, untimed)."""
+    return inverse_points(editor.surface_distances.points, lambda P: EAR_LIFT.deformed_vertices(P, 1.0) - P).points
 
 
-def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> list[tuple]:
+def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int, scan: np.ndarray) -> list[tuple]:
     """Return the route records of the ear lift's exact map psi o phi^-1 as a pullback and as a distance target.
 
     The pullback is f_0(phi(psi^-1(x))) - f_0(x); the distance target uses it near the surface and the distance
@@ -365,13 +360,13 @@ def exact_lift_routes(editor: ConstrainedEditor, f0: np.ndarray, step: int) -> l
         size = np.linalg.norm(inverse_map.points - X, axis=1)
         moving = np.flatnonzero((size > UNMOVED * size.max()) & inverse_map.converged)  # pullback_target's, min_move 0
         w = EAR_LIFT.deformed_vertices(inverse_map.points[moving], 1.0)
-        near = np.abs(f0[moving]) - ASSUMED_LIPSCHITZ * np.linalg.norm(w - X[moving], axis=1) < level
+        near = np.linalg.norm(w - X[moving], axis=1) > pullback_skip_move(f0[moving], 0.0, level)
         y = np.zeros(len(X))
         y[moving[near]] = editor.head_sdf(w[near]) - f0[moving[near]]
         return PullbackTarget(y, inverse_map, int(near.sum()))
 
     t, c = time.perf_counter(), time.process_time()
-    stroked = to_target.deformed_vertices(scan_points(editor), 1.0)
+    stroked = to_target.deformed_vertices(scan, 1.0)
     y, distance_pullback, _ = editor.distance_target(stroked, pull_back)
     seconds, cpu = time.perf_counter() - t, time.process_time() - c
     base = editor.surface_distances

@@ -62,6 +62,13 @@ def _check_move(move: ArrayLike) -> NDArray[np.float64]:
     return m
 
 
+def _checked_distances(distances: ArrayLike) -> NDArray[np.float64]:
+    rho = np.asarray(distances, dtype=np.float64)
+    if not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
+        raise GenieInputError("distances from the brush centre must be finite and non-negative")
+    return rho
+
+
 def _radii(radius: float, biscale: bool) -> tuple[tuple[float, float], ...]:
     """(eps, sign) terms of the field: one Kelvinlet, or K_eps - K_{2 eps}."""
     return ((radius, 1.0), (BISCALE_RATIO * radius, -1.0)) if biscale else ((radius, 1.0),)
@@ -163,9 +170,7 @@ def grab_displacement_envelope(
     >>> float(grab_displacement_envelope([0.0], 0.5, [0.0, 0.3, 0.4])[0])  # the centre moves by |move|
     0.5
     """
-    rho = np.asarray(distances, dtype=np.float64)
-    if not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
-        raise GenieInputError("distances from the brush centre must be finite and non-negative")
+    rho = _checked_distances(distances)
     check_poisson_ratio(poisson_ratio)
     _check_radius(radius)
     m = _check_move(move)
@@ -187,9 +192,7 @@ def twist_angles(X: ArrayLike, center: ArrayLike, radius: float, angle: float, b
 
 def _profile_ratio(distances: ArrayLike, radius: float, biscale: bool) -> NDArray[np.float64]:
     """Return p(rho) / p(0) (n,) of the twist's and scale's radial profile at distances rho (n,) from the centre."""
-    rho = np.asarray(distances, dtype=np.float64)
-    if not np.all(np.isfinite(rho)) or np.any(rho < 0.0):
-        raise GenieInputError("distances from the brush centre must be finite and non-negative")
+    rho = _checked_distances(distances)
     _check_radius(radius)
     p, at_center = _radial_profile_sum(np.stack([rho, np.zeros_like(rho), np.zeros_like(rho)], axis=1), radius, biscale)
     return p / at_center

@@ -99,9 +99,7 @@ class Deformation:
         uses :meth:`region_weights`. A Kelvinlet's displacement or angle is multiplied by them.
         """
         P = np.asarray(V, dtype=np.float64)
-        w = self.region_weights(P) if weights is None else np.asarray(weights, dtype=np.float64)
-        if w.shape != (len(P),):
-            raise GenieInputError(f"weights have shape {w.shape}, expected ({len(P)},)")
+        w = self.region_weights(P) if weights is None else _checked_weights(weights, len(P))
         if self.brush in KELVINLET_FIELDS:
             return P + t * w[:, None] * self._kelvinlet_field(P)
         assert self.angle_degrees is not None and self.axis is not None
@@ -125,10 +123,7 @@ class Deformation:
         u = self._kelvinlet_field(P)
         if weights is None:  # a Kelvinlet's own region weighs 1 everywhere
             return u
-        w = np.asarray(weights, dtype=np.float64)
-        if w.shape != (len(P),):
-            raise GenieInputError(f"weights have shape {w.shape}, expected ({len(P)},)")
-        return w[:, None] * u
+        return _checked_weights(weights, len(P))[:, None] * u
 
     def _kelvinlet_field(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the grab or scale Kelvinlet's displacement (n, 3) at P, unweighted."""
@@ -190,3 +185,11 @@ def deformation_sequence(
     [0.0, 0.1, 0.2]
     """
     return [deformation.deformed_vertices(V, t, weights) for t in trajectory_times(steps)]
+
+
+def _checked_weights(weights: ArrayLike, n: int) -> NDArray[np.float64]:
+    """Return a region's weights (n,) as floats, or refuse another shape."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (n,):
+        raise GenieInputError(f"weights have shape {w.shape}, expected ({n},)")
+    return w

@@ -62,11 +62,11 @@ from genie_inr.edit.stroked_distance import (
     surface_point_distances,
 )
 from genie_inr.edit.targets import (
-    ASSUMED_LIPSCHITZ,
     PULLBACK_MIN_MOVE,
     PullbackTarget,
     check_raw_target,
     displacement_target,
+    pullback_skip_move,
     pullback_target,
     transported_target,
 )
@@ -318,7 +318,7 @@ class ConstrainedEditor:
             # F is needed only where |F| < level (beyond, only its sign): with a bound on the stroke's reach (a
             # grab, a bend) the samples that keep their side or hardly move skip the inverse map, and all that keep
             # their side the forward pass; a sample's bound is refined only while it could still change that
-            floor = np.maximum(PULLBACK_MIN_MOVE, (np.abs(values) - level) / ASSUMED_LIPSCHITZ)
+            floor = pullback_skip_move(values, settled_level=level)
             bound = None if weights is not None else stroke_move_bound(deformation, X, floor)
             return pullback_target(X, values, stroke, self.head_sdf, settled_level=level, move_bound=bound)
 

@@ -93,16 +93,20 @@ def stroke_move_bound(deformation: Deformation, X: ArrayLike, floor: ArrayLike =
         def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
             return scale_displacement_envelope(rho, d.radius, factor, d.biscale)
 
+    elif d.brush == "twist":
+        assert d.angle_degrees is not None
+        angle = float(np.deg2rad(d.angle_degrees))
+
+        def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
+            return twist_displacement_envelope(rho, d.radius, angle, d.biscale)
+
     else:
         assert d.angle_degrees is not None
         angle = float(np.deg2rad(d.angle_degrees))
         hinge = d.center if d.hinge is None else d.hinge
-        reach = d.radius + d.bend_falloff
 
         def envelope(rho: NDArray[np.float64]) -> NDArray[np.float64]:
-            if d.brush == "twist":
-                return twist_displacement_envelope(rho, d.radius, angle, d.biscale)
-            return bend_displacement_envelope(rho, d.center, reach, hinge, angle)
+            return bend_displacement_envelope(rho, d.center, d.radius + d.bend_falloff, hinge, angle)
 
     r = np.asarray(X, dtype=np.float64) - np.asarray(d.center, dtype=np.float64)
     return inverse_move_bound(np.sqrt(np.einsum("ij,ij->i", r, r)), envelope, d.radius, floor)

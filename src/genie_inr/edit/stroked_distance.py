@@ -58,8 +58,9 @@ REACH_MARGIN = 1e-6
 #: :func:`stroked_point_distances` counts a surface point moved by at most this many spacings as unmoved. The
 #: nearest-point distance is itself a spacing-scale approximation of the distance to the surface (the band and the
 #: tolerance of :func:`stroked_distance_target` are a half and a whole spacing), and the far field of a Kelvinlet moves
-#: a third of the bunny's points by a few 1e-3: counting those as moved sent 35,121 samples of ear pull step 6 to
-#: the k-d trees, against 18,000 at a quarter spacing. A distance changes by at most the largest move left out.
+#: a third of the bunny's points by a few 1e-3: counting those as moved left 35,121 samples of ear pull step 6 whose
+#: nearest point moved (51,459 queries), against 14,795 (27,360) at a quarter spacing. A distance changes by at
+#: most the largest move left out.
 MIN_MOVE_PER_SPACING = 0.25
 #: Nearest surface points kept per sample (:class:`SurfacePointDistances`): a sample whose nearest point
 #: moved takes its new distance from them and the moved points alone wherever all points nearer than that

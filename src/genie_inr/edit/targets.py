@@ -288,6 +288,29 @@ class PullbackTarget:
     """Samples that went through the forward pass (those that move, with a converged inverse)."""
 
 
+def pullback_skip_move(
+    values: ArrayLike,
+    min_move: float = PULLBACK_MIN_MOVE,
+    settled_level: float | None = None,
+    lipschitz: float = ASSUMED_LIPSCHITZ,
+) -> NDArray[np.float64]:
+    """Return, per sample, the largest pull-back |phi^-1(x) - x| at which :func:`pullback_target` keeps y = 0.
+
+    ``min_move``, or, for a caller that needs F only below ``settled_level`` (and beyond it only its
+    sign), also (|f(x)| - level) / ``lipschitz``: a sample pulled back by no more keeps F on f's side with
+    |F| >= the level wherever |grad f| <= ``lipschitz``. ``values`` (N,) are f at the samples.
+
+    Examples
+    --------
+    >>> pullback_skip_move([0.0, -0.5, 2.0], 1e-3, settled_level=0.1, lipschitz=4.0).tolist()
+    [0.001, 0.1, 0.475]
+    """
+    f = np.asarray(values, dtype=np.float64)
+    if settled_level is None:
+        return np.full(f.shape, min_move)
+    return np.maximum(min_move, (np.abs(f) - settled_level) / lipschitz)
+
+
 def pullback_target(
     X: ArrayLike,
     values: ArrayLike,
@@ -324,9 +347,9 @@ def pullback_target(
     initial : (N, 3) u(X) when the caller has it (the inverse map's first residual); None evaluates it.
     move_bound : (N,) an upper bound on |z - x| for every preimage z of each sample
         (:func:`~genie_inr.edit.displacement.inverse_move_bound`), or None. The samples it shows to be
-        skipped anyway (a bound <= ``min_move``, or with ``settled_level`` |f(x)| - ``lipschitz`` bound
-        >= l) are not inverted at all (``inverse.bounded``): y there is 0 either way, and, since every
-        preimage keeps f's side, they count as converged even where phi folds.
+        skipped anyway (a bound at most :func:`pullback_skip_move`'s) are not inverted at all
+        (``inverse.bounded``): y there is 0 either way, and, since every preimage keeps f's side, they
+        count as converged even where phi folds.
 
     Samples whose inverse did not converge (a fold of phi) keep y = 0; the caller sees them in
     ``inverse.converged`` and should leave them out of the fit.
@@ -339,13 +362,7 @@ def pullback_target(
         np.isfinite(settled_level) and settled_level > 0.0 and np.isfinite(lipschitz) and lipschitz > 0.0
     ):
         raise GenieInputError(f"the settled level {settled_level} and the Lipschitz bound {lipschitz} must be > 0")
-
-    def settled(move: NDArray[np.float64]) -> NDArray[np.bool_]:
-        """Where a pull-back by at most ``move`` keeps F on f's side with |F| >= the settled level."""
-        if settled_level is None:
-            return np.zeros(len(move), dtype=bool)
-        return np.abs(f) - lipschitz * move >= settled_level
-
+    floor = pullback_skip_move(f, min_move, settled_level, lipschitz)
     if move_bound is None:
         inverse = inverse_points(P, displacement, tolerance, steps, initial=initial)
         if not np.all(np.isfinite(inverse.points)):
@@ -357,7 +374,7 @@ def pullback_target(
             raise GenieInputError(f"the move bound has shape {bound.shape}, expected {f.shape}")
         if not np.all(np.isfinite(bound)) or np.any(bound < 0.0):
             raise GenieInputError("the move bound must be finite and non-negative at every sample")
-        needed = (bound > min_move) & ~settled(bound)
+        needed = bound > floor
         start = None if initial is None else np.asarray(initial, dtype=np.float64)[needed]
         inverted = inverse_points(P[needed], displacement, tolerance, steps, initial=start)
         if not np.all(np.isfinite(inverted.points)):
@@ -368,7 +385,7 @@ def pullback_target(
     y = np.zeros(len(P))
     if size.max() == 0.0:
         return PullbackTarget(y, inverse, 0)
-    evaluated = (size > max(UNMOVED * size.max(), min_move)) & inverse.converged & ~settled(size)
+    evaluated = (size > UNMOVED * size.max()) & (size > floor) & inverse.converged
     idx = np.flatnonzero(evaluated)
     y[idx] = np.asarray(sdf(inverse.points[idx]), dtype=np.float64) - f[idx]
     return PullbackTarget(y, inverse, len(idx))
