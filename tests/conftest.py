@@ -9,11 +9,18 @@ import numpy as np
 import pytest
 import torch
 import trimesh
+from hypothesis import settings
 
 from genie_inr.gram import feature_matrix
 from genie_inr.model import Siren, SirenConfig
 from genie_inr.shapes import make_shape, sphere_sdf, torus_sdf
 from genie_inr.training import FitResult, fit_sdf, resolve_fit_config
+
+# Property tests draw the same examples on every run (a CI run cannot fail on a draw no earlier run made);
+# HYPOTHESIS_PROFILE=explore draws new ones, for a search by hand.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture(scope="session")

@@ -71,6 +71,7 @@ from genie_inr.shapes import (
     load_point_cloud,
     make_shape,
     mesh_signed_distance,
+    orient_faces,
     save_mesh,
 )
 from genie_inr.training import FitConfig, FitResult, fit_sdf, preset_config, resolve_fit_config
@@ -130,6 +131,7 @@ __all__ = [
     "load_point_cloud",
     "make_shape",
     "mesh_signed_distance",
+    "orient_faces",
     "mode_parameters",
     "mode_target",
     "optimize",

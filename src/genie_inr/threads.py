@@ -43,6 +43,12 @@ _LIBRARY_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
 MIN_WINDOW_SECONDS = 0.2
 """Shortest window over which the other jobs' CPU use is measured."""
 
+THREADS_PER_CORE = 4
+"""Most threads per core that ``--threads`` or ``GENIE_INR_THREADS`` may ask for (see :func:`max_thread_count`)."""
+
+MAX_THREADS = 1024
+"""Most threads on any machine, however many cores it has."""
+
 
 @dataclass(frozen=True)
 class CpuSnapshot:
@@ -148,14 +154,37 @@ def policy_threads(cores: int, load: float, work_points: int | None = None) -> i
     return free
 
 
+def max_thread_count() -> int:
+    """Return the most threads a count may ask for: :data:`THREADS_PER_CORE` per core, at most :data:`MAX_THREADS`.
+
+    More threads than cores only thrash (each parallel region waits for its slowest thread), and each OpenMP
+    thread reserves a stack: ``--threads 100000`` ended the process inside libgomp ("Out of memory", exit 1)
+    and a count beyond 64 bits in torch ("Overflow"). Four per core (``os.cpu_count()``, all of the machine's,
+    not only this process's affinity) leaves room to measure oversubscription.
+
+    Examples
+    --------
+    >>> 4 <= max_thread_count() <= MAX_THREADS
+    True
+    """
+    return max(1, min(MAX_THREADS, THREADS_PER_CORE * (os.cpu_count() or 1)))
+
+
 def parse_thread_count(text: str, source: str) -> int:
-    """Return ``text`` as a thread count of at least 1; ``source`` names where it came from in the error."""
+    """Return ``text`` as a thread count in 1..:func:`max_thread_count`; ``source`` names where it came from."""
+    shown = text if len(text) <= 40 else text[:37] + "..."
     try:
         value = int(text)
     except ValueError:
-        raise GenieInputError(f"{source} must be a whole number of threads, got '{text}'") from None
+        raise GenieInputError(f"{source} must be a whole number of threads, got '{shown}'") from None
     if value < 1:
-        raise GenieInputError(f"{source} must be at least 1, got {value}")
+        raise GenieInputError(f"{source} must be at least 1, got {shown}")
+    limit = max_thread_count()
+    if value > limit:
+        raise GenieInputError(
+            f"{source} must be at most {limit} ({THREADS_PER_CORE} threads per core of the {os.cpu_count() or 1} "
+            f"cores here, {MAX_THREADS} at most), got {shown}"
+        )
     return value
 
 

@@ -100,7 +100,7 @@ def test_fixed_points_file(sphere_model, tmp_path):
     ("flags", "message"),
     [
         (["--drag=1.5,0,0:1.6,0,0"], "handle 0 at [1.5, 0.0, 0.0] lies outside the model's domain"),
-        (["--drag=0.88,0,0:0.93,0,0", "--radius", "0"], "argument --radius: must be positive"),
+        (["--drag=0.88,0,0:0.93,0,0", "--radius", "0"], "argument --radius: must be in (0, 1e+100], got 0"),
         (["--drag=0.88,0,0:0.93,0,0", "--radius", "1e-5"], "holds no sample point"),
         (["--drag=nan,0,0:0.93,0,0"], "NaN"),
         (["--drag=0.88,0,0"], "cannot read"),

@@ -70,7 +70,9 @@ def test_device_cuda_without_a_gpu_is_one_line_and_exit_2_with_nothing_written(c
     argv = [a.format(out=tmp_path) for a in COMPUTE_COMMANDS[command]] + ["--device", "cuda"]
     assert main(argv) == 2
     captured = capsys.readouterr()
-    assert captured.err == "genie-inr: error: device 'cuda' asked for, but no CUDA device is available\n"
+    expected = "genie-inr: error: --device: device 'cuda' asked for, but no CUDA device is available"
+    assert captured.err.startswith(expected)
+    assert len(captured.err.splitlines()) == 1
     assert captured.out == ""
     assert list(tmp_path.iterdir()) == []
 

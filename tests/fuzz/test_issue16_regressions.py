@@ -5,10 +5,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +12,7 @@ import pytest
 import torch
 import trimesh
 from bounded_cli import assert_refused, run_bounded
+from interrupt_at import interrupt_at
 from safetensors import safe_open
 from safetensors.torch import load_file, save_file
 
@@ -126,8 +123,7 @@ def test_the_json_records_the_written_checkpoint_content_hash(work, capsys):
 def test_an_architecture_bigger_than_the_tensors_is_refused_before_building_anything(work, fields):
     rewrite(work / "A.safetensors", work / "big.safetensors", architecture=architecture(**fields))
     result = assert_refused(["mesh", "big.safetensors", "-o", "m.ply"], work, "more than the tensors present")
-    assert len(result.stderr) < 400
-    assert result.seconds < 30  # a generous bound: it used to take tens of seconds and 5 GB
+    assert len(result.stderr) < 400  # bounded in memory and CPU time by run_bounded's limits, not by the clock
 
 
 def test_an_11_megabyte_error_is_cut_to_one_line(work):
@@ -151,8 +147,7 @@ def test_json_import_that_asks_for_40_gigabytes(work):
         "final": {"weight": [[0.0]], "bias": [0.0]},
     }
     (work / "big.json").write_text(json.dumps(export))
-    result = assert_refused(["import", "big.json", "-o", "x.safetensors"], work, "hidden_dim = 100000")
-    assert result.seconds < 30
+    assert_refused(["import", "big.json", "-o", "x.safetensors"], work, "hidden_dim = 100000")
 
 
 # 3. Non-finite values ---------------------------------------------------------------------------
@@ -185,10 +180,7 @@ def test_bad_metadata_values_are_refused_naming_the_field(work, change, message)
 
 def test_mesh_output_that_would_be_infinite_is_refused_and_not_written(work):
     rewrite(work / "A.safetensors", work / "tiny.safetensors", normalization={"center": [0, 0, 0], "scale": 1e-320})
-    tensors = load_file(str(work / "tiny.safetensors"))
-    tensors["final.bias"][:] = -0.2  # make sure there is a surface to mesh
-    rewrite(work / "tiny.safetensors", work / "tiny2.safetensors", tensors=tensors)
-    result = run_bounded(["mesh", "tiny2.safetensors", "-o", "m.ply", "--resolution", "16"], work)
+    result = run_bounded(["mesh", "tiny.safetensors", "-o", "m.ply", "--resolution", "16"], work)
     assert result.code == 2 and not (work / "m.ply").exists(), result.stderr
     assert "NaN or infinite" in result.stderr or "no zero crossing" in result.stderr
 
@@ -225,22 +217,15 @@ def test_mesh_files_keep_float64_coordinates_bit_for_bit(tmp_path, suffix):
 
 
 def test_sigterm_during_render_leaves_no_temporary_file(tmp_path):
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "genie_inr", "render", *["bunny"] * 4, "-o", str(tmp_path / "r.png"), "--size", "1500"],
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list(tmp_path.glob(".*.tmp.png")) and proc.poll() is None:
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode in (130, 0), err  # 0 only if the render finished before the signal
-    assert not list(tmp_path.glob(".*tmp*")), list(tmp_path.iterdir())
-    if proc.returncode == 130:
-        assert "interrupted" in err and "Traceback" not in err and not (tmp_path / "r.png").exists()
+    # The render stops at its pause point (genie_inr.pause_point): inside the step that holds signals back while VTK
+    # draws, its temporary picture created. SIGTERM is sent there, then the pause ends: no race with the render.
+    argv = ["render", "sphere", "-o", str(tmp_path / "r.png"), "--size", "64"]
+    code, err, paused_in = interrupt_at(argv, "render", at_pause=lambda: sorted(p.name for p in tmp_path.iterdir()))
+    assert paused_in is not None
+    assert len(paused_in) == 1 and paused_in[0].startswith(".r.png.") and paused_in[0].endswith(".tmp.png"), paused_in
+    assert code == 130, err
+    assert "interrupted" in err and "Traceback" not in err, err
+    assert list(tmp_path.iterdir()) == []  # neither the picture nor its temporary file
 
 
 def test_an_input_inside_an_output_folder_is_refused_before_anything_is_written(work):

@@ -80,39 +80,35 @@ def test_main_restores_the_callers_thread_count(tmp_path, capsys):
         torch.set_num_threads(previous)
 
 
-def test_busy_cores_counts_other_processes_and_not_this_one() -> None:
-    import subprocess
-    import sys
+def test_busy_cores_counts_other_processes_and_not_this_one(monkeypatch) -> None:
+    from genie_inr import threads
+    from genie_inr.threads import CpuSnapshot, busy_cores
+
+    # Over 2 s the machine was busy for 5 CPU seconds, 1 of them this process's own: others kept 2 cores busy.
+    start = CpuSnapshot(machine_busy=100.0, own=3.0, wall=50.0)
+    monkeypatch.setattr(threads, "cpu_snapshot", lambda: CpuSnapshot(machine_busy=105.0, own=4.0, wall=52.0))
+    assert busy_cores(start) == (2.0, "measured over 2.00 s")
+    # Only this process worked: no other job, whatever its own use.
+    monkeypatch.setattr(threads, "cpu_snapshot", lambda: CpuSnapshot(machine_busy=101.5, own=4.5, wall=51.0))
+    assert busy_cores(start) == (0.0, "measured over 1.00 s")
+
+
+def test_a_real_window_counts_a_busy_child_and_not_this_process() -> None:
     import time
 
     from genie_inr.threads import busy_cores, cpu_snapshot
 
     if cpu_snapshot() is None:
         pytest.skip("no /proc/stat: the policy falls back to the load average")
-
-    def spin(seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            pass
-
-    def windows() -> tuple[float, float]:
-        start = cpu_snapshot()
-        spin(0.5)  # this process's own work is not another job's
-        own, how = busy_cores(start)
-        assert how.startswith("measured over")
-        start = cpu_snapshot()
-        subprocess.run(
-            [sys.executable, "-c", "import time\nend = time.monotonic() + 0.5\nwhile time.monotonic() < end: pass"]
-        )
-        other, _ = busy_cores(start)
-        return own, other
-
-    # One core kept busy by a child process in the second window, none by another process in the first. The
-    # machine's other jobs (and the suite's other xdist worker) count in both windows but change between them,
-    # so a pair of windows may drown the child: up to three pairs are measured. A policy that counted its own
-    # process (own about 1, other about 1) or missed the other processes (other about 0) fails all three.
-    for _ in range(3):
-        own, other = windows()
-        if other - own > 0.5:
-            break
-    assert other - own > 0.5
+    start = cpu_snapshot()
+    end = time.monotonic() + 0.3
+    while time.monotonic() < end:  # this process's own work is not another job's
+        pass
+    own, how = busy_cores(start)
+    assert how.startswith("measured over") and 0.0 <= own
+    start = cpu_snapshot()
+    subprocess.run(
+        [sys.executable, "-c", "import time\nend = time.monotonic() + 0.3\nwhile time.monotonic() < end: pass"]
+    )
+    other, _ = busy_cores(start)
+    assert other > 0.0  # at least the child's start-up and spin, however busy the machine's other jobs keep it

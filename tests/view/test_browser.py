@@ -18,6 +18,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -27,17 +28,22 @@ import pytest
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.view import EditorServer, ShapeEditor
 from genie_inr.view.headless import (
-    CHROMIUM_FLAGS,
     draw_state,
     idle_draws,
     open_editor_page,
     page_timeline,
     screen_point,
+    upload_count,
+    wait_for_drawn_mesh,
     wait_until_quiet,
 )
 from genie_inr.view.server import HANDLE_SCALE
 
 ARTIFACTS = Path(os.environ.get("GENIE_INR_TEST_ARTIFACTS", "test-artifacts"))
+#: Seconds any one wait may last before the test fails: a guard against a hang, not a speed limit. The tests wait
+#: for the page's or the server's state (a mesh frame, a drawn mesh, a status line), never for a fixed time, so a
+#: loaded machine only makes them slower.
+HANG_GUARD_S = 600.0
 
 
 def can_install_system_packages() -> bool:
@@ -69,7 +75,9 @@ def run_cli(*args: str, **kwargs) -> subprocess.CompletedProcess:
 def viewer(tmp_path):
     model = tmp_path / "sphere.safetensors"
     # The test preset's network; 60 steps give a sphere-like level set, enough for the viewer.
-    fit = run_cli("fit", "sphere", "-o", str(model), "--preset", "test", "--steps", "60", "--no-progress", timeout=300)
+    fit = run_cli(
+        "fit", "sphere", "-o", str(model), "--preset", "test", "--steps", "60", "--no-progress", timeout=HANG_GUARD_S
+    )
     assert fit.returncode == 0, fit.stderr
     proc = subprocess.Popen(
         [
@@ -89,23 +97,31 @@ def viewer(tmp_path):
         stderr=subprocess.STDOUT,
         text=True,
     )
+    watchdog = threading.Timer(HANG_GUARD_S, proc.kill)  # ends the read below if the command hangs silently
+    watchdog.start()
     try:
-        url = None
-        deadline = time.monotonic() + 90
+        url, lines = None, []
         assert proc.stdout is not None
-        while time.monotonic() < deadline:
-            line = proc.stdout.readline()
-            if not line:
-                break
+        for line in proc.stdout:
+            lines.append(line)
             found = re.search(r"editor ready .*: (http://\S+)", line)
             if found:
                 url = found.group(1)
                 break
-        assert url is not None, f"genie-inr view did not report its URL (exit {proc.poll()})"
+        watchdog.cancel()
+        assert url is not None, f"genie-inr view did not report its URL (exit {proc.poll()}): {''.join(lines)[-2000:]}"
+        # Keep reading its output, so that the command never blocks on a full pipe.
+        threading.Thread(target=proc.stdout.read, daemon=True).start()
         yield url
     finally:
+        watchdog.cancel()
         proc.terminate()
-        proc.wait(timeout=20)
+        try:
+            proc.wait(timeout=HANG_GUARD_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+            raise
 
 
 def canvas_pixels(page) -> np.ndarray:
@@ -120,35 +136,41 @@ def chromium() -> str:
     return chromium_path()
 
 
+def shown_mesh_size(page) -> tuple[int, int]:
+    """Return the (vertices, faces) of the mesh that the page's status reports."""
+    found = re.search(r"\bmesh (\d+) vertices, (\d+) faces", page.evaluate("() => document.body.innerText"))
+    assert found is not None, "the status shows no mesh line"
+    return int(found.group(1)), int(found.group(2))
+
+
+def drawn_canvas(page, size: tuple[int, int], since: int) -> np.ndarray:
+    """Return the canvas once the page has drawn the mesh of ``size`` uploaded after ``since`` and gone quiet."""
+    wait_for_drawn_mesh(page, *size, since=since, timeout=HANG_GUARD_S)
+    wait_until_quiet(page, 1000, timeout=HANG_GUARD_S)
+    return canvas_pixels(page)
+
+
 def test_moving_a_slider_in_chromium_changes_the_displayed_mesh(chromium, viewer, tmp_path):
-    executable = chromium
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            str(tmp_path / "chromium-profile"),  # a fresh --user-data-dir
-            executable_path=executable,
-            headless=True,
-            args=CHROMIUM_FLAGS,
-            viewport={"width": 1100, "height": 700},
+        # Every Playwright step may wait up to the hang guard; what the test waits for is the page's state.
+        opened = open_editor_page(
+            p, viewer, str(tmp_path / "chromium-profile"), chromium=chromium, record_frames=False, timeout=HANG_GUARD_S
         )
         try:
-            page = context.new_page()
-            page.goto(viewer)
-            page.get_by_text("re-mesh").first.wait_for(timeout=60_000)
+            page = opened.page
+            before = drawn_canvas(page, shown_mesh_size(page), since=0)  # the trained shape, drawn
+            mark = upload_count(page)
             slider = page.get_by_role("slider").first
-            slider.wait_for(timeout=30_000)
-            page.wait_for_timeout(1500)  # let the first frames of the mesh settle
-            before = canvas_pixels(page)
             slider.focus()
             page.keyboard.press("End")  # mode 0 to its largest amplitude
-            page.get_by_text("CD vs base").first.wait_for(timeout=60_000)
-            page.wait_for_timeout(1500)
-            after = canvas_pixels(page)
+            page.get_by_text("CD vs base").first.wait_for()  # shown once no newer mesh came: the status is the last
+            after = drawn_canvas(page, shown_mesh_size(page), since=mark)
             ARTIFACTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(ARTIFACTS / "view-browser.png"))
         finally:
-            context.close()
+            opened.close()
     assert before.shape == after.shape
     assert before.std() > 1.0  # something is drawn, not a blank canvas
     changed = np.mean(np.abs(after - before).max(axis=2) > 30)
@@ -166,7 +188,12 @@ def page_editor(closed_form_model, tmp_path_factory):
     with sync_playwright() as p:
         # With the timeline probe: every test below also shows that viser's worker, wrapped by it, still works.
         opened = open_editor_page(
-            p, server.url, str(tmp_path_factory.mktemp("profile")), chromium=executable, timeline=True
+            p,
+            server.url,
+            str(tmp_path_factory.mktemp("profile")),
+            chromium=executable,
+            timeline=True,
+            timeout=HANG_GUARD_S,
         )
         try:
             yield server, opened
@@ -177,12 +204,21 @@ def page_editor(closed_form_model, tmp_path_factory):
 
 @pytest.fixture()
 def page_fresh(page_editor):
+    """The page showing the trained shape, with no mesh frame on its way (each test waits for those it caused)."""
     server, opened = page_editor
+    opened.frames.wait_for(opened.page, 1, timeout=HANG_GUARD_S)  # the first mesh, for the first test
     if server.editor.strokes or server.editor.stroke or np.any(server.editor.coefficients):
         count = len(opened.frames.received)
         server.reset()
-        opened.frames.wait_for_mesh(opened.page, count)
+        opened.frames.wait_for_mesh(opened.page, count, timeout=HANG_GUARD_S)
     return server, opened
+
+
+def undo_and_wait(server, opened) -> None:
+    """Undo in-process and wait for the page's mesh frame of it, so that the next test finds none on its way."""
+    count = len(opened.frames.received)
+    server.undo()
+    opened.frames.wait_for_mesh(opened.page, count, timeout=HANG_GUARD_S)
 
 
 def base_buffers(server, opened):
@@ -203,10 +239,10 @@ def test_a_slider_drag_changes_the_mesh_in_the_page_and_undo_restores_it(page_fr
     slider = page.get_by_role("slider").first
     slider.focus()
     page.keyboard.press("End")  # mode 0 to +0.05
-    moved = frames.wait_for_mesh(page, count, lambda b: b != base)
+    moved = frames.wait_for_mesh(page, count, lambda b: b != base, timeout=HANG_GUARD_S)
     assert server.editor.coefficients[0] == pytest.approx(0.05)
     page.get_by_role("button", name="Undo").click()
-    restored = frames.wait_for_mesh(page, moved + 1, lambda b: b == base)
+    restored = frames.wait_for_mesh(page, moved + 1, lambda b: b == base, timeout=HANG_GUARD_S)
     assert restored > moved and not np.any(server.editor.coefficients)
 
 
@@ -224,7 +260,7 @@ def test_a_handle_drag_changes_the_mesh_in_the_page_and_undo_restores_it(page_fr
     assert hit is not None
     x, y = screen_point(camera, size, hit)
     page.mouse.click(box["x"] + x, box["y"] + y)
-    page.get_by_text("set up in").first.wait_for(timeout=60_000)
+    page.get_by_text("set up in").first.wait_for()
     p0 = editor.stroke.point
     assert np.linalg.norm(p0 - hit) < 0.05  # the page's ray met the surface where the camera sees it
     # Grab the x arrow's cone and drag it 10 mouse moves along the arrow.
@@ -237,40 +273,47 @@ def test_a_handle_drag_changes_the_mesh_in_the_page_and_undo_restores_it(page_fr
         q = a + (b - a) * i / 10
         page.mouse.move(box["x"] + q[0], box["y"] + q[1])
     page.mouse.up()
-    moved = frames.wait_for_mesh(page, count, lambda buf: buf != base)
-    deadline = time.monotonic() + 60
+    moved = frames.wait_for_mesh(page, count, lambda buf: buf != base, timeout=HANG_GUARD_S)
+    deadline = time.monotonic() + HANG_GUARD_S
     while time.monotonic() < deadline and editor.stroke.record.get("target") is None:
         page.wait_for_timeout(20)
     target = np.asarray(editor.stroke.record["target"])
     assert target[0] - p0[0] > 0.01 and abs(target[1] - p0[1]) < 1e-6 and abs(target[2] - p0[2]) < 1e-6
     assert editor.last_stroke is not None and editor.last_stroke.handle_miss < 1e-9
     page.get_by_role("button", name="Undo").click()
-    frames.wait_for_mesh(page, moved + 1, lambda buf: buf == base)
+    frames.wait_for_mesh(page, moved + 1, lambda buf: buf == base, timeout=HANG_GUARD_S)
     assert editor.stroke is None and not editor.strokes
+
+
+def wait_until_drawn(server, page, frames) -> None:
+    """Wait until the page has drawn the server's last mesh: every frame that came is on the main thread and drawn."""
+    server.settle(HANG_GUARD_S)
+    last_batch = _settled_timeline(page, len(frames.received))["batches"][-1]
+    update = server.editor.last_update
+    wait_for_drawn_mesh(page, len(update.V), len(update.F), since=last_batch[2], timeout=HANG_GUARD_S)
 
 
 def test_an_idle_page_does_not_redraw_and_a_change_still_draws(page_fresh):
     server, opened = page_fresh
     page = opened.page
     assert page.evaluate("() => window.__genieSkippedHeartbeats") == 1  # viser's 1 s heartbeat was not started
-    wait_until_quiet(page, 1500)
+    wait_until_drawn(server, page, opened.frames)  # no mesh of an earlier change still on its way to the screen
+    wait_until_quiet(page, 1500, timeout=HANG_GUARD_S)
     assert idle_draws(page, 3.0) == 0
     before = draw_state(page)["frames"]
-    count = len(opened.frames.received)
-    server.set_mode(1, 0.02)
-    opened.frames.wait_for_mesh(page, count)
-    deadline = time.monotonic() + 60
-    while draw_state(page)["frames"] == before and time.monotonic() < deadline:
-        page.wait_for_timeout(20)
+    count, mark = len(opened.frames.received), upload_count(page)
+    update = server.set_mode(1, 0.02)
+    opened.frames.wait_for_mesh(page, count, timeout=HANG_GUARD_S)
+    wait_for_drawn_mesh(page, len(update.V), len(update.F), since=mark, timeout=HANG_GUARD_S)
     assert draw_state(page)["frames"] > before  # the new mesh is drawn without the heartbeat
-    server.undo()
+    undo_and_wait(server, opened)
 
 
-def _settled_timeline(page, batches, timeout=60.0):
+def _settled_timeline(page, batches, timeout=HANG_GUARD_S):
     """Return :func:`page_timeline` once the page has drawn ``batches`` or more and every frame that arrived."""
     deadline = time.monotonic() + timeout
     while True:
-        timeline = page_timeline(page)
+        timeline = page_timeline(page, timeout)
         worker = timeline["worker"]
         if len(worker["arrivals"]) == len(worker["posts"]) == len(timeline["batches"]) >= batches:
             return timeline
@@ -282,10 +325,10 @@ def _settled_timeline(page, batches, timeout=60.0):
 def test_the_page_timeline_follows_one_mesh_frame_from_the_socket_to_the_main_thread(page_fresh):
     server, opened = page_fresh
     page, frames = opened.page, opened.frames
-    before = _settled_timeline(page, 0)  # no frame of an earlier change still on its way to the page
     count = len(frames.received)
+    before = _settled_timeline(page, count)  # no frame of an earlier change still on its way to the page
     server.set_mode(2, -0.02)
-    i = frames.wait_for_mesh(page, count)
+    i = frames.wait_for_mesh(page, count, timeout=HANG_GUARD_S)
     after = _settled_timeline(page, len(before["batches"]) + 1)
     arrivals, posts = after["worker"]["arrivals"], after["worker"]["posts"]
     n = len(before["worker"]["arrivals"])
@@ -295,4 +338,4 @@ def test_the_page_timeline_follows_one_mesh_frame_from_the_socket_to_the_main_th
     assert posts[n][0] >= arrivals[n][0]  # decoded after it arrived (the worker's clock)
     update = server.editor.last_update
     assert after["batches"][-1][1] == 12 * len(update.V) + 12 * len(update.F)  # float32 vertices, uint32 faces
-    server.undo()
+    undo_and_wait(server, opened)

@@ -11,6 +11,10 @@ Metadata keys (all strings, JSON where structured):
 - ``package_version``: the genie-inr version that wrote the file
 - ``edits``: list of the closed-form edits applied since training (target, sampling, ridge,
   diagnostics), oldest first; absent in files written before any edit
+
+The JSON values are strict JSON (:func:`genie_inr.io.json_text`): a NaN or infinite number, such as the
+condition number of a singular Gram in an edit's diagnostics, is written ``null`` with a companion field
+``<key>_nonfinite`` (``"nan"``, ``"inf"``, ``"-inf"``), and :func:`load_checkpoint` puts it back.
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from genie_inr.checkpoint.safetensors_header import FLOAT_DTYPES, read_safetensors_header
+from genie_inr.devices import compute_device
 from genie_inr.errors import GenieInputError
-from genie_inr.io import atomic_output_path, file_sha256
+from genie_inr.io import atomic_output_path, file_sha256, json_text, require_regular_file, restore_nonfinite
 from genie_inr.model import (
     LastLayerModel,
     architecture_from_dict,
@@ -96,12 +101,12 @@ def save_checkpoint_with_sha256(path: str | os.PathLike[str], checkpoint: Checkp
     metadata = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
-        "architecture": json.dumps(config.to_dict()),
-        "normalization": json.dumps(checkpoint.normalization.to_dict()),
-        "head_names": json.dumps(checkpoint.head_names),
-        "training": json.dumps(checkpoint.training),
+        "architecture": json_text(config.to_dict(), indent=None),
+        "normalization": json_text(checkpoint.normalization.to_dict(), indent=None),
+        "head_names": json_text(checkpoint.head_names, indent=None),
+        "training": json_text(checkpoint.training, indent=None),
         "package_version": checkpoint.package_version or _package_version(),
-        "edits": json.dumps(checkpoint.edits),
+        "edits": json_text(checkpoint.edits, indent=None),
     }
     with atomic_output_path(out) as tmp:
         save_file(tensors, str(tmp), metadata=metadata)
@@ -127,12 +132,11 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     Raises
     ------
     GenieInputError
-        If the file is missing, unreadable, not a genie-inr checkpoint, or inconsistent; the message
-        names the file and the field.
+        If the file is missing, unreadable, not a regular file (a FIFO, a device, a folder), not a
+        genie-inr checkpoint, or inconsistent; the message names the file and the field.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise GenieInputError(f"checkpoint file not found: {p}")
+    device = compute_device(device)
+    p = require_regular_file(path, "checkpoint file")
     try:
         header = read_safetensors_header(p)
     except OSError as exc:
@@ -181,7 +185,7 @@ def _metadata_json(metadata: dict[str, str], key: str, path: Path, kind: type, d
     if text is None:
         raise GenieInputError(f"corrupt genie-inr checkpoint {path}: metadata has no '{key}'")
     try:
-        value = json.loads(text)
+        value = restore_nonfinite(json.loads(text))  # also reads the NaN and Infinity of older files
     except (ValueError, RecursionError) as exc:
         raise GenieInputError(f"corrupt genie-inr checkpoint {path}: metadata '{key}' is not JSON") from exc
     if not isinstance(value, kind):

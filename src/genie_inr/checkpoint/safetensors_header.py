@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from genie_inr.errors import GenieInputError
+from genie_inr.io.regular_files import open_regular_file
 
 #: Bytes per element of the dtypes a genie-inr checkpoint may hold (floating point only).
 FLOAT_DTYPES = {"F64": 8, "F32": 4, "F16": 2, "BF16": 2}
@@ -55,12 +57,13 @@ def read_safetensors_header(path: str | Path) -> SafetensorsHeader:
     Raises
     ------
     GenieInputError
-        If the file is shorter than its header says, the header is not the JSON object of the format,
+        If the path is not a regular file (a FIFO or a device is refused before it is opened, and never
+        read), the file is shorter than its header says, the header is not the JSON object of the format,
         or a tensor's shape, dtype or byte range does not fit the file.
     """
     p = Path(path)
-    size = p.stat().st_size
-    with open(p, "rb") as handle:
+    with open_regular_file(p, "checkpoint file") as handle:
+        size = os.fstat(handle.fileno()).st_size
         head = handle.read(8)
         if len(head) < 8:
             raise GenieInputError(f"not a safetensors file (shorter than 8 bytes): {p}")

@@ -28,6 +28,7 @@ from typing import Any
 import torch
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, model_path
+from genie_inr.devices import compute_device
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
 
@@ -187,7 +188,8 @@ def add_device_option(parser: argparse.ArgumentParser, what: str = "where the ne
     parser.add_argument(
         "--device",
         default="auto",
-        help=f"torch device, {what}: auto (cuda if available, else cpu), cpu, cuda, cuda:1 (default %(default)s)",
+        help=f"torch device, {what}: auto (cuda if available, else cpu), cpu, cuda, cuda:N or mps "
+        "(default %(default)s)",
     )
 
 
@@ -230,24 +232,20 @@ MODEL_HELP = "genie-inr checkpoint (.safetensors), or a bundled model's name: bu
 
 
 def load_checkpoint_head(path: str, head: int, device: str | torch.device = "cpu") -> Checkpoint:
-    """Load the checkpoint at ``path`` onto ``device`` and check that ``head`` is one of its heads."""
+    """Load the checkpoint at ``path`` onto ``device``; check that ``head`` is one of its heads and has a surface."""
+    from genie_inr.mesh import require_model_surface
+
     ckpt = load_checkpoint(model_path(path), device=device)
     K = ckpt.model.num_heads
     if not 0 <= head < K:
         raise GenieInputError(f"head {head} out of range: {path} has {K} heads (0..{K - 1})")
+    require_model_surface(ckpt.model, head, what=str(path))
     return ckpt
 
 
 def resolve_device(name: str | torch.device) -> torch.device:
-    """Return the torch device for ``--device``: ``auto`` picks cuda when available."""
-    if isinstance(name, torch.device):
-        return name
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    """Return the torch device for ``--device``: auto, cpu, cuda, cuda:N or mps (see ``compute_device``)."""
     try:
-        device = torch.device(name)
-    except RuntimeError as exc:
-        raise GenieInputError(f"unknown device '{name}'") from exc
-    if device.type == "cuda" and not torch.cuda.is_available():
-        raise GenieInputError("device 'cuda' asked for, but no CUDA device is available")
-    return device
+        return compute_device(name)
+    except GenieInputError as exc:
+        raise GenieInputError(f"--device: {exc}") from None

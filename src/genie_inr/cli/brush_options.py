@@ -7,21 +7,27 @@ import argparse
 import numpy as np
 from numpy.typing import NDArray
 
+from genie_inr.cli.validation import MAX_BRUSH_MAGNITUDE
 from genie_inr.deform import BRUSHES, DEFAULT_POISSON_RATIO, Deformation, load_vertex_selection
 from genie_inr.errors import GenieInputError
 
 
 def vector3(text: str) -> tuple[float, float, float]:
-    """argparse type: ``X,Y,Z`` as three finite floats."""
+    """argparse type: ``X,Y,Z`` as three finite floats, each at most MAX_BRUSH_MAGNITUDE (1e100) in magnitude."""
+    shown = text if len(text) <= 60 else text[:57] + "..."
     parts = text.split(",")
     try:
         if len(parts) != 3:
             raise ValueError
         x, y, z = (float(p) for p in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got '{text}'") from None
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got '{shown}'") from None
     if not all(np.isfinite((x, y, z))):
-        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{text}'")
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{shown}'")
+    if max(abs(x), abs(y), abs(z)) > MAX_BRUSH_MAGNITUDE:
+        raise argparse.ArgumentTypeError(
+            f"each coordinate must be at most {MAX_BRUSH_MAGNITUDE:g} in magnitude, got '{shown}'"
+        )
     return (x, y, z)
 
 

@@ -2,22 +2,24 @@
 
 A subcommand calls :func:`declare_paths` on its parser with the ``dest`` names of its input options,
 of its output files (with the suffixes each accepts) and of its output folders. Before the command
-runs, :func:`checked_command_paths` refuses an output that is an input or another output, or has the
-wrong suffix (:func:`genie_inr.io.check_outputs_apart`). While it runs, :func:`guarded_run` protects
-the input files against any atomic write, and on failure removes the output folders it created if
-they are still empty (on rank 0 only, under ``torchrun``: the other ranks write no outputs).
+runs, :func:`checked_command_paths` refuses an input that is a FIFO, a device or a socket
+(:func:`check_input_kinds`), and an output that is an input or another output, or has the wrong
+suffix (:func:`genie_inr.io.check_outputs_apart`). While it runs, :func:`guarded_run` protects the
+input files against any atomic write, and on failure removes the output folders it created if they
+are still empty (on rank 0 only, under ``torchrun``: the other ranks write no outputs).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from genie_inr.distributed import current_group
-from genie_inr.io import check_outputs_apart, protect_inputs
+from genie_inr.io import check_outputs_apart, protect_inputs, require_regular_file
 
 JSON_SUFFIXES = (".json",)
 
@@ -29,6 +31,8 @@ class CommandPaths:
     inputs: tuple[str, ...] = ()
     outputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
     folders: tuple[str, ...] = ()
+    labels: dict[str, str] = field(default_factory=dict)
+    """How messages name each input: its long option (``--points``), or ``input`` for a positional argument."""
 
 
 def declare_paths(
@@ -49,7 +53,12 @@ def declare_paths(
         raise ValueError(f"declare_paths: {parser.prog} has no option with dest {', '.join(unknown)}")
     if "json" in declared and not declared["json"]:
         declared["json"] = JSON_SUFFIXES
-    parser.set_defaults(command_paths=CommandPaths(tuple(inputs), declared, tuple(folders)))
+    labels = {
+        a.dest: max(a.option_strings, key=len) if a.option_strings else "input"
+        for a in parser._actions
+        if a.dest in inputs
+    }
+    parser.set_defaults(command_paths=CommandPaths(tuple(inputs), declared, tuple(folders), labels))
 
 
 def _option(dest: str) -> str:
@@ -81,11 +90,26 @@ def input_files(args: argparse.Namespace) -> list[Path]:
     return files
 
 
+def check_input_kinds(args: argparse.Namespace) -> None:
+    """Refuse an input that exists but is neither a regular file nor a folder (a FIFO, ``/dev/zero``), unopened.
+
+    Inputs that do not exist are left to the command (a shape or bundled model name, or a missing file it
+    reports); folders too, since some inputs take a folder of files. The library's readers check again.
+    """
+    paths = getattr(args, "command_paths", None) or CommandPaths()
+    for dest in paths.inputs:
+        for value in _values(args, dest):
+            if value and os.path.exists(value):  # stat only: a FIFO is never opened here
+                require_regular_file(value, paths.labels.get(dest, "input"), folder_ok=True)
+
+
 def checked_command_paths(args: argparse.Namespace) -> None:
-    """Refuse, before any work, outputs that would overwrite an input or each other, or lack their suffix."""
+    """Refuse, before any work, special files as inputs, and outputs that would overwrite an input or each
+    other, or lack their suffix."""
     paths = getattr(args, "command_paths", None)
     if paths is None:
         return
+    check_input_kinds(args)
     outputs = [
         (_option(dest), value, suffixes) for dest, suffixes in paths.outputs.items() for value in _values(args, dest)
     ]

@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import shutil
+from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from genie_inr.cli.arguments import add_renamed_option
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.deform import deformation_sequence, selection_weights, trajectory_times
-from genie_inr.io import check_not_protected, check_output_folder, write_json
+from genie_inr.deform import check_brush_scale, deformation_steps, selection_weights, trajectory_times
+from genie_inr.errors import GenieInputError
+from genie_inr.io import check_not_protected, check_output_folder, staged_output_folder, write_json
+from genie_inr.memory import format_bytes
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
 
@@ -52,30 +57,71 @@ def run(args: argparse.Namespace) -> None:
     paths = [out / f"step-{k:0{width}d}.{args.format}" for k in range(args.steps)]
     for path in (*paths, out / "deformation.json"):
         check_not_protected(path)  # an input inside the output folder, at a name this run writes
-    V, F = shape_mesh_in_original_frame(make_shape(args.mesh))
+    shape = make_shape(args.mesh)
+    V, F = shape_mesh_in_original_frame(shape)
     deformation, selected, falloff = brush_from_arguments(args, V)
+    norm = shape.normalization
+    check_brush_scale(deformation, norm.center, norm.scale, None if selected is None else falloff)
     weights = None if selected is None else selection_weights(V, selected, falloff)
-    sequence = deformation_sequence(V, deformation, args.steps, weights)
-    out.mkdir(exist_ok=True)
-    files = [save_mesh(path, Vk, F).name for path, Vk in zip(paths, sequence, strict=True)]
-    max_move = float(np.max(np.linalg.norm(sequence[-1] - V, axis=1)))
-    write_json(
-        out / "deformation.json",
-        {
-            "input": str(args.mesh),
-            "frame": "the input mesh's own frame",
-            "deformation": deformation.to_dict(),
-            "selection": args.selection,
-            "selected_vertices": None if selected is None else len(selected),
-            "steps": args.steps,
-            "times": times,
-            "files": files,
-            "vertices": len(V),
-            "faces": len(F),
-            "max_vertex_displacement": max_move,
-        },
-    )
+    steps = deformation_steps(V, deformation, args.steps, weights)  # the full stroke is computed and checked here
+    _check_disk_space(out, args.steps, len(V), len(F), args.format)
+    with staged_output_folder(out) as folder:  # the meshes and deformation.json together, or none of them
+        files, last = [], V
+        for path, Vk in zip(paths, steps, strict=True):  # one step in memory at a time, written as it comes
+            files.append(save_mesh(folder.path / path.name, Vk, F).name)
+            last = Vk
+        max_move = largest_row_norm(last - V)
+        write_json(
+            folder.path / "deformation.json",
+            {
+                "input": str(args.mesh),
+                "frame": "the input mesh's own frame",
+                "deformation": deformation.to_dict(),
+                "selection": args.selection,
+                "selected_vertices": None if selected is None else len(selected),
+                "steps": args.steps,
+                "times": times,
+                "files": files,
+                "vertices": len(V),
+                "faces": len(F),
+                "max_vertex_displacement": max_move,
+            },
+        )
     print(
         f"{args.brush}: {args.steps} meshes of {len(V)} vertices and {len(F)} faces (same faces), "
         f"largest vertex displacement {max_move:.4g}\nwrote {out}/{files[0]} .. {files[-1]} and deformation.json"
     )
+
+
+#: Bytes per vertex and per face of the mesh files, at least: binary PLY holds three doubles and a face's count
+#: byte and three 4-byte indices; OBJ 17 significant digits a coordinate (at least 18 characters each).
+MESH_FILE_BYTES = {"ply": (24, 13), "obj": (3 * 18 + 3, 3 * 2 + 3)}
+
+
+def _check_disk_space(out: Path, steps: int, vertices: int, faces: int, file_format: str) -> None:
+    """Refuse ``--steps`` whose meshes cannot fit in the free space of the output folder's file system."""
+    per_vertex, per_face = MESH_FILE_BYTES[file_format]
+    need = steps * (vertices * per_vertex + faces * per_face)
+    folder = out if out.exists() else out.parent
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        return  # not known: the atomic writes still refuse a full disk, one file at a time
+    if need > free:
+        raise GenieInputError(
+            f"--steps {steps} writes about {format_bytes(need)} of meshes ({steps} x {vertices} vertices), more "
+            f"than the {format_bytes(free)} free in {folder}"
+        )
+
+
+def largest_row_norm(D: NDArray[np.float64]) -> float:
+    """Return the largest Euclidean norm of the rows of D (n, 3), without overflow for rows near float64's limit."""
+    if len(D) == 0:
+        return 0.0
+    big = float(np.max(np.abs(D)))
+    if big == 0.0 or not np.isfinite(big):
+        return big
+    value = big * float(np.max(np.linalg.norm(D / big, axis=1)))
+    if not np.isfinite(value):
+        raise GenieInputError(f"the largest vertex displacement overflows float64 ({big:.3g} along one axis)")
+    return value

@@ -9,6 +9,7 @@ from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_command import print_edit_warnings
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.demo import DEMO_RESOLUTION, run_bunny_demo
+from genie_inr.io import staged_output_folder
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -32,7 +33,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> None:
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
-    r = run_bunny_demo(args.out, args.resolution, edits=not args.no_edits, device=args.device)
+    with staged_output_folder(args.out) as folder:  # moved onto --out when every file is written
+        r = run_bunny_demo(folder.path, args.resolution, edits=not args.no_edits, device=args.device)
+    where = folder.final
     d = r.distances
     print(
         f"bunny model meshed at {args.resolution}^3 in {r.mesh_seconds:.1f} s ({r.num_faces} faces)\n"
@@ -52,7 +55,8 @@ def run(args: argparse.Namespace) -> None:
         )
         print_edit_warnings(i.warnings(), "in-span edit")
         print_edit_warnings(s.warnings(), "squeeze edit")
-    print(f"mesh:    {r.mesh_path}\npicture: {r.picture_path}\nmetrics: {r.metrics_path}")
+    print(f"mesh:    {where(r.mesh_path)}\npicture: {where(r.picture_path)}\nmetrics: {where(r.metrics_path)}")
     if e is not None:
-        print(f"modes:   {e.modes_picture}\nedits:   {e.in_span_picture}\n         {e.squeeze_picture}")
-        print(f"squeeze target (original frame): {e.squeeze_target}")
+        print(f"modes:   {where(e.modes_picture)}\nedits:   {where(e.in_span_picture)}")
+        print(f"         {where(e.squeeze_picture)}")
+        print(f"squeeze target (original frame): {where(e.squeeze_target)}")

@@ -50,7 +50,7 @@ from genie_inr.edit import (
 )
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim
-from genie_inr.io import check_output_path, write_json
+from genie_inr.io import check_output_path, open_user_arrays, output_transaction, write_json
 from genie_inr.model import head_parameters
 from genie_inr.modes import check_mode_index
 from genie_inr.sampling import sample_points
@@ -131,9 +131,9 @@ def run(args: argparse.Namespace) -> None:
     if weights is not None:
         blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
     target_shape = make_shape(args.target, ckpt.normalization) if args.target is not None else None
-    raw_points, raw_y = _read_raw_y(Path(args.y)) if args.y is not None else (None, None)
-    if raw_y is not None and raw_points is None and len(raw_y) != args.n:
-        raise GenieInputError(f"y has {len(raw_y)} values, but --n is {args.n}: y must hold one value per sample point")
+    raw_points, raw_y = (
+        _read_raw_y(Path(args.y), args.n, feature_dim(model, args.bias)) if args.y is not None else (None, None)
+    )
 
     distribution = parse_sampling(args)
     base = checkpoint_base_shape(ckpt, args.head, args.base)
@@ -194,10 +194,15 @@ def run(args: argparse.Namespace) -> None:
     }
     if not current_group().is_main:
         return  # rank 0 writes the outputs
-    _, sha256 = save_checkpoint_with_sha256(
-        out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
-    )
-    seconds_total = time.perf_counter() - t_start
+    with output_transaction():  # the checkpoint and the --json together, or neither
+        _, sha256 = save_checkpoint_with_sha256(
+            out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
+        )
+        seconds_total = time.perf_counter() - t_start
+        if args.json:
+            # The edit's record as the checkpoint stores it (diagnostics nested once), plus the output and wall time.
+            json_record = {"output": str(out), "output_sha256": sha256, **record, "seconds_command": seconds_total}
+            write_json(args.json, json_record)
     print(f"edited head {args.head} toward {described} with N = {len(X)} samples ({record['sampling']})")
     print(
         f"eta = {d.eta:.4f} (share of the target realizable in one shot), relative residual = {d.relative_residual:.3e}"
@@ -216,9 +221,6 @@ def run(args: argparse.Namespace) -> None:
     if direct is not None:
         print("\n".join(locality_lines(constrained)))
     print_edit_warnings(warnings)
-    if args.json:
-        # The edit's record as the checkpoint stores it (diagnostics nested once), plus the output and wall time.
-        write_json(args.json, {"output": str(out), "output_sha256": sha256, **record, "seconds_command": seconds_total})
 
 
 def print_edit_warnings(warnings: list[str], edit: str = "") -> None:
@@ -227,24 +229,34 @@ def print_edit_warnings(warnings: list[str], edit: str = "") -> None:
         print(f"genie-inr: warning: {edit + ': ' if edit else ''}{warning}", file=sys.stderr)
 
 
-def _read_raw_y(path: Path) -> tuple[np.ndarray | None, np.ndarray | None]:
-    if not path.is_file():
-        raise GenieInputError(f"y file not found: {path}")
-    try:  # a .npy is memory-mapped first, so a header claiming more data than the file holds is refused
-        data = np.load(path, allow_pickle=False, mmap_mode="r" if path.suffix.lower() == ".npy" else None)
-    except (OSError, ValueError, EOFError) as exc:
-        raise GenieInputError(f"cannot read y from {path}: use .npy or .npz ({exc})") from exc
-    if isinstance(data, np.ndarray):
-        if data.dtype.kind not in "fiu" or data.ndim != 1:
-            raise GenieInputError(f"y in {path} must be a vector (N,) of numbers, got {data.dtype} {data.shape}")
-        return None, np.array(data, dtype=np.float64)
-    if "y" not in data or "points" not in data:
-        raise GenieInputError(f"{path} must hold arrays 'points' (N, 3) and 'y' (N,)")
-    try:
-        points = np.asarray(data["points"], dtype=np.float64)
-        y = np.asarray(data["y"], dtype=np.float64)
-    except (OSError, ValueError, TypeError, EOFError) as exc:
-        raise GenieInputError(f"cannot read 'points' and 'y' from {path}: {exc}") from exc
-    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
-        raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array, got shape {points.shape}")
-    return points, y
+def _read_raw_y(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.ndarray]:
+    """Return the sample points (None: sample --n of them) and the target values of an ``--y`` file.
+
+    A ``.npy`` holds y (n,) for the --n sampled points; an ``.npz`` holds 'points' (N, 3) and 'y' (N,).
+    The shapes, dtypes and the memory of the N points' features (``dim`` wide) are checked from the arrays'
+    headers before any data is read or decompressed.
+    """
+    with open_user_arrays(path, "y file") as arrays:
+        if not arrays.is_archive:
+            shape = arrays.shape()
+            if len(shape) != 1:
+                raise GenieInputError(f"y in {path} must be a vector (N,) of numbers, got shape {shape}")
+            if shape[0] != n:
+                raise GenieInputError(
+                    f"y has {shape[0]} values, but --n is {n}: y must hold one value per sample point"
+                )
+            return None, arrays.load()
+        if "y" not in arrays.names or "points" not in arrays.names:
+            raise GenieInputError(f"{path} must hold arrays 'points' (N, 3) and 'y' (N,)")
+        points_shape, y_shape = arrays.shape("points"), arrays.shape("y")
+        if len(points_shape) != 2 or points_shape[1] != 3:
+            raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array, got shape {points_shape}")
+        if y_shape != points_shape[:1]:
+            raise GenieInputError(
+                f"'y' in {path} must hold one value per point, shape ({points_shape[0]},), got shape {y_shape}"
+            )
+        require_memory(feature_matrix_bytes(points_shape[0], dim), f"the {points_shape[0]} points of {path}")
+        points = arrays.load("points")
+        if not np.all(np.isfinite(points)):
+            raise GenieInputError(f"'points' in {path} must be a finite (N, 3) array: it holds NaN or Inf")
+        return points, arrays.load("y")

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
-from genie_inr.deform import Deformation, anchor_weights
+from genie_inr.deform import Deformation, anchor_weights, check_brush_length, check_brush_scale
 from genie_inr.edit import (
     DEFAULT_KEEP_WEIGHT,
     TARGET_ORDERS,
@@ -23,6 +23,7 @@ from genie_inr.edit import (
     domain_points,
 )
 from genie_inr.errors import GenieInputError
+from genie_inr.io import load_user_array, open_regular_file
 from genie_inr.model import newton_projection
 from genie_inr.shapes import Shape, shape_mesh_in_original_frame
 
@@ -151,6 +152,8 @@ def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape
         Pn = domain_points(to_normalized(np.array(P)), "handle")
         Qn = domain_points(to_normalized(np.array(Q)), "handle target")
         drags = [Drag(_tuple(p), _tuple(q)) for p, q in zip(Pn, Qn, strict=True)]
+        if args.radius is not None:
+            check_brush_length(args.radius, "--radius", scale)
         radius = length(args.radius, "--radius") if args.radius is not None else DEFAULT_DRAG_RADIUS
         return DirectRequest(drags, None, None, 0.0, radius, keep, far, fixed, scale)
     V = None
@@ -160,6 +163,10 @@ def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape
         V = shape_mesh_in_original_frame(base)[0] if original else base.V
     deformation, selected, falloff = brush_from_arguments(args, V)
     anchors = None if selected is None or V is None else to_normalized(V[selected])
+    # In proportion to the shape, before the stroke is mapped (a huge --move would overflow on the way).
+    check_brush_scale(
+        deformation, norm.center if original else (0.0, 0.0, 0.0), scale, None if selected is None else falloff
+    )
     if original:
         deformation = deformation.in_frame(norm.center, norm.scale)
     domain_points(np.array([deformation.center]), "brush centre")
@@ -286,13 +293,16 @@ def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 
 def _read_points(path: Path) -> NDArray[np.float64]:
-    if not path.is_file():
-        raise GenieInputError(f"points file not found: {path}")
-    try:
-        P = np.load(path, allow_pickle=False) if path.suffix == ".npy" else np.loadtxt(path, delimiter=None, ndmin=2)
-    except (OSError, ValueError) as exc:
-        raise GenieInputError(f"cannot read points from {path}: .npy, or text with X Y Z per line ({exc})") from None
-    P = np.asarray(P, dtype=np.float64)
+    """Return the (k, 3) points of a ``--fix-points`` file: .npy (shape and dtype checked from its header) or text."""
+    if path.suffix.lower() == ".npy":
+        return load_user_array(path, "points file", ndim=2, columns=(3,))
+    with open_regular_file(path, "points file") as handle:
+        try:
+            P = np.loadtxt(handle, dtype=np.float64, delimiter=None, ndmin=2)
+        except (OSError, ValueError) as exc:
+            raise GenieInputError(
+                f"cannot read points from {path}: .npy, or text with X Y Z per line ({str(exc)[:80]})"
+            ) from None
     if P.ndim != 2 or P.shape[1] != 3:
         raise GenieInputError(f"{path} must hold points of shape (k, 3), got {P.shape}")
     return P

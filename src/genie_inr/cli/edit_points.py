@@ -10,7 +10,7 @@ from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_sur
 from genie_inr.cli.edit_sampling import parse_sampling
 from genie_inr.edit import NORMAL_OFFSET, POINT_TOLERANCE, SMOOTHNESS, edit_to_points, edited_copy
 from genie_inr.gram import feature_dim, sampled_gram
-from genie_inr.io import write_json
+from genie_inr.io import output_transaction, write_json
 from genie_inr.modes import check_mode_count
 from genie_inr.shapes import load_point_cloud
 
@@ -89,9 +89,12 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         "bias": args.bias,
         "diagnostics": result.to_dict(),
     }
-    save_checkpoint(
-        out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
-    )
+    with output_transaction():  # the checkpoint and the --json together, or neither
+        save_checkpoint(
+            out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
+        )
+        if args.json:
+            write_json(args.json, {"output": str(out), **record, "seconds_command": time.perf_counter() - t_start})
     r = result
     print(
         f"edited head {args.head} through {r.num_points} points ({r.num_rows} rows) in {unknowns}"
@@ -105,5 +108,3 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         + f"; rms f at the points {r.rms_at_points:.3g}; rms change over the domain {r.rms_change:.3g}"
     )
     print(f"time: {r.seconds:.2f} s solve, {time.perf_counter() - t_start:.2f} s in all\nwrote {out}")
-    if args.json:
-        write_json(args.json, {"output": str(out), **record, "seconds_command": time.perf_counter() - t_start})

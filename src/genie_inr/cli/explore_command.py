@@ -16,8 +16,8 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.design import DesignSpace, load_design_space
 from genie_inr.gram import feature_dim
+from genie_inr.io import staged_output_folder
 from genie_inr.modes import check_mode_count
-from genie_inr.studies import prepare_output_folder
 from genie_inr.studies.design_exploration import explore_design_space
 
 
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> None:
         space = load_design_space(args.space, ckpt, args.head)
     else:
         space = DesignSpace(ckpt, args.head, args.num_modes, "volumetric", args.n, args.seed)
-    out = prepare_output_folder(args.out)
-    r = explore_design_space(space, out, args.samples, args.sigma, args.seed, args.resolution, up=args.up)
+    with staged_output_folder(args.out) as folder:  # moved onto --out when every file is written
+        r = explore_design_space(space, folder.path, args.samples, args.sigma, args.seed, args.resolution, up=args.up)
     print(f"{r.valid} of {r.samples} designs valid (one piece, closed, no self-intersection) in {r.seconds:.1f} s")
-    print(f"wrote {r.gallery}, {r.sensitivity}, {r.report}, {r.results}")
+    print(f"wrote {', '.join(str(folder.final(p)) for p in (r.gallery, r.sensitivity, r.report, r.results))}")

@@ -15,14 +15,23 @@ from genie_inr.cli.arguments import (
     field_help,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.distributed import current_group
-from genie_inr.errors import GenieInputError
+from genie_inr.errors import GenieInputError, ResultCheckError
 from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILIES, family_training_shapes
-from genie_inr.io import check_output_path, write_json
+from genie_inr.io import check_output_path, output_transaction, write_json
 from genie_inr.model import ARCHITECTURES, DeepSDFConfig, ReluPEConfig, SirenConfig
 from genie_inr.shapes import make_shape
-from genie_inr.training import PRESETS, FitConfig, fit_sdf, resolve_fit_config
+from genie_inr.training import (
+    PRESETS,
+    FitConfig,
+    fit_report,
+    fit_sdf,
+    resolve_fit_config,
+    step_batch,
+    training_step_bytes,
+)
 
 
 def _preset_values(name: str) -> str:
@@ -118,6 +127,7 @@ def run(args: argparse.Namespace) -> None:
             "latent_dim": args.latent_dim,
         },
     )
+    _check_fit_memory(args, config, group.world_size, 1 + len(args.heads) + (args.num_heads - 1 if args.family else 0))
     if args.family:
         if args.shape != args.family:
             raise GenieInputError(f"--family {args.family} deforms the shape '{args.family}'; got SHAPE '{args.shape}'")
@@ -145,10 +155,37 @@ def run(args: argparse.Namespace) -> None:
     names = [s.name for s in shapes]
     if not group.is_main:
         return  # rank 0 writes the checkpoint
-    _, sha256 = save_checkpoint_with_sha256(out, Checkpoint(result.model.cpu(), base.normalization, names, training))
+    report = fit_report(result.model, shapes, PRESETS[args.preset].max_chamfer, seed=config.seed)
+    training["report"] = report.to_dict()
+    with output_transaction():  # the checkpoint and the --json together, or neither
+        _, sha256 = save_checkpoint_with_sha256(
+            out, Checkpoint(result.model.cpu(), base.normalization, names, training)
+        )
+        if args.json:
+            write_json(args.json, {"output": str(out), "output_sha256": sha256, **training})
     print(
         f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
-        f"on {device}, final loss {result.final_loss:.3e}\nwrote {out}"
+        f"on {device}, final loss {result.final_loss:.3e}\n{report.summary()}\nwrote {out}"
     )
-    if args.json:
-        write_json(args.json, {"output": str(out), "output_sha256": sha256, **training})
+    if not report.passed:
+        raise ResultCheckError(f"the fit failed its report: {report.failure}; {out} was written for inspection")
+
+
+def _check_fit_memory(args: argparse.Namespace, config: FitConfig, world_size: int, heads: int) -> None:
+    """Refuse a fit whose training step cannot fit in memory, or whose --batch-size the training set cannot fill."""
+    given = [f"--batch-size {config.batch_size}" if args.batch_size is not None else f"a batch of {config.batch_size}"]
+    arch = config.architecture
+    if isinstance(arch, DeepSDFConfig) and arch.latent_dim:
+        given.append(f"--latent-dim {arch.latent_dim}")
+    if isinstance(arch, ReluPEConfig) and args.frequencies is not None:
+        given.append(f"--frequencies {arch.num_frequencies}")
+    if config.eikonal_weight > 0.0:
+        given.append(f"--eikonal {config.eikonal_weight:g}")
+    request = f"fit --arch {args.arch} --preset {args.preset} with {', '.join(given)}"
+    require_memory(training_step_bytes(config, world_size, heads), request)
+    if args.batch_size is not None and config.batch_size // world_size > step_batch(config, world_size):
+        raise GenieInputError(
+            f"--batch-size {config.batch_size} is more than the {config.num_points} training points of the "
+            f"{args.preset} preset{f' (per rank, over {world_size} ranks)' if world_size > 1 else ''}: each step "
+            "draws its batch from them"
+        )

@@ -29,11 +29,12 @@ from genie_inr.cli.arguments import resolve_device
 from genie_inr.cli.command_paths import checked_command_paths, guarded_run
 from genie_inr.cli.messages import OneLineErrorParser, one_line
 from genie_inr.cli.process_group import join_process_group
+from genie_inr.cli.standard_output import StandardOutputError, guarded_stdout, silence_stdout
 from genie_inr.cli.termination import terminate_as_interrupt
 from genie_inr.cli.validation import apply_option_ranges
 from genie_inr.distributed import PeerLostError, shutdown
-from genie_inr.errors import GenieInputError
-from genie_inr.threads import THREADS_VARIABLE, thread_policy
+from genie_inr.errors import GenieInputError, ResultCheckError
+from genie_inr.threads import THREADS_VARIABLE, parse_thread_count, thread_policy
 
 _COMMANDS = (
     fit_command,
@@ -85,10 +86,14 @@ def _add_threads_option(parser: argparse.ArgumentParser, default: object) -> Non
 
 
 def _thread_count(text: str) -> int:
-    """argparse type: a whole number of threads, at least 1."""
+    """argparse type: a whole number of threads in 1..:func:`~genie_inr.threads.max_thread_count`."""
     if not text.strip().isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"threads must be a whole number of at least 1, got '{text}'")
-    return int(text)
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise argparse.ArgumentTypeError(f"threads must be a whole number of at least 1, got '{shown}'")
+    try:
+        return parse_thread_count(text.strip(), "threads")
+    except GenieInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _leaf_parsers(sub: argparse._SubParsersAction) -> list[argparse.ArgumentParser]:
@@ -114,7 +119,7 @@ def _configure_logging(verbose: bool) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; return the exit code (0 success, 2 bad input, 1 unexpected failure).
+    """Run the CLI; return the exit code (0 success, 2 bad input, 3 a result that failed its check, 1 a bug).
 
     Before the command runs, its outputs are checked against its inputs and each other (see
     :mod:`genie_inr.cli.command_paths`); SIGTERM is handled like Ctrl-C. Error messages are one line,
@@ -129,7 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _configure_logging(args.verbose)
     try:
         # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
-        with terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        with guarded_stdout(), terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
                 args.device = resolve_device(args.device)
             # Paths are checked on every rank before the rendezvous, so a bad path fails all ranks alike.
@@ -138,9 +143,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             work_points = getattr(args, "work_points", None)
             with thread_policy(args.threads, work_points(args) if work_points is not None else None):
                 guarded_run(args, args.run)
+            sys.stdout.flush()  # a full or closed standard output fails here, reported below, not at exit
+    except StandardOutputError as exc:  # the results could not be printed (>/dev/full, a closed pipe)
+        silence_stdout()
+        print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
+        return 2
     except GenieInputError as exc:
         print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
+    except ResultCheckError as exc:
+        print(f"genie-inr: error: {one_line(str(exc))}", file=sys.stderr)
+        return 3
     except PeerLostError as exc:
         print(f"genie-inr: error: {exc}; no output was written", file=sys.stderr)
         return 1
@@ -160,6 +173,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     finally:
         shutdown()
+        try:  # lines printed before another error: if they cannot be written either, drop them quietly
+            sys.stdout.flush()
+        except (OSError, ValueError):
+            silence_stdout()
     return 0
 
 

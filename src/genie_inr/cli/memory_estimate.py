@@ -2,44 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import resource
-
 from genie_inr.errors import GenieInputError
+from genie_inr.memory import available_memory_bytes, format_bytes
 
 #: Bytes per grid node of a dense meshing pass: the float64 node coordinates (24), values (8) and the
 #: float32 network input and outputs of a batch, rounded up.
 GRID_NODE_BYTES = 48
-
-
-def available_memory_bytes() -> int:
-    """Return the memory this process may still use: the lower of MemAvailable and the address-space limit."""
-    limits = []
-    try:
-        with open("/proc/meminfo", encoding="ascii") as handle:
-            for line in handle:
-                if line.startswith("MemAvailable:"):
-                    limits.append(int(line.split()[1]) * 1024)
-    except (OSError, ValueError, IndexError):
-        pass
-    if not limits:
-        try:
-            limits.append(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-        except (ValueError, OSError, AttributeError):
-            limits.append(1 << 62)
-    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    if soft != resource.RLIM_INFINITY:
-        limits.append(soft)
-    return min(limits)
-
-
-def format_bytes(n: float) -> str:
-    """Return ``n`` bytes as a short human figure (KB, MB, GB, TB, PB; powers of 1024)."""
-    for unit in ("B", "KB", "MB", "GB", "TB", "PB"):
-        if n < 1024 or unit == "PB":
-            return f"{n:.3g} {unit}"
-        n /= 1024
-    return f"{n:.3g} PB"
 
 
 def require_memory(nbytes: float, request: str) -> None:

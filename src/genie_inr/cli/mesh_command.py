@@ -17,7 +17,7 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
-from genie_inr.io import check_output_path, write_json
+from genie_inr.io import check_output_path, output_transaction, write_json
 from genie_inr.mesh import NarrowBandMesher, extract_mesh
 from genie_inr.model import head_parameters
 from genie_inr.shapes import save_mesh
@@ -73,22 +73,23 @@ def run(args: argparse.Namespace) -> None:
     seconds = time.perf_counter() - t0
     if args.frame == "original":
         V = ckpt.normalization.to_original(V)
-    save_mesh(out, V, F)
+    with output_transaction():  # the mesh and the --json together, or neither
+        save_mesh(out, V, F)
+        if args.json:
+            write_json(
+                args.json,
+                {
+                    "output": str(out),
+                    "head": args.head,
+                    "resolution": args.resolution,
+                    "frame": args.frame,
+                    "method": method,
+                    "vertices": len(V),
+                    "faces": len(F),
+                    "seconds": seconds,
+                },
+            )
     print(
         f"meshed head {args.head} ({ckpt.head_names[args.head]}) at {args.resolution}^3 ({method}) in {seconds:.1f} s: "
         f"{len(V)} vertices, {len(F)} faces, {args.frame} frame\nwrote {out}"
     )
-    if args.json:
-        write_json(
-            args.json,
-            {
-                "output": str(out),
-                "head": args.head,
-                "resolution": args.resolution,
-                "frame": args.frame,
-                "method": method,
-                "vertices": len(V),
-                "faces": len(F),
-                "seconds": seconds,
-            },
-        )

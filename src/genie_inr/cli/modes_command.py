@@ -23,7 +23,7 @@ from genie_inr.cli.process_group import mark_distributed
 from genie_inr.cli.validation import parse_index_list
 from genie_inr.distributed import current_group
 from genie_inr.gram import feature_dim, sampled_gram
-from genie_inr.io import check_output_path, write_json
+from genie_inr.io import check_output_path, output_transaction, write_json
 from genie_inr.mesh import (
     HALVINGS,
     MODE_AMPLITUDE,
@@ -127,33 +127,35 @@ def run(args: argparse.Namespace) -> None:
         print(f"head {h} ({ckpt.head_names[h]}): top-{k} modes explain {f:.5f} of its weights")
     if not current_group().is_main:
         return  # rank 0 writes the outputs
-    if args.render:
-        for e in _render_modes(args, ckpt.model, modes, render_modes):
-            print(
-                f"mode {e.mode} drawn at rms displacement {e.amplitude:g} (alpha {e.alpha:.4g})"
-                + ("" if e.clean else f": still more pieces than the original after {HALVINGS} halvings")
+    with output_transaction():  # the picture and the --json together, or neither
+        drawn = _render_modes(args, ckpt.model, modes, render_modes) if args.render else []
+        if args.json:
+            write_json(
+                args.json,
+                {
+                    "model": args.model,
+                    "sampling": distribution.describe(),
+                    "n": args.n,
+                    "seed": args.seed,
+                    "bias": args.bias,
+                    "normalized": args.normalize,
+                    "k": k,
+                    "dim": D,
+                    "eigenvalues": lam[:k].tolist(),
+                    "all_eigenvalues": lam.tolist(),
+                    "explained_fraction": fractions,
+                    "head_names": ckpt.head_names,
+                    "seconds_gram": t1 - t0,
+                    "seconds_eigh": seconds_eigh,
+                },
             )
-        print(f"wrote {args.render}")
-    if args.json:
-        write_json(
-            args.json,
-            {
-                "model": args.model,
-                "sampling": distribution.describe(),
-                "n": args.n,
-                "seed": args.seed,
-                "bias": args.bias,
-                "normalized": args.normalize,
-                "k": k,
-                "dim": D,
-                "eigenvalues": lam[:k].tolist(),
-                "all_eigenvalues": lam.tolist(),
-                "explained_fraction": fractions,
-                "head_names": ckpt.head_names,
-                "seconds_gram": t1 - t0,
-                "seconds_eigh": seconds_eigh,
-            },
+    for e in drawn:
+        print(
+            f"mode {e.mode} drawn at rms displacement {e.amplitude:g} (alpha {e.alpha:.4g})"
+            + ("" if e.clean else f": still more pieces than the original after {HALVINGS} halvings")
         )
+    if args.render:
+        print(f"wrote {args.render}")
 
 
 def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> list[DisplacedMode]:

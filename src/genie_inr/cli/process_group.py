@@ -8,12 +8,13 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 from genie_inr.cli.arguments import resolve_device
 from genie_inr.distributed import ProcessGroup, current_group, environment_world_size, init_from_environment
 from genie_inr.errors import GenieInputError
+from genie_inr.io import StagedFolder, staged_output_folder
 
 
 def mark_distributed(parser: argparse.ArgumentParser) -> None:
@@ -41,18 +42,20 @@ def join_process_group(args: argparse.Namespace) -> ProcessGroup:
 
 
 @contextlib.contextmanager
-def study_output_folder(path: str, prepare: Callable[[str], Path]) -> Iterator[Path]:
-    """Yield the study's output folder: ``prepare(path)`` on rank 0, a throwaway temporary folder on the others.
+def study_output_folder(path: str) -> Iterator[StagedFolder]:
+    """Yield the study's output folder: on rank 0 a staged one, moved onto ``path`` at the end; a throwaway elsewhere.
 
-    Every rank runs the whole study (the Grams and features inside are shared out over the ranks),
-    and the pictures and reports the other ranks would write go into a folder deleted afterwards, so
-    only rank 0's reach ``path``.
+    On rank 0 the study writes into a temporary folder that becomes ``path`` only when the block ends
+    normally (:func:`genie_inr.io.staged_output_folder`). Every rank runs the whole study (the Grams and
+    features inside are shared out over the ranks), and the pictures and reports the other ranks would
+    write go into a folder deleted afterwards, so only rank 0's reach ``path``.
     """
     if current_group().is_main:
-        yield prepare(path)
+        with staged_output_folder(path) as folder:
+            yield folder
         return
     scratch = Path(tempfile.mkdtemp(prefix="genie-inr-rank-"))
     try:
-        yield scratch
+        yield StagedFolder(scratch, scratch)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)

@@ -12,7 +12,7 @@ from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.design import DesignSpace, save_design_space
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim
-from genie_inr.io import check_output_path, write_json
+from genie_inr.io import check_output_path, output_transaction, write_json
 from genie_inr.modes import check_mode_count
 
 
@@ -53,8 +53,29 @@ def run(args: argparse.Namespace) -> None:
     space = DesignSpace(ckpt, args.head, args.num_modes, distribution, args.n, args.seed, args.bias, shape)
     seconds = time.perf_counter() - t0
     bounds = space.bounds() if args.bounds else None
-    save_design_space(out, space)
     lam = space.eigenvalues
+    with output_transaction():  # the design space and the --json together, or neither
+        save_design_space(out, space)
+        if args.json:
+            write_json(
+                args.json,
+                {
+                    "output": str(out),
+                    "model": args.model,
+                    "head": args.head,
+                    "k": args.num_modes,
+                    "sampling": distribution.describe(),
+                    "n": args.n,
+                    "seed": args.seed,
+                    "eigenvalues": lam.tolist(),
+                    "scaling": space.spec.scaling.tolist(),
+                    "spectrum_fraction": space.spectrum_fraction,
+                    "explained_fraction": space.explained_fraction,
+                    "bounds": None if bounds is None else bounds.tolist(),
+                    "trunk": space.spec.trunk,
+                    "seconds": seconds,
+                },
+            )
     print(
         f"design space of head {args.head}: k = {args.num_modes} of D = {len(lam)} modes, Gram over N = {args.n} "
         f"points of "
@@ -69,23 +90,3 @@ def run(args: argparse.Namespace) -> None:
         for j, (lo, hi) in enumerate(bounds):
             print(f"c_{j}: one piece for {lo:+.4g} .. {hi:+.4g}")
     print(f"wrote {out}")
-    if args.json:
-        write_json(
-            args.json,
-            {
-                "output": str(out),
-                "model": args.model,
-                "head": args.head,
-                "k": args.num_modes,
-                "sampling": distribution.describe(),
-                "n": args.n,
-                "seed": args.seed,
-                "eigenvalues": lam.tolist(),
-                "scaling": space.spec.scaling.tolist(),
-                "spectrum_fraction": space.spectrum_fraction,
-                "explained_fraction": space.explained_fraction,
-                "bounds": None if bounds is None else bounds.tolist(),
-                "trunk": space.spec.trunk,
-                "seconds": seconds,
-            },
-        )

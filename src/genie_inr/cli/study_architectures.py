@@ -9,6 +9,7 @@ from pathlib import Path
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
+from genie_inr.io import staged_output_folder
 from genie_inr.model import ARCHITECTURES
 from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, run_record, write_architecture_report
 
@@ -42,7 +43,13 @@ def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     results, setup = run_architecture_study(args.shape, args.scale, args.arch, args.device, args.seed, args.progress)
     setup["seconds"] = time.perf_counter() - t0
-    paths = write_architecture_report(results, setup, out, run_record(args.argv, args.device).command)
+    with staged_output_folder(out) as folder:  # the report, figure and JSON together, or none of them
+        paths = {
+            name: folder.final(path)
+            for name, path in write_architecture_report(
+                results, setup, folder.path, run_record(args.argv, args.device).command
+            ).items()
+        }
     for r in results:
         ins = [e for e in r.edits if e.in_span]
         outs = [e for e in r.edits if not e.in_span]

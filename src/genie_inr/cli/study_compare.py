@@ -21,7 +21,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory, require_study_memory, surface_samples_bytes
 from genie_inr.errors import GenieInputError
-from genie_inr.io import check_output_folder, write_json
+from genie_inr.io import check_output_folder, require_regular_file, staged_output_folder, write_json
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies import (
     ComparisonConfig,
@@ -94,16 +94,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _target_files(items: list[str]) -> list[Path]:
     files: list[Path] = []
     for item in items:
-        path = Path(item)
+        path = require_regular_file(item, "target", folder_ok=True)
         if path.is_dir():
             found = sorted(f for f in path.iterdir() if f.suffix.lower() in MESH_SUFFIXES)
             if not found:
                 raise GenieInputError(f"no mesh files ({', '.join(MESH_SUFFIXES)}) in folder {path}")
             files += found
-        elif path.is_file():
-            files.append(path)
         else:
-            raise GenieInputError(f"target not found: {item}")
+            files.append(path)
     return files
 
 
@@ -154,8 +152,7 @@ def run(args: argparse.Namespace) -> None:
         groups = [ModelTargets(Path(args.model).name, ckpt.model, targets)]
     models: list[dict[str, object]] = []
     created = not out.exists()
-    out.mkdir(exist_ok=True)
-    if args.model == EAR_MODELS:
+    if args.model == EAR_MODELS:  # the models folder is a cache, written directly (fits take minutes)
         made_folder = not folder.exists()
         try:
             ear = ear_edit_models(
@@ -174,13 +171,16 @@ def run(args: argparse.Namespace) -> None:
             for g, m in zip(groups, ear, strict=True)
         ]
     run = run_record(args.argv, device)
+    with staged_output_folder(out) as staged:
 
-    def save(result: ComparisonResult) -> Path:
-        write_json(out / "results.json", {**run.to_dict(), "models": models, **result.to_dict()})
-        return write_comparison_report(out / "report.md", result, run.command, run.machine)
+        def save(result: ComparisonResult) -> Path:
+            write_json(staged.path / "results.json", {**run.to_dict(), "models": models, **result.to_dict()})
+            report = write_comparison_report(staged.path / "report.md", result, run.command, run.machine)
+            staged.publish()  # the report and its data together: a stopped run keeps the targets it measured
+            return staged.final(report)
 
-    result = compare_methods(groups, config, out, on_target=save)  # partial results after each target
-    report = save(result)
+        result = compare_methods(groups, config, staged.path, on_target=save)  # partial results after each target
+        report = save(result)
     for method, a in result.averages().items():
         print(f"{method:12s} {a['seconds']:9.4f} s  CD {a['chamfer']:.4f}  HD {a['hausdorff']:.4f}")
     print(f"wrote {report}, results.json and {result.figure} in {out} ({result.seconds:.0f} s)")

@@ -10,12 +10,12 @@ from genie_inr.cli.arguments import add_device_option, add_out_folder_option, ad
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.families import FAMILIES
+from genie_inr.io import staged_output_folder
 from genie_inr.studies import (
     ENRICHMENT_SCALES,
     enrichment_markdown,
     enrichment_settings,
     enrichment_verdict,
-    prepare_output_folder,
     run_enrichment_shape,
     run_record,
     write_report,
@@ -42,31 +42,35 @@ def run(args: argparse.Namespace) -> None:
     unknown = [s for s in shapes if s not in FAMILIES]
     if unknown or not shapes:
         raise GenieInputError(f"unknown shape(s) {', '.join(unknown) or '(none)'}: use {', '.join(FAMILIES)}")
-    out = prepare_output_folder(args.out)
     scale = ENRICHMENT_SCALES[args.scale]
     settings = enrichment_settings(args.scale, scale, args.seed)
     record = run_record(args.argv, args.device).to_dict()
     results = []
-    for shape in shapes:
-        t0 = time.perf_counter()
-        r = run_enrichment_shape(shape, scale, out, args.seed, device=args.device)
-        results.append(r)
-        print(
-            f"{shape}: multi-head {'better' if enrichment_verdict(r) else 'NOT better'} "
-            f"({time.perf_counter() - t0:.0f} s)",
-            flush=True,
-        )
-        # Rewritten after every shape, so a stopped run keeps what it measured.
-        partial = "" if len(results) == len(shapes) else f" **Partial**: {len(results)} of {len(shapes)} shapes so far."
-        report, data = write_report(
-            out,
-            enrichment_markdown(results, settings + partial),
-            {
-                "scale": args.scale,
-                "seed": args.seed,
-                "run": record,
-                "shapes": [asdict(r) for r in results],
-                "planned": shapes,
-            },
-        )
-    print(f"wrote {report}, {data} and figures in {out}")
+    with staged_output_folder(args.out) as folder:
+        out = folder.path
+        for shape in shapes:
+            t0 = time.perf_counter()
+            r = run_enrichment_shape(shape, scale, out, args.seed, device=args.device)
+            results.append(r)
+            print(
+                f"{shape}: multi-head {'better' if enrichment_verdict(r) else 'NOT better'} "
+                f"({time.perf_counter() - t0:.0f} s)",
+                flush=True,
+            )
+            # Rewritten and published after every shape, so a stopped run keeps the shapes it finished (and
+            # only those: the figures of a shape cut short stay in the staged folder, which is removed).
+            done = len(results)
+            partial = "" if done == len(shapes) else f" **Partial**: {done} of {len(shapes)} shapes so far."
+            report, data = write_report(
+                out,
+                enrichment_markdown(results, settings + partial),
+                {
+                    "scale": args.scale,
+                    "seed": args.seed,
+                    "run": record,
+                    "shapes": [asdict(r) for r in results],
+                    "planned": shapes,
+                },
+            )
+            folder.publish()
+    print(f"wrote {folder.final(report)}, {folder.final(data)} and figures in {folder.target}")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.io import check_output_folder, write_json
+from genie_inr.io import check_output_folder, staged_output_folder, write_json
 from genie_inr.studies import EXTERNAL_SCALES, run_external_study, run_record, write_external_report
 
 #: The authors' released model, relative to the repository root (not shipped with the package).
@@ -39,19 +39,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> None:
     out = check_output_folder(args.out)
     authors = Path(args.authors_model)
-    if not authors.is_file():
+    present = authors.exists()  # a FIFO or a folder is there, and refused by the loader (before any fit), not skipped
+    if not present:
         print(f"note: authors' model not found at {authors}; skipping that part", file=sys.stderr)
-    out.mkdir(exist_ok=True)
-    result = run_external_study(
-        out,
-        EXTERNAL_SCALES[args.scale],
-        authors_model=str(authors) if authors.is_file() else None,
-        seed=args.seed,
-        device=args.device,
-    )
-    record = run_record(args.argv, args.device)
-    write_json(out / "results.json", {**record.to_dict(), **result.to_dict()})
-    report = write_external_report(out / "report.md", result, record.command)
+    with staged_output_folder(out) as folder:  # moved onto --out when every file is written
+        result = run_external_study(
+            folder.path,
+            EXTERNAL_SCALES[args.scale],
+            authors_model=str(authors) if present else None,
+            seed=args.seed,
+            device=args.device,
+        )
+        record = run_record(args.argv, args.device)
+        write_json(folder.path / "results.json", {**record.to_dict(), **result.to_dict()})
+        report = folder.final(write_external_report(folder.path / "report.md", result, record.command))
     for r in result.rows:
         print(
             f"{r.row:22s} {r.model:11s} CD {r.chamfer:.2e} HD {r.hausdorff:.2e} (head 0: CD {r.chamfer_unedited:.2e})"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
@@ -16,7 +15,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.studies import PAPER_TABLE3, prepare_output_folder, run_in_span_study, run_record, write_in_span_report
+from genie_inr.studies import PAPER_TABLE3, run_in_span_study, run_record, write_in_span_report
 
 HELP = "in-span one-shot edits and their CD/HD (Fig. 5, Table 3 in-span rows)"
 
@@ -49,12 +48,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> None:
     require_study_memory(None, args.n, args.resolution)
-    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
-        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
+    # Every model is read and checked before any work, so a bad second model is refused with nothing written.
+    loaded = [(name, model_path(name)) for name in args.models]
+    checkpoints = [load_checkpoint_head(str(path), 0, args.device) for _, path in loaded]
+    # Rank 0's folder, staged and moved onto --out at the end, or a throwaway one on the other ranks.
+    with study_output_folder(args.out) as folder:
+        out = folder.path
         models = []
-        for name in args.models:
-            path = model_path(name)
-            ckpt = load_checkpoint_head(str(path), 0, args.device)
+        for (name, path), ckpt in zip(loaded, checkpoints, strict=True):
             label = name if name in PAPER_TABLE3 else path.stem
             edits, picture = run_in_span_study(
                 ckpt,
@@ -77,4 +78,4 @@ def run(args: argparse.Namespace) -> None:
                 )
         settings = {k: getattr(args, k) for k in SETTINGS}
         report, data = write_in_span_report(out, models, settings, run_record(args.argv, args.device))
-        print(f"wrote {report}, {data} and figures in {out}")
+    print(f"wrote {folder.final(report)}, {folder.final(data)} and figures in {folder.target}")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
@@ -20,7 +19,6 @@ from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
 from genie_inr.studies import (
     DEFAULT_GALLERY_AMPLITUDE,
-    prepare_output_folder,
     run_mode_gallery,
     run_record,
     write_gallery_report,
@@ -54,12 +52,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
-        path = model_path(args.model)
-        ckpt = load_checkpoint_head(str(path), args.head, args.device)
-        require_study_memory(ckpt.model, args.n, args.resolution)
-        modes = parse_mode_indices(args.modes)
-        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
+    path = model_path(args.model)
+    ckpt = load_checkpoint_head(str(path), args.head, args.device)
+    require_study_memory(ckpt.model, args.n, args.resolution)
+    modes = parse_mode_indices(args.modes)
+    # Rank 0's folder, staged and moved onto --out at the end, or a throwaway one on the other ranks.
+    with study_output_folder(args.out) as folder:
+        out = folder.path
         entries, picture = run_mode_gallery(
             ckpt,
             modes,
@@ -75,8 +74,6 @@ def run(args: argparse.Namespace) -> None:
         report, data = write_gallery_report(
             out, path, args.n, args.resolution, entries, picture, run_record(args.argv, args.device)
         )
-        for e in entries:
-            print(
-                f"mode {e.mode}: eigenvalue {e.eigenvalue:.4g}, rms displacement {e.amplitude:g}, alpha {e.alpha:.4g}"
-            )
-        print(f"wrote {picture}, {report}, {data}")
+    for e in entries:
+        print(f"mode {e.mode}: eigenvalue {e.eigenvalue:.4g}, rms displacement {e.amplitude:g}, alpha {e.alpha:.4g}")
+    print(f"wrote {folder.final(picture)}, {folder.final(report)}, {folder.final(data)}")

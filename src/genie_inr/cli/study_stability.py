@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 
 from genie_inr.checkpoint import checkpoint_base_shape, model_path
 from genie_inr.cli.arguments import (
@@ -20,7 +19,6 @@ from genie_inr.studies import (
     STABILITY_SCALES,
     plot_band_sweep,
     plot_n_sweep,
-    prepare_output_folder,
     run_record,
     run_stability_study,
     stability_markdown,
@@ -48,12 +46,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    with contextlib.ExitStack() as stack:  # rank 0's folder, or a throwaway one on the other ranks
-        path = model_path(args.model)
-        ckpt = load_checkpoint_head(str(path), args.head, args.device)
-        out = stack.enter_context(study_output_folder(args.out, prepare_output_folder))
-        scale = STABILITY_SCALES[args.scale]
-        base = checkpoint_base_shape(ckpt, args.head, args.base)
+    path = model_path(args.model)
+    ckpt = load_checkpoint_head(str(path), args.head, args.device)
+    scale = STABILITY_SCALES[args.scale]
+    base = checkpoint_base_shape(ckpt, args.head, args.base)
+    # Rank 0's folder, staged and moved onto --out at the end, or a throwaway one on the other ranks.
+    with study_output_folder(args.out) as folder:
+        out = folder.path
         results = run_stability_study(ckpt, args.head, base, scale, args.bias, args.seed, progress=False)
         plot_band_sweep(results, out / "fig4a_band_sweep.png")
         plot_n_sweep(results, out / "fig4b_n_sweep.png")
@@ -77,4 +76,4 @@ def run(args: argparse.Namespace) -> None:
                 f"{results.reproducibility[s][top]['similarity']:.3f}"
             )
         print(f"recommended: volumetric, N = {results.recommended_n}")
-        print(f"wrote {report}, {data} and figures in {out}")
+    print(f"wrote {folder.final(report)}, {folder.final(data)} and figures in {folder.target}")

@@ -20,6 +20,10 @@ from genie_inr.render import MAX_PANEL_SIZE, MIN_PANEL_SIZE
 #: Largest sample count, grid resolution, step count... accepted anywhere: beyond it no request fits a machine.
 MAX_COUNT = 10**9
 MAX_SEED = 2**32 - 1
+#: Largest --n of a Gram accumulated chunk by chunk (modes, space, explore), whose memory does not grow with N
+#: but whose time does: the Gram's Monte-Carlo error is already ~1/sqrt(N) = 1e-4 at 10^8 points (about ten
+#: minutes on 2 CPU cores, seconds on a GPU); 10^9 ran for hours on the CPU.
+MAX_GRAM_SAMPLES = 10**8
 MAX_RESOLUTION = 4096
 
 ArgType = Callable[[str], object]
@@ -115,12 +119,18 @@ seed = int_in_range(0, MAX_SEED)
 resolution = int_in_range(MIN_RESOLUTION, MAX_RESOLUTION)
 """argparse type: grid nodes per axis."""
 
-#: The brush flags shared by ``deform`` and ``edit --brush``.
+#: Largest magnitude of a brush length or coordinate on the command line, in any frame: its cube (the
+#: Kelvinlets' eps^3) stays finite in float64. The bounds that matter, relative to the shape in the normalized
+#: frame, are checked once the mesh or checkpoint is read (:func:`genie_inr.deform.check_brush_scale`).
+MAX_BRUSH_MAGNITUDE = 1e100
+
+#: The brush flags shared by ``deform`` and ``edit --brush`` (``--center``, ``--move``, ``--axis`` and ``--hinge``
+#: are vectors: :func:`genie_inr.cli.brush_options.vector3`, each coordinate within MAX_BRUSH_MAGNITUDE).
 BRUSH_RANGES: dict[str, ArgType] = {
-    "radius": positive_float(),
+    "radius": positive_float(MAX_BRUSH_MAGNITUDE),
     "angle": float_in_range(-36000.0, 36000.0),
     "factor": positive_float(1e6),
-    "falloff": positive_float(),
+    "falloff": positive_float(MAX_BRUSH_MAGNITUDE),
     "poisson_ratio": float_in_range(-1.0, 0.5, low_open=True),
 }
 
@@ -149,6 +159,8 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "eikonal": nonnegative_float(1e6),
     },
     "render": {"size": int_in_range(MIN_PANEL_SIZE, MAX_PANEL_SIZE)},
+    "modes": {"n": positive_int(MAX_GRAM_SAMPLES)},
+    "space": {"n": positive_int(MAX_GRAM_SAMPLES)},
     "edit": {
         **BRUSH_RANGES,
         "ridge": nonnegative_float(1e6),
@@ -160,7 +172,7 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "smoothness": nonnegative_float(1e6),
     },
     "deform": {**BRUSH_RANGES, "steps": int_in_range(2, 10_000)},
-    "explore": {"samples": positive_int(10_000), "sigma": positive_float(10.0)},
+    "explore": {"samples": positive_int(10_000), "sigma": positive_float(10.0), "n": positive_int(MAX_GRAM_SAMPLES)},
     "study modes": {"amplitude": positive_float(10.0)},
     "study in-span": {
         "edits": positive_int(1000),

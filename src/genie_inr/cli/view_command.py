@@ -7,13 +7,14 @@ import signal
 import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 
-from genie_inr.checkpoint import load_checkpoint, model_path
 from genie_inr.cli.arguments import (
     MODEL_HELP,
     add_device_option,
     add_memory_budget_option,
     add_renamed_option,
+    load_checkpoint_head,
     memory_budget_bytes,
     resolution,
 )
@@ -63,9 +64,10 @@ def run(args: argparse.Namespace) -> None:
 
     if not 0 <= args.port <= 65535:
         raise GenieInputError(f"--port must be in 0..65535, got {args.port}")
+    check_editor_root(args.root)  # before the band is built (minutes at high resolution), not after
     memory_budget = memory_budget_bytes(args)
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
-    ckpt = load_checkpoint(model_path(args.model), device=args.device)
+    ckpt = load_checkpoint_head(args.model, 0, args.device)
     t0 = time.perf_counter()
     editor = ShapeEditor(
         ckpt,
@@ -87,6 +89,18 @@ def run(args: argparse.Namespace) -> None:
     received = wait_for_stop_signal()
     server.stop()
     print(f"editor stopped ({received})", flush=True)
+
+
+def check_editor_root(root: str) -> Path:
+    """Return ``--root`` as a Path after checking that it is an existing folder (what the editor's folder needs)."""
+    folder = Path(root)
+    try:
+        is_folder, exists = folder.is_dir(), folder.exists()
+    except OSError as exc:  # a name too long, a loop of links
+        raise GenieInputError(f"--root {root[:120]}: {exc.strerror or exc}") from None
+    if not is_folder:
+        raise GenieInputError(f"--root {root[:120]} {'is not a folder' if exists else 'does not exist'}")
+    return folder
 
 
 def _stop_signal_waiter() -> Callable[[], str]:

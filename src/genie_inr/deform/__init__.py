@@ -1,6 +1,7 @@
 """Deformation authoring: regularized Kelvinlet brushes, hinge bends, regions and trajectories."""
 
 from genie_inr.deform.bend import bend_displacement_envelope, bent_points
+from genie_inr.deform.brush_scale import MAX_BRUSH_EXTENT, MIN_BRUSH_LENGTH, check_brush_length, check_brush_scale
 from genie_inr.deform.kelvinlets import (
     BISCALE_RATIO,
     DEFAULT_POISSON_RATIO,
@@ -13,18 +14,29 @@ from genie_inr.deform.kelvinlets import (
 )
 from genie_inr.deform.region import anchor_weights, ball_weights, load_vertex_selection, selection_weights, smoothstep
 from genie_inr.deform.rotation import rotated_points, unit_axis
-from genie_inr.deform.trajectory import BRUSHES, Deformation, deformation_sequence, trajectory_times
+from genie_inr.deform.trajectory import (
+    BRUSHES,
+    Deformation,
+    deformation_sequence,
+    deformation_steps,
+    trajectory_times,
+)
 
 __all__ = [
     "BISCALE_RATIO",
     "BRUSHES",
     "DEFAULT_POISSON_RATIO",
     "Deformation",
+    "MAX_BRUSH_EXTENT",
+    "MIN_BRUSH_LENGTH",
     "anchor_weights",
     "ball_weights",
     "bend_displacement_envelope",
     "bent_points",
+    "check_brush_length",
+    "check_brush_scale",
     "deformation_sequence",
+    "deformation_steps",
     "grab_displacement",
     "grab_displacement_envelope",
     "load_vertex_selection",

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from genie_inr.errors import GenieInputError
+from genie_inr.io import open_regular_file
 
 
 def smoothstep(s: ArrayLike) -> NDArray[np.float64]:
@@ -58,10 +59,9 @@ def load_vertex_selection(path: str | os.PathLike[str], num_vertices: int) -> ND
     Lines starting with ``#`` are comments. Returns the sorted unique indices (k,).
     """
     p = Path(path)
-    if not p.is_file():
-        raise GenieInputError(f"vertex selection file not found: {p}")
     try:
-        text = p.read_text(encoding="utf-8")
+        with open_regular_file(p, "vertex selection file") as handle:
+            text = handle.read().decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise GenieInputError(f"{p}: not a text file of vertex indices") from exc
     tokens = [

@@ -9,6 +9,8 @@ correspondence holds along the sequence. Step k of T is at t_k = k / (T - 1):
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -100,15 +102,19 @@ class Deformation:
         """
         P = np.asarray(V, dtype=np.float64)
         w = self.region_weights(P) if weights is None else _checked_weights(weights, len(P))
-        if self.brush in KELVINLET_FIELDS:
-            return P + t * w[:, None] * self._kelvinlet_field(P)
-        assert self.angle_degrees is not None and self.axis is not None
-        angle = np.deg2rad(self.angle_degrees) * t
-        if self.brush == "twist":
-            return rotated_points(
-                P, self.center, self.axis, w * twist_angles(P, self.center, self.radius, angle, self.biscale)
-            )
-        return bent_points(P, self.center if self.hinge is None else self.hinge, self.axis, angle, w)
+        with _overflow_refused(self.brush, len(P)):
+            if self.brush in KELVINLET_FIELDS:
+                moved = P + t * w[:, None] * self._kelvinlet_field(P)
+            else:
+                assert self.angle_degrees is not None and self.axis is not None
+                angle = np.deg2rad(self.angle_degrees) * t
+                if self.brush == "twist":
+                    moved = rotated_points(
+                        P, self.center, self.axis, w * twist_angles(P, self.center, self.radius, angle, self.biscale)
+                    )
+                else:
+                    moved = bent_points(P, self.center if self.hinge is None else self.hinge, self.axis, angle, w)
+        return _checked_finite(moved, self.brush, "moves {bad} of {n} points to a non-finite position")
 
     def displacement(self, V: ArrayLike, weights: ArrayLike | None = None) -> NDArray[np.float64]:
         """Return u (n, 3) = the full stroke (t = 1) at V minus V, as :meth:`deformed_vertices` has it.
@@ -119,11 +125,14 @@ class Deformation:
         """
         P = np.asarray(V, dtype=np.float64)
         if self.brush not in KELVINLET_FIELDS:
-            return self.deformed_vertices(P, 1.0, weights) - P
-        u = self._kelvinlet_field(P)
-        if weights is None:  # a Kelvinlet's own region weighs 1 everywhere
-            return u
-        return _checked_weights(weights, len(P))[:, None] * u
+            with _overflow_refused(self.brush, len(P)):
+                u = self.deformed_vertices(P, 1.0, weights) - P
+            return _checked_finite(u, self.brush, "displaces {bad} of {n} points by a non-finite amount")
+        with _overflow_refused(self.brush, len(P)):
+            u = self._kelvinlet_field(P)
+            if weights is not None:  # a Kelvinlet's own region weighs 1 everywhere
+                u = _checked_weights(weights, len(P))[:, None] * u
+        return _checked_finite(u, self.brush, "displaces {bad} of {n} points by a non-finite amount")
 
     def _kelvinlet_field(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the grab or scale Kelvinlet's displacement (n, 3) at P, unweighted."""
@@ -175,7 +184,9 @@ def trajectory_times(steps: int) -> list[float]:
 def deformation_sequence(
     V: ArrayLike, deformation: Deformation, steps: int, weights: ArrayLike | None = None
 ) -> list[NDArray[np.float64]]:
-    """Return the vertices of ``steps`` meshes (each (n, 3)) at :func:`trajectory_times`.
+    """Return the vertices of ``steps`` meshes (each (n, 3)) at :func:`trajectory_times`, all at once.
+
+    It holds ``steps`` copies of the vertices; :func:`deformation_steps` yields the same arrays one at a time.
 
     Examples
     --------
@@ -184,7 +195,60 @@ def deformation_sequence(
     >>> [round(float(v[0, 2]), 12) for v in seq]
     [0.0, 0.1, 0.2]
     """
-    return [deformation.deformed_vertices(V, t, weights) for t in trajectory_times(steps)]
+    return list(deformation_steps(V, deformation, steps, weights))
+
+
+def deformation_steps(
+    V: ArrayLike, deformation: Deformation, steps: int, weights: ArrayLike | None = None
+) -> Iterator[NDArray[np.float64]]:
+    """Yield the vertices (n, 3) of each of ``steps`` meshes at :func:`trajectory_times`, one at a time.
+
+    The full stroke (t = 1) is computed and checked first, so a stroke whose result is not finite is refused
+    (GenieInputError) before the first step is yielded and a caller that writes each step as it comes writes
+    nothing; after that only the full stroke and the current step are held, whatever ``steps`` is. The steps
+    and the count are checked before it returns.
+
+    Examples
+    --------
+    >>> d = Deformation("grab", (0.0, 0.0, 0.0), 0.5, move=(0.0, 0.0, 0.2))
+    >>> [round(float(v[0, 2]), 12) for v in deformation_steps([[0.0, 0.0, 0.0]], d, 3)]
+    [0.0, 0.1, 0.2]
+    """
+    times = trajectory_times(steps)
+    P = np.asarray(V, dtype=np.float64)
+    full = deformation.deformed_vertices(P, 1.0, weights)
+
+    def each() -> Iterator[NDArray[np.float64]]:
+        for t in times[:-1]:
+            yield deformation.deformed_vertices(P, t, weights)
+        yield full
+
+    return each()
+
+
+@contextmanager
+def _overflow_refused(brush: str, n: int) -> Iterator[None]:
+    """Turn Python's float overflow (``eps ** 3`` of a huge radius) into the refusal of a non-finite result."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+            yield
+    except (OverflowError, ZeroDivisionError):
+        raise GenieInputError(
+            f"the {brush} brush's field overflows float64 at the {n} points: its radius, move or factor is out "
+            "of proportion to them"
+        ) from None
+
+
+def _checked_finite(A: NDArray[np.float64], brush: str, what: str) -> NDArray[np.float64]:
+    """Return ``A`` (n, 3) if every entry is finite; else raise GenieInputError, ``what`` saying how many are not."""
+    finite = np.asarray(np.isfinite(A).all(axis=1))
+    if not finite.all():
+        bad = int(finite.size - np.count_nonzero(finite))
+        raise GenieInputError(
+            f"the {brush} brush {what.format(bad=bad, n=len(A))} (the result overflows float64): its radius, "
+            "move or factor is out of proportion to the points"
+        )
+    return A
 
 
 def _checked_weights(weights: ArrayLike, n: int) -> NDArray[np.float64]:

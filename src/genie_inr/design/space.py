@@ -10,6 +10,7 @@ cheap to evaluate, mesh and differentiate.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +35,15 @@ BOUNDS_AMPLITUDE = 0.2
 BOUNDS_RESOLUTION = 64
 #: Points per feature evaluation in :meth:`DesignSpace.field_basis` (bounds memory to chunk x D floats).
 FIELD_CHUNK = 32768
+#: Most Gram samples a space may record: N enters the scaling sqrt(N / lambda) as a float, exact up to 2^53.
+MAX_NUM_POINTS = 2**53
+#: How far V_k^T V_k may be from the identity (eigh gives unit, orthogonal vectors to ~1e-15 x D).
+ORTHONORMAL_TOLERANCE = 1e-6
+#: Relative error allowed between B and V_k S, and between a stored scaling and ||B_j|| (a few ulps in practice).
+SCALING_TOLERANCE = 1e-9
+#: How far above 1 the explained fraction may round (k = D gives ||theta0||^2 / ||theta0||^2).
+FRACTION_TOLERANCE = 1e-9
+_TRUNK = re.compile(r"[0-9a-f]{64}")
 
 
 @dataclass(frozen=True)
@@ -62,6 +72,7 @@ class SpaceBasis:
     """(k,) S's diagonal, 1 / rms_j."""
 
     def __post_init__(self) -> None:
+        check_space_basis(self)
         object.__setattr__(self, "scaling", np.linalg.norm(self.basis, axis=0))
 
     @property
@@ -74,6 +85,82 @@ class SpaceBasis:
         """sum_{j<k} lambda_j / sum_j lambda_j: the share of the Gram's energy in the top k modes."""
         total = float(np.sum(self.eigenvalues))
         return float(np.sum(self.eigenvalues[: self.k]) / total) if total > 0 else 0.0
+
+
+def _float64_array(value: object, name: str, ndim: int) -> NDArray[np.float64]:
+    if not isinstance(value, np.ndarray) or value.dtype != np.float64:
+        dtype = value.dtype if isinstance(value, np.ndarray) else type(value).__name__
+        raise GenieInputError(f"{name} must be a float64 array, got {dtype}")
+    if value.ndim != ndim:
+        raise GenieInputError(f"{name} must have {ndim} dimension{'s' if ndim > 1 else ''}, got shape {value.shape}")
+    if not np.all(np.isfinite(value)):
+        raise GenieInputError(f"{name} holds {int(np.sum(~np.isfinite(value)))} NaN or infinite values")
+    return value
+
+
+def _whole_number(value: object, name: str, low: int, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise GenieInputError(f"{name} must be a whole number, got {type(value).__name__}")
+    if not low <= int(value) <= high:
+        raise GenieInputError(f"{name} must be in {low}..{high}, got {int(value)}")
+    return int(value)
+
+
+def check_space_basis(spec: SpaceBasis) -> None:
+    """Raise GenieInputError unless ``spec`` holds what :func:`compute_space_basis` makes.
+
+    Checked: eigenvalues (D,) float64, finite, non-negative, descending, with a finite sum; V_k and B
+    (D, k) float64 and finite with 1 <= k <= D; lambda_{k-1} > 0; V_k's columns orthonormal (to
+    :data:`ORTHONORMAL_TOLERANCE`) and B = V_k diag(sqrt(N / lambda_j)) (to :data:`SCALING_TOLERANCE`), so no
+    column is zero or scaled otherwise; 1 <= N <= :data:`MAX_NUM_POINTS`; a seed >= 0; a sampling text that
+    :func:`~genie_inr.sampling.parse_distribution` reads back as itself; ``bias`` a bool; ``trunk`` 64 hex
+    digits; the explained fraction finite in [0, 1] (1 + :data:`FRACTION_TOLERANCE` for rounding). A model's
+    own checks (trunk, feature dimension, head) are :class:`DesignSpace`'s.
+    """
+    lam = _float64_array(spec.eigenvalues, "eigenvalues", 1)
+    V = _float64_array(spec.vectors, "vectors", 2)
+    B = _float64_array(spec.basis, "basis", 2)
+    D, k = V.shape
+    if len(lam) != D:
+        raise GenieInputError(f"vectors have {D} rows but there are {len(lam)} eigenvalues (one per row)")
+    if not 1 <= k <= D:
+        raise GenieInputError(f"a space needs 1 <= k <= D = {D} modes, got k = {k}")
+    if B.shape != V.shape:
+        raise GenieInputError(f"basis has shape {B.shape}, the vectors {V.shape}: both must be (D, k) = ({D}, {k})")
+    if np.any(lam < 0.0):
+        raise GenieInputError("eigenvalues must be non-negative (those of H^T H)")
+    if np.any(np.diff(lam) > 0.0):
+        raise GenieInputError("eigenvalues must be in descending order")
+    if not np.isfinite(np.sum(lam)):
+        raise GenieInputError("eigenvalues sum to infinity")
+    if not lam[k - 1] > 0.0:
+        raise GenieInputError(f"eigenvalue {k - 1} is 0: a space's k modes all have positive eigenvalues")
+    N = _whole_number(spec.num_points, "num_points", 1, MAX_NUM_POINTS)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge finite entries overflow: not orthonormal either
+        departure = np.max(np.abs(V.T @ V - np.eye(k)))
+    if not departure <= ORTHONORMAL_TOLERANCE:
+        raise GenieInputError("vectors are not orthonormal columns (unit eigenvectors)")
+    with np.errstate(over="ignore", divide="ignore"):
+        scale = np.sqrt(N / lam[:k])
+    if not np.all(np.isfinite(scale)):
+        raise GenieInputError(f"the scaling sqrt(N / lambda) overflows for N = {N} and these eigenvalues")
+    if np.any(np.abs(B - V * scale) > SCALING_TOLERANCE * scale):
+        raise GenieInputError("basis is not vectors x sqrt(N / eigenvalue), column by column (B = V_k S)")
+    _whole_number(spec.seed, "seed", 0, 2**128 - 1)
+    if not isinstance(spec.sampling, str):
+        raise GenieInputError(f"sampling must be text, got {type(spec.sampling).__name__}")
+    described = parse_distribution(spec.sampling).describe()
+    if described != spec.sampling:
+        raise GenieInputError(
+            f"sampling '{spec.sampling[:60]}' is not written as a space stores it ('{described[:60]}')"
+        )
+    if not isinstance(spec.bias, bool | np.bool_):
+        raise GenieInputError(f"bias must be True or False, got {type(spec.bias).__name__}")
+    if not (isinstance(spec.trunk, str) and _TRUNK.fullmatch(spec.trunk)):
+        raise GenieInputError("trunk must be the 64 hex digits of a SHA-256 (genie_inr.model.trunk_fingerprint)")
+    f = spec.head_explained_fraction
+    if isinstance(f, bool) or not isinstance(f, float | int | np.floating) or not 0.0 <= f <= 1.0 + FRACTION_TOLERANCE:
+        raise GenieInputError(f"head_explained_fraction must be a finite number in [0, 1], got {f!r}"[:200])
 
 
 def compute_space_basis(
@@ -111,6 +198,16 @@ def compute_space_basis(
     )
 
 
+def require_same_trunk(trunk: str, net: EditableModel) -> None:
+    """Raise GenieInputError unless ``trunk`` is :func:`genie_inr.model.trunk_fingerprint` of ``net``."""
+    own = trunk_fingerprint(net)  # type: ignore[arg-type]
+    if trunk != own:
+        raise GenieInputError(
+            f"the design space was computed for another network trunk (fingerprint {trunk[:12]}..., this model's "
+            f"is {own[:12]}...)"
+        )
+
+
 class DesignSpace(nn.Module):
     """A head's SDF as a differentiable function of k design coordinates c (SDF units).
 
@@ -125,8 +222,9 @@ class DesignSpace(nn.Module):
     bias : whether the bias is a parameter of the space (default).
     shape : the surface that surface and band sampling draw around (default: the head's own zero
         level set, meshed at 128^3); volumetric sampling ignores it.
-    basis : a stored :class:`SpaceBasis` to use instead of computing the Gram; its trunk
-        fingerprint must be the model's.
+    basis : a stored :class:`SpaceBasis` to use instead of computing the Gram (``k``, ``sampling``,
+        ``n``, ``seed`` and ``bias`` are then its own); its trunk fingerprint must be the model's and
+        its basis have one row per head parameter.
 
     Examples
     --------
@@ -158,17 +256,21 @@ class DesignSpace(nn.Module):
         self.source = model if isinstance(model, Checkpoint) else None
         net = model.model if isinstance(model, Checkpoint) else model
         last_layer(net)
+        if basis is not None:
+            if not isinstance(basis, SpaceBasis):
+                raise GenieInputError(f"basis must be a SpaceBasis, got {type(basis).__name__}")
+            bias = basis.bias  # the stored space says whether the bias is a parameter
         theta0 = head_parameters(net, head, bias)  # checks the head
         if basis is None:
             distribution = parse_distribution(sampling) if isinstance(sampling, str) else sampling
             basis = compute_space_basis(net, head, k, distribution, n, seed, bias, shape)
-        elif basis.trunk != trunk_fingerprint(net):  # type: ignore[arg-type]
+        else:
+            require_same_trunk(basis.trunk, net)
+        if basis.basis.shape[0] != len(theta0):
             raise GenieInputError(
-                "the design space was computed for another network trunk (fingerprint "
-                f"{basis.trunk[:12]}..., this model's is {trunk_fingerprint(net)[:12]}...)"  # type: ignore[arg-type]
+                f"the space's basis has {basis.basis.shape[0]} rows, the head has {len(theta0)} parameters "
+                f"(feature dimension {feature_dim(net, False)}{' + 1 bias' if bias else ''})"
             )
-        elif basis.basis.shape[0] != len(theta0):
-            raise GenieInputError(f"the space's basis has {basis.basis.shape[0]} rows, the head has {len(theta0)}")
         self.net = net
         self.head = head
         self.spec = basis

@@ -22,6 +22,24 @@ cache. On the bundled 8 x 128 SIREN one thread took 5.5 us a point this way agai
 65,536 (32 MiB an activation; 2-core VM under load 8, CPU time per point, docs/viewer.md)."""
 
 
+NONFINITE_FEATURES = (
+    "the model's features are not finite at some sample points: its weights are so large that the network "
+    "overflows float32, so no Gram (float64 sums of their products), mode or edit can be formed from them"
+)
+
+
+def check_finite_features(h: torch.Tensor) -> torch.Tensor:
+    """Return the features ``h`` (n, D) of a chunk of points, or raise GenieInputError if one is NaN or infinite.
+
+    A checkpoint's weights are finite when loaded, but weights scaled up far enough (1e38 on the bundled
+    SIREN, 1e30 on a ReLU network) overflow float32 inside the network, and the Gram's eigenvalues, the
+    modes and every number written from them would be NaN.
+    """
+    if not bool(torch.isfinite(h).all()):
+        raise GenieInputError(NONFINITE_FEATURES)
+    return h
+
+
 def feature_dim(model: nn.Module | EditableModel, bias: bool = True) -> int:
     """Return the number of columns of H: the feature width D, plus one with the bias column."""
     return last_layer(model).in_features + (1 if bias else 0)
@@ -41,7 +59,7 @@ def feature_tensor(
     H = torch.empty((len(P), D), dtype=torch.float64, device=device)
     for start in range(0, len(P), chunk_size):
         xb = torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])).to(device)
-        h = model.features(xb)
+        h = check_finite_features(model.features(xb))
         H[start : start + len(h), : h.shape[1]] = h.double()
     if bias:
         H[:, -1] = 1.0
@@ -86,7 +104,7 @@ def feature_matrix(
         for i in mine:
             start = starts[i]
             xb = torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])).to(device)
-            h = model.features(xb).double().cpu().numpy()
+            h = check_finite_features(model.features(xb)).double().cpu().numpy()
             H[start : start + len(h), : h.shape[1]] = h
     if distributed and group is not None:
         H = np.asarray(group.sum(H), order="F" if order == "F" else "C")
@@ -139,7 +157,7 @@ def _host_rows(model: EditableModel, P: NDArray[np.float32], H: NDArray, workers
     def run(start: int) -> None:
         with torch.no_grad():  # grad mode is per thread: the pool's threads do not inherit the caller's
             h = model.features(torch.from_numpy(np.ascontiguousarray(P[start : start + chunk_size])))
-            H[start : start + len(h), :width] = h.numpy()
+            H[start : start + len(h), :width] = check_finite_features(h).numpy()
 
     starts = range(0, len(P), chunk_size)
     n = max(1, min(torch.get_num_threads() if workers is None else workers, len(starts)))

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm.auto import tqdm
 
 from genie_inr.distributed import ProcessGroup, current_group
+from genie_inr.errors import GenieInputError
 from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix, feature_tensor
 from genie_inr.model import EditableModel, model_device
 
@@ -135,6 +136,11 @@ def accumulate_gram(
     G = (G + G.T) / 2.0  # exact symmetry for the eigensolver
     if normalize:
         G /= num_points
+    if not np.all(np.isfinite(G)):  # features are checked chunk by chunk; this catches a sum that overflowed
+        raise GenieInputError(
+            "the Gram matrix of the model's features is not finite (its float64 sums overflow): the features are "
+            "too large"
+        )
     return GramOperator(G, num_points, bias, normalize, t_features, t_gram)
 
 

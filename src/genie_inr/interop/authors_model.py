@@ -13,22 +13,30 @@ import json
 import math
 import os
 import re
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from genie_inr.errors import GenieInputError
+from genie_inr.io import open_regular_file, require_regular_file
 from genie_inr.model import Siren, SirenConfig, architecture_from_dict, check_state_shapes, expected_state_shapes
 
 AUTHORS_SUFFIXES = (".json", ".pth", ".pt")
 
 
 def load_authors_model(path: str | os.PathLike[str]) -> Siren:
-    """Return the authors' model in ``path`` (JSON export or state dict) as a :class:`Siren`."""
-    p = Path(path)
-    if not p.is_file():
-        raise GenieInputError(f"model file not found: {p}")
+    """Return the authors' model in ``path`` (JSON export or state dict) as a :class:`Siren`.
+
+    Raises
+    ------
+    GenieInputError
+        If the file is missing or not a regular file (a FIFO, a device, a folder), of another type, or
+        not a well-formed model: see the module's notes. A weight or bias that is a JSON boolean is
+        refused, not read as 0 or 1.
+    """
+    p = require_regular_file(path, "model file")
     if p.suffix.lower() == ".json":
         return _from_json(p)
     if p.suffix.lower() in (".pth", ".pt"):
@@ -38,8 +46,10 @@ def load_authors_model(path: str | os.PathLike[str]) -> Siren:
 
 def _from_json(path: Path) -> Siren:
     where = f"not a GENIE model JSON export: {path}"
+    with open_regular_file(path, "model file") as handle:
+        text = handle.read()
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(text.decode("utf-8"))
     except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise GenieInputError(f"{where}: not JSON, or nested too deep ({type(exc).__name__})") from exc
     if not isinstance(data, dict):
@@ -96,7 +106,8 @@ def _array(value: object, ndim: int, what: str) -> torch.Tensor:
         raw = np.asarray(value)
     except (ValueError, TypeError, RecursionError) as exc:
         raise GenieInputError(f"{what} must be a rectangular array of numbers") from exc
-    if raw.dtype.kind not in "fiu":
+    # true/false are Python bools, and bool is an int: [true, 0.5] would become [1.0, 0.5] unnoticed.
+    if raw.dtype.kind not in "fiu" or any(type(x) is bool for x in _leaves(value)):
         raise GenieInputError(f"{what} must be a rectangular array of numbers (no strings, booleans or nulls)")
     arr = raw.astype(np.float64)
     if arr.ndim != ndim:
@@ -106,13 +117,29 @@ def _array(value: object, ndim: int, what: str) -> torch.Tensor:
     return torch.from_numpy(arr.astype(np.float32))
 
 
+def _leaves(value: list) -> Iterator[object]:
+    """Yield the non-list entries of a nested list, depth first, without recursion."""
+    stack = [iter(value)]
+    while stack:
+        for item in stack[-1]:
+            if isinstance(item, list):
+                stack.append(iter(item))
+                break
+            yield item
+        else:
+            stack.pop()
+
+
 _STATE_KEY = re.compile(r"^(layers\.(\d+)\.linear\.(weight|bias)|final\.(weight|bias))$")
 
 
 def _from_state_dict(path: Path) -> Siren:
     where = f"state dict {path}"
     try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
+        with open_regular_file(path, "model file") as handle:
+            state = torch.load(handle, map_location="cpu", weights_only=True)
+    except GenieInputError:  # not a regular file
+        raise
     except Exception as exc:  # torch raises UnpicklingError, RuntimeError, EOFError...
         raise GenieInputError(f"not a PyTorch state dict that loads with weights_only=True: {path}") from exc
     if isinstance(state, dict) and "state_dict" in state and isinstance(state["state_dict"], dict):

@@ -13,7 +13,14 @@ from genie_inr.mesh.extraction import (
 from genie_inr.mesh.grid_features import GridFeatures, grid_features
 from genie_inr.mesh.mesh_measures import enclosed_volume, vertex_areas
 from genie_inr.mesh.mode_meshes import MODE_AMPLITUDE, DisplacedMode, clean_mode_meshes, displaced_mode_title
-from genie_inr.mesh.model_surface import SURFACE_RESOLUTION, model_surface_shape
+from genie_inr.mesh.model_surface import (
+    MIN_SURFACE_EXTENT,
+    SURFACE_RESOLUTION,
+    NoSurfaceError,
+    inside_extent,
+    model_surface_shape,
+    require_model_surface,
+)
 from genie_inr.mesh.narrow_band import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, RemeshStats
 from genie_inr.mesh.pieces import HALVINGS, CleanStep, connected_pieces, largest_clean_step
 from genie_inr.mesh.reachable_band import ParameterBox, corner_value_bounds, reachable_blocks
@@ -48,6 +55,10 @@ __all__ = [
     "MIN_RESOLUTION",
     "SURFACE_RESOLUTION",
     "model_surface_shape",
+    "MIN_SURFACE_EXTENT",
+    "NoSurfaceError",
+    "inside_extent",
+    "require_model_surface",
     "enclosed_volume",
     "extract_field_mesh",
     "extract_mesh",

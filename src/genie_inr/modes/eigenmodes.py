@@ -57,8 +57,16 @@ def check_mode_count(k: int, dim: int) -> None:
 
 
 def deformation_modes(gram: GramOperator) -> DeformationModes:
-    """Return the eigendecomposition of the Gram operator, largest eigenvalue first."""
+    """Return the eigendecomposition of the Gram operator, largest eigenvalue first.
+
+    Raises GenieInputError if G or its eigenpairs are not finite (a model whose features overflow), so no NaN
+    eigenvalue reaches a report or a JSON file.
+    """
+    if not np.all(np.isfinite(gram.G)):
+        raise GenieInputError("the Gram matrix is not finite: the model's features overflow")
     lam, V = np.linalg.eigh(gram.G)
+    if not (np.all(np.isfinite(lam)) and np.all(np.isfinite(V))):
+        raise GenieInputError("the Gram matrix's eigendecomposition is not finite: the model's features are too large")
     order = np.argsort(lam)[::-1]
     lam = np.clip(lam[order], 0.0, None)
     V = V[:, order]

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path
+from genie_inr.pause_point import pause_point
 from genie_inr.shapes import check_mesh
 from genie_inr.signal_hold import signals_held
 
@@ -96,6 +97,7 @@ def render_meshes(
                 # VTK runs Python code from C++ (its imports, its callbacks): a signal handled there can crash the
                 # interpreter, so an interrupt waits until the picture is drawn, and then removes it
                 with signals_held():
+                    pause_point("render")  # where tests send SIGTERM (genie_inr.pause_point)
                     _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
@@ -176,7 +178,7 @@ def _render_pyvista(
     try:
         for i, (V, F) in enumerate(meshes):
             plotter.subplot(i // cols, i % cols)
-            plotter.set_background(BACKGROUND)  # type: ignore[arg-type]  # pyvista stub quirk
+            plotter.set_background(BACKGROUND)
             faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
             surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
             value = None if colours is None else colours[0][i]

@@ -10,6 +10,7 @@
 - ``Volumetric()``: uniform in the box [-1, 1]^3.
 - ``Mixture(parts)``: a weighted mix; each part draws a fixed share of the points
   (``round`` of weight x N, the remainder to the first part), from its own child seed.
+  Written as text (:func:`parse_distribution`), the weights must sum to 1.
 
 The same (shape, distribution, n, seed) always gives the same points.
 """
@@ -29,6 +30,18 @@ DOMAIN_LOW, DOMAIN_HIGH = -1.0, 1.0
 #: The edit samples of the paper's studies and the demo: half in a Gaussian band of width 0.05 around
 #: the surface, half uniform in the box (syntax of :func:`parse_distribution`).
 EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
+
+#: Widest band (standard deviation or half-width): the diagonal of the box [-1, 1]^3. A wider band puts nearly
+#: every point on the box's faces, and a huge one overflows the offsets to inf (points of NaN).
+MAX_BAND_WIDTH = 2.0 * np.sqrt(3.0)
+#: How far from 1 the weights of a mixture written as text may sum (rounding of decimal fractions).
+WEIGHT_SUM_TOLERANCE = 1e-9
+
+
+def _number(x: float) -> str:
+    """Return x as text that reads back as exactly x: ``%g`` when that is exact, else the shortest repr."""
+    short = f"{x:g}"
+    return short if float(short) == x else repr(float(x))
 
 
 def _generator(seed: int | np.random.SeedSequence) -> np.random.Generator:
@@ -78,8 +91,11 @@ class Band:
     profile: str = "gaussian"
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.width) and self.width > 0.0):
-            raise GenieInputError(f"band width must be a positive number, got {self.width}")
+        if not (np.isfinite(self.width) and 0.0 < self.width <= MAX_BAND_WIDTH):
+            raise GenieInputError(
+                f"band width must be a positive number of at most {MAX_BAND_WIDTH:.4g} (the box's diagonal), "
+                f"got {self.width}"
+            )
         if self.profile not in ("gaussian", "uniform"):
             raise GenieInputError(f"band profile must be 'gaussian' or 'uniform', got '{self.profile}'")
 
@@ -97,7 +113,7 @@ class Band:
 
     def describe(self) -> str:
         """Return the distribution in the syntax :func:`parse_distribution` reads."""
-        return f"band:{self.width:g}" + ("" if self.profile == "gaussian" else ":uniform")
+        return f"band:{_number(self.width)}" + ("" if self.profile == "gaussian" else ":uniform")
 
 
 @dataclass(frozen=True)
@@ -115,7 +131,7 @@ class Volumetric:
 
 @dataclass(frozen=True)
 class Mixture:
-    """A weighted mixture of distributions; weights need not sum to 1."""
+    """A weighted mixture of distributions; weights need not sum to 1 (each part draws weight / sum of the points)."""
 
     parts: tuple[tuple[float, Distribution], ...]
 
@@ -124,6 +140,8 @@ class Mixture:
             raise GenieInputError("a mixture needs at least one part")
         if any(not (np.isfinite(w) and w > 0.0) for w, _ in self.parts):
             raise GenieInputError("mixture weights must be positive numbers")
+        if not np.isfinite(sum(w for w, _ in self.parts)):
+            raise GenieInputError("mixture weights must have a finite sum")
 
     def counts(self, n: int) -> list[int]:
         """Return the number of points each part draws, summing to n."""
@@ -142,8 +160,13 @@ class Mixture:
         return np.concatenate(chunks, axis=0)
 
     def describe(self) -> str:
-        """Return the distribution in the syntax :func:`parse_distribution` reads."""
-        return "+".join(f"{w:g}*{d.describe()}" for w, d in self.parts)
+        """Return the distribution in the syntax :func:`parse_distribution` reads.
+
+        Weights that do not sum to 1 are divided by their sum, so the text reads back as the same distribution.
+        """
+        total = sum(w for w, _ in self.parts)
+        scale = 1.0 if abs(total - 1.0) <= WEIGHT_SUM_TOLERANCE else total
+        return "+".join(f"{_number(w / scale)}*{d.describe()}" for w, d in self.parts)
 
 
 Distribution = Surface | Band | Volumetric | Mixture
@@ -161,7 +184,15 @@ def parse_distribution(text: str) -> Distribution:
 
     Syntax: ``surface``, ``volumetric``, ``band:WIDTH`` or ``band:WIDTH:uniform``, and
     mixtures ``W*DIST+W*DIST`` such as ``0.5*band:0.02+0.5*volumetric``. The names
-    ``thin-band`` (band:0.01) and ``thick-band`` (band:0.1) are shorthands.
+    ``thin-band`` (band:0.01) and ``thick-band`` (band:0.1) are shorthands. A band's width is
+    positive and at most :data:`MAX_BAND_WIDTH`; a mixture's weights are positive and sum to 1
+    (within :data:`WEIGHT_SUM_TOLERANCE`), and its parts are not mixtures.
+
+    Raises
+    ------
+    GenieInputError
+        For anything else (an unknown name, a width or weight that is not a finite number in range,
+        weights such as ``0.5*surface+0.6*volumetric`` whose sum is not 1).
 
     Examples
     --------
@@ -173,13 +204,20 @@ def parse_distribution(text: str) -> Distribution:
         parts: list[tuple[float, Distribution]] = []
         for term in text.split("+"):
             weight, sep, rest = term.partition("*")
-            if not sep:
-                raise GenieInputError(f"mixture term '{term}' must read WEIGHT*DISTRIBUTION")
+            if not sep or "*" in rest:
+                raise GenieInputError(f"mixture term '{_short(term)}' must read WEIGHT*DISTRIBUTION")
             try:
                 w = float(weight)
             except ValueError as exc:
-                raise GenieInputError(f"mixture weight '{weight}' is not a number") from exc
+                raise GenieInputError(f"mixture weight '{_short(weight)}' is not a number") from exc
+            if not (np.isfinite(w) and w > 0.0):
+                raise GenieInputError(f"mixture weight '{_short(weight)}' must be a positive finite number")
             parts.append((w, parse_distribution(rest)))
+        total = float(np.sum([w for w, _ in parts]))
+        if not abs(total - 1.0) <= WEIGHT_SUM_TOLERANCE:
+            terms = " + ".join(_number(w) for w, _ in parts)
+            got = terms if len(parts) == 1 else f"{_short(terms, 120)} = {total:.10g}"
+            raise GenieInputError(f"mixture weights must sum to 1, got {got} in '{_short(text)}'")
         return Mixture(tuple(parts))
     if text == "surface":
         return Surface()
@@ -191,16 +229,22 @@ def parse_distribution(text: str) -> Distribution:
         return Band(0.1)
     if text.startswith("band:"):
         fields = text.split(":")
+        if len(fields) > 3:
+            raise GenieInputError(f"band '{_short(text)}' must read band:WIDTH or band:WIDTH:uniform")
         try:
             width = float(fields[1])
         except ValueError as exc:
-            raise GenieInputError(f"band width '{fields[1]}' is not a number") from exc
+            raise GenieInputError(f"band width '{_short(fields[1])}' is not a number") from exc
         profile = fields[2] if len(fields) > 2 else "gaussian"
-        return Band(width, profile)
+        return Band(width, _short(profile))
     raise GenieInputError(
-        f"unknown sampling distribution '{text}': use surface, volumetric, band:WIDTH[:uniform], "
+        f"unknown sampling distribution '{_short(text)}': use surface, volumetric, band:WIDTH[:uniform], "
         "thin-band, thick-band, or a mixture W*DIST+W*DIST"
     )
+
+
+def _short(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def sample_points(

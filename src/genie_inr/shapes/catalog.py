@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import functools
+import logging
 import os
 from collections.abc import Callable
 from importlib import resources
@@ -20,7 +21,10 @@ from genie_inr.errors import GenieInputError
 from genie_inr.shapes import primitives
 from genie_inr.shapes.mesh_io import MESH_SUFFIXES, load_mesh
 from genie_inr.shapes.normalization import Normalization
+from genie_inr.shapes.orientation import orient_faces
 from genie_inr.shapes.shape import Shape
+
+log = logging.getLogger(__name__)
 
 #: Semi-axes of the bundled ellipsoid (normalized frame).
 ELLIPSOID_SEMI_AXES = (0.9, 0.6, 0.45)
@@ -85,12 +89,29 @@ def shape_mesh_in_original_frame(shape: Shape) -> tuple[NDArray[np.float64], NDA
     return shape.normalization.to_original(shape.V), shape.F
 
 
+def load_oriented_mesh(path: str | os.PathLike[str]) -> tuple[NDArray[np.float64], NDArray[np.int64], tuple[str, ...]]:
+    """Load a mesh file with its triangles facing outward (see :mod:`genie_inr.shapes.orientation`).
+
+    Returns
+    -------
+    V : (n, 3) float64 array, as in the file.
+    F : (m, 3) int64 array, some rows reversed where the file's faced inward or disagreed.
+    repairs : what was fixed, one line each (empty when nothing was); each is also logged as a warning.
+    """
+    V, F = load_mesh(path)
+    fixed = orient_faces(V, F)
+    note = fixed.describe(str(path))
+    if note:
+        log.warning("%s", note)
+    return V, fixed.F, (note,) if note else ()
+
+
 def _bunny_mesh(file_name: str, name: str) -> Shape:
-    V, F = load_mesh(_data_file(file_name))
+    V, F, repairs = load_oriented_mesh(_data_file(file_name))
     # Both bunny meshes share the scan's bounding box, so the scan's normalization is theirs.
     scan_V, _ = _bunny_scan_vertices()
     norm = Normalization.from_vertices(scan_V)
-    return Shape(name, norm.to_normalized(V), F, normalization=norm)
+    return Shape(name, norm.to_normalized(V), F, normalization=norm, repairs=repairs)
 
 
 @functools.cache
@@ -119,14 +140,14 @@ def _named_shape(name: str) -> Shape:
 
 
 def shape_from_mesh_file(path: str | os.PathLike[str], normalization: Normalization | None = None) -> Shape:
-    """Load a mesh file and normalize it into [-1, 1]^3 (see :mod:`normalization`).
+    """Load a mesh file, face it outward and normalize it into [-1, 1]^3 (see :mod:`normalization`).
 
     With ``normalization`` given, that transform is used instead of the mesh's own, so that
     several meshes (the heads of one model, say) share one frame.
     """
-    V, F = load_mesh(path)
+    V, F, repairs = load_oriented_mesh(path)
     norm = normalization or Normalization.from_vertices(V)
-    return Shape(str(path), norm.to_normalized(V), F, normalization=norm)
+    return Shape(str(path), norm.to_normalized(V), F, normalization=norm, repairs=repairs)
 
 
 def make_shape(name_or_path: str | os.PathLike[str], normalization: Normalization | None = None) -> Shape:

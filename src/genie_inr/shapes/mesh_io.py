@@ -10,13 +10,16 @@ import trimesh
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.io import atomic_output_path
+from genie_inr.io import atomic_output_path, open_regular_file, require_regular_file
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
 
 
 def load_mesh(path: str | os.PathLike[str]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """Load a triangle mesh and return its vertices and faces.
+    """Load a triangle mesh and return its vertices and faces (geometry only).
+
+    Only the file itself is read: a material library (OBJ ``mtllib``) or a texture (PLY
+    ``comment TextureFile``) it names is never opened (see :func:`read_geometry`).
 
     Parameters
     ----------
@@ -30,26 +33,63 @@ def load_mesh(path: str | os.PathLike[str]) -> tuple[NDArray[np.float64], NDArra
     Raises
     ------
     GenieInputError
-        If the file is missing or unreadable, of an unknown type, holds no triangles,
-        or has NaN/Inf vertices.
+        If the file is missing, unreadable or not a regular file (a FIFO, a device, a folder), of an
+        unknown type, holds no triangles, or has NaN/Inf vertices.
     """
-    p = Path(path)
-    if not p.exists():
-        raise GenieInputError(f"mesh file not found: {p}")
-    if not p.is_file() or not os.access(p, os.R_OK):
-        raise GenieInputError(f"mesh file is not a readable file: {p}")
+    p = require_regular_file(path, "mesh file")
     if p.suffix.lower() not in MESH_SUFFIXES:
         raise GenieInputError(f"unsupported mesh type '{p.suffix}' for {p}; use one of {', '.join(MESH_SUFFIXES)}")
-    try:
-        loaded = trimesh.load(p, force="mesh", process=False)
-    except Exception as exc:  # trimesh raises many types for malformed files
-        raise GenieInputError(f"could not read mesh {p}: {exc}") from exc
+    loaded = read_geometry(p, "mesh file", mesh=True)
     if not isinstance(loaded, trimesh.Trimesh):
         raise GenieInputError(f"mesh file holds no triangles: {p}")
     V = np.asarray(loaded.vertices, dtype=np.float64)
     F = np.asarray(loaded.faces, dtype=np.int64)
     check_mesh(V, F, what=str(p))
     return V, F
+
+
+class _NoReferences(trimesh.resolvers.Resolver):
+    """A trimesh resolver that hands out no file: what a mesh refers to (materials, textures) is never read."""
+
+    file_name = None
+
+    def __init__(self) -> None:
+        pass
+
+    def get(self, key: str) -> bytes:
+        raise OSError(f"genie-inr reads geometry only, not {key[:60]}")
+
+    def write(self, name: str, data: object) -> None:
+        raise OSError("genie-inr writes no file through a mesh reader")
+
+    def namespaced(self, namespace: str) -> _NoReferences:
+        return self
+
+    def keys(self) -> list[str]:
+        return []
+
+
+def read_geometry(path: Path, what: str, mesh: bool = False) -> object:
+    """Return what trimesh parses from the regular file at ``path`` (a mesh, or a point cloud), geometry only.
+
+    The file is opened here (:func:`genie_inr.io.open_regular_file`) and handed to trimesh as an open
+    stream with its type, ``skip_materials=True`` and a resolver that returns no file, so trimesh never
+    opens another path: not the OBJ's ``mtllib`` (whose reading trimesh would do in full, and behind a
+    ``except BaseException`` that swallows Ctrl-C), not the PLY's ``TextureFile``. With ``mesh`` a scene
+    is merged into one mesh (``trimesh.load_mesh``).
+
+    Raises
+    ------
+    GenieInputError
+        If the path is not a readable regular file, or trimesh cannot parse it; the message names it.
+    """
+    file_type = path.suffix.lower().lstrip(".")
+    with open_regular_file(path, what) as handle:
+        load = trimesh.load_mesh if mesh else trimesh.load
+        try:
+            return load(handle, file_type=file_type, resolver=_NoReferences(), skip_materials=True, process=False)
+        except Exception as exc:  # trimesh raises many types for malformed files
+            raise GenieInputError(f"could not read {what} {path}: {exc}") from exc
 
 
 #: Least total area, relative to the square of the longest bounding-box side, of a usable surface.

@@ -11,24 +11,28 @@ import os
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
 
 from genie_inr.errors import GenieInputError
+from genie_inr.io import load_user_array, open_regular_file, require_regular_file
+from genie_inr.shapes.mesh_io import read_geometry
 
 POINT_CLOUD_SUFFIXES = (".ply", ".xyz", ".txt", ".npy")
 
 
 def _read_columns(p: Path) -> NDArray[np.float64]:
     suffix = p.suffix.lower()
-    if suffix == ".npy":
-        return np.asarray(np.load(p, allow_pickle=False), dtype=np.float64)
+    if suffix == ".npy":  # the header's shape and dtype are checked before the data is read
+        return load_user_array(p, "point file", ndim=2, columns=(3, 6))
     if suffix in (".xyz", ".txt"):
-        return np.atleast_2d(np.loadtxt(p, dtype=np.float64, ndmin=2))
-    loaded = trimesh.load(p, process=False)
+        with open_regular_file(p, "point file") as handle:
+            return np.atleast_2d(np.loadtxt(handle, dtype=np.float64, ndmin=2))
+    loaded = read_geometry(p, "point file")  # geometry only: a TextureFile it names is never opened
     V = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))), dtype=np.float64)
     raw = (getattr(loaded, "metadata", {}) or {}).get("_ply_raw", {}).get("vertex", {}).get("data")
-    if raw is not None and all(name in raw.dtype.names for name in ("nx", "ny", "nz")):
+    # trimesh keeps a binary PLY's vertices as one record array, an ASCII PLY's as a dict of columns.
+    names = raw.dtype.names if hasattr(raw, "dtype") else tuple(raw or ())
+    if raw is not None and names and all(name in names for name in ("nx", "ny", "nz")):
         N = np.stack([np.asarray(raw[name], dtype=np.float64).reshape(-1) for name in ("nx", "ny", "nz")], axis=1)
         return np.concatenate([V, N], axis=1)
     return V
@@ -42,19 +46,21 @@ def load_point_cloud(
     Raises
     ------
     GenieInputError
-        If the file is missing, unreadable or of an unknown type; holds no points, NaN or Inf;
-        or lacks normals when they are asked for.
+        If the file is missing, unreadable, not a regular file (a FIFO, a device, a folder) or of an
+        unknown type; a ``.npy`` declares other than real numbers of shape (n, 3) or (n, 6), or more
+        than fits in memory (checked from its header, before the data is read); it holds no points,
+        NaN or Inf; or lacks normals when they are asked for.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise GenieInputError(f"point file not found: {p}")
+    p = require_regular_file(path, "point file")
     if p.suffix.lower() not in POINT_CLOUD_SUFFIXES:
         raise GenieInputError(
             f"unsupported point file type '{p.suffix}' for {p}; use {', '.join(POINT_CLOUD_SUFFIXES)}"
         )
     try:
         data = _read_columns(p)
-    except Exception as exc:  # numpy and trimesh raise many types for malformed files
+    except GenieInputError:
+        raise
+    except Exception as exc:  # numpy raises many types for malformed text
         raise GenieInputError(f"could not read points from {p}: {exc}") from exc
     if data.ndim != 2 or data.shape[1] not in (3, 6):
         raise GenieInputError(f"{p} must hold (n, 3) points or (n, 6) points with normals, got shape {data.shape}")

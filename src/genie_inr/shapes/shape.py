@@ -31,6 +31,8 @@ class Shape:
     exact_sdf : callable or None
         The analytic SDF in the normalized frame, for primitives. When None the ground
         truth is the signed distance to (V, F), see :func:`mesh_signed_distance`.
+    repairs : tuple of str
+        What was fixed in the mesh as loaded (its orientation, say), one line each; empty when nothing was.
     """
 
     name: str
@@ -38,6 +40,7 @@ class Shape:
     F: NDArray[np.int64]
     normalization: Normalization = field(default_factory=Normalization.identity)
     exact_sdf: SDFFunction | None = None
+    repairs: tuple[str, ...] = ()
 
     def signed_distance(self, X: ArrayLike) -> NDArray[np.float64]:
         """Return the ground-truth SDF (n,) at points X (n, 3) of the normalized frame."""

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.errors import GenieInputError
+from genie_inr.io import json_text, restore_nonfinite
 from genie_inr.shapes import Shape
 from genie_inr.studies.ear_sequences import ear_lift_sequence, ear_pull_sequence
 from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config
@@ -124,7 +125,7 @@ def _reusable(path: Path, head_names: list[str], config: FitConfig) -> bool:
         raise GenieInputError(
             f"{path} holds heads {found.head_names}, not the ear-edit model's {head_names}: move it away"
         )
-    wanted = json.loads(json.dumps(config.to_dict()))
+    wanted = restore_nonfinite(json.loads(json_text(config.to_dict())))  # as the checkpoint stores and reads it
     if found.training.get("config") != wanted:
         had = found.training.get("config", {})
         raise GenieInputError(

@@ -26,10 +26,11 @@ from torch import nn
 
 from genie_inr.checkpoint import BUNNY_CAPTION, bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.edit import EditSession, blend_parameters, shape_target
+from genie_inr.errors import GenieInputError
 from genie_inr.interop import load_authors_model
 from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
-from genie_inr.model import EditableModel, LastLayerModel, head_parameters
+from genie_inr.model import EditableModel, LastLayerModel, Siren, head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
@@ -200,9 +201,16 @@ def run_external_study(
     a single-head bunny checkpoint to edit instead of training one (the bundled one when the scale says
     so); ``seed`` seeds training, edit samples and metric samples; every network trains and runs on
     ``device``. Writes the PNG figures into ``out`` and returns the measurements (the caller writes the
-    report).
+    report). The authors' model is read and checked first, so a bad file is refused before any fit.
+
+    Raises
+    ------
+    GenieInputError
+        If ``authors_model`` is not a well-formed model with at least two heads
+        (:func:`genie_inr.interop.load_authors_model`).
     """
     t_start = time.perf_counter()
+    authors = _authors_model(Path(authors_model)) if authors_model else None
     if single_head_checkpoint is None and scale.reuse_bundled_bunny:
         single_head_checkpoint = str(bundled_bunny_checkpoint())
     result = ExternalStudyResult(scale, single_head_checkpoint, authors_model, seed, str(device))
@@ -261,8 +269,8 @@ def run_external_study(
     panels = [pull_editor.head0, *recovered]
     result.figures += _render_sequence(out, "ear-pull", pull, panels, pull_targets, scale)
 
-    if authors_model:
-        result.authors, figure = _authors_blends(Path(authors_model), out, scale, seed, device)
+    if authors is not None:
+        result.authors, figure = _authors_blends(authors.to(device), out, scale, seed)
         result.figures.append(figure)
     result.seconds = time.perf_counter() - t_start
     return result
@@ -289,11 +297,16 @@ def _render_sequence(out: Path, name: str, sequence: list[Shape], recovered: lis
     return [target_picture.name, recovered_picture.name]
 
 
-def _authors_blends(
-    path: Path, out: Path, cfg: ExternalScale, seed: int, device: str | torch.device
-) -> tuple[list[dict[str, float]], str]:
+def _authors_model(path: Path) -> Siren:
+    """Return the authors' model at ``path``, checked to have the two heads that the blends need."""
+    model = load_authors_model(path)
+    if model.num_heads < 2:
+        raise GenieInputError(f"the authors' model {path} has {model.num_heads} head: the blends need two")
+    return model
+
+
+def _authors_blends(model: Siren, out: Path, cfg: ExternalScale, seed: int) -> tuple[list[dict[str, float]], str]:
     """One-shot edits from head 0 toward head blends (1 - t) f_0 + t f_1 of the authors' model."""
-    model = load_authors_model(path).to(device)
     X = sample_points(make_shape("sphere"), Volumetric(), cfg.edit_samples, seed)
     session = EditSession(model, X)
     grid = grid_features(model, cfg.resolution)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from genie_inr.io import atomic_output_path
 from genie_inr.studies.external_edits import ExternalStudyResult
 
 #: Table 3 of the paper, external-edit rows: (CD, HD), conventions not stated there.
@@ -123,5 +124,6 @@ def write_external_report(path: Path, result: ExternalStudyResult, command: str)
                 f"final loss {fit['final_loss']:.2e}"
             )
     lines.append("")
-    path.write_text("\n".join(lines))
+    with atomic_output_path(path) as tmp:
+        tmp.write_text("\n".join(lines), encoding="utf-8")
     return path

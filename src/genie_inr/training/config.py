@@ -69,18 +69,24 @@ class FitPreset:
     """The configuration, with the authors' SIREN at this preset's width and depth."""
     relu_lr: float
     """Adam learning rate of the ReLU networks (``relu-pe``, ``deepsdf``), which need a larger step than SIREN's."""
+    max_chamfer: float
+    """The fit report's bound: a head whose Chamfer distance to its shape exceeds it failed (see ``fit_report``)."""
 
 
+# Each preset's max_chamfer is several times the worst Chamfer distance it reaches on the shapes it is
+# run on (docs/benchmarks.md, the fit report), so only a fit that failed crosses it.
 # ReLU networks (relu-pe, deepsdf) train with a larger Adam step than SIREN's. Measured on the bunny
 # at the test preset's width and depth, 1,500 steps: lr 3e-3 gave CD 0.007 (relu-pe) and 0.017
 # (deepsdf), against 0.012 and 0.027 at 1e-3. Deeper networks get a smaller step.
 PRESETS: dict[str, FitPreset] = {
     # Seconds on a CPU: for tests and smoke runs.
     "test": FitPreset(
-        FitConfig(steps=300, batch_size=2048, num_points=20_000, lr=5e-4, architecture=_TEST_ARCH), relu_lr=3e-3
+        FitConfig(steps=300, batch_size=2048, num_points=20_000, lr=5e-4, architecture=_TEST_ARCH),
+        relu_lr=3e-3,
+        max_chamfer=0.1,
     ),
     # Minutes on 2 CPU cores: the authors' 8 x 128 network.
-    "quick": FitPreset(FitConfig(), relu_lr=1e-3),
+    "quick": FitPreset(FitConfig(), relu_lr=1e-3, max_chamfer=0.05),
     # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
     # (two batches per epoch, so 40,000 steps).
     "paper": FitPreset(
@@ -92,6 +98,7 @@ PRESETS: dict[str, FitPreset] = {
             lr=1e-4,
         ),
         relu_lr=5e-4,
+        max_chamfer=0.05,
     ),
 }
 

@@ -15,6 +15,7 @@ from torch.distributed import DistBackendError
 from torch.nn.parallel import DistributedDataParallel
 from tqdm.auto import tqdm
 
+from genie_inr.devices import compute_device
 from genie_inr.distributed import PeerLostError, ProcessGroup, current_group
 from genie_inr.errors import GenieInputError
 from genie_inr.model import LastLayerModel, build_model
@@ -89,7 +90,7 @@ def fit_sdf(
     if not shapes:
         raise GenieInputError("fit needs at least one shape")
     group = current_group() if group is None else group
-    device = torch.device(device)
+    device = compute_device(device)
     local_batch = _local_batch_size(config.batch_size, group)
     t0 = time.perf_counter()
     X, Y = training_samples(shapes, config)

@@ -3,7 +3,8 @@
 - :data:`CHROMIUM_FLAGS`: the system Chromium (``/usr/bin/chromium``) headless, software WebGL, no network.
 - :data:`DRAW_PROBE_SCRIPT`: counts WebGL draw calls and the animation frames that issue them, with each
   such frame's duration and end time (``window.__genieDraws``), so a test can tell a page that redraws
-  from one that is idle, and a benchmark can time the drawing of a new mesh.
+  from one that is idle, and a benchmark can time the drawing of a new mesh; and records each WebGL buffer
+  upload, so a test can wait until the page has drawn a given mesh (:func:`wait_for_drawn_mesh`).
 - :class:`MeshFrames`: the websocket frames that carry a mesh (the large ones), with their arrival times.
 - :func:`screen_point`: where a point of the scene is on the canvas, from viser's camera, to click a
   surface point or grab the handle's arrow.
@@ -34,9 +35,16 @@ CHROMIUM_FLAGS = [
 ]
 
 DRAW_PROBE_SCRIPT = """(() => {
-  const st = window.__genieDraws = {calls: 0, frames: 0, durations: [], ends: [], starts: []};
+  const st = window.__genieDraws = {calls: 0, frames: 0, durations: [], ends: [], starts: [], uploads: []};
   for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
     if (!C) continue;
+    // Each upload as [bytes, frames drawn before it]: three.js uploads a mesh in the frame that first draws it.
+    const upload = C.prototype.bufferData;
+    C.prototype.bufferData = function (target, data, ...a) {
+      const bytes = typeof data === "number" ? data : data?.byteLength ?? 0;
+      if (st.uploads.length < 100000) st.uploads.push([bytes, st.frames]);
+      return upload.call(this, target, data, ...a);
+    };
     for (const m of ["drawElements", "drawArrays", "drawElementsInstanced", "drawArraysInstanced",
                      "drawRangeElements"]) {
       const f = C.prototype[m];
@@ -95,7 +103,8 @@ WORKER_PROBE = """() => {
 #: page's clocks (``performance.timeOrigin + performance.now()``, ms): the input events (``window.__genieTimeline``
 #: ``.inputs``: type, event time), viser's websocket worker (its code is prefixed with :data:`WORKER_PROBE`;
 #: the worker's records are fetched with :func:`page_timeline`), the arrival of each decoded mesh batch on the
-#: page's main thread (``batches``: time, bytes), the main thread's tasks over 50 ms (``longTasks``: start,
+#: page's main thread (``batches``: time, bytes, and the WebGL buffer uploads :data:`DRAW_PROBE_SCRIPT` had recorded
+#: before it: ``since`` of :func:`wait_for_drawn_mesh`), the main thread's tasks over 50 ms (``longTasks``: start,
 #: duration) and, with :data:`DRAW_PROBE_SCRIPT`, the frames that draw.
 #: Viser builds its worker from a blob URL and revokes it at once, so the wrapper reads the worker's code
 #: synchronously while the URL is still valid.
@@ -126,7 +135,7 @@ _TIMELINE_TEMPLATE = """(() => {
       if (d && d.type === "message_batch") {
         let n = 0;
         for (const m of d.messages) for (const v of Object.values(m.props ?? {})) n += v?.byteLength ?? 0;
-        if (n >= MIN_BYTES) tl.batches.push([clock(), n]);
+        if (n >= MIN_BYTES) tl.batches.push([clock(), n, window.__genieDraws?.uploads.length ?? 0]);
       }
     });
     window.__genieWorker = worker;
@@ -207,13 +216,15 @@ def open_editor_page(
     record_frames: bool = True,
     flags: tuple[str, ...] = (),
     device_scale_factor: float | None = None,
+    timeout: float = 120.0,
 ) -> EditorPage:
     """Launch Chromium with a fresh profile, count draws, open the editor and wait until its status shows.
 
     ``timeline``: add :data:`TIMELINE_PROBE_SCRIPT` (read with :func:`page_timeline`); ``record_frames``: copy
     the mesh frames to Python (:class:`MeshFrames`, through the DevTools protocol: each frame's payload is
     sent to Playwright base64-encoded); ``flags``: more Chromium switches; ``device_scale_factor``: the
-    page's pixel ratio (None: Chromium's default, 1 headless).
+    page's pixel ratio (None: Chromium's default, 1 headless); ``timeout``: the seconds each Playwright
+    step of the context may wait (loading the page, finding an element, clicking it), also later ones.
     """
     extra: dict[str, Any] = {} if device_scale_factor is None else {"device_scale_factor": device_scale_factor}
     context = playwright.chromium.launch_persistent_context(
@@ -224,13 +235,15 @@ def open_editor_page(
         viewport={"width": viewport[0], "height": viewport[1]},
         **extra,
     )
+    context.set_default_timeout(1000 * timeout)
+    context.set_default_navigation_timeout(1000 * timeout)
     context.add_init_script(DRAW_PROBE_SCRIPT)
     if timeline:
         context.add_init_script(TIMELINE_PROBE_SCRIPT)
     page = context.pages[0] if context.pages else context.new_page()
     frames = MeshFrames.attach(page) if record_frames else MeshFrames()
     page.goto(url)
-    page.get_by_text("re-mesh").first.wait_for(timeout=120_000)
+    page.get_by_text("re-mesh").first.wait_for()
     return EditorPage(context, page, frames)
 
 
@@ -279,6 +292,31 @@ def mesh_buffers(payload: bytes) -> bytes:
 def draw_state(page: Any) -> dict[str, Any]:
     """Return the draw probe's counters: calls, frames, per-frame durations and end times (ms, page clock)."""
     return dict(page.evaluate("() => window.__genieDraws"))
+
+
+def upload_count(page: Any) -> int:
+    """Return how many WebGL buffer uploads the draw probe has recorded (``since`` of :func:`wait_for_drawn_mesh`)."""
+    return int(page.evaluate("() => window.__genieDraws.uploads.length"))
+
+
+def wait_for_drawn_mesh(page: Any, vertices: int, faces: int, since: int = 0, timeout: float = 120.0) -> None:
+    """Wait until the page has drawn a mesh of ``vertices`` and ``faces`` uploaded after the first ``since`` uploads.
+
+    viser sends float32 vertices and uint32 faces; three.js uploads them (12 bytes a vertex, then 12 a face) in
+    the animation frame that first draws the mesh. Drawn: such uploads were recorded and that frame has ended.
+    """
+    page.wait_for_function(
+        """([vertexBytes, faceBytes, since]) => {
+          const st = window.__genieDraws, uploads = st.uploads.slice(since);
+          const f = uploads.findLastIndex(([n]) => n === faceBytes);
+          if (f < 0) return false;
+          const v = uploads.slice(0, f + 1).findLastIndex(([n]) => n === vertexBytes);
+          return v >= 0 && st.frames > uploads[f][1];
+        }""",
+        arg=[12 * vertices, 12 * faces, since],
+        polling=50,
+        timeout=1000 * timeout,
+    )
 
 
 def wait_until_quiet(page: Any, quiet_ms: float = 2000.0, timeout: float = 120.0) -> None:
