@@ -1,0 +1,173 @@
+"""The lifted ridge solve dtheta = (G' + gamma I)^-1 H'^T y, by one cached Cholesky factorization, in float64.
+
+The ridge means what it means in :mod:`genie_inr.edit.ridge_solver`: gamma = ridge * lambda_max(G')
+(``ridge_scale="lambda_max"``) or ridge times the mean eigenvalue (``"trace"``), both of the block of
+functions with samples. Only the way it is solved differs, because :class:`~genie_inr.edit.RidgeSolver`
+takes G's full eigendecomposition, which at K (D + 1) unknowns costs many times the Cholesky
+factorization: here lambda_max comes from a few Lanczos steps and the solve from the factor alone.
+
+Functions with no samples (zero blocks of G' and of H'^T y) are left out of the factorization and
+get exactly zero change; that is also what the full system gives, since their rows decouple and
+their right-hand side is zero. So they neither cost anything nor spoil the conditioning.
+
+Default ridge. :data:`DEFAULT_LIFTED_RIDGE` is relative to lambda_max(G'), which is far below
+lambda_max of the plain Gram, and it is larger than the plain default: with K times the unknowns a
+lifted edit can fit noise between the samples, and the ridge trades a little training error for a
+lower held-out error and a much smaller update. It was chosen by held-out samples: of the relative
+ridges 1e-12 to 1e-4, the one whose held-out error was closest to each case's best, at worst and on
+average, over degree 2 at m = 3 and 4 and degree 3 at m = 4, on the bundled bunny and double torus,
+for a squeeze to 90% height and a drag of the topmost point (N = 50,000 samples of the edit mixture,
+held-out samples from the same mixture; issue 26). Larger m may want a larger ridge.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse.linalg
+from numpy.typing import NDArray
+
+from genie_inr.edit.ridge_solver import RIDGE_SCALES
+from genie_inr.errors import GenieInputError
+
+log = logging.getLogger(__name__)
+
+DEFAULT_LIFTED_RIDGE = 1e-8
+"""Relative ridge of a lifted edit: gamma = 1e-8 lambda_max(G')."""
+
+LANCZOS_TOLERANCE = 1e-6
+"""Relative accuracy of the Lanczos estimate of lambda_max(G'), which sets gamma."""
+
+CONDITION_TOLERANCE = 1e-3
+"""Relative accuracy of the smallest eigenvalue of G' + gamma I behind the condition numbers (diagnostics only:
+the bottom of the spectrum is clustered near gamma, where Lanczos needs many steps for more digits)."""
+
+
+def active_columns(G: NDArray[np.float64], function_dim: int) -> NDArray[np.int64]:
+    """Return the columns of G' (n,) that belong to functions with samples: those whose diagonal block is nonzero."""
+    n = len(G)
+    if n % function_dim:
+        raise GenieInputError(f"the Gram has {n} columns, not a multiple of {function_dim} per function")
+    diagonal = np.diagonal(G).reshape(-1, function_dim)
+    functions = np.flatnonzero(np.any(diagonal > 0.0, axis=1))
+    return (functions[:, None] * function_dim + np.arange(function_dim)).ravel()
+
+
+def largest_eigenvalue(G: NDArray[np.float64]) -> float:
+    """Return lambda_max of a symmetric positive semi-definite G (n, n) to :data:`LANCZOS_TOLERANCE`, by Lanczos."""
+    if len(G) <= 256:
+        return float(max(np.linalg.eigvalsh(G)[-1], 0.0))
+    v0 = np.ones(len(G)) / np.sqrt(len(G))
+    lam = scipy.sparse.linalg.eigsh(G, k=1, which="LA", v0=v0, tol=LANCZOS_TOLERANCE, return_eigenvectors=False)
+    return float(max(lam[0], 0.0))
+
+
+@dataclass
+class LiftedRidgeSolver:
+    """Solves (G' + gamma I) x = b for many right-hand sides with one Cholesky factorization of the sampled block.
+
+    Parameters
+    ----------
+    G : (n, n) lifted Gram H'^T H', float64, n = K (D + 1).
+    function_dim : D + 1, the columns per function.
+    ridge, ridge_scale : gamma = ridge * lambda_max(G') or ridge * trace(G'_s) / n_s, of the sampled block G'_s.
+
+    The attributes ``gamma``, ``ridge``, ``ridge_scale``, ``method``, ``condition_number`` and
+    ``gram_condition_number`` mean what they mean on :class:`~genie_inr.edit.RidgeSolver`.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> H = rng.normal(size=(50, 6)); H[:, 3:] = 0.0  # the second function (columns 3..5) has no samples
+    >>> solver = LiftedRidgeSolver(H.T @ H, function_dim=3)
+    >>> x = solver.solve(H.T @ rng.normal(size=50))
+    >>> solver.active.tolist(), x[3:].tolist()
+    ([0, 1, 2], [0.0, 0.0, 0.0])
+    """
+
+    G: NDArray[np.float64]
+    function_dim: int
+    ridge: float = DEFAULT_LIFTED_RIDGE
+    ridge_scale: str = "lambda_max"
+    method: str = field(init=False, default="cholesky")
+    gamma: float = field(init=False)
+    lambda_max: float = field(init=False)
+    active: NDArray[np.int64] = field(init=False, repr=False)
+    _cho: tuple[NDArray[np.float64], bool] | None = field(init=False, default=None, repr=False)
+    _eigh: tuple[NDArray[np.float64], NDArray[np.float64]] | None = field(init=False, default=None, repr=False)
+    _lowest: float | None = field(init=False, default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.ridge) and self.ridge >= 0.0):
+            raise GenieInputError(f"ridge must be a non-negative number, got {self.ridge}")
+        if self.ridge_scale not in RIDGE_SCALES:
+            raise GenieInputError(f"ridge scale must be one of {', '.join(RIDGE_SCALES)}, got '{self.ridge_scale}'")
+        if self.G.ndim != 2 or self.G.shape[0] != self.G.shape[1]:
+            raise GenieInputError(f"the Gram must be square, got shape {self.G.shape}")
+        self.active = active_columns(self.G, self.function_dim)
+        if len(self.active) == 0:
+            raise GenieInputError("no partition function holds a sample: the lifted edit has no data")
+        A = self.G[np.ix_(self.active, self.active)]
+        self.lambda_max = largest_eigenvalue(A)
+        scale = self.lambda_max if self.ridge_scale == "lambda_max" else float(np.trace(A)) / len(A)
+        self.gamma = self.ridge * max(scale, np.finfo(np.float64).tiny)
+        A[np.diag_indices_from(A)] += self.gamma
+        try:
+            self._cho = scipy.linalg.cho_factor(A, lower=True, overwrite_a=True, check_finite=False)
+        except np.linalg.LinAlgError:
+            if self.gamma <= 0.0:
+                raise GenieInputError("the lifted Gram is singular and the ridge is 0: give a positive ridge") from None
+            log.warning("Cholesky factorization of G' + gamma I failed (not numerically positive definite); using eigh")
+            A = self.G[np.ix_(self.active, self.active)]
+            lam, V = np.linalg.eigh(A)
+            self._eigh = (np.clip(lam, 0.0, None) + self.gamma, V)
+            self.method = "eigh"
+
+    def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return x = (G' + gamma I)^-1 b, float64, for b (n,) or (n, r); zero on the functions with no samples."""
+        rhs = np.asarray(b, dtype=np.float64)
+        if rhs.shape[0] != len(self.G):
+            raise GenieInputError(f"right-hand side has {rhs.shape[0]} rows, the lifted Gram {len(self.G)}")
+        x = np.zeros_like(rhs)
+        x[self.active] = self.solve_active(rhs[self.active])
+        return x
+
+    def _smallest_regularized_eigenvalue(self) -> float:
+        """Return lambda_min of the sampled block of G' + gamma I (Lanczos on its inverse through the factor)."""
+        if self._lowest is None:
+            if self._eigh is not None:
+                self._lowest = float(self._eigh[0][0])
+            else:
+                n = len(self.active)
+                inverse = scipy.sparse.linalg.LinearOperator((n, n), matvec=self.solve_active, dtype=np.float64)
+                mu = scipy.sparse.linalg.eigsh(
+                    inverse, k=1, which="LA", v0=np.ones(n), tol=CONDITION_TOLERANCE, return_eigenvectors=False
+                )
+                self._lowest = 1.0 / float(mu[0])
+        return self._lowest
+
+    def solve_active(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return (G'_s + gamma I)^-1 b on the sampled block G'_s only: b and the result have len(active) rows."""
+        if self._cho is not None:
+            return scipy.linalg.cho_solve(self._cho, b, check_finite=False)
+        assert self._eigh is not None
+        lam, V = self._eigh
+        c = V.T @ b
+        return V @ (c / lam[:, None] if c.ndim == 2 else c / lam)
+
+    @property
+    def condition_number(self) -> float:
+        """cond(G' + gamma I) on the functions with samples, (lambda_max + gamma) / (lambda_min + gamma)."""
+        return float((self.lambda_max + self.gamma) / self._smallest_regularized_eigenvalue())
+
+    @property
+    def gram_condition_number(self) -> float:
+        """cond(G') over all functions: inf when a function has no samples or G' is numerically singular."""
+        if len(self.active) < len(self.G):
+            return float("inf")
+        lowest = self._smallest_regularized_eigenvalue() - self.gamma
+        floor = len(self.G) * np.finfo(np.float64).eps * self.lambda_max
+        return float(self.lambda_max / lowest) if lowest > floor else float("inf")
