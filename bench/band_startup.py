@@ -42,7 +42,7 @@ import torch
 from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import NarrowBandMesher
-from genie_inr.mesh.narrow_band import blocks_with_upper_neighbours
+from genie_inr.mesh.block_classification import block_corner_range, blocks_with_upper_neighbours
 from genie_inr.mesh.reachable_band import ROUNDING_SLACK, ParameterBox, corner_value_bounds, reachable_blocks
 from genie_inr.model.siren import SineLayer
 from genie_inr.view import ShapeEditor
@@ -66,7 +66,7 @@ def band_pieces(mesher: NarrowBandMesher, box: ParameterBox) -> dict[str, Any]:
     """Return the reachable band's blocks and nodes, piece by piece, for one mesher (block size)."""
     lo, hi = corner_value_bounds(mesher.corner_features, box)
     reach = mesher.blocks_near_zero(lo - ROUNDING_SLACK, hi + ROUNDING_SLACK)
-    block_lo, block_hi = mesher._block_corner_range(lo, hi)
+    block_lo, block_hi = block_corner_range(lo, hi, mesher.num_blocks)
     bound_only = ~((block_lo > ROUNDING_SLACK) | (block_hi < -ROUNDING_SLACK))
     stored = reachable_blocks(mesher, box)
     per_block = mesher.block**3
@@ -93,7 +93,7 @@ def _timed(evaluate: Callable[[], object], nodes: int) -> tuple[float, float]:
 
 def node_costs(mesher: NarrowBandMesher, blocks: np.ndarray, threads: list[int], rounds: int) -> list[dict[str, Any]]:
     """Return µs per node, before and now, for each thread count, on the same blocks (interleaved rounds)."""
-    points = mesher._block_points(blocks)
+    points = mesher.grid.block_points(blocks)
     nodes = len(points)
     model, bias = mesher.model, mesher.bias
 

@@ -7,7 +7,8 @@ reachable band stored) gives two sequences of last-layer parameters: the 20 even
 (the surface point nearest the editor's camera moved along +x to the longest move, as
 ``bench/editor_latency.py drag-events``) and 30 random slider moves (seed 0, as ``in-process``).
 A :class:`~genie_inr.mesh.NarrowBandMesher` of this tree and one of ``REF``'s
-``mesh/narrow_band.py``, ``band_store.py`` and ``block_marching.py`` (read with ``git show`` into a
+narrow-band mesh modules (``MODULES``: ``mesh/narrow_band.py``, ``band_store.py``, ``block_marching.py``
+and those split out of ``narrow_band.py``, read with ``git show`` into a
 temporary folder) share the editor's band store and basis; each round meshes every parameter
 vector with one, then the other, so the machine's load hits both alike. Reports the medians of the
 re-mesh (``RemeshStats.seconds_total``), the field pass and marching cubes per sequence, their
@@ -41,16 +42,22 @@ from genie_inr.view import MODE_RANGE, ShapeEditor
 from genie_inr.view.strokes import MAX_MOVE
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = ("band_store", "block_marching", "narrow_band")
+MODULES = ("block_grid", "block_classification", "band_store", "block_marching", "field_pass", "narrow_band")
+"""The narrow band's mesh modules, each after those it imports; a ref older than the split lacks the first two and
+``field_pass`` (its ``narrow_band`` held them)."""
 
 
 def modules_at(ref: str, folder: Path) -> dict[str, ModuleType]:
-    """Import ``REF``'s mesh modules (band_store, block_marching, narrow_band) under private names."""
+    """Import ``REF``'s mesh modules (:data:`MODULES`, those it has) under private names."""
     loaded: dict[str, ModuleType] = {}
     for name in MODULES:
-        text = subprocess.run(
-            ["git", "show", f"{ref}:src/genie_inr/mesh/{name}.py"], cwd=ROOT, check=True, capture_output=True, text=True
-        ).stdout
+        shown = subprocess.run(
+            ["git", "show", f"{ref}:src/genie_inr/mesh/{name}.py"], cwd=ROOT, capture_output=True, text=True
+        )
+        if shown.returncode != 0 and name != "narrow_band":
+            continue  # not at REF: its narrow_band does not import it
+        shown.check_returncode()
+        text = shown.stdout
         for other in MODULES:
             text = text.replace(f"from genie_inr.mesh.{other} import", f"from ab_{other} import")
         path = folder / f"ab_{name}.py"

@@ -30,7 +30,8 @@ from genie_inr.model import head_parameters
 from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import make_shape
 from genie_inr.studies import ComparisonConfig, ear_edit_targets
-from genie_inr.studies.method_comparison import LAST_LAYER_LEARNING_RATES, best_learning_rate
+from genie_inr.studies.method_comparison import best_learning_rate
+from genie_inr.studies.scales import LAST_LAYER_LEARNING_RATES
 
 
 def main() -> None:

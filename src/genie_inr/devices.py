@@ -3,21 +3,35 @@
 Torch itself accepts many more names (``meta``, ``xla``, ``hpu``, ``privateuseone``...), which hold no data
 or need a backend genie-inr does not drive; they used to fail deep inside a command with torch's own
 message. :func:`compute_device` is the one place a device name is turned into a :class:`torch.device`.
+
+Importing this module does not import torch: :func:`always_available` answers for ``auto`` and ``cpu`` without
+it, so the CLI can check paths first and import torch only for a command that runs.
 """
 
 from __future__ import annotations
 
 import re
-
-import torch
+from typing import TYPE_CHECKING
 
 from genie_inr.errors import GenieInputError
 
+if TYPE_CHECKING:
+    import torch
+
 _CUDA_INDEX = re.compile(r"cuda:(0|[1-9][0-9]{0,3})")
+#: The names every machine resolves: :func:`compute_device` never refuses them.
+ALWAYS_AVAILABLE = ("auto", "cpu", "cpu:0")
+
+
+def always_available(name: object) -> bool:
+    """Whether ``name`` is a device every machine has (``auto``, ``cpu``), which :func:`compute_device` accepts."""
+    return isinstance(name, str) and name.strip() in ALWAYS_AVAILABLE
 
 
 def _accepted() -> str:
     """What to use instead, for the error message: the names this machine accepts."""
+    import torch
+
     names = ["auto", "cpu"]
     if torch.cuda.is_available():
         count = torch.cuda.device_count()
@@ -28,6 +42,8 @@ def _accepted() -> str:
 
 
 def _mps_available() -> bool:
+    import torch
+
     backend = getattr(torch.backends, "mps", None)
     return bool(backend is not None and backend.is_available())
 
@@ -53,6 +69,8 @@ def compute_device(name: str | torch.device = "auto") -> torch.device:
     ...
     genie_inr.errors.GenieInputError: unknown device 'meta': genie-inr runs on cpu, cuda, cuda:N and mps; ...
     """
+    import torch
+
     if isinstance(name, torch.device):
         text = str(name)
     elif isinstance(name, str):

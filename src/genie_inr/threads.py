@@ -1,8 +1,8 @@
 """How many torch intra-op threads to run: from the cores that are free and the size of the work.
 
 Torch starts one intra-op thread per core. When other jobs share the cores those threads thrash: each parallel
-region waits for its slowest thread, and that thread is waiting for a core (measured in issue 17: 2.8x the wall
-time and 4.3x the CPU of one thread on 2 cores shared with other jobs). The policy here counts the cores this
+region waits for its slowest thread, and that thread is waiting for a core (see docs/benchmarks.md, section "Torch
+threads: the CLI's thread policy"). The policy here counts the cores this
 process may run on (``os.sched_getaffinity``), subtracts the cores the other jobs keep busy *now*, and never
 gives a batch of work fewer than ``POINTS_PER_THREAD`` points per thread.
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import numpy as np
@@ -64,7 +65,9 @@ def test_edit_points_moves_the_surface_through_the_scan(model_file, scan, tmp_pa
     d = json.loads(report.read_text())["diagnostics"]
     assert d["num_points"] == 2000 and d["num_rows"] == 6000 and len(d["coordinates"]) == 8
     assert 0.0 <= d["fraction_within"] <= 1.0 and 0.0 <= d["eta"] <= 1.0 + 1e-9
-    assert load_checkpoint(out).edits[-1]["robust"] is True
+    record = load_checkpoint(out).edits[-1]
+    assert record["tool"] == "edit --points" and record["robust"] is True
+    assert json.loads(report.read_text())["output_sha256"] == hashlib.sha256(out.read_bytes()).hexdigest()
 
 
 def test_explore_writes_gallery_sensitivities_and_table(model_file, tmp_path, capsys):

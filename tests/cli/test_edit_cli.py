@@ -10,7 +10,7 @@ import pytest
 import torch
 import trimesh
 
-from genie_inr.checkpoint import bundled_checkpoint, load_checkpoint
+from genie_inr.checkpoint import RECORD_KEYS, bundled_checkpoint, load_checkpoint
 from genie_inr.cli import main
 from genie_inr.demo import edit_demo
 from genie_inr.shapes import load_mesh, make_shape, shape_mesh_in_original_frame
@@ -84,6 +84,7 @@ def test_edit_by_modes_then_mesh(two_head_model, tmp_path, capsys):
     assert torch.equal(after.model.final.weight[1], before.model.final.weight[1])  # head 1 untouched
     assert not torch.equal(after.model.final.weight[0], before.model.final.weight[0])
     assert after.edits[-1]["target"] == "modes 0=0.02,4=-0.01" and after.head_names == before.head_names
+    assert list(record)[: len(RECORD_KEYS)] == list(RECORD_KEYS) and record["tool"] == "edit"
     assert main(["mesh", str(out), "-o", str(tmp_path / "edited.ply"), "--resolution", "32"]) == 0
     assert "eta = " in capsys.readouterr().out
 

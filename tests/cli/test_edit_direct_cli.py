@@ -44,6 +44,16 @@ def test_drag_with_keep_region_and_volume(sphere_model, tmp_path, capsys):
     assert abs(evaluate_sdf(edited, q[None])[0, 0]) < 1e-5  # float32 weights
 
 
+def test_a_drag_from_a_negative_coordinate_is_given_as_written(sphere_model, tmp_path):
+    out, report = tmp_path / "left.safetensors", tmp_path / "left.json"
+    argv = ["edit", str(sphere_model), "--drag", "-0.88,0,0:-0.93,0,0", "--radius", "0.3", *COMMON]
+    assert main([*argv, "-o", str(out), "--json", str(report)]) == 0
+    record = json.loads(report.read_text())
+    assert record["tool"] == "edit" and record["output_sha256"] and record["drag_radius"] == 0.3
+    assert record["drags"][0]["point"][0] < -0.8  # projected onto the sphere on the -x side
+    assert record["locality"]["far_distance"] == pytest.approx(0.9)  # three drag radii
+
+
 def test_drag_in_the_original_frame_matches_the_normalized_one(sphere_model, tmp_path):
     norm = load_checkpoint(sphere_model).normalization
     p = norm.to_original(np.array([[0.88, 0.0, 0.0]]))[0]

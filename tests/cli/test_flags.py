@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 
 import pytest
 import torch
 
 from genie_inr.cli import build_parser, main
 from genie_inr.cli.arguments import field_default, field_help
-from genie_inr.studies import ComparisonConfig
-from genie_inr.training import FitConfig
+from genie_inr.design import DesignSpace
+from genie_inr.edit import DEFAULT_DRAG_RADIUS
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
+from genie_inr.studies import ComparisonConfig, ConstrainedStudyConfig
+from genie_inr.training import PRESETS, FitConfig
+from genie_inr.view.strokes import StrokeSettings
 
 #: Every command that trains or evaluates a network, with the fewest arguments it parses with.
 COMPUTE_COMMANDS = {
@@ -133,6 +138,29 @@ def test_config_help_comes_from_the_dataclass_docstrings_and_defaults(capsys):
     )
     assert main(["fit", "--help"]) == 0  # --help: main returns the exit code
     out = " ".join(capsys.readouterr().out.split())
-    assert "Number of Adam steps (one batch each) (default the preset's: test 300, quick 2000, paper 40000)" in out
+    steps = ", ".join(f"{name} {preset.config.steps}" for name, preset in PRESETS.items())
+    assert f"Number of Adam steps (one batch each) (default the preset's: {steps})" in out
     eikonal = "Weight of the eikonal term mean (|grad f| - 1)^2 per head; 0 turns it off"
     assert f"{eikonal} (default {FitConfig.eikonal_weight})" in out
+
+
+def test_point_values_may_start_with_a_minus_sign(capsys):
+    parser = build_parser()
+    edit = parser.parse_args(["edit", "m.safetensors", "--drag", "-0.1,0.8,0:-.1,0.9,0", "-o", "e.safetensors"])
+    assert edit.drag == ["-0.1,0.8,0:-.1,0.9,0"]
+    deform = ["deform", "m.safetensors", "--brush", "grab", "--center", "-.2,0,0", "--move", "-0.05,0,0"]
+    brush = parser.parse_args([*deform, "--out", "d.ply"])
+    assert brush.center == (-0.2, 0.0, 0.0) and brush.move == (-0.05, 0.0, 0.0)
+    assert main(["edit", "m.safetensors", "--drag", "--radius", "0.1", "-o", "e.safetensors"]) == 2  # still a flag
+    assert "argument --drag: expected one argument" in capsys.readouterr().err
+
+
+def test_the_gram_sample_count_and_the_drag_radius_have_one_default():
+    parser = build_parser()
+    for argv in (["modes", "m.safetensors"], ["edit", "m.safetensors", "-o", "e.safetensors"]):
+        assert parser.parse_args(argv).n == DEFAULT_GRAM_SAMPLES  # modes and edit build the same Gram
+    assert parser.parse_args(["space", "m.safetensors", "-o", "s.safetensors"]).n == DEFAULT_GRAM_SAMPLES
+    assert inspect.signature(DesignSpace).parameters["n"].default == DEFAULT_GRAM_SAMPLES
+    assert StrokeSettings().radius == ConstrainedStudyConfig().radius == DEFAULT_DRAG_RADIUS
+    constrained = parser.parse_args(["study", "constrained", "--out", "s"])
+    assert constrained.resolution == ConstrainedStudyConfig().resolution

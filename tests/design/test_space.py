@@ -72,7 +72,9 @@ def test_mesh_checkpoint_and_edited_model_agree(space, closed_form_model):
     theta = head_parameters(ckpt.model, 1)
     assert theta == pytest.approx(head_parameters(closed_form_model, 1) + space.spec.basis @ c, abs=1e-6)
     assert np.array_equal(head_parameters(ckpt.model, 0), head_parameters(closed_form_model, 0))
-    assert ckpt.edits[-1]["design_space"]["c"] == c.tolist()
+    record = ckpt.edits[-1]
+    assert record["tool"] == "design space" and record["design_space"]["c"] == c.tolist()
+    assert (record["sampling"], record["n"], record["seed"]) == (space.spec.sampling, space.spec.num_points, 3)
 
 
 def test_bounds_keep_the_surface_in_one_piece(space):

@@ -105,7 +105,7 @@ CASES = [
 ]
 
 
-#: The examples of the issue, run through the CLI; the other cases are loaded in-process (the same check).
+#: The cases that also run through the CLI; the others are loaded in-process only (the same check).
 CLI_CASES = {
     "infinite eigenvalue",
     "basis of the wrong shape",

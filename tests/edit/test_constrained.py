@@ -7,6 +7,7 @@ from torch import nn
 
 from genie_inr.deform import Deformation
 from genie_inr.edit import (
+    FAR_RADII,
     ConstrainedEditor,
     Drag,
     EditSession,
@@ -21,7 +22,9 @@ from genie_inr.edit import (
     drag_displacement,
     drag_falloff,
     edited_copy,
+    far_field_distance,
     inverse_points,
+    project_drags,
     pullback_target,
     stroked_distance_target,
     stroked_point_distances,
@@ -97,6 +100,33 @@ def test_handle_constraint_in_span_is_met_exactly(radial):
     assert abs(result.locality.constraint_residuals[0]) <= 1e-12
     edited = edited_copy(model, 0, result.delta)
     assert abs(evaluate_sdf(edited, np.array([q]))[0, 0]) <= 1e-6  # float32 weights
+
+
+def test_handles_project_radially_onto_the_exact_sphere_keeping_their_moves(radial):
+    model, _ = radial
+    drags = [Drag((0.3, 0.4, 0.0), (0.35, 0.4, 0.0)), Drag((0.0, -0.2, 0.0), (0.0, -0.25, 0.0))]
+    moved, distances = project_drags(model, drags)
+    # f = |x| - R: the projection of p is R p / |p|, at distance | |p| - R |.
+    np.testing.assert_allclose(moved[0].point, [0.3, 0.4, 0.0], atol=1e-7)  # |p| = 0.5 = R: already on it
+    np.testing.assert_allclose(moved[1].point, [0.0, -RADIUS, 0.0], atol=1e-7)
+    np.testing.assert_allclose(distances, [0.0, RADIUS - 0.2], atol=1e-7)
+    for before, after in zip(drags, moved, strict=True):
+        np.testing.assert_allclose(after.move, before.move, atol=1e-12)
+    with pytest.raises(GenieInputError, match="handle 0 did not project onto the surface"):
+        project_drags(model, [Drag((0.3, 0.4, 0.0), (0.3, 0.4, 0.0))], tolerance=0.0)
+
+
+def test_the_far_surface_begins_at_the_far_distance_else_the_keep_region_else_three_radii(radial):
+    assert FAR_RADII == 3.0
+    assert far_field_distance(0.25) == 0.75
+    assert far_field_distance(0.25, keep_beyond=0.6) == 0.6 and far_field_distance(0.25, 0.6, 0.5) == 0.5
+    with pytest.raises(GenieInputError, match="radius must be a positive number"):
+        far_field_distance(0.0)
+    _, editor = radial
+    drag = [Drag((RADIUS, 0.0, 0.0), (RADIUS + 0.02, 0.0, 0.0))]
+    assert editor.drag(drag, radius=0.2).locality.far_distance == pytest.approx(0.6, rel=1e-15)
+    assert editor.drag(drag, radius=0.2, keep_beyond=0.7).locality.far_distance == 0.7
+    assert editor.drag(drag, radius=0.2, far_distance=0.9).locality.far_distance == 0.9
 
 
 def test_several_handles_at_once(siren_session):

@@ -10,7 +10,9 @@ from genie_inr.edit import (
     apply_last_layer_update,
     blend_parameters,
     blend_target,
+    check_nonzero_target,
     edited_copy,
+    head_blend_target,
     mode_parameters,
     mode_target,
     parse_blend,
@@ -19,7 +21,7 @@ from genie_inr.edit import (
 )
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import GramOperator
-from genie_inr.model import Siren, SirenConfig, head_parameters
+from genie_inr.model import Siren, SirenConfig, evaluate_sdf, head_parameters
 from genie_inr.modes import deformation_modes
 
 
@@ -57,7 +59,7 @@ def test_eta_equals_the_known_in_span_fraction():
     s = H @ rng.normal(size=10)
     y = s / np.linalg.norm(s) * np.sqrt(0.3) + r / np.linalg.norm(r) * np.sqrt(0.7)  # 30% in span
     G = H.T @ H
-    solver = RidgeSolver(G, deformation_modes(GramOperator(G, 2000, False, False, 0, 0)))
+    solver = RidgeSolver(G, deformation_modes(GramOperator(G=G, num_points=2000, bias=False, normalized=False)))
     y_hat = H @ solver.solve(H.T @ y)
     assert float(y_hat @ y_hat / (y @ y)) == pytest.approx(0.3, abs=1e-9)
 
@@ -67,7 +69,7 @@ def test_solvers_agree_and_never_fail_on_a_singular_gram():
     H = rng.normal(size=(500, 6))
     H = np.concatenate([H, H[:, :2]], axis=1)  # duplicate columns: G is singular
     G = H.T @ H
-    modes = deformation_modes(GramOperator(G, 500, False, False, 0, 0))
+    modes = deformation_modes(GramOperator(G=G, num_points=500, bias=False, normalized=False))
     assert modes.eigenvalues[-1] < 1e-9 * modes.eigenvalues[0]
     y = H @ rng.normal(size=8)
     fits = {}
@@ -83,7 +85,7 @@ def test_solvers_agree_and_never_fail_on_a_singular_gram():
 
 def test_ridge_scales():
     G = np.diag([4.0, 2.0, 0.0])
-    modes = deformation_modes(GramOperator(G, 10, False, False, 0, 0))
+    modes = deformation_modes(GramOperator(G=G, num_points=10, bias=False, normalized=False))
     assert RidgeSolver(G, modes, ridge=0.1).gamma == pytest.approx(0.4)
     assert RidgeSolver(G, modes, ridge=0.1, ridge_scale="trace").gamma == pytest.approx(0.2)
     x = RidgeSolver(G, modes, ridge=0.1, ridge_scale="trace").solve(np.array([1.0, 1.0, 1.0]))
@@ -159,12 +161,33 @@ def test_blend_target_moves_one_head_onto_the_blend(model, session):
     np.testing.assert_allclose(params[1] + result.delta, 0.25 * params[0] + 0.75 * params[2], atol=1e-7)
 
 
+def test_head_blend_target_is_the_blend_of_the_heads_outputs_with_or_without_the_bias_column(model, session):
+    X = session.X[:500]
+    out = evaluate_sdf(model, X)  # (n, 3), the network itself
+    wanted = 0.25 * out[:, 0] + 0.75 * out[:, 2] - out[:, 1]
+    weights = {0: 0.25, 2: 0.75}
+    with_bias = head_blend_target(model, session.H[:500], weights, head=1)
+    without_bias = head_blend_target(model, session.H[:500, :-1], weights, head=1)  # a --no-bias session's H
+    np.testing.assert_allclose(with_bias, wanted, atol=1e-5)  # float32 network against float64 features
+    np.testing.assert_array_equal(without_bias, with_bias)
+    with pytest.raises(GenieInputError, match="names head 5"):
+        head_blend_target(model, session.H, {5: 1.0}, head=0)
+    with pytest.raises(GenieInputError, match="features have shape"):
+        head_blend_target(model, session.H[:, :4], weights, head=0)
+
+
+def test_a_target_that_asks_for_no_change_leaves_eta_undefined():
+    with pytest.raises(GenieInputError, match=r"the target \(blend 0:1\) asks for no change at any sample.*undefined"):
+        check_nonzero_target(np.zeros(4), "blend 0:1")
+    np.testing.assert_array_equal(check_nonzero_target([0.0, 1e-300, 0.0], "raw y"), [0.0, 1e-300, 0.0])
+
+
 def test_mode_parameters_are_the_mode_target_and_refuse_a_null_mode(session):
     amplitudes = {0: 0.02, 5: -0.01}
     np.testing.assert_array_equal(
         mode_target(session.H, session.modes, amplitudes), session.H @ mode_parameters(session.modes, amplitudes)
     )
-    null = deformation_modes(GramOperator(np.diag([4.0, 0.0]), 10, False, False, 0.0, 0.0))
+    null = deformation_modes(GramOperator(G=np.diag([4.0, 0.0]), num_points=10, bias=False, normalized=False))
     with pytest.raises(GenieInputError, match="mode 1 has eigenvalue 0"):
         mode_parameters(null, {1: 0.1})
     with pytest.raises(GenieInputError, match="no mode coefficients"):

@@ -12,6 +12,7 @@ from genie_inr.edit import (
     edited_copy,
     huber_weights,
     mode_basis,
+    penalized_least_squares,
     point_cloud_rows,
     robust_scale,
     tukey_weights,
@@ -98,10 +99,12 @@ def test_huber_weights_scale_and_weighted_solve():
     y = rng.normal(size=100)
     w = rng.uniform(0.1, 1.0, 100)
     direct = np.linalg.solve(H.T @ (w[:, None] * H), H.T @ (w * y))
-    assert weighted_ridge_solve(H, y, w, 0.0) == pytest.approx(direct, rel=1e-9)
+    assert penalized_least_squares(H, y, w) == pytest.approx(direct, rel=1e-9)
     M = np.diag([1.0, 2.0, 0.0, 3.0])
     regularized = np.linalg.solve(H.T @ (w[:, None] * H) + 0.5 * M, H.T @ (w * y))
-    assert weighted_ridge_solve(H, y, w, 0.5, M) == pytest.approx(regularized, rel=1e-9)
+    assert penalized_least_squares(H, y, w, 0.5, M) == pytest.approx(regularized, rel=1e-9)
+    with pytest.deprecated_call():
+        assert np.array_equal(weighted_ridge_solve(H, y, w, 0.5, M), penalized_least_squares(H, y, w, 0.5, M))
     with pytest.raises(GenieInputError, match="threshold"):
         huber_weights([1.0], 0.0)
 

@@ -21,7 +21,9 @@ import io
 import json
 import os
 import resource
+import select
 import signal
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -70,6 +72,24 @@ def _refused_by_the_parser(argv: list[str], cwd: Path) -> bool:
     return False
 
 
+def _sequential_vtk_after_fork() -> None:
+    """In a forked child, run VTK sequentially: the parent's VTK thread pool does not survive the fork.
+
+    A worker that meshed with flying edges on several threads (:func:`genie_inr.mesh.block_marching.use_vtk_threads`)
+    holds a pool of STDThread workers; a child forked from it would wait forever in the first parallel VTK loop
+    (a render's normals, flying edges) for threads that exist only in the parent. VTK's results do not depend
+    on its thread count.
+    """
+    if "vtkmodules.vtkCommonCore" not in sys.modules:
+        return  # VTK starts afresh in the child
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+
+    from genie_inr.mesh import block_marching
+
+    vtkSMPTools.SetBackend("Sequential")
+    block_marching.use_vtk_threads = lambda threads: None
+
+
 def run_bounded(argv: list[str], cwd: Path) -> CliResult:
     """Run the CLI in a forked child under memory and CPU limits; return its exit code and output.
 
@@ -95,6 +115,7 @@ def run_bounded(argv: list[str], cwd: Path) -> CliResult:
         os.close(read_fd)
         code, out, err = 1, io.StringIO(), io.StringIO()
         try:
+            _sequential_vtk_after_fork()
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
             resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT_S, CPU_LIMIT_S))
             os.chdir(cwd)
@@ -111,23 +132,26 @@ def run_bounded(argv: list[str], cwd: Path) -> CliResult:
             pipe.write(payload)
         os._exit(0)
     os.close(write_fd)
-    chunks = []
-    with os.fdopen(read_fd) as pipe:
-        while True:
-            if time.monotonic() - t0 > WALL_LIMIT_S:
+    chunks: list[bytes] = []
+    try:
+        while True:  # wait for output at most until the wall limit, so a child that hangs fails the test
+            left = WALL_LIMIT_S - (time.monotonic() - t0)
+            if left <= 0 or not select.select([read_fd], [], [], left)[0]:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
                 raise AssertionError(f"genie-inr {' '.join(argv)[:200]} ran past {WALL_LIMIT_S} s")
-            chunk = pipe.read()
+            chunk = os.read(read_fd, 1 << 16)
             if not chunk:
                 break
             chunks.append(chunk)
+    finally:
+        os.close(read_fd)
     _, status = os.waitpid(pid, 0)
     seconds = time.monotonic() - t0
     if not chunks:
         signum = os.WTERMSIG(status) if os.WIFSIGNALED(status) else None
         raise AssertionError(f"genie-inr {' '.join(argv)[:200]} died (status {status}, signal {signum})")
-    data = json.loads("".join(chunks))
+    data = json.loads(b"".join(chunks).decode("utf-8"))
     return CliResult(data["code"], data["stdout"], data["stderr"], seconds)
 
 

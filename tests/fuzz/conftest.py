@@ -33,6 +33,14 @@ def valid_mesh(tmp_path_factory) -> Path:
     return path
 
 
+@pytest.fixture()
+def work(tmp_path, valid_checkpoint, valid_mesh) -> Path:
+    """A fresh folder holding ``A.safetensors`` (the valid checkpoint) and ``victim.obj`` (the valid mesh)."""
+    (tmp_path / "A.safetensors").write_bytes(valid_checkpoint.read_bytes())
+    (tmp_path / "victim.obj").write_bytes(valid_mesh.read_bytes())
+    return tmp_path
+
+
 @contextmanager
 def scratch_folder() -> Iterator[Path]:
     """A fresh empty folder per hypothesis example (function-scoped fixtures do not reset between examples)."""

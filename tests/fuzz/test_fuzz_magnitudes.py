@@ -3,7 +3,7 @@
 Each case is a real CLI run under the memory, CPU and wall-clock limits of ``bounded_cli`` (3 GB beyond the
 parent's address space, 60 CPU seconds): a refusal that tried the allocation first, or a result that
 overflowed to inf and was written, fails. Generated: numbers near the float64 limits given to every brush
-option and every count option. Then each reported example: thread counts, brush moves and radii, huge
+option and every count option. Then hand-made cases: thread counts, brush moves and radii, huge
 weights, batch sizes and architecture options, point counts, mixture weights, devices, a missing
 ``view --root``, an output name longer than the file system allows and a full standard output.
 """
@@ -99,7 +99,7 @@ def test_a_count_beyond_the_machine_is_refused_before_any_allocation(valid_check
         assert "failed:" not in result.stderr
 
 
-# -- the reported examples ---------------------------------------------------------------------------------------
+# -- hand-made cases ---------------------------------------------------------------------------------------------
 
 
 @pytest.fixture()

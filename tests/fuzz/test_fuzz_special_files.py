@@ -4,7 +4,7 @@ Each case is a real CLI run in a forked child under a memory, CPU and wall-clock
 regression that blocks on a FIFO or reads /dev/zero fails instead of hanging the suite. Generated: a special
 file (FIFO, folder, socket, /dev/zero, /dev/null) in every input role (mesh, checkpoint, design space, user
 array, authors' model, vertex selection) of every command that reads one; and the same kinds named by a mesh
-as its material library or texture, which must be ignored (geometry only). Then each example of the issue.
+as its material library or texture, which must be ignored (geometry only). Then hand-made cases (``work``).
 """
 
 from __future__ import annotations
@@ -163,14 +163,7 @@ def test_a_special_file_named_by_a_mesh_as_material_or_texture_is_never_read(kin
     assert result.stderr == "" and result.stdout.startswith("chamfer "), (result.stdout, result.stderr)
 
 
-# -- the reported examples ---------------------------------------------------------------------------------------
-
-
-@pytest.fixture()
-def work(tmp_path, valid_checkpoint, valid_mesh) -> Path:
-    (tmp_path / "A.safetensors").write_bytes(valid_checkpoint.read_bytes())
-    (tmp_path / "victim.obj").write_bytes(valid_mesh.read_bytes())
-    return tmp_path
+# -- hand-made cases ---------------------------------------------------------------------------------------------
 
 
 def test_metrics_of_an_obj_whose_mtllib_is_a_fifo_finishes(work):
@@ -211,7 +204,7 @@ def test_a_zeros_archive_is_refused_from_its_headers_before_decompressing(work, 
     """3.84 GB of zeros in 4 MB (2.88 GB of points, 0.96 GB of y): refused from the headers, no data read.
 
     The forked child inherits a tripwire on numpy's array reader, so reading any member's data fails the run
-    (exit 1) whatever the memory; the issue's run read all of it (4.2 GB resident) before the length check.
+    (exit 1) whatever the memory: a length check after loading would read all of it first.
     """
 
     def tripwire(*args, **kwargs):

@@ -3,7 +3,7 @@ import pytest
 import torch
 from torch import nn
 
-from genie_inr.gram import feature_matrix, gram_operator, sampled_gram
+from genie_inr.gram import GramOperator, feature_dim, feature_matrix, feature_matrix_bytes, gram_operator, sampled_gram
 from genie_inr.model import Siren, SirenConfig, head_parameters, trunk_fingerprint
 from genie_inr.sampling import Volumetric, sample_points
 from genie_inr.shapes import make_shape
@@ -85,3 +85,19 @@ def test_volumetric_points_reach_every_feature(siren):
     # With N >= D generic points, the Gram is positive definite.
     X = sample_points(make_shape("sphere"), Volumetric(), 2000, seed=0)
     assert np.linalg.eigvalsh(gram_operator(siren, X).G).min() > 0
+
+
+def test_feature_matrix_bytes_bounds_what_the_features_take(siren):
+    assert feature_matrix_bytes(1000, 128) == 1000 * 129 * 12 + 1000 * 24
+    X = np.random.default_rng(0).uniform(-1, 1, size=(700, 3))
+    H = feature_matrix(siren, X)
+    assert H.nbytes + X.nbytes <= feature_matrix_bytes(len(X), feature_dim(siren)) <= 2 * (H.nbytes + X.nbytes)
+
+
+def test_gram_operator_fields_are_passed_by_name():
+    G = np.eye(2)
+    with pytest.raises(TypeError):
+        GramOperator(G, 10, False, False)
+    gram = GramOperator(G=G, num_points=10, bias=False, normalized=True)
+    assert gram.seconds_features == gram.seconds_gram == 0.0
+    assert gram.unnormalized.tolist() == [[10.0, 0.0], [0.0, 10.0]]

@@ -3,6 +3,7 @@ import pytest
 
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import NarrowBandMesher, crossing_blocks_mesh, grid_features
+from genie_inr.mesh.block_classification import certified_signs
 from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters
 
@@ -165,10 +166,10 @@ def test_an_upper_neighbour_is_certified_only_when_every_computed_node_below_kee
     upper[2, 2, 3] = upper[2, 3, 2] = upper[3, 2, 2] = upper[5, 5, 5] = True
     computed[2, 2, 2] = True  # the lower neighbour of the first three; (5, 5, 5) has none
     sign[2, 3, 2] = -1  # a constant of the other sign than the computed values below it
-    mesher._volume[:] = 1.0
-    mesher._volume[2 * b : 3 * b, 2 * b : 3 * b, 2 * b : 3 * b] = 1.01 * threshold
-    mesher._volume[3 * b - 1, 2 * b, 2 * b] = 0.99 * threshold  # one node of the top layer along axis 0 too close
-    certified = mesher._certified_signs(upper, computed, sign)
+    values = np.ones((R,) * 3, dtype=np.float32)
+    values[2 * b : 3 * b, 2 * b : 3 * b, 2 * b : 3 * b] = 1.01 * threshold
+    values[3 * b - 1, 2 * b, 2 * b] = 0.99 * threshold  # one node of the top layer along axis 0 too close
+    certified = certified_signs(upper, computed, sign, values, mesher.grid, mesher.lipschitz)
     assert certified[2, 2, 3] and certified[5, 5, 5]
     assert not certified[2, 3, 2] and not certified[3, 2, 2]
     assert int(certified.sum()) == 2

@@ -5,9 +5,12 @@ from torch import nn
 
 from genie_inr.errors import GenieInputError
 from genie_inr.model import (
+    ARCHITECTURES,
     EditableModel,
     Siren,
     SirenConfig,
+    architecture_config,
+    build_model,
     head_parameters,
     last_layer,
     trunk_fingerprint,
@@ -56,6 +59,17 @@ def test_bad_heads_and_parameters_are_refused(model):
         last_layer(nn.Sequential(nn.Linear(3, 4)))
 
 
-def test_built_in_models_satisfy_the_protocol(model):
+@pytest.mark.parametrize("name", sorted(ARCHITECTURES))
+def test_built_in_models_satisfy_the_protocol(name):
+    torch.manual_seed(0)
+    model = build_model(architecture_config(name, hidden_dim=16, hidden_layers=3, skip_in=(2,), out_dim=2))
     assert isinstance(model, EditableModel)
     assert not isinstance(nn.Linear(3, 1), EditableModel)
+    # What the protocol promises: features (n, D) whose last layer is every head, f_k(x) = [h(x); 1] . theta_k.
+    x = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, size=(64, 3))).float()
+    with torch.no_grad():
+        h, f = model.features(x), model(x)
+    assert h.shape == (64, model.final.in_features) and f.shape == (64, 2)
+    H1 = np.c_[h.double().numpy(), np.ones(64)]
+    for k in range(2):
+        np.testing.assert_allclose(f[:, k].double().numpy(), H1 @ head_parameters(model, k), rtol=0, atol=1e-6)

@@ -7,7 +7,7 @@ from genie_inr.modes import deformation_modes, explained_fraction, subspace_simi
 
 
 def gram_of(H: np.ndarray) -> GramOperator:
-    return GramOperator(H.T @ H, len(H), False, False, 0.0, 0.0)
+    return GramOperator(G=H.T @ H, num_points=len(H), bias=False, normalized=False)
 
 
 def test_modes_are_descending_eigenpairs():

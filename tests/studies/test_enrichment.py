@@ -70,17 +70,17 @@ def test_enrichment_machinery_on_a_tiny_torus(tmp_path, assert_mesh_picture):
 @pytest.fixture(scope="module")
 def sheet_study(tmp_path_factory):
     """``study enrichment --shapes sheet --scale test``, run once: its folder and the sheet's ShapeResult."""
-    import genie_inr.cli.study_enrichment as command
+    import genie_inr.studies as studies  # the command imports it from there when it runs
 
     out, results = tmp_path_factory.mktemp("enrichment-sheet"), []
-    real = command.run_enrichment_shape
+    real = studies.run_enrichment_shape
 
     def recorded(*args, **kwargs):
         results.append(real(*args, **kwargs))
         return results[-1]
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(command, "run_enrichment_shape", recorded)
+        patch.setattr(studies, "run_enrichment_shape", recorded)
         code = main(["study", "enrichment", "--shapes", "sheet", "--scale", "test", "--out", str(out)])
     return code, out, results
 
@@ -94,7 +94,7 @@ def test_study_enrichment_command(sheet_study, tmp_path):
 
 
 def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(sheet_study, tmp_path, monkeypatch):
-    import genie_inr.cli.study_enrichment as command
+    import genie_inr.studies as studies  # the command imports it from there when it runs
 
     (sheet,) = sheet_study[2]  # the sheet's result, computed by the command above with the same arguments
 
@@ -103,7 +103,7 @@ def test_study_enrichment_keeps_the_shapes_done_when_a_later_one_fails(sheet_stu
             raise RuntimeError("stopped")
         return sheet
 
-    monkeypatch.setattr(command, "run_enrichment_shape", first_only)
+    monkeypatch.setattr(studies, "run_enrichment_shape", first_only)
     args = ["study", "enrichment", "--shapes", "sheet,sphere", "--scale", "test", "--out", str(tmp_path)]
     assert main(args) != 0  # the CLI reports the failure in one line
     data = json.loads((tmp_path / "results.json").read_text())

@@ -36,7 +36,7 @@ def test_similarity_is_invariant_within_a_degenerate_eigenspace():
     Q, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(6, 6)))
     lam = np.array([5.0, 3.0, 3.0, 3.0, 1.0, 0.5])
     G = (Q * lam) @ Q.T
-    modes = deformation_modes(GramOperator(G, 100, False, False, 0, 0))
+    modes = deformation_modes(GramOperator(G=G, num_points=100, bias=False, normalized=False))
     # Another orthonormal basis of the same eigenspaces: rotate inside the triple eigenvalue, flip signs.
     R, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
     other = Q.copy()

@@ -10,8 +10,11 @@ import urllib.error
 import urllib.request
 from urllib.parse import urlsplit
 
+import msgspec
+import numpy as np
 import pytest
 import viser
+import zstandard
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
@@ -45,10 +48,41 @@ def test_the_printed_url_carries_a_long_random_token(server):
     assert EditorAccess("127.0.0.1").token != EditorAccess("127.0.0.1").token
 
 
+def _replayed_scene(ws) -> list[tuple[dict, list[bytes]]]:
+    """Return viser's replay of the scene to a new client: each message with the binary buffers of its frame.
+
+    A frame is 8 bytes msgpack size, 8 bytes compressed size, the zstd-compressed msgpack window (``messages``,
+    ``binaryBufferLengths``), then the buffers, each 8-byte aligned. The replay ends with ``ReplayDoneMessage``.
+    """
+    replay: list[tuple[dict, list[bytes]]] = []
+    while not any(m["type"] == "ReplayDoneMessage" for m, _ in replay):
+        frame = ws.recv(timeout=20)
+        size, compressed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
+        window = msgspec.msgpack.decode(
+            zstandard.ZstdDecompressor().decompress(frame[16 : 16 + compressed], max_output_size=size)
+        )
+        buffers, start = [], 16 + compressed
+        for n in window["binaryBufferLengths"]:
+            start += -start % 8
+            buffers.append(frame[start : start + n])
+            start += n
+        assert start == len(frame)
+        replay += [(m, buffers) for m in window["messages"]]
+    return replay
+
+
 def test_own_origin_with_the_token_connects_and_receives_the_scene(server):
     netloc, token = _address(server)
     with connect(f"ws://{netloc}/{token}", subprotocols=[PROTOCOL], origin=f"http://{netloc}") as ws:
-        assert len(ws.recv(timeout=20)) > 0
+        replay = _replayed_scene(ws)
+    # The scene holds the editor's current mesh, bit for bit (float32 vertices, uint32 faces).
+    message, buffers = [(m, b) for m, b in replay if m["type"] == "MeshMessage" and m["name"] == "/shape"][-1]
+    props = message["props"]
+    V = np.frombuffer(buffers[props["vertices"]["__binary_index"]], dtype=props["vertices"]["dtype"])
+    F = np.frombuffer(buffers[props["faces"]["__binary_index"]], dtype=props["faces"]["dtype"])
+    shown = server.editor.last_update
+    np.testing.assert_array_equal(V.reshape(-1, 3), shown.V.astype(np.float32))
+    np.testing.assert_array_equal(F.reshape(-1, 3), shown.F)
 
 
 @pytest.mark.parametrize("origin", ["http://evil.example", "http://evil.example:1234", "null", "file://"])

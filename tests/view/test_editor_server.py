@@ -61,7 +61,9 @@ def test_target_edit_reports_eta_before_applying_and_moves_toward_the_target(fre
     assert chamfer((after.V, after.F), target) < 0.2 * chamfer((before.V, before.F), target)
     # Save and export what is shown: the saved checkpoint meshes the same, the export reads back.
     saved = load_checkpoint(fresh.save(str(tmp_path / "edited.safetensors")))
-    assert saved.edits[-1]["target"].startswith("mesh ")
+    record = saved.edits[-1]
+    assert record["tool"] == "view" and record["target"].startswith("mesh ") and record["n"] > 0
+    assert record["diagnostics"]["eta"] == pytest.approx(eta, rel=1e-12)  # the solve's own report, nested once
     resaved = NarrowBandMesher(saved.model, R).mesh(head_parameters(saved.model, 0))
     assert chamfer((after.V, after.F), resaved) < 1e-6
     fresh.export(str(tmp_path / "edited.obj"))

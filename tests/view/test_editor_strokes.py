@@ -115,7 +115,7 @@ def test_released_strokes_stack_commit_keeps_them_and_undo_drops_the_last(fresh)
     committed = fresh.commit()
     assert chamfer((committed.V, committed.F), (one.V, one.F)) < 1e-6
     record = ed.edited_checkpoint().edits[-1]
-    assert record["strokes"][0]["tool"] == "drag"
+    assert record["tool"] == "view" and record["target"] == "sliders" and record["strokes"][0]["tool"] == "drag"
     assert chamfer((two.V, two.F), (one.V, one.F)) > 1e-5
     back = fresh.undo()  # now the commit
     np.testing.assert_array_equal(back.F, base.F)

@@ -20,11 +20,9 @@ import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.baselines.defaults import DEFAULT_STEPS
 from genie_inr.errors import GenieInputError
 from genie_inr.model import EditableModel, last_layer, model_device
-
-#: The paper's number of Adam steps for every gradient baseline.
-DEFAULT_STEPS = 400
 
 
 @dataclass(frozen=True)

@@ -36,11 +36,11 @@ from genie_inr.baselines.boundary_sensitivity import (
     boundary_sensitivity_update,
     boundary_target,
 )
+from genie_inr.baselines.defaults import EDIT_METHODS
 from genie_inr.edit import DEFAULT_RIDGE, EditSession, shape_target
 from genie_inr.errors import GenieInputError
 from genie_inr.model import EditableModel, head_parameters, model_device
 
-EDIT_METHODS = ("genie", "bs-last", "gd-sdf-last", "gd-sdf-last-cached", "gd-bs-last", "gd-bs-all")
 #: The paper's names of the methods, for tables (and ours for the cached variant).
 METHOD_LABELS = {
     "genie": "GENIE",

@@ -23,14 +23,15 @@ import inspect
 import sys
 import textwrap
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import torch
-
-from genie_inr.checkpoint import Checkpoint, load_checkpoint, model_path
-from genie_inr.devices import compute_device
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
+from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
+
+if TYPE_CHECKING:
+    import torch
+
+    from genie_inr.checkpoint import Checkpoint
 
 
 def resolution(text: str) -> int:
@@ -233,6 +234,7 @@ MODEL_HELP = "genie-inr checkpoint (.safetensors), or a bundled model's name: bu
 
 def load_checkpoint_head(path: str, head: int, device: str | torch.device = "cpu") -> Checkpoint:
     """Load the checkpoint at ``path`` onto ``device``; check that ``head`` is one of its heads and has a surface."""
+    from genie_inr.checkpoint import load_checkpoint, model_path
     from genie_inr.mesh import require_model_surface
 
     ckpt = load_checkpoint(model_path(path), device=device)
@@ -245,6 +247,8 @@ def load_checkpoint_head(path: str, head: int, device: str | torch.device = "cpu
 
 def resolve_device(name: str | torch.device) -> torch.device:
     """Return the torch device for ``--device``: auto, cpu, cuda, cuda:N or mps (see ``compute_device``)."""
+    from genie_inr.devices import compute_device
+
     try:
         return compute_device(name)
     except GenieInputError as exc:

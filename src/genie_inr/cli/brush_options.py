@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
-from numpy.typing import NDArray
+import math
+from typing import TYPE_CHECKING
 
 from genie_inr.cli.validation import MAX_BRUSH_MAGNITUDE
-from genie_inr.deform import BRUSHES, DEFAULT_POISSON_RATIO, Deformation, load_vertex_selection
+from genie_inr.deform import BRUSHES, DEFAULT_POISSON_RATIO
 from genie_inr.errors import GenieInputError
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from genie_inr.deform import Deformation
 
 
 def vector3(text: str) -> tuple[float, float, float]:
@@ -22,7 +27,7 @@ def vector3(text: str) -> tuple[float, float, float]:
         x, y, z = (float(p) for p in parts)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected three comma-separated numbers X,Y,Z, got '{shown}'") from None
-    if not all(np.isfinite((x, y, z))):
+    if not all(math.isfinite(c) for c in (x, y, z)):
         raise argparse.ArgumentTypeError(f"expected finite numbers, got '{shown}'")
     if max(abs(x), abs(y), abs(z)) > MAX_BRUSH_MAGNITUDE:
         raise argparse.ArgumentTypeError(
@@ -80,6 +85,10 @@ def brush_from_arguments(
     the flags are given in. Without --center or --radius a selection supplies them: its centroid
     and its rms radius about it.
     """
+    import numpy as np
+
+    from genie_inr.deform import Deformation, load_vertex_selection
+
     selected = None
     center, radius = args.center, args.radius
     if args.selection:

@@ -1,12 +1,13 @@
 """What each subcommand reads and writes, declared once, checked centrally before it runs.
 
 A subcommand calls :func:`declare_paths` on its parser with the ``dest`` names of its input options,
-of its output files (with the suffixes each accepts) and of its output folders. Before the command
-runs, :func:`checked_command_paths` refuses an input that is a FIFO, a device or a socket
-(:func:`check_input_kinds`), and an output that is an input or another output, or has the wrong
-suffix (:func:`genie_inr.io.check_outputs_apart`). While it runs, :func:`guarded_run` protects the
-input files against any atomic write, and on failure removes the output folders it created if they
-are still empty (on rank 0 only, under ``torchrun``: the other ranks write no outputs).
+of its output files (with the suffixes each accepts), of its output folders and of the inputs that
+name a checkpoint. Before the command runs, :func:`checked_command_paths` refuses an input that is a
+FIFO, a device or a socket (:func:`check_input_kinds`), an output that is an input or another output,
+or has the wrong suffix (:func:`genie_inr.io.check_outputs_apart`), and a checkpoint that is not there
+(:func:`check_checkpoints_exist`), all before torch is imported. While it runs, :func:`guarded_run`
+protects the input files against any atomic write, and on failure removes the output folders it
+created if they are still empty (on rank 0 only, under ``torchrun``: the other ranks write no outputs).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from genie_inr.distributed import current_group
+from genie_inr.checkpoint import model_path
 from genie_inr.io import check_outputs_apart, protect_inputs, require_regular_file
 
 JSON_SUFFIXES = (".json",)
@@ -33,6 +34,8 @@ class CommandPaths:
     folders: tuple[str, ...] = ()
     labels: dict[str, str] = field(default_factory=dict)
     """How messages name each input: its long option (``--points``), or ``input`` for a positional argument."""
+    checkpoints: tuple[str, ...] = ()
+    """The inputs that name a genie-inr checkpoint: a file, or a bundled model's name."""
 
 
 def declare_paths(
@@ -40,8 +43,11 @@ def declare_paths(
     inputs: Sequence[str] = (),
     outputs: dict[str, tuple[str, ...]] | None = None,
     folders: Sequence[str] = (),
+    checkpoints: Sequence[str] = (),
 ) -> None:
     """Record the subcommand's paths on its parser; ``json`` outputs always need the .json suffix.
+
+    ``checkpoints`` are inputs (listed in ``inputs`` too) that name a checkpoint, which must exist.
 
     Call it after the options are added: a ``dest`` the parser does not have is a programming error
     (a renamed option), raised at once rather than leaving that path unchecked.
@@ -51,6 +57,8 @@ def declare_paths(
     unknown = [d for d in (*inputs, *declared, *folders) if d not in known]
     if unknown:
         raise ValueError(f"declare_paths: {parser.prog} has no option with dest {', '.join(unknown)}")
+    if not set(checkpoints) <= set(inputs):
+        raise ValueError(f"declare_paths: {parser.prog} declares checkpoints that are not inputs")
     if "json" in declared and not declared["json"]:
         declared["json"] = JSON_SUFFIXES
     labels = {
@@ -58,7 +66,9 @@ def declare_paths(
         for a in parser._actions
         if a.dest in inputs
     }
-    parser.set_defaults(command_paths=CommandPaths(tuple(inputs), declared, tuple(folders), labels))
+    parser.set_defaults(
+        command_paths=CommandPaths(tuple(inputs), declared, tuple(folders), labels, checkpoints=tuple(checkpoints))
+    )
 
 
 def _option(dest: str) -> str:
@@ -103,9 +113,18 @@ def check_input_kinds(args: argparse.Namespace) -> None:
                 require_regular_file(value, paths.labels.get(dest, "input"), folder_ok=True)
 
 
+def check_checkpoints_exist(args: argparse.Namespace) -> None:
+    """Refuse a checkpoint input that is not a regular file, with the message :func:`genie_inr.load_checkpoint`
+    gives (a bundled model's name stands for its file)."""
+    paths = getattr(args, "command_paths", None) or CommandPaths()
+    for dest in paths.checkpoints:
+        for value in _values(args, dest):
+            require_regular_file(model_path(value), "checkpoint file")
+
+
 def checked_command_paths(args: argparse.Namespace) -> None:
-    """Refuse, before any work, special files as inputs, and outputs that would overwrite an input or each
-    other, or lack their suffix."""
+    """Refuse, before any work, special files as inputs, outputs that would overwrite an input or each
+    other, or lack their suffix, and checkpoints that are not there."""
     paths = getattr(args, "command_paths", None)
     if paths is None:
         return
@@ -115,6 +134,7 @@ def checked_command_paths(args: argparse.Namespace) -> None:
     ]
     folders = [(_option(dest), value) for dest in paths.folders for value in _values(args, dest)]
     check_outputs_apart(input_files(args), outputs, folders)
+    check_checkpoints_exist(args)
 
 
 @contextmanager
@@ -141,6 +161,8 @@ def _remove_if_empty(folder: Path) -> None:
 
 def guarded_run(args: argparse.Namespace, run: Callable[[argparse.Namespace], None]) -> None:
     """Run the command with its inputs protected; on failure, remove output folders it created and left empty."""
+    from genie_inr.distributed import current_group
+
     paths = getattr(args, "command_paths", None) or CommandPaths()
     # Under torchrun only rank 0 writes the outputs: the other ranks leave its folders alone.
     main_rank = current_group().is_main

@@ -5,18 +5,18 @@ from __future__ import annotations
 import argparse
 import shutil
 from pathlib import Path
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING
 
 from genie_inr.cli.arguments import add_renamed_option
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.deform import check_brush_scale, deformation_steps, selection_weights, trajectory_times
 from genie_inr.errors import GenieInputError
-from genie_inr.io import check_not_protected, check_output_folder, staged_output_folder, write_json
+from genie_inr.io import check_not_protected
 from genie_inr.memory import format_bytes
-from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -51,6 +51,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.deform import check_brush_scale, deformation_steps, selection_weights, trajectory_times
+    from genie_inr.io import check_output_folder, staged_output_folder, write_json
+    from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
+
     out = check_output_folder(args.out)
     times = trajectory_times(args.steps)
     width = len(str(args.steps - 1))
@@ -116,6 +120,8 @@ def _check_disk_space(out: Path, steps: int, vertices: int, faces: int, file_for
 
 def largest_row_norm(D: NDArray[np.float64]) -> float:
     """Return the largest Euclidean norm of the rows of D (n, 3), without overflow for rows near float64's limit."""
+    import numpy as np
+
     if len(D) == 0:
         return 0.0
     big = float(np.max(np.abs(D)))

@@ -8,8 +8,7 @@ from genie_inr.cli.arguments import add_device_option, add_out_folder_option, re
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_command import print_edit_warnings
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
-from genie_inr.demo import DEMO_RESOLUTION, run_bunny_demo
-from genie_inr.io import staged_output_folder
+from genie_inr.demo import DEMO_RESOLUTION
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -32,6 +31,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.demo import run_bunny_demo
+    from genie_inr.io import staged_output_folder
+
     require_memory(grid_bytes(args.resolution), f"--resolution {args.resolution}")
     with staged_output_folder(args.out) as folder:  # moved onto --out when every file is written
         r = run_bunny_demo(folder.path, args.resolution, edits=not args.no_edits, device=args.device)

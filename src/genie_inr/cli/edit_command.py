@@ -7,10 +7,8 @@ import logging
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import (
     MODEL_HELP,
     add_device_option,
@@ -30,31 +28,13 @@ from genie_inr.cli.edit_direct import (
 )
 from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.cli.memory_estimate import feature_matrix_bytes, require_memory
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
-from genie_inr.distributed import current_group
-from genie_inr.edit import (
-    DEFAULT_RIDGE,
-    RIDGE_SCALES,
-    SOLVE_METHODS,
-    EditResult,
-    EditSession,
-    blend_parameters,
-    blend_target,
-    check_raw_target,
-    edited_copy,
-    mode_target,
-    parse_blend,
-    parse_mode_coefficients,
-    shape_target,
-)
+from genie_inr.edit import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_dim
-from genie_inr.io import check_output_path, open_user_arrays, output_transaction, write_json
-from genie_inr.model import head_parameters
-from genie_inr.modes import check_mode_index
-from genie_inr.sampling import sample_points
-from genie_inr.shapes import make_shape
+
+if TYPE_CHECKING:
+    import numpy as np
 
 log = logging.getLogger(__name__)
 
@@ -90,7 +70,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_direct_options(p, target)
     add_head_option(p, "head to edit")
     add_point_options(p, target)
-    add_sampling_options(p, default_n=100_000)
+    add_sampling_options(p)
     p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help="relative ridge (default %(default)g)")
     p.add_argument(
         "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
@@ -103,12 +83,43 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         p,
         inputs=("model", "target", "y", "base", "fix_points", "selection", "points"),
         outputs={"output": (".safetensors",), "json": ()},
+        checkpoints=("model",),
     )
     mark_distributed(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    import numpy as np
+
+    from genie_inr.checkpoint import (
+        checkpoint_base_shape,
+        checkpoint_with_edits,
+        edit_record,
+        edit_report,
+        sampling_surface,
+        save_checkpoint_with_sha256,
+    )
+    from genie_inr.distributed import current_group
+    from genie_inr.edit import (
+        EditResult,
+        EditSession,
+        blend_parameters,
+        check_nonzero_target,
+        check_raw_target,
+        edited_copy,
+        head_blend_target,
+        mode_target,
+        parse_blend,
+        parse_mode_coefficients,
+        shape_target,
+    )
+    from genie_inr.gram import feature_dim, feature_matrix_bytes
+    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.modes import check_mode_index
+    from genie_inr.sampling import sample_points
+    from genie_inr.shapes import make_shape
+
     t_start = time.perf_counter()
     out = check_output_path(args.output)
     if args.json:
@@ -161,48 +172,38 @@ def run(args: argparse.Namespace) -> None:
             y_def = shape_target(sdf_target, X, base.signed_distance(X))
         described = f"mesh {args.target}"
     elif weights is not None:
-        params = np.stack([head_parameters(model, h, True) for h in range(K)])
-        full = np.concatenate([session.H[:, : feature_dim(model, bias=False)], np.ones((len(X), 1))], axis=1)
-        y = blend_target(full, params, weights, args.head)
+        y = head_blend_target(model, session.H, weights, args.head)
         described = f"blend {args.blend}"
     else:
         assert raw_y is not None
         y = check_raw_target(raw_y, len(X))
         described = f"raw y from {args.y}"
     if direct is None:
-        if not np.any(y):  # the library reports eta = 1 by convention; for a user it is undefined
-            raise GenieInputError(
-                f"the target ({described}) asks for no change at any sample: nothing to edit, and eta is undefined"
-            )
-        result = session.solve(y, args.head, y_def)
+        result = session.solve(check_nonzero_target(y, described), args.head, y_def)
         warnings = result.diagnostics.warnings()
     d = result.diagnostics
     edited = edited_copy(model, args.head, result.delta, args.bias)
-    record = {
-        "head": args.head,
-        "target": described,
-        "sampling": distribution.describe() if raw_points is None else f"points from {args.y}",
-        "n": len(X),
-        "seed": args.seed,
-        "bias": args.bias,
-        "ridge": args.ridge,
-        "ridge_scale": args.ridge_scale,
-        "method": d.method,
-        "diagnostics": d.to_dict(),
+    record = edit_record(
+        tool="edit",
+        head=args.head,
+        target=described,
+        sampling=distribution.describe() if raw_points is None else f"points from {args.y}",
+        n=len(X),
+        seed=args.seed,
+        bias=args.bias,
+        ridge=args.ridge,
+        ridge_scale=args.ridge_scale,
+        method=d.method,
+        diagnostics=d.to_dict(),
+        warnings=warnings,
         **extra,
-        "warnings": warnings,
-    }
+    )
     if not current_group().is_main:
         return  # rank 0 writes the outputs
     with output_transaction():  # the checkpoint and the --json together, or neither
-        _, sha256 = save_checkpoint_with_sha256(
-            out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
-        )
-        seconds_total = time.perf_counter() - t_start
+        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
         if args.json:
-            # The edit's record as the checkpoint stores it (diagnostics nested once), plus the output and wall time.
-            json_record = {"output": str(out), "output_sha256": sha256, **record, "seconds_command": seconds_total}
-            write_json(args.json, json_record)
+            write_json(args.json, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
     print(f"edited head {args.head} toward {described} with N = {len(X)} samples ({record['sampling']})")
     print(
         f"eta = {d.eta:.4f} (share of the target realizable in one shot), relative residual = {d.relative_residual:.3e}"
@@ -236,6 +237,11 @@ def _read_raw_y(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.nda
     The shapes, dtypes and the memory of the N points' features (``dim`` wide) are checked from the arrays'
     headers before any data is read or decompressed.
     """
+    import numpy as np
+
+    from genie_inr.gram import feature_matrix_bytes
+    from genie_inr.io import open_user_arrays
+
     with open_user_arrays(path, "y file") as arrays:
         if not arrays.is_archive:
             shape = arrays.shape()

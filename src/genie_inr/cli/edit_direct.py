@@ -5,34 +5,22 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-from numpy.typing import NDArray
-
-from genie_inr.checkpoint import Checkpoint
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
-from genie_inr.deform import Deformation, anchor_weights, check_brush_length, check_brush_scale
-from genie_inr.edit import (
-    DEFAULT_KEEP_WEIGHT,
-    TARGET_ORDERS,
-    ConstrainedEditor,
-    ConstrainedEditResult,
-    Drag,
-    EditSession,
-    RegionWeights,
-    domain_points,
-)
+from genie_inr.edit import DEFAULT_DRAG_RADIUS, DEFAULT_KEEP_WEIGHT, FAR_RADII, TARGET_ORDERS
 from genie_inr.errors import GenieInputError
-from genie_inr.io import load_user_array, open_regular_file
-from genie_inr.model import newton_projection
-from genie_inr.shapes import Shape, shape_mesh_in_original_frame
+from genie_inr.io import open_regular_file
 
-#: Drag radius when --radius is not given, in the normalized frame.
-DEFAULT_DRAG_RADIUS = 0.15
-#: Far-surface motion is measured beyond this many drag radii when no --keep-beyond is given.
-FAR_RADII = 3.0
-#: A projected handle counts as on the surface below this |f|.
-PROJECTION_TOLERANCE = 1e-4
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from genie_inr.checkpoint import Checkpoint
+    from genie_inr.deform import Deformation
+    from genie_inr.edit import ConstrainedEditResult, Drag, EditSession, RegionWeights
+    from genie_inr.shapes import Shape
+
 FRAMES = ("original", "normalized")
 
 
@@ -126,6 +114,12 @@ def check_direct_flags(args: argparse.Namespace) -> None:
 
 def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape | None) -> DirectRequest:
     """Read and check every direct-edit flag before any work; raise GenieInputError on bad input."""
+    import numpy as np
+
+    from genie_inr.deform import check_brush_length, check_brush_scale
+    from genie_inr.edit import Drag, domain_points
+    from genie_inr.shapes import shape_mesh_in_original_frame
+
     if args.drag and args.brush is not None:
         raise GenieInputError("give --drag or --brush, not both")
     original = args.frame == "original"
@@ -151,7 +145,7 @@ def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape
         P, Q = zip(*(_parse_drag(text) for text in args.drag), strict=True)
         Pn = domain_points(to_normalized(np.array(P)), "handle")
         Qn = domain_points(to_normalized(np.array(Q)), "handle target")
-        drags = [Drag(_tuple(p), _tuple(q)) for p, q in zip(Pn, Qn, strict=True)]
+        drags = [Drag.between(p, q) for p, q in zip(Pn, Qn, strict=True)]
         if args.radius is not None:
             check_brush_length(args.radius, "--radius", scale)
         radius = length(args.radius, "--radius") if args.radius is not None else DEFAULT_DRAG_RADIUS
@@ -177,22 +171,14 @@ def run_direct_edit(
     args: argparse.Namespace, request: DirectRequest, session: EditSession
 ) -> tuple[ConstrainedEditResult, str, dict[str, object]]:
     """Return the edit, a description and the record fields (projections, frame) of a drag or brush."""
+    from genie_inr.deform import anchor_weights
+    from genie_inr.edit import ConstrainedEditor, project_drags
+
     editor = ConstrainedEditor(session, args.head)
     record: dict[str, object] = {"frame": args.frame, "lengths_in_diagnostics": "normalized frame"}
     if request.drags is not None:
         assert request.radius is not None
-        P = np.array([d.point for d in request.drags])
-        projected, f, _ = newton_projection(session.model, P, args.head)
-        bad = np.flatnonzero(~(np.abs(f) < PROJECTION_TOLERANCE) | np.any(np.abs(projected) > 1.0, axis=1))
-        if len(bad):
-            i = int(bad[0])
-            raise GenieInputError(
-                f"handle {i} did not project onto the surface (|f| = {abs(f[i]):.3g} after Newton steps): "
-                "give a point closer to the surface"
-            )
-        moved = np.linalg.norm(projected - P, axis=1)
-        drags = [Drag(_tuple(p), _tuple(p + d.move)) for p, d in zip(projected, request.drags, strict=True)]
-        far = request.far_distance or request.keep_beyond or FAR_RADII * request.radius
+        drags, moved = project_drags(session.model, request.drags, args.head)
         result = editor.drag(
             drags,
             request.radius,
@@ -200,7 +186,7 @@ def run_direct_edit(
             keep_weight=args.keep_weight,
             keep_volume=args.keep_volume,
             fixed_points=request.fixed_points,
-            far_distance=far,
+            far_distance=request.far_distance,
         )
         record["drags"] = [{"point": d.point, "target": d.target} for d in drags]
         record["handle_projection_distance"] = (moved / request.scale).tolist()
@@ -218,7 +204,6 @@ def run_direct_edit(
 
             weights = in_selection
 
-        far = request.far_distance or request.keep_beyond or FAR_RADII * deformation.radius
         result = editor.brush(
             deformation,
             weights,
@@ -226,7 +211,7 @@ def run_direct_edit(
             keep_weight=args.keep_weight,
             keep_volume=args.keep_volume,
             fixed_points=request.fixed_points,
-            far_distance=far,
+            far_distance=request.far_distance,
             order=args.brush_target,
         )
         record["brush"] = deformation.to_dict()
@@ -277,6 +262,8 @@ def locality_lines(result: ConstrainedEditResult) -> list[str]:
 
 
 def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    import numpy as np
+
     usage = "--drag expects PX,PY,PZ:QX,QY,QZ (the surface point, then where it goes)"
     p, found, q = text.partition(":")
     try:
@@ -294,6 +281,10 @@ def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 def _read_points(path: Path) -> NDArray[np.float64]:
     """Return the (k, 3) points of a ``--fix-points`` file: .npy (shape and dtype checked from its header) or text."""
+    import numpy as np
+
+    from genie_inr.io import load_user_array
+
     if path.suffix.lower() == ".npy":
         return load_user_array(path, "points file", ndim=2, columns=(3,))
     with open_regular_file(path, "points file") as handle:
@@ -306,7 +297,3 @@ def _read_points(path: Path) -> NDArray[np.float64]:
     if P.ndim != 2 or P.shape[1] != 3:
         raise GenieInputError(f"{path} must hold points of shape (k, 3), got {P.shape}")
     return P
-
-
-def _tuple(p: NDArray[np.float64]) -> tuple[float, float, float]:
-    return (float(p[0]), float(p[1]), float(p[2]))

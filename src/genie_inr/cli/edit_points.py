@@ -5,14 +5,13 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from genie_inr.checkpoint import Checkpoint, checkpoint_base_shape, sampling_surface, save_checkpoint
 from genie_inr.cli.edit_sampling import parse_sampling
-from genie_inr.edit import NORMAL_OFFSET, POINT_TOLERANCE, SMOOTHNESS, edit_to_points, edited_copy
-from genie_inr.gram import feature_dim, sampled_gram
-from genie_inr.io import output_transaction, write_json
-from genie_inr.modes import check_mode_count
-from genie_inr.shapes import load_point_cloud
+from genie_inr.edit import NORMAL_OFFSET, POINT_TOLERANCE, SMOOTHNESS
+
+if TYPE_CHECKING:
+    from genie_inr.checkpoint import Checkpoint
 
 
 def add_point_options(parser: argparse.ArgumentParser, target: argparse._MutuallyExclusiveGroup) -> None:
@@ -53,6 +52,20 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
 
 def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_start: float) -> None:
     """Run the point-cloud edit of ``ckpt`` (output paths already checked): solve, write the checkpoint and JSON."""
+    from genie_inr.checkpoint import (
+        checkpoint_base_shape,
+        checkpoint_with_edits,
+        edit_record,
+        edit_report,
+        sampling_surface,
+        save_checkpoint_with_sha256,
+    )
+    from genie_inr.edit import edit_to_points, edited_copy
+    from genie_inr.gram import feature_dim, sampled_gram
+    from genie_inr.io import output_transaction, write_json
+    from genie_inr.modes import check_mode_count
+    from genie_inr.shapes import load_point_cloud
+
     if args.num_modes is not None:
         check_mode_count(args.num_modes, feature_dim(ckpt.model, args.bias))
     points, normals = load_point_cloud(args.points, args.normals)
@@ -76,25 +89,24 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
     )
     edited = edited_copy(ckpt.model, args.head, result.delta, args.bias)
     unknowns = "the whole last layer" if args.num_modes is None else f"the first {args.num_modes} modes"
-    record = {
-        "head": args.head,
-        "target": f"points {args.points}" + (" with normals" if args.normals else ""),
-        "unknowns": unknowns,
-        "robust": args.robust,
-        "normal_rows": "scan" if args.normals else ("model" if args.model_normals else "none"),
-        "smoothness": args.smoothness,
-        "sampling": distribution.describe(),
-        "n": args.n,
-        "seed": args.seed,
-        "bias": args.bias,
-        "diagnostics": result.to_dict(),
-    }
+    record = edit_record(
+        tool="edit --points",
+        head=args.head,
+        target=f"points {args.points}" + (" with normals" if args.normals else ""),
+        sampling=distribution.describe(),
+        n=args.n,
+        seed=args.seed,
+        bias=args.bias,
+        diagnostics=result.to_dict(),
+        unknowns=unknowns,
+        robust=args.robust,
+        normal_rows="scan" if args.normals else ("model" if args.model_normals else "none"),
+        smoothness=args.smoothness,
+    )
     with output_transaction():  # the checkpoint and the --json together, or neither
-        save_checkpoint(
-            out, Checkpoint(edited, ckpt.normalization, ckpt.head_names, ckpt.training, "", ckpt.edits + [record])
-        )
+        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
         if args.json:
-            write_json(args.json, {"output": str(out), **record, "seconds_command": time.perf_counter() - t_start})
+            write_json(args.json, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
     r = result
     print(
         f"edited head {args.head} through {r.num_points} points ({r.num_rows} rows) in {unknowns}"

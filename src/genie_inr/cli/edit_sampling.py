@@ -3,21 +3,27 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from genie_inr.cli.arguments import add_seed_option
 from genie_inr.errors import GenieInputError
-from genie_inr.sampling import EDIT_SAMPLING, Distribution, parse_distribution
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING
+
+if TYPE_CHECKING:
+    from genie_inr.sampling import Distribution
 
 
-def add_sampling_options(parser: argparse.ArgumentParser, default_n: int) -> None:
-    """Add --sampling, --n, --seed, --base and --bias/--no-bias."""
+def add_sampling_options(parser: argparse.ArgumentParser) -> None:
+    """Add --sampling, --n (default :data:`~genie_inr.sampling.DEFAULT_GRAM_SAMPLES`), --seed, --base and --bias."""
     parser.add_argument(
         "--sampling",
         default="volumetric",
         help="sampling distribution mu: volumetric (default), surface, band:W, thin-band, thick-band, or a mixture "
         f"like {EDIT_SAMPLING}",
     )
-    parser.add_argument("--n", type=int, default=default_n, help="number of sample points N (default %(default)s)")
+    parser.add_argument(
+        "--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="number of sample points N (default %(default)s)"
+    )
     add_seed_option(parser, "sampling seed")
     parser.add_argument(
         "--base",
@@ -35,6 +41,8 @@ def add_sampling_options(parser: argparse.ArgumentParser, default_n: int) -> Non
 
 def parse_sampling(args: argparse.Namespace) -> Distribution:
     """Return the --sampling distribution after checking --n."""
+    from genie_inr.sampling import parse_distribution
+
     if args.n < 1:
         raise GenieInputError(f"--n must be positive, got {args.n}")
     return parse_distribution(args.sampling)

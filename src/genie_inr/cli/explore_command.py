@@ -14,11 +14,7 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.design import DesignSpace, load_design_space
-from genie_inr.gram import feature_dim
-from genie_inr.io import staged_output_folder
-from genie_inr.modes import check_mode_count
-from genie_inr.studies.design_exploration import explore_design_space
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -39,16 +35,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, default=16, help="random designs (default 16)")
     p.add_argument("--sigma", type=float, default=0.01, help="standard deviation of each c_j, SDF units (default 0.01)")
     add_head_option(p, "head whose design space it is")
-    p.add_argument("--n", type=int, default=100_000, help="volumetric Gram samples (default 100000)")
+    p.add_argument("--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="volumetric Gram samples (default %(default)s)")
     add_seed_option(p, "seed of the Gram and of the designs")
     p.add_argument("--resolution", type=resolution, default=64, help="mesh resolution (default 64)")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
     add_out_folder_option(p, "explore")
-    declare_paths(p, inputs=("model", "space"), folders=("out",))
+    declare_paths(p, inputs=("model", "space"), folders=("out",), checkpoints=("model",))
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.design import DesignSpace, load_design_space
+    from genie_inr.gram import feature_dim
+    from genie_inr.io import staged_output_folder
+    from genie_inr.modes import check_mode_count
+    from genie_inr.studies.design_exploration import explore_design_space
+
     ckpt = load_checkpoint_head(str(model_path(args.model)), args.head)
     check_mode_count(args.num_modes, feature_dim(ckpt.model))
     if args.space:

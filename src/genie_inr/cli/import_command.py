@@ -5,12 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
-from genie_inr.interop import load_authors_model
-from genie_inr.io import check_output_path
-from genie_inr.shapes import Normalization
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +27,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import Checkpoint, save_checkpoint
+    from genie_inr.interop import load_authors_model
+    from genie_inr.io import check_output_path
+    from genie_inr.shapes import Normalization
+
     out = check_output_path(args.output)
     model = load_authors_model(args.file)
     names = args.head_names or [f"head{k}" for k in range(model.num_heads)]

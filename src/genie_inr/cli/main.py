@@ -8,8 +8,6 @@ import os
 import sys
 from collections.abc import Sequence
 
-import numpy as np
-
 from genie_inr.cli import (
     deform_command,
     demo_command,
@@ -32,7 +30,8 @@ from genie_inr.cli.process_group import join_process_group
 from genie_inr.cli.standard_output import StandardOutputError, guarded_stdout, silence_stdout
 from genie_inr.cli.termination import terminate_as_interrupt
 from genie_inr.cli.validation import apply_option_ranges
-from genie_inr.distributed import PeerLostError, shutdown
+from genie_inr.devices import always_available
+from genie_inr.distributed.peer_lost import PeerLostError
 from genie_inr.errors import GenieInputError, ResultCheckError
 from genie_inr.threads import THREADS_VARIABLE, parse_thread_count, thread_policy
 
@@ -118,6 +117,13 @@ def _configure_logging(verbose: bool) -> None:
     logger.setLevel(logging.INFO if verbose else logging.WARNING)
 
 
+def shutdown() -> None:
+    """Leave the ``torchrun`` process group, if one was joined (none can be without genie_inr.distributed)."""
+    process_group = sys.modules.get("genie_inr.distributed.process_group")
+    if process_group is not None:
+        process_group.shutdown()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code (0 success, 2 bad input, 3 a result that failed its check, 1 a bug).
 
@@ -133,15 +139,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.argv = list(sys.argv[1:] if argv is None else argv)  # for the run records of the reports
     _configure_logging(args.verbose)
     try:
-        # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
-        with guarded_stdout(), terminate_as_interrupt(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            if getattr(args, "device", None) is not None:  # every --device is checked before any work or output
-                args.device = resolve_device(args.device)
+        with guarded_stdout(), terminate_as_interrupt():
+            # Every --device is checked before any work or output; one that may be missing (cuda, mps) before the
+            # paths too. auto and cpu never fail: they wait until the paths are checked, so that a bad path is
+            # refused without importing torch.
+            device = getattr(args, "device", None)
+            if device is not None and not always_available(device):
+                args.device = resolve_device(device)
             # Paths are checked on every rank before the rendezvous, so a bad path fails all ranks alike.
             checked_command_paths(args)
+            if device is not None:
+                args.device = resolve_device(args.device)
             join_process_group(args)
+            import numpy as np
+
             work_points = getattr(args, "work_points", None)
-            with thread_policy(args.threads, work_points(args) if work_points is not None else None):
+            # Floating-point overflow is reported by the finiteness checks at every output, not as numpy warnings.
+            with (
+                np.errstate(over="ignore", invalid="ignore", divide="ignore"),
+                thread_policy(args.threads, work_points(args) if work_points is not None else None),
+            ):
                 guarded_run(args, args.run)
             sys.stdout.flush()  # a full or closed standard output fails here, reported below, not at exit
     except StandardOutputError as exc:  # the results could not be printed (>/dev/full, a closed pipe)

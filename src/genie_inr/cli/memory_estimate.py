@@ -34,21 +34,16 @@ def surface_samples_bytes(n: int) -> int:
     return int(n) * 2 * 96
 
 
-def feature_matrix_bytes(n: int, dim: int) -> int:
-    """Return the memory estimate of N samples' features: float64 H (N, D+1) and its float32 forward pass."""
-    return int(n) * (int(dim) + 1) * (8 + 4) + int(n) * 3 * 8
-
-
 #: Feature width assumed before a study's checkpoint is read: the authors' 128 plus the bias column.
 DEFAULT_FEATURE_DIM = 129
 
 
 def require_study_memory(model: object | None, n: int, resolution: int) -> None:
     """Refuse a study whose --n samples' features or --resolution grid cannot fit (model: its feature width)."""
+    from genie_inr.gram import feature_dim, feature_matrix_bytes
+
     dim = DEFAULT_FEATURE_DIM
     if model is not None:
-        from genie_inr.gram import feature_dim
-
         dim = feature_dim(model, True)  # type: ignore[arg-type]
     require_memory(feature_matrix_bytes(n, dim), f"--n {n}")
     require_memory(grid_features_bytes(resolution, dim), f"--resolution {resolution}")

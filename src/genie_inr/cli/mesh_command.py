@@ -17,10 +17,6 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
-from genie_inr.io import check_output_path, output_transaction, write_json
-from genie_inr.mesh import NarrowBandMesher, extract_mesh
-from genie_inr.model import head_parameters
-from genie_inr.shapes import save_mesh
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -52,11 +48,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_memory_budget_option(p, " for --method band")
     add_device_option(p)
     add_json_option(p)
-    declare_paths(p, inputs=("model",), outputs={"output": (".ply", ".obj"), "json": ()})
+    declare_paths(p, inputs=("model",), outputs={"output": (".ply", ".obj"), "json": ()}, checkpoints=("model",))
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.mesh import NarrowBandMesher, extract_mesh
+    from genie_inr.model import head_parameters
+    from genie_inr.shapes import save_mesh
+
     out = check_output_path(args.output)
     if args.json:
         check_output_path(args.json)

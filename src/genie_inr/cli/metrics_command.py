@@ -7,9 +7,7 @@ import argparse
 from genie_inr.cli.arguments import add_json_option, add_renamed_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory, surface_samples_bytes
-from genie_inr.io import check_output_path, write_json
-from genie_inr.metrics import DEFAULT_SAMPLES, compare_meshes
-from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+from genie_inr.metrics import DEFAULT_SAMPLES
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -40,6 +38,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.io import check_output_path, write_json
+    from genie_inr.metrics import compare_meshes
+    from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+
     if args.json:
         check_output_path(args.json)
     require_memory(surface_samples_bytes(args.metric_samples), f"--metric-samples {args.metric_samples}")

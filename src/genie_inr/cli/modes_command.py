@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import logging
 import time
+from typing import TYPE_CHECKING
 
-from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
 from genie_inr.cli.arguments import (
     MODEL_HELP,
     add_device_option,
@@ -18,23 +18,13 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.cli.memory_estimate import feature_matrix_bytes, grid_features_bytes, require_memory
+from genie_inr.cli.memory_estimate import grid_features_bytes, require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.cli.validation import parse_index_list
-from genie_inr.distributed import current_group
-from genie_inr.gram import feature_dim, sampled_gram
-from genie_inr.io import check_output_path, output_transaction, write_json
-from genie_inr.mesh import (
-    HALVINGS,
-    MODE_AMPLITUDE,
-    DisplacedMode,
-    clean_mode_meshes,
-    displaced_mode_title,
-    grid_features,
-)
-from genie_inr.model import head_parameters
-from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
-from genie_inr.render import render_meshes
+from genie_inr.mesh import HALVINGS, MODE_AMPLITUDE
+
+if TYPE_CHECKING:
+    from genie_inr.mesh import DisplacedMode
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_renamed_option(
         p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="top modes to report (default %(default)s)"
     )
-    add_sampling_options(p, default_n=120_000)
+    add_sampling_options(p)
     p.add_argument("--normalize", action="store_true", help="divide G by N (eigenvalues become mean squares)")
     p.add_argument("--render", metavar="OUT.png", help="also draw the base shape deformed along some modes")
     add_renamed_option(
@@ -80,12 +70,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_head_option(p, "head whose surface is sampled and drawn")
     add_device_option(p)
     add_json_option(p)
-    declare_paths(p, inputs=("model", "base"), outputs={"json": (), "render": (".png",)})
+    declare_paths(p, inputs=("model", "base"), outputs={"json": (), "render": (".png",)}, checkpoints=("model",))
     mark_distributed(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
+    from genie_inr.distributed import current_group
+    from genie_inr.gram import feature_dim, feature_matrix_bytes, sampled_gram
+    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.model import head_parameters
+    from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
+
     if args.json:
         check_output_path(args.json)
     if args.render:
@@ -159,6 +156,9 @@ def run(args: argparse.Namespace) -> None:
 
 
 def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> list[DisplacedMode]:
+    from genie_inr.mesh import clean_mode_meshes, displaced_mode_title, grid_features
+    from genie_inr.render import render_meshes
+
     grid = grid_features(model, args.resolution, modes.bias)
     base, entries, meshes = clean_mode_meshes(model, modes, indices, grid, args.head, args.amplitude, args.seed)
     titles = [f"head {args.head}"] + [displaced_mode_title(e) for e in entries]

@@ -10,11 +10,14 @@ import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from genie_inr.cli.arguments import resolve_device
-from genie_inr.distributed import ProcessGroup, current_group, environment_world_size, init_from_environment
 from genie_inr.errors import GenieInputError
-from genie_inr.io import StagedFolder, staged_output_folder
+
+if TYPE_CHECKING:
+    from genie_inr.distributed import ProcessGroup
+    from genie_inr.io import StagedFolder
 
 
 def mark_distributed(parser: argparse.ArgumentParser) -> None:
@@ -28,6 +31,8 @@ def join_process_group(args: argparse.Namespace) -> ProcessGroup:
     A command not marked with :func:`mark_distributed` is refused under ``torchrun``: running W copies
     of it would do the same work W times and race on its outputs.
     """
+    from genie_inr.distributed import ProcessGroup, environment_world_size, init_from_environment
+
     if environment_world_size() <= 1:
         return ProcessGroup()
     if not getattr(args, "distributed", False):
@@ -50,6 +55,9 @@ def study_output_folder(path: str) -> Iterator[StagedFolder]:
     features inside are shared out over the ranks), and the pictures and reports the other ranks would
     write go into a folder deleted afterwards, so only rank 0's reach ``path``.
     """
+    from genie_inr.distributed import current_group
+    from genie_inr.io import StagedFolder, staged_output_folder
+
     if current_group().is_main:
         with staged_output_folder(path) as folder:
             yield folder

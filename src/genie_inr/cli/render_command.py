@@ -6,9 +6,6 @@ import argparse
 
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
-from genie_inr.io import check_output_path
-from genie_inr.render import check_picture_size, render_meshes
-from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -33,6 +30,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.io import check_output_path
+    from genie_inr.render import check_picture_size, render_meshes
+    from genie_inr.shapes import make_shape, shape_mesh_in_original_frame
+
     out = check_output_path(args.output)
     if args.titles is not None and len(args.titles) != len(args.meshes):
         raise GenieInputError(f"{len(args.titles)} titles for {len(args.meshes)} meshes")

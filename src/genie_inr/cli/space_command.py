@@ -5,15 +5,11 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import checkpoint_base_shape, model_path, sampling_surface
+from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import add_head_option, add_json_option, add_renamed_option, load_checkpoint_head
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.design import DesignSpace, save_design_space
 from genie_inr.errors import GenieInputError
-from genie_inr.gram import feature_dim
-from genie_inr.io import check_output_path, output_transaction, write_json
-from genie_inr.modes import check_mode_count
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,15 +27,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="number of modes (default %(default)s)"
     )
     add_head_option(p, "head whose design space it is")
-    add_sampling_options(p, default_n=100_000)
+    add_sampling_options(p)
     p.add_argument("--bounds", action="store_true", help="also find and print the one-piece range of each c_j")
     p.add_argument("-o", "--output", required=True, metavar="SPACE.safetensors", help="file to write")
     add_json_option(p)
-    declare_paths(p, inputs=("model", "base"), outputs={"output": (".safetensors",), "json": ()})
+    declare_paths(
+        p, inputs=("model", "base"), outputs={"output": (".safetensors",), "json": ()}, checkpoints=("model",)
+    )
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
+    from genie_inr.design import DesignSpace, save_design_space
+    from genie_inr.gram import feature_dim
+    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.modes import check_mode_count
+
     out = check_output_path(args.output)
     if out.suffix != ".safetensors":
         raise GenieInputError(f"design space path must end in .safetensors, got {out.name}")

@@ -9,9 +9,8 @@ from pathlib import Path
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
-from genie_inr.io import staged_output_folder
-from genie_inr.model import ARCHITECTURES
-from genie_inr.studies import ARCHITECTURE_SCALES, run_architecture_study, run_record, write_architecture_report
+from genie_inr.model import ARCHITECTURE_CONFIGS
+from genie_inr.studies import ARCHITECTURE_SCALES
 
 HELP = "fit and edit each architecture at a matched budget: which is most editable"
 
@@ -26,7 +25,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "test: a tiny run, for smoke tests",
     )
     p.add_argument(
-        "--arch", nargs="+", choices=list(ARCHITECTURES), default=list(ARCHITECTURES), help="architectures to compare"
+        "--arch",
+        nargs="+",
+        choices=list(ARCHITECTURE_CONFIGS),
+        default=list(ARCHITECTURE_CONFIGS),
+        help="architectures to compare",
     )
     add_seed_option(p, "seed for points, initializations and batches")
     add_device_option(p, "where the networks train")
@@ -35,6 +38,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.io import staged_output_folder
+    from genie_inr.studies import run_architecture_study, run_record, write_architecture_report
+
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise GenieInputError(f"--out exists and is not a folder: {out}")

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from genie_inr.baselines import EDIT_METHODS
-from genie_inr.checkpoint import load_checkpoint, model_path
+from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import (
     add_config_option,
     add_device_option,
@@ -21,18 +22,12 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory, require_study_memory, surface_samples_bytes
 from genie_inr.errors import GenieInputError
-from genie_inr.io import check_output_folder, require_regular_file, staged_output_folder, write_json
-from genie_inr.shapes import Shape, make_shape
-from genie_inr.studies import (
-    ComparisonConfig,
-    ComparisonResult,
-    ModelTargets,
-    compare_methods,
-    ear_edit_models,
-    ear_edit_targets,
-    run_record,
-    write_comparison_report,
-)
+from genie_inr.io import require_regular_file
+from genie_inr.studies import ComparisonConfig
+
+if TYPE_CHECKING:
+    from genie_inr.shapes import Shape
+    from genie_inr.studies import ComparisonResult
 
 #: ``--targets ear-edits``: the six bunny shapes of Table 4 (needs a model of the closed bunny).
 EAR_EDITS = "ear-edits"
@@ -106,6 +101,18 @@ def _target_files(items: list[str]) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import load_checkpoint
+    from genie_inr.io import check_output_folder, staged_output_folder, write_json
+    from genie_inr.shapes import make_shape
+    from genie_inr.studies import (
+        ModelTargets,
+        compare_methods,
+        ear_edit_models,
+        ear_edit_targets,
+        run_record,
+        write_comparison_report,
+    )
+
     out = check_output_folder(args.out)
     require_study_memory(None, args.n, args.resolution)
     require_memory(surface_samples_bytes(args.metric_samples), f"--metric-samples {args.metric_samples}")

@@ -1,4 +1,4 @@
-"""Constrained edits (issue 14): drags with keep regions and volume, brush edits, against GD-SDF (last) penalties."""
+"""Constrained edits: drags with keep regions and volume, brush edits, against GD-SDF (last) penalties."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.checkpoint import bundled_bunny_checkpoint
 from genie_inr.cli.arguments import (
     add_device_option,
     add_out_folder_option,
@@ -17,16 +17,7 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
-from genie_inr.io import check_output_folder, staged_output_folder
-from genie_inr.shapes import make_shape
-from genie_inr.studies import (
-    ConstrainedStudyConfig,
-    constrained_report,
-    ear_edit_models,
-    run_constrained_study,
-    run_record,
-    write_report,
-)
+from genie_inr.studies import ConstrainedStudyConfig
 
 HELP = "constrained edits: drag, keep region, volume, brush; GD-SDF (last) with the same constraints as penalties"
 
@@ -45,13 +36,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=field_default(ConstrainedStudyConfig, "edit_samples"),
         help=field_help(ConstrainedStudyConfig, "edit_samples"),
     )
-    p.add_argument("--resolution", type=resolution, default=128, help="marching-cubes resolution (default %(default)s)")
+    p.add_argument(
+        "--resolution",
+        type=resolution,
+        default=field_default(ConstrainedStudyConfig, "resolution"),
+        help=field_help(ConstrainedStudyConfig, "resolution"),
+    )
     add_seed_option(p, "sampling seed")
     add_device_option(p, "where the models are edited")
     declare_paths(p, folders=("out", "ear_models"))
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import load_checkpoint
+    from genie_inr.io import check_output_folder, staged_output_folder
+    from genie_inr.shapes import make_shape
+    from genie_inr.studies import constrained_report, ear_edit_models, run_constrained_study, run_record, write_report
+
     check_output_folder(args.out)  # before the ear models' fits
     require_study_memory(None, args.n, args.resolution)
     config = ConstrainedStudyConfig(edit_samples=args.n, resolution=args.resolution, seed=args.seed)

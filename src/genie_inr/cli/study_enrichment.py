@@ -9,17 +9,7 @@ from dataclasses import asdict
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
-from genie_inr.families import FAMILIES
-from genie_inr.io import staged_output_folder
-from genie_inr.studies import (
-    ENRICHMENT_SCALES,
-    enrichment_markdown,
-    enrichment_settings,
-    enrichment_verdict,
-    run_enrichment_shape,
-    run_record,
-    write_report,
-)
+from genie_inr.studies import ENRICHMENT_SCALES
 
 HELP = "span enrichment: single-head vs multi-head one-shot edits on five shapes (Table 2)"
 
@@ -38,6 +28,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.families import FAMILIES
+    from genie_inr.io import staged_output_folder
+    from genie_inr.studies import (
+        enrichment_markdown,
+        enrichment_settings,
+        enrichment_verdict,
+        run_enrichment_shape,
+        run_record,
+        write_report,
+    )
+
     shapes = [s.strip() for s in args.shapes.split(",") if s.strip()]
     unknown = [s for s in shapes if s not in FAMILIES]
     if unknown or not shapes:

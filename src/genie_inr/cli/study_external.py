@@ -8,8 +8,7 @@ from pathlib import Path
 
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.io import check_output_folder, staged_output_folder, write_json
-from genie_inr.studies import EXTERNAL_SCALES, run_external_study, run_record, write_external_report
+from genie_inr.studies import EXTERNAL_SCALES
 
 #: The authors' released model, relative to the repository root (not shipped with the package).
 AUTHORS_MODEL = Path("../shared/models/bunny_ear_movement_two_head.json")
@@ -37,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.io import check_output_folder, staged_output_folder, write_json
+    from genie_inr.studies import run_external_study, run_record, write_external_report
+
     out = check_output_folder(args.out)
     authors = Path(args.authors_model)
     present = authors.exists()  # a FIFO or a folder is there, and refused by the loader (before any fit), not skipped

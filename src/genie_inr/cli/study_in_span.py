@@ -15,7 +15,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.studies import PAPER_TABLE3, run_in_span_study, run_record, write_in_span_report
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
 
 HELP = "in-span one-shot edits and their CD/HD (Fig. 5, Table 3 in-span rows)"
 
@@ -38,15 +38,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--max-mode", type=int, default=20, help="modes are drawn among the top MAX_MODE (default %(default)s)"
     )
     p.add_argument("--amplitude", type=float, default=0.01, help="mode amplitude, SDF units (default %(default)s)")
-    p.add_argument("--n", type=int, default=100_000, help="volumetric sample points N (default %(default)s)")
+    p.add_argument(
+        "--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="volumetric sample points N (default %(default)s)"
+    )
     p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default %(default)s)")
     add_seed_option(p, "seed of the targets and samples")
     add_out_folder_option(p, "study-in-span")
     add_device_option(p)
-    declare_paths(p, inputs=("models",), folders=("out",))
+    declare_paths(p, inputs=("models",), folders=("out",), checkpoints=("models",))
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.studies import PAPER_TABLE3, run_in_span_study, run_record, write_in_span_report
+
     require_study_memory(None, args.n, args.resolution)
     # Every model is read and checked before any work, so a bad second model is refused with nothing written.
     loaded = [(name, model_path(name)) for name in args.models]

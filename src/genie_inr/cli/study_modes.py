@@ -17,12 +17,8 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.studies import (
-    DEFAULT_GALLERY_AMPLITUDE,
-    run_mode_gallery,
-    run_record,
-    write_gallery_report,
-)
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
+from genie_inr.studies import DEFAULT_GALLERY_AMPLITUDE
 
 HELP = "mode gallery: the shape deformed along chosen Gram modes (Fig. 3)"
 
@@ -42,16 +38,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_out_folder_option(p, "study-modes")
     add_head_option(p, "head to deform")
     p.add_argument(
-        "--n", type=int, default=100_000, help="volumetric sample points N of the Gram (default %(default)s)"
+        "--n",
+        type=int,
+        default=DEFAULT_GRAM_SAMPLES,
+        help="volumetric sample points N of the Gram (default %(default)s)",
     )
     p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default %(default)s)")
     p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
     add_seed_option(p, "seed of the Gram and surface samples")
     add_device_option(p)
-    declare_paths(p, inputs=("model",), folders=("out",))
+    declare_paths(p, inputs=("model",), folders=("out",), checkpoints=("model",))
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.studies import run_mode_gallery, run_record, write_gallery_report
+
     path = model_path(args.model)
     ckpt = load_checkpoint_head(str(path), args.head, args.device)
     require_study_memory(ckpt.model, args.n, args.resolution)

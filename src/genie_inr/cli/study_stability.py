@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.checkpoint import checkpoint_base_shape, model_path
+from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import (
     add_device_option,
     add_head_option,
@@ -15,15 +15,7 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.studies import (
-    STABILITY_SCALES,
-    plot_band_sweep,
-    plot_n_sweep,
-    run_record,
-    run_stability_study,
-    stability_markdown,
-    write_report,
-)
+from genie_inr.studies import STABILITY_SCALES
 
 HELP = "Gram stability under sampling: band sweep and N sweep (Fig. 4)"
 
@@ -42,10 +34,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bias", action=argparse.BooleanOptionalAction, default=True, help="bias column in the Gram")
     add_seed_option(p, "seed of all draws")
     add_device_option(p)
-    declare_paths(p, inputs=("model", "base"), folders=("out",))
+    declare_paths(p, inputs=("model", "base"), folders=("out",), checkpoints=("model",))
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import checkpoint_base_shape
+    from genie_inr.studies import (
+        plot_band_sweep,
+        plot_n_sweep,
+        run_record,
+        run_stability_study,
+        stability_markdown,
+        write_report,
+    )
+
     path = model_path(args.model)
     ckpt = load_checkpoint_head(str(path), args.head, args.device)
     scale = STABILITY_SCALES[args.scale]

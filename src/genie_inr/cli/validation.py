@@ -21,8 +21,8 @@ from genie_inr.render import MAX_PANEL_SIZE, MIN_PANEL_SIZE
 MAX_COUNT = 10**9
 MAX_SEED = 2**32 - 1
 #: Largest --n of a Gram accumulated chunk by chunk (modes, space, explore), whose memory does not grow with N
-#: but whose time does: the Gram's Monte-Carlo error is already ~1/sqrt(N) = 1e-4 at 10^8 points (about ten
-#: minutes on 2 CPU cores, seconds on a GPU); 10^9 ran for hours on the CPU.
+#: but whose time does: the Gram's Monte-Carlo error is already ~1/sqrt(N) = 1e-4 at 10^8 points, and ten times
+#: the points cost ten times the time for a third of the error.
 MAX_GRAM_SAMPLES = 10**8
 MAX_RESOLUTION = 4096
 

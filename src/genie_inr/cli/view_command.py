@@ -21,7 +21,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import grid_bytes, require_memory
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh.block_marching import MARCHING_CUBES_METHODS
+from genie_inr.mesh import MARCHING_CUBES_METHODS
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -55,7 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     add_memory_budget_option(p)
     add_device_option(p)
-    declare_paths(p, inputs=("model",))
+    declare_paths(p, inputs=("model",), checkpoints=("model",))
     p.set_defaults(run=run)
 
 

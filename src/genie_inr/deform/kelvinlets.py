@@ -25,10 +25,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.deform.defaults import DEFAULT_POISSON_RATIO
 from genie_inr.errors import GenieInputError
 
-#: The default Poisson ratio: nearly incompressible, like rubber (Blender's default is 0.4 too).
-DEFAULT_POISSON_RATIO = 0.4
 #: The second radius of the bi-scale extrapolation, as a multiple of the first.
 BISCALE_RATIO = 2.0
 

@@ -17,12 +17,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.deform.bend import bent_points
-from genie_inr.deform.kelvinlets import DEFAULT_POISSON_RATIO, grab_displacement, scale_displacement, twist_angles
+from genie_inr.deform.defaults import BRUSHES, DEFAULT_POISSON_RATIO
+from genie_inr.deform.kelvinlets import grab_displacement, scale_displacement, twist_angles
 from genie_inr.deform.region import ball_weights
 from genie_inr.deform.rotation import rotated_points, unit_axis
 from genie_inr.errors import GenieInputError
 
-BRUSHES = ("grab", "twist", "scale", "bend")
 #: The brushes that are displacement fields (Kelvinlets), where the others rotate points.
 KELVINLET_FIELDS = ("grab", "scale")
 MIN_STEPS = 2

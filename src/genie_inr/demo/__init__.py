@@ -4,14 +4,22 @@ The bundled-model names re-exported here moved to :mod:`genie_inr.checkpoint`; t
 from here for one release.
 """
 
-from genie_inr.checkpoint.bundled import (
-    BUNDLED_MODELS,
-    BUNNY_CAPTION,
-    bundled_bunny_checkpoint,
-    bundled_checkpoint,
-    model_path,
-)
-from genie_inr.demo.bunny_demo import DEMO_RESOLUTION, DemoResult, run_bunny_demo
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from genie_inr.checkpoint.bundled import (
+        BUNDLED_MODELS,
+        BUNNY_CAPTION,
+        bundled_bunny_checkpoint,
+        bundled_checkpoint,
+        model_path,
+    )
+    from genie_inr.demo.bunny_demo import DemoResult, run_bunny_demo
+    from genie_inr.demo.defaults import DEMO_RESOLUTION
+else:
+    from genie_inr.lazy_exports import lazy_exports
+
+    __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
     "BUNDLED_MODELS",

@@ -11,6 +11,7 @@ from pathlib import Path
 import torch
 
 from genie_inr.checkpoint import BUNNY_CAPTION, bundled_bunny_checkpoint, load_checkpoint
+from genie_inr.demo.defaults import DEMO_RESOLUTION
 from genie_inr.demo.edit_demo import EditDemoResult, run_edit_demo
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path, write_json
@@ -18,8 +19,6 @@ from genie_inr.mesh import extract_mesh
 from genie_inr.metrics import SurfaceDistances, compare_meshes
 from genie_inr.render import render_meshes
 from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
-
-DEMO_RESOLUTION = 192
 
 
 @dataclass(frozen=True)

@@ -14,14 +14,14 @@ from genie_inr.mesh import clean_mode_meshes, displaced_mode_title, grid_feature
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape, save_mesh
 
 #: The in-span target: amplitudes (SDF units, rms over the samples) of three modes.
 IN_SPAN_MODES = {1: 0.01, 3: -0.008, 6: 0.008}
 #: The out-of-span target: the bunny squeezed to 90% of its height (y) about its centre.
 SQUEEZE = (1.0, 0.9, 1.0)
-EDIT_SAMPLES = 100_000
+EDIT_SAMPLES = DEFAULT_GRAM_SAMPLES
 EDIT_RESOLUTION = 128
 
 

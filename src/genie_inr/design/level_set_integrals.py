@@ -18,11 +18,9 @@ the fine nodes of the coarse cells that can reach the band (a Lipschitz bound on
 ``reach`` the smoothed surface can leave it, and the numbers are no longer right.
 
 Accuracy. A single smoothing H_eps biases the volume by (sigma^2 / 2) times the integral of twice
-the mean curvature over the surface, sigma^2 = (1/3 - 2/pi^2) eps^2 the kernel's variance (measured:
-+0.16% for a sphere of radius 0.5 at 96^3, eps = 1.5 h, as predicted). The bias is proportional to
-eps^2, so (4 V_eps - V_2eps) / 3 removes it; what is left is the grid's quadrature error (below
-1e-4 relative on that sphere). The measured agreement with meshed quantities is in ``tests/design``
-and docs/design-space.md.
+the mean curvature over the surface, sigma^2 = (1/3 - 2/pi^2) eps^2 the kernel's variance. The bias is
+proportional to eps^2, so (4 V_eps - V_2eps) / 3 removes it; what is left is the grid's quadrature error.
+The agreement with meshed quantities is tested in ``tests/design``; its size is in docs/design-space.md.
 """
 
 from __future__ import annotations

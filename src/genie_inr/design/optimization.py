@@ -7,8 +7,8 @@
   space itself (``space(x, c)``, any function of f at points).
 - :class:`LinearConstraint` A c = b is exact with every method: c = c_p + N z over the null space
   N of A, and the optimizer moves z only. Closed-form edit constraints on the update
-  A_theta dtheta = b (handle points, fixed points, the first-order volume: the constrained-edit
-  issue) become A_theta B c = b (:meth:`LinearConstraint.on_update`).
+  A_theta dtheta = b (handle points, fixed points, the first-order volume, as the constrained
+  editor builds them) become A_theta B c = b (:meth:`LinearConstraint.on_update`).
 - ``method="lbfgs"`` (scipy's L-BFGS-B): bounds are exact when there are no linear constraints;
   with them, the box is not enforced and the result says whether it holds (``within_bounds``).
   ``method="slsqp"``: bounds, linear constraints and nonlinear equality constraints (callables

@@ -19,14 +19,14 @@ import torch
 from numpy.typing import ArrayLike, NDArray
 from torch import nn
 
-from genie_inr.checkpoint import Checkpoint
+from genie_inr.checkpoint import Checkpoint, checkpoint_with_edits, edit_record
 from genie_inr.edit import edited_copy, mode_basis
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_matrix, sampled_gram
 from genie_inr.mesh import NarrowBandMesher, connected_pieces, largest_clean_step, model_surface_shape
 from genie_inr.model import EditableModel, head_parameters, last_layer, trunk_fingerprint
 from genie_inr.modes import check_mode_count, deformation_modes, explained_fraction
-from genie_inr.sampling import Distribution, distribution_needs_surface, parse_distribution
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, Distribution, distribution_needs_surface, parse_distribution
 from genie_inr.shapes import Shape, make_shape
 
 #: Start amplitude (SDF units) of the search in :meth:`DesignSpace.bounds`, halved as ``study modes`` does.
@@ -246,7 +246,7 @@ class DesignSpace(nn.Module):
         head: int = 0,
         k: int = 20,
         sampling: Distribution | str = "volumetric",
-        n: int = 100_000,
+        n: int = DEFAULT_GRAM_SAMPLES,
         seed: int = 0,
         bias: bool = True,
         shape: Shape | None = None,
@@ -375,23 +375,17 @@ class DesignSpace(nn.Module):
     def checkpoint(self, c: ArrayLike) -> Checkpoint:
         """Return a checkpoint of the design c, with the space's record appended to its edits."""
         arr = self.check_coordinates(c)
-        record = {
-            "design_space": {
-                "k": self.k,
-                "c": arr.tolist(),
-                "sampling": self.spec.sampling,
-                "n": self.spec.num_points,
-                "seed": self.spec.seed,
-                "bias": self.bias,
-            },
-            "head": self.head,
-            "target": f"design space coordinates c ({self.k} modes)",
-        }
-        model = self.edited_model(arr)
-        if self.source is None:
-            return Checkpoint(model, edits=[record])
-        s = self.source
-        return Checkpoint(model, s.normalization, list(s.head_names), dict(s.training), "", s.edits + [record])
+        record = edit_record(
+            tool="design space",
+            head=self.head,
+            target=f"design space coordinates c ({self.k} modes)",
+            sampling=self.spec.sampling,
+            n=self.spec.num_points,
+            seed=self.spec.seed,
+            bias=self.bias,
+            design_space={"k": self.k, "c": arr.tolist()},
+        )
+        return checkpoint_with_edits(self.edited_model(arr), [record], self.source)
 
     def bounds(
         self, amplitude: float = BOUNDS_AMPLITUDE, resolution: int = BOUNDS_RESOLUTION, halvings: int = 4

@@ -26,21 +26,13 @@ import torch
 import torch.distributed as dist
 from numpy.typing import NDArray
 
+from genie_inr.distributed.peer_lost import PeerLostError
 from genie_inr.errors import GenieInputError
 
 log = logging.getLogger(__name__)
 
 #: Seconds a collective waits for a peer before it fails (``GENIE_INR_DIST_TIMEOUT`` overrides).
 DEFAULT_TIMEOUT_SECONDS = 120.0
-
-
-class PeerLostError(RuntimeError):
-    """Another rank stopped (crashed, was killed, or timed out) while this one waited on it."""
-
-    @classmethod
-    def during(cls, what: str, rank: int, exc: BaseException) -> PeerLostError:
-        """Return the error for rank ``rank`` losing a peer during ``what``, with the backend's first sentence."""
-        return cls(f"rank {rank}: a peer rank stopped or timed out during {what} ({_first_sentence(exc)})")
 
 
 @dataclass(frozen=True)
@@ -111,13 +103,6 @@ def _collective(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     except (RuntimeError, dist.DistBackendError) as exc:
         rank = dist.get_rank() if dist.is_initialized() else 0
         raise PeerLostError.during(fn.__name__, rank, exc) from exc
-
-
-def _first_sentence(exc: BaseException) -> str:
-    """Return the first sentence of the backend's message, at most 200 characters, on one line."""
-    lines = str(exc).strip().splitlines()
-    text = lines[0] if lines else type(exc).__name__
-    return text.split(". ")[0][:200]
 
 
 def current_group() -> ProcessGroup:

@@ -1,78 +1,111 @@
 """The one-shot closed-form last-layer edit (Eq. 6-8), its targets and diagnostics; constrained and direct edits."""
 
-from genie_inr.edit.constrained_editor import (
-    DEFAULT_KEEP_WEIGHT,
-    TARGET_ORDERS,
-    ConstrainedEditor,
-    ConstrainedEditResult,
-    Drag,
-    RegionWeights,
-)
-from genie_inr.edit.constraints import (
-    LinearConstraints,
-    check_constraints,
-    combined_constraints,
-    constrained_solve,
-    domain_points,
-    fixed_point_constraints,
-    handle_constraints,
-    no_constraints,
-)
-from genie_inr.edit.displacement import (
-    InversePoints,
-    brush_displacement,
-    drag_displacement,
-    drag_falloff,
-    inverse_points,
-)
-from genie_inr.edit.locality import BaseSurface, LocalityDiagnostics, base_surface, nearest_distance
-from genie_inr.edit.point_cloud_edit import POINT_TOLERANCE, SMOOTHNESS, PointEditResult, edit_to_points
-from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS, RidgeSolver
-from genie_inr.edit.robust_weights import (
-    RobustFit,
-    huber_ridge,
-    huber_weights,
-    robust_scale,
-    tukey_weights,
-    weighted_ridge_solve,
-)
-from genie_inr.edit.session import (
-    EditDiagnostics,
-    EditResult,
-    EditSession,
-    apply_last_layer_update,
-    edited_copy,
-)
-from genie_inr.edit.stroked_distance import (
-    SurfacePointDistances,
-    near_surface_weight,
-    stroked_distance_target,
-    stroked_point_distances,
-    surface_point_distances,
-)
-from genie_inr.edit.targets import (
-    NORMAL_OFFSET,
-    PullbackTarget,
-    SignedDistanceField,
-    blend_parameters,
-    blend_target,
-    check_raw_target,
-    displacement_target,
-    mode_basis,
-    mode_parameters,
-    mode_target,
-    parse_blend,
-    parse_mode_coefficients,
-    point_cloud_rows,
-    pullback_skip_move,
-    pullback_target,
-    shape_target,
-    transported_target,
-)
-from genie_inr.edit.weighted import WeightedRidge, WeightedRidgeCache, check_weights
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from genie_inr.edit.constrained_editor import ConstrainedEditor, ConstrainedEditResult
+    from genie_inr.edit.constraints import (
+        LinearConstraints,
+        check_constraints,
+        combined_constraints,
+        constrained_solve,
+        domain_points,
+        fixed_point_constraints,
+        handle_constraints,
+        no_constraints,
+    )
+    from genie_inr.edit.defaults import (
+        DEFAULT_DRAG_RADIUS,
+        DEFAULT_KEEP_WEIGHT,
+        DEFAULT_RIDGE,
+        FAR_RADII,
+        NORMAL_OFFSET,
+        POINT_TOLERANCE,
+        RIDGE_SCALES,
+        SMOOTHNESS,
+        SOLVE_METHODS,
+        TARGET_ORDERS,
+    )
+    from genie_inr.edit.displacement import (
+        InversePoints,
+        brush_displacement,
+        drag_displacement,
+        drag_falloff,
+        inverse_points,
+    )
+    from genie_inr.edit.locality import (
+        BaseSurface,
+        LocalityDiagnostics,
+        base_surface,
+        far_field_distance,
+        nearest_distance,
+    )
+    from genie_inr.edit.point_cloud_edit import PointEditResult, edit_to_points
+    from genie_inr.edit.ridge_solver import (
+        RidgeSolver,
+        absolute_ridge,
+        check_ridge,
+    )
+    from genie_inr.edit.robust_weights import (
+        RobustFit,
+        huber_ridge,
+        huber_weights,
+        robust_scale,
+        tukey_weights,
+        weighted_ridge_solve,
+    )
+    from genie_inr.edit.session import (
+        EditDiagnostics,
+        EditResult,
+        EditSession,
+        apply_last_layer_update,
+        edited_copy,
+    )
+    from genie_inr.edit.stroke_targets import (
+        PROJECTION_TOLERANCE,
+        Drag,
+        RegionWeights,
+        StrokeTargets,
+        project_drags,
+    )
+    from genie_inr.edit.stroked_distance import (
+        SurfacePointDistances,
+        near_surface_weight,
+        stroked_distance_target,
+        stroked_point_distances,
+        surface_point_distances,
+    )
+    from genie_inr.edit.targets import (
+        PullbackTarget,
+        SignedDistanceField,
+        blend_parameters,
+        blend_target,
+        check_nonzero_target,
+        check_raw_target,
+        displacement_target,
+        head_blend_target,
+        mode_basis,
+        mode_parameters,
+        mode_target,
+        parse_blend,
+        parse_mode_coefficients,
+        point_cloud_rows,
+        pullback_skip_move,
+        pullback_target,
+        shape_target,
+        transported_target,
+    )
+    from genie_inr.edit.weighted import WeightedRidge, WeightedRidgeCache, check_weights, penalized_least_squares
+else:
+    from genie_inr.lazy_exports import lazy_exports
+
+    __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
+    "DEFAULT_DRAG_RADIUS",
     "DEFAULT_KEEP_WEIGHT",
+    "FAR_RADII",
+    "PROJECTION_TOLERANCE",
     "NORMAL_OFFSET",
     "SMOOTHNESS",
     "POINT_TOLERANCE",
@@ -102,16 +135,20 @@ __all__ = [
     "RegionWeights",
     "RidgeSolver",
     "SignedDistanceField",
+    "StrokeTargets",
     "SurfacePointDistances",
     "WeightedRidge",
     "WeightedRidgeCache",
+    "absolute_ridge",
     "apply_last_layer_update",
     "base_surface",
     "blend_parameters",
     "blend_target",
     "brush_displacement",
     "check_constraints",
+    "check_nonzero_target",
     "check_raw_target",
+    "check_ridge",
     "check_weights",
     "combined_constraints",
     "constrained_solve",
@@ -120,8 +157,10 @@ __all__ = [
     "drag_displacement",
     "drag_falloff",
     "edited_copy",
+    "far_field_distance",
     "fixed_point_constraints",
     "handle_constraints",
+    "head_blend_target",
     "inverse_points",
     "mode_basis",
     "mode_parameters",
@@ -131,7 +170,9 @@ __all__ = [
     "no_constraints",
     "parse_blend",
     "parse_mode_coefficients",
+    "penalized_least_squares",
     "point_cloud_rows",
+    "project_drags",
     "pullback_skip_move",
     "pullback_target",
     "shape_target",

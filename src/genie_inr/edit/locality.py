@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.edit.defaults import FAR_RADII
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import enclosed_volume, extract_mesh, vertex_areas
@@ -30,6 +31,26 @@ from genie_inr.model import EditableModel, sdf_and_gradient
 DEFAULT_SURFACE_RESOLUTION = 64
 #: Warn when the far surface moves on average by more than this fraction of the largest handle move.
 LEAKAGE_WARNING = 0.1
+
+
+def far_field_distance(radius: float, keep_beyond: float | None = None, far_distance: float | None = None) -> float:
+    """Return the distance from the handles beyond which the base surface counts as far (the leakage's region).
+
+    ``far_distance`` when given, else the keep region's ``keep_beyond``, else :data:`FAR_RADII` times the
+    drag's or brush's ``radius``: the far surface is where the edit was asked not to act.
+
+    Examples
+    --------
+    >>> far_field_distance(0.25), far_field_distance(0.25, keep_beyond=0.6), far_field_distance(0.25, 0.6, 0.5)
+    (0.75, 0.6, 0.5)
+    """
+    if far_distance is not None:
+        return float(far_distance)
+    if keep_beyond is not None:
+        return float(keep_beyond)
+    if not (np.isfinite(radius) and radius > 0.0):
+        raise GenieInputError(f"the radius must be a positive number, got {radius}")
+    return FAR_RADII * float(radius)
 
 
 @dataclass(frozen=True)

@@ -16,17 +16,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.edit.robust_weights import huber_ridge, weighted_ridge_solve
+from genie_inr.edit.defaults import POINT_TOLERANCE, SMOOTHNESS
+from genie_inr.edit.robust_weights import huber_ridge
 from genie_inr.edit.targets import NORMAL_OFFSET, mode_basis, point_cloud_rows, shape_target
+from genie_inr.edit.weighted import penalized_least_squares
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import GramOperator, feature_matrix
 from genie_inr.model import EditableModel, head_parameters, sdf_and_gradient
 from genie_inr.modes import deformation_modes
-
-#: Default weight of the field's mean-square change over the domain against the mean-square row residual.
-SMOOTHNESS = 1e-2
-#: Default tolerance (SDF units) for "a point lies on the edited surface": the 128^3 grid step is 0.0157.
-POINT_TOLERANCE = 2e-3
 
 
 @dataclass(frozen=True)
@@ -99,8 +96,8 @@ def edit_to_points(
     model : the editable model; points (and normals) in its normalized frame.
     gram : the Gram G = H^T H over the domain's samples (its bias choice is the edit's).
     normals, model_normals : the scan's unit outward normals (n, 3); without them, normal rows
-        along the model's gradient (``model_normals=True``; measured to help on noisy scans and to
-        cost accuracy on clean ones) or none (the default).
+        along the model's gradient (``model_normals=True``; it helps on noisy scans and costs
+        accuracy on clean ones, docs/design-space.md) or none (the default).
     k : None (edit every entry of [w; b]) or the number of modes to edit in.
     smoothness : the weight of the field's mean-square change (see :data:`SMOOTHNESS`).
     robust : Huber IRLS weights against outliers.
@@ -132,12 +129,12 @@ def edit_to_points(
     else:
         B = mode_basis(deformation_modes(gram), k)
         A, metric = H @ B, None  # B^T (G / N) B = I
-    gamma = smoothness * len(X)
+    penalty = smoothness * len(X)  # the objective is a mean over the rows: times M for the sum of squares
     if robust:
-        fit = huber_ridge(A, y, gamma, metric)
+        fit = huber_ridge(A, y, penalty, metric)
         x, w, iterations = fit.delta, fit.weights, fit.iterations
     else:
-        x, w, iterations = weighted_ridge_solve(A, y, np.ones(len(y)), gamma, metric), None, 0
+        x, w, iterations = penalized_least_squares(A, y, None, penalty, metric), None, 0
     y_hat = A @ x
     yy = float(y @ y)
     eta = float(y_hat @ y_hat) / yy if yy > 0 else 1.0

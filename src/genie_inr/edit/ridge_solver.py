@@ -18,8 +18,23 @@ pseudo-inverse of G of Eq. (7), dropping eigenvalues below ``ridge * lambda_max`
 shrinkage of the kept modes).
 
 Why eigh by default: on 2 cores, SciPy's and NumPy's separate OpenBLAS thread pools contend
-right after a large NumPy product (the Gram), which was measured to stretch a 129 x 129
-Cholesky from 0.1 ms to about 40 ms; the eigendecomposition stays in NumPy.
+right after a large NumPy product (the Gram), so a small Cholesky can wait far longer than its
+own work; the eigendecomposition stays in NumPy.
+
+One meaning of the ridge. Every solve of the package regularizes this way, with a ridge relative
+to the matrix it regularizes (:func:`absolute_ridge`, after :func:`check_ridge`): the session's edits,
+the weighted edits (:class:`~genie_inr.edit.WeightedRidge`) and the penalized fits of scans
+(:func:`~genie_inr.edit.penalized_least_squares`) solve through :class:`RidgeSolver`, and the lifted
+solves of :mod:`genie_inr.lift` take the ridge in the same sense. A
+penalty with a meaning of its own (the point-cloud edit's ``smoothness``, a weight of the field's
+mean-square change) is part of the matrix, not a ridge. :meth:`RidgeSolver.of_matrix` solves any
+symmetric positive semi-definite matrix without a :class:`~genie_inr.gram.GramOperator`.
+
+Examples
+--------
+>>> solver = RidgeSolver.of_matrix(np.diag([4.0, 1.0]), ridge=0.25)  # gamma = 0.25 * lambda_max = 1
+>>> solver.gamma, solver.solve(np.array([5.0, 2.0])).tolist()
+(1.0, [1.0, 1.0])
 """
 
 from __future__ import annotations
@@ -31,14 +46,36 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from genie_inr.edit.defaults import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS
 from genie_inr.errors import GenieInputError
-from genie_inr.modes import DeformationModes
+from genie_inr.gram import GramOperator
+from genie_inr.modes import DeformationModes, deformation_modes
 
 log = logging.getLogger(__name__)
 
-DEFAULT_RIDGE = 1e-12
-RIDGE_SCALES = ("lambda_max", "trace")
-SOLVE_METHODS = ("cholesky", "eigh", "pinv")
+
+def check_ridge(ridge: float, ridge_scale: str) -> None:
+    """Raise GenieInputError unless ``ridge`` is a finite number >= 0 and ``ridge_scale`` is in :data:`RIDGE_SCALES`."""
+    if not (np.isfinite(ridge) and ridge >= 0.0):
+        raise GenieInputError(f"ridge must be a non-negative number, got {ridge}")
+    if ridge_scale not in RIDGE_SCALES:
+        raise GenieInputError(f"ridge scale must be one of {', '.join(RIDGE_SCALES)}, got '{ridge_scale}'")
+
+
+def absolute_ridge(ridge: float, ridge_scale: str, lambda_max: float, mean_eigenvalue: float) -> float:
+    """Return gamma, the number added to the diagonal: ``ridge`` times lambda_max or times the mean eigenvalue.
+
+    ``mean_eigenvalue`` is trace(G) / D. A zero scale (G = 0) is replaced by the smallest positive float64,
+    so a positive ridge always gives a positive gamma.
+
+    Examples
+    --------
+    >>> absolute_ridge(1e-3, "lambda_max", 400.0, 100.0), absolute_ridge(1e-3, "trace", 400.0, 100.0)
+    (0.4, 0.1)
+    """
+    check_ridge(ridge, ridge_scale)
+    scale = lambda_max if ridge_scale == "lambda_max" else mean_eigenvalue
+    return ridge * max(float(scale), np.finfo(np.float64).tiny)
 
 
 @dataclass
@@ -62,15 +99,11 @@ class RidgeSolver:
     _cho: tuple[NDArray[np.float64], bool] | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.ridge) and self.ridge >= 0.0):
-            raise GenieInputError(f"ridge must be a non-negative number, got {self.ridge}")
-        if self.ridge_scale not in RIDGE_SCALES:
-            raise GenieInputError(f"ridge scale must be one of {', '.join(RIDGE_SCALES)}, got '{self.ridge_scale}'")
+        check_ridge(self.ridge, self.ridge_scale)
         if self.method not in SOLVE_METHODS:
             raise GenieInputError(f"solve method must be one of {', '.join(SOLVE_METHODS)}, got '{self.method}'")
         lam = self.modes.eigenvalues
-        scale = float(lam[0]) if self.ridge_scale == "lambda_max" else float(np.trace(self.G)) / len(self.G)
-        self.gamma = self.ridge * max(scale, np.finfo(np.float64).tiny)
+        self.gamma = absolute_ridge(self.ridge, self.ridge_scale, float(lam[0]), float(np.trace(self.G)) / len(self.G))
         numerically_singular = lam[-1] <= len(self.G) * np.finfo(np.float64).eps * lam[0]
         if self.method != "pinv" and self.gamma <= 0.0 and numerically_singular:
             raise GenieInputError("the Gram is singular and the ridge is 0: give a positive --ridge or use pinv")
@@ -81,6 +114,27 @@ class RidgeSolver:
             except np.linalg.LinAlgError:
                 log.warning("Cholesky factorization failed (G + gamma I not numerically positive definite); using eigh")
                 self.method = "eigh"
+
+    @classmethod
+    def of_matrix(
+        cls,
+        S: NDArray[np.float64],
+        ridge: float = DEFAULT_RIDGE,
+        ridge_scale: str = "lambda_max",
+        method: str = "eigh",
+        num_points: int = 1,
+    ) -> RidgeSolver:
+        """Return the solver of (S + gamma I) x = b for a symmetric positive semi-definite S (D, D), float64.
+
+        The eigendecomposition is computed here (:func:`~genie_inr.modes.deformation_modes` of S);
+        ``num_points`` is only recorded with it (the rows summed into S, when S is a Gram).
+        """
+        A = np.asarray(S, dtype=np.float64)
+        if A.ndim != 2 or A.shape[0] != A.shape[1] or len(A) == 0:
+            raise GenieInputError(f"the matrix to solve must be square and non-empty, got shape {A.shape}")
+        A = (A + A.T) / 2.0
+        modes = deformation_modes(GramOperator(G=A, num_points=num_points, bias=False, normalized=False))
+        return cls(A, modes, ridge, ridge_scale, method)
 
     @property
     def condition_number(self) -> float:

@@ -1,7 +1,7 @@
 """Outlier-robust edits: Huber weights by iteratively reweighted least squares (IRLS), over a weighted ridge.
 
 Each iteration solves the weighted, regularized least squares
-min_x sum_i w_i (a_i^T x - y_i)^2 + gamma x^T M x (M = I, or any positive semi-definite metric such as
+min_x sum_i w_i (a_i^T x - y_i)^2 + penalty x^T M x (M = I, or any positive semi-definite metric such as
 the Gram's G / N, which measures the field's change over the domain) in float64, then sets Huber's
 weights from the residuals r_i = a_i^T x - y_i: w_i = min(1, delta / |r_i|), with delta = 1.345 sigma and sigma the
 residuals' robust scale (1.4826 x their median absolute deviation), floored at ``min_threshold``.
@@ -10,18 +10,18 @@ well enough that their residuals stay small; so after the Huber iterations (``re
 IRLS continues with Tukey's biweight w_i = (1 - (r_i / c)^2)^2 for |r_i| < c = 4.685 sigma, 0 beyond,
 which drops points that the smooth fit leaves far away. The first iterate is the plain solve (w = 1).
 
-:func:`weighted_ridge_solve` is a small stand-alone weighted solve (it forms H^T W H per call);
-the constrained-edit work keeps a cached weighted factorization in ``EditSession``, and the two
-can share one implementation once both are merged.
+Every iterate is :func:`~genie_inr.edit.penalized_least_squares`, the package's one weighted solve.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.edit.weighted import penalized_least_squares
 from genie_inr.errors import GenieInputError
 
 #: Huber's tuning constant: 95% efficiency for Gaussian residuals.
@@ -61,17 +61,13 @@ def weighted_ridge_solve(
     gamma: float,
     metric: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
-    """Return x (D,) = (A^T W A + gamma M)^-1 A^T W y in float64 (M = I when ``metric`` is None).
-
-    A floor of 1e-12 trace(A^T W A) / D on the diagonal keeps the system positive definite when
-    M is singular in some direction the rows do not see either.
-    """
-    Aw = A * weights[:, None]
-    S = A.T @ Aw
-    S = (S + S.T) / 2.0 + gamma * (np.eye(len(S)) if metric is None else metric)
-    S[np.diag_indices_from(S)] += 1e-12 * max(float(np.trace(S)) / len(S), np.finfo(np.float64).tiny)
-    lam, V = np.linalg.eigh((S + S.T) / 2.0)
-    return V @ ((V.T @ (Aw.T @ y)) / np.maximum(lam, np.finfo(np.float64).tiny))
+    """Deprecated name of :func:`~genie_inr.edit.penalized_least_squares` (``gamma`` is its ``penalty``)."""
+    warnings.warn(
+        "weighted_ridge_solve is deprecated and will be removed in 0.3: use genie_inr.edit.penalized_least_squares",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return penalized_least_squares(A, y, weights, gamma, metric)
 
 
 @dataclass(frozen=True)
@@ -90,7 +86,7 @@ class RobustFit:
 def huber_ridge(
     H: ArrayLike,
     y: ArrayLike,
-    gamma: float,
+    penalty: float,
     metric: NDArray[np.float64] | None = None,
     iterations: int = 20,
     min_threshold: float = 1e-4,
@@ -98,6 +94,9 @@ def huber_ridge(
     redescending: bool = True,
 ) -> RobustFit:
     """Return the robust fit of H x ~ y by IRLS: Huber weights, then (``redescending``) Tukey's biweight.
+
+    ``penalty`` and ``metric`` are those of :func:`~genie_inr.edit.penalized_least_squares`, solved at every
+    reweighting.
 
     Each stage stops after ``iterations`` reweightings or when no weight changes by more than
     ``tolerance``; the scale sigma is re-estimated from the residuals at every reweighting.
@@ -109,7 +108,7 @@ def huber_ridge(
     if iterations < 1:
         raise GenieInputError(f"IRLS needs at least one iteration, got {iterations}")
     w = np.ones(len(b))
-    delta = weighted_ridge_solve(A, b, w, gamma, metric)
+    delta = penalized_least_squares(A, b, w, penalty, metric)
     threshold = min_threshold
     done = 0
     stages = [(huber_weights, HUBER_CONSTANT)] + ([(tukey_weights, TUKEY_CONSTANT)] if redescending else [])
@@ -121,7 +120,7 @@ def huber_ridge(
             w_new = weigh(r, threshold)
             if not np.any(w_new > 0):
                 raise GenieInputError("the robust weights rejected every row: the residuals have no inlier bulk")
-            delta = weighted_ridge_solve(A, b, w_new, gamma, metric)
+            delta = penalized_least_squares(A, b, w_new, penalty, metric)
             changed = float(np.max(np.abs(w_new - w)))
             w = w_new
             if changed < tolerance:

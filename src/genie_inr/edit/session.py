@@ -219,7 +219,9 @@ class EditSession:
             log.warning(
                 "N = %d sample points < D = %d features: the Gram is rank-deficient; solving with the ridge", N, D
             )
-        self.gram = GramOperator(G, N, bias, False, t1 - t0, t2 - t1)
+        self.gram = GramOperator(
+            G=G, num_points=N, bias=bias, normalized=False, seconds_features=t1 - t0, seconds_gram=t2 - t1
+        )
         self.modes: DeformationModes = deformation_modes(self.gram)
         self.solver = RidgeSolver(G, self.modes, ridge, ridge_scale, method)
         self.seconds_factorization = time.perf_counter() - t2

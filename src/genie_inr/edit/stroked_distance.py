@@ -50,17 +50,17 @@ TOLERANCE_PER_SPACING = 1.0
 QUERY_GROUPS = 16
 #: Leaf size of the k-d trees of :func:`stroked_point_distances`, which split at the sliding midpoint
 #: (``balanced_tree=False``): many samples lie far from the surface, where a query visits many leaves, and larger
-#: leaves prune faster there than scipy's defaults (16, median splits). On the ear pull's three strokes, 64 and the
-#: midpoint took 8-11% less time than 32 and medians (same distances; the distances never depend on it).
+#: leaves prune faster there than scipy's defaults (16, median splits); the timings are in docs/constrained-edits.md.
+#: The distances never depend on it.
 QUERY_LEAF_SIZE = 64
 #: The relative margin of a query's upper bound that a known point attains, so the tree still finds it.
 REACH_MARGIN = 1e-6
 #: :func:`stroked_point_distances` counts a surface point moved by at most this many spacings as unmoved. The
 #: nearest-point distance is itself a spacing-scale approximation of the distance to the surface (the band and the
 #: tolerance of :func:`stroked_distance_target` are a half and a whole spacing), and the far field of a Kelvinlet moves
-#: a third of the bunny's points by a few 1e-3: counting those as moved left 35,121 samples of ear pull step 6 whose
-#: nearest point moved (51,459 queries), against 14,795 (27,360) at a quarter spacing. A distance changes by at
-#: most the largest move left out.
+#: many points by far less than a spacing: counting those as moved would send their samples' distances through the
+#: k-d trees for no visible change (docs/constrained-edits.md). A distance changes by at most the largest move left
+#: out.
 MIN_MOVE_PER_SPACING = 0.25
 #: Nearest surface points kept per sample (:class:`SurfacePointDistances`): a sample whose nearest point
 #: moved takes its new distance from them and the moved points alone wherever all points nearer than that

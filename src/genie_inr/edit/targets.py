@@ -7,8 +7,8 @@ Every target kind has one builder here, and everything else (CLI, editor, studie
   samples), not in raw eigenvector units;
 - shape (:func:`shape_target`): y = sdf_target(x) - f(x), the target's SDF in the model's
   normalized frame minus the head's current SDF;
-- blend (:func:`blend_parameters`, :func:`blend_target`): y = sum_j w_j f_j(x) - f(x), any real
-  weights over the model's heads (interpolation, extrapolation);
+- blend (:func:`blend_parameters`, :func:`blend_target`, :func:`head_blend_target`):
+  y = sum_j w_j f_j(x) - f(x), any real weights over the model's heads (interpolation, extrapolation);
 - displacement: a displacement field u (a drag, a brush of :mod:`genie_inr.deform`) moves the zero
   level set with it; to first order the SDF of the moved shape at x is f(x - u(x)) ~ f(x) - grad f . u,
   so y = -grad f(x) . u(x) (:func:`displacement_target`) needs no target mesh, no mesh distance
@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from genie_inr.edit.defaults import NORMAL_OFFSET
 from genie_inr.edit.displacement import (
     INVERSE_STEPS,
     INVERSE_TOLERANCE,
@@ -47,6 +48,7 @@ from genie_inr.edit.displacement import (
     scattered_inverse,
 )
 from genie_inr.errors import GenieInputError
+from genie_inr.model import EditableModel, head_parameters, last_layer
 from genie_inr.modes import DeformationModes, check_mode_count, check_mode_index
 
 #: Neighbours blended by :func:`transported_target`.
@@ -109,7 +111,8 @@ def mode_parameters(modes: DeformationModes, amplitudes: dict[int, float]) -> ND
     --------
     >>> from genie_inr.gram import GramOperator
     >>> from genie_inr.modes import deformation_modes
-    >>> modes = deformation_modes(GramOperator(np.diag([400.0, 100.0]), 100, False, False, 0.0, 0.0))
+    >>> gram = GramOperator(G=np.diag([400.0, 100.0]), num_points=100, bias=False, normalized=False)
+    >>> modes = deformation_modes(gram)
     >>> mode_parameters(modes, {0: 0.5, 1: 1.0}).round(12).tolist()  # rms 2 and 1
     [0.25, 1.0]
     """
@@ -150,10 +153,6 @@ def shape_target(target: SignedDistanceField | ArrayLike, X: ArrayLike, current:
     values = target.signed_distance(X) if hasattr(target, "signed_distance") else target
     f = np.asarray(current, dtype=np.float64)
     return check_raw_target(np.asarray(values, dtype=np.float64) - f, len(f))
-
-
-#: Offset t of the normal rows of :func:`point_cloud_rows` (normalized units); keep it above the scan's noise.
-NORMAL_OFFSET = 0.05
 
 
 def point_cloud_rows(
@@ -207,6 +206,50 @@ def blend_target(
     ``H`` (N, P) holds the features whose columns match the head parameters ``head_params`` (K, P).
     """
     return H @ (blend_parameters(head_params, weights) - head_params[head])
+
+
+def head_blend_target(
+    model: EditableModel, H: NDArray[np.float64], weights: dict[int, float], head: int
+) -> NDArray[np.float64]:
+    """Return y (N,) that takes head ``head`` of ``model`` to the blend sum_j w_j f_j of its heads, biases included.
+
+    ``H`` (N, D) or (N, D + 1) holds the features at the samples (an :class:`~genie_inr.edit.EditSession`'s
+    ``H``, with or without its bias column); only its first D columns are read. The heads' biases always
+    enter the blend: without the bias column the edit cannot change the bias, and its eta then says how
+    much of the blend's constant offset the span holds.
+
+    Examples
+    --------
+    >>> import torch
+    >>> from genie_inr.model import Siren, SirenConfig
+    >>> model = Siren(SirenConfig(hidden_dim=4, hidden_layers=1, skip_in=(), out_dim=2))
+    >>> with torch.no_grad():
+    ...     _ = model.final.weight.zero_(), model.final.bias.copy_(torch.tensor([0.5, -0.5]))
+    >>> head_blend_target(model, np.ones((3, 4)), {1: 1.0}, head=0).tolist()  # f_1 - f_0 = -1 everywhere
+    [-1.0, -1.0, -1.0]
+    """
+    D = last_layer(model).in_features
+    if H.ndim != 2 or H.shape[1] not in (D, D + 1):
+        raise GenieInputError(f"features have shape {H.shape}, expected (N, {D}) or (N, {D + 1}) for this model")
+    heads = last_layer(model).out_features
+    params = np.stack([head_parameters(model, j, True) for j in range(heads)])
+    change = blend_parameters(params, weights) - params[head]
+    return H[:, :D] @ change[:D] + change[D]
+
+
+def check_nonzero_target(y: ArrayLike, described: str) -> NDArray[np.float64]:
+    """Return y (N,) as float64, or raise GenieInputError if it asks for no change at any sample.
+
+    :meth:`EditSession.solve` reports eta = 1 for y = 0 (nothing asked, all of it realized), a convention
+    for programs; for a person asking for an edit, eta = ||y_hat||^2 / ||y||^2 is undefined then, and
+    the target (``described``, as in the error) is a mistake.
+    """
+    arr = np.asarray(y, dtype=np.float64)
+    if not np.any(arr):
+        raise GenieInputError(
+            f"the target ({described}) asks for no change at any sample: nothing to edit, and eta is undefined"
+        )
+    return arr
 
 
 def check_raw_target(y: ArrayLike, num_points: int) -> NDArray[np.float64]:

@@ -12,6 +12,10 @@ leakage into a keep region) is then sqrt(dtheta^T H_c^T H_c dtheta / K), an O(D^
 
 gamma follows the session's ``ridge`` and ``ridge_scale`` relative to the weighted Gram, so a
 ridge means the same thing with or without weights.
+
+:func:`penalized_least_squares` is the same weighted solve for any rows A (a scan's, say), with a
+penalty x^T M x of its own weight: it forms A^T W A + penalty M and hands it to the same
+:class:`~genie_inr.edit.RidgeSolver` (the ridge relative to that matrix).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from collections import OrderedDict
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.edit.ridge_solver import RidgeSolver
+from genie_inr.edit.ridge_solver import DEFAULT_RIDGE, RidgeSolver
 from genie_inr.edit.session import EditSession
 from genie_inr.edit.targets import check_raw_target
 from genie_inr.errors import GenieInputError
@@ -49,6 +53,55 @@ def check_weights(weights: ArrayLike, num_points: int) -> NDArray[np.float64]:
 def weights_key(weights: NDArray[np.float64]) -> str:
     """Return a digest of a weight vector, the key of its cached factorization."""
     return hashlib.blake2b(np.ascontiguousarray(weights).tobytes(), digest_size=16).hexdigest()
+
+
+def penalized_least_squares(
+    A: ArrayLike,
+    y: ArrayLike,
+    weights: ArrayLike | None = None,
+    penalty: float = 0.0,
+    metric: ArrayLike | None = None,
+    ridge: float = DEFAULT_RIDGE,
+    ridge_scale: str = "trace",
+) -> NDArray[np.float64]:
+    """Return x (D,) minimizing sum_i w_i (a_i^T x - y_i)^2 + penalty x^T M x, in float64.
+
+    The normal equations (A^T W A + penalty M) x = A^T W y are solved by
+    :meth:`RidgeSolver.of_matrix`, whose relative ridge (by default 1e-12 of the mean eigenvalue of
+    A^T W A + penalty M) keeps the system positive definite where M is singular in a direction the
+    rows do not see either.
+
+    Parameters
+    ----------
+    A : (n, D) the rows; y : (n,) their wanted values.
+    weights : (n,) w_i >= 0, not all 0; None: all 1.
+    penalty : the penalty's weight, >= 0 (an absolute number: it weighs the penalty against the sum of
+        squares; divide by n for a weight against the mean square).
+    metric : (D, D) M, symmetric positive semi-definite; None: the identity.
+    ridge, ridge_scale : see :mod:`genie_inr.edit.ridge_solver`.
+
+    Examples
+    --------
+    >>> A = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 1.0]])
+    >>> penalized_least_squares(A, [2.0, 1.0, 3.0], penalty=2.0).round(9).tolist()  # (2 / 3, 4 / 4)
+    [0.666666667, 1.0]
+    """
+    Av = np.asarray(A, dtype=np.float64)
+    yv = np.asarray(y, dtype=np.float64)
+    if Av.ndim != 2 or yv.shape != (Av.shape[0],):
+        raise GenieInputError(f"rows {Av.shape} and values {yv.shape} do not match: expected (n, D) and (n,)")
+    w = np.ones(len(yv)) if weights is None else check_weights(weights, len(yv))
+    if not (np.isfinite(penalty) and penalty >= 0.0):
+        raise GenieInputError(f"the penalty weight must be a non-negative number, got {penalty}")
+    Aw = Av * w[:, None]
+    S = Av.T @ Aw
+    if penalty:
+        M = np.eye(len(S)) if metric is None else np.asarray(metric, dtype=np.float64)
+        if M.shape != S.shape:
+            raise GenieInputError(f"the penalty's metric has shape {M.shape}, expected {S.shape}")
+        S = S + penalty * M
+    solver = RidgeSolver.of_matrix(S, ridge, ridge_scale, num_points=len(yv))
+    return solver.solve(Aw.T @ yv)
 
 
 class WeightedRidge:
@@ -81,7 +134,9 @@ class WeightedRidge:
             Gw = G.copy()
         Gw = (Gw + Gw.T) / 2.0
         t1 = time.perf_counter()
-        self.gram = GramOperator(Gw, session.num_points, session.bias, False, 0.0, t1 - t0)
+        self.gram = GramOperator(
+            G=Gw, num_points=session.num_points, bias=session.bias, normalized=False, seconds_gram=t1 - t0
+        )
         self.modes = deformation_modes(self.gram)
         base = session.solver
         method = "eigh" if base.method == "cholesky" else base.method  # eigh: see ridge_solver's docstring
@@ -130,7 +185,7 @@ class WeightedRidgeCache:
     """The most recently used weighted factorizations of one session, by weight vector.
 
     ``get(weights)`` returns the cached :class:`WeightedRidge` for an equal weight vector (found by
-    a digest of its bytes, about 0.5 ms for N = 50,000) or builds one, dropping the least recently
+    a digest of its bytes, cheap beside a factorization) or builds one, dropping the least recently
     used beyond ``size``.
     """
 

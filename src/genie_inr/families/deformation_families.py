@@ -40,12 +40,11 @@ import trimesh
 from numpy.typing import NDArray
 
 from genie_inr.errors import GenieInputError
+from genie_inr.families.defaults import DEFAULT_FAMILY_AMPLITUDE
 from genie_inr.families.spherical_harmonics import real_spherical_harmonic
 from genie_inr.shapes import Shape, make_shape
 
 SIZE = 0.9
-#: Default amplitude, in units of the shape's size (0.1 moves the surface by at most 0.09).
-DEFAULT_FAMILY_AMPLITUDE = 0.1
 
 Displacement = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 

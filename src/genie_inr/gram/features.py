@@ -18,8 +18,8 @@ DEFAULT_CHUNK = 65536
 
 HOST_CHUNK = 2048
 """Points per network call of :func:`host_features`: each layer's (chunk, width) activations stay in a core's
-cache. On the bundled 8 x 128 SIREN one thread took 5.5 us a point this way against 12-16 us in chunks of
-65,536 (32 MiB an activation; 2-core VM under load 8, CPU time per point, docs/viewer.md)."""
+cache, where chunks of 65,536 points (32 MiB an activation at width 128) stream every layer through memory; the
+cost of a node either way is in docs/viewer.md ("What a node costs")."""
 
 
 NONFINITE_FEATURES = (
@@ -38,6 +38,21 @@ def check_finite_features(h: torch.Tensor) -> torch.Tensor:
     if not bool(torch.isfinite(h).all()):
         raise GenieInputError(NONFINITE_FEATURES)
     return h
+
+
+def feature_matrix_bytes(num_points: int, dim: int) -> int:
+    """Return the memory (bytes) that the features of ``num_points`` samples take, ``dim`` = :func:`feature_dim` wide.
+
+    Counted: the float64 H of :func:`feature_matrix` and the float32 network output it is copied from, each
+    N x (D + 1) (one column of slack over ``dim``), and the float64 points (N, 3). The CLI refuses an
+    ``--n`` whose features would not fit before it allocates them.
+
+    Examples
+    --------
+    >>> feature_matrix_bytes(1000, 128)  # 1000 * (128 + 1) * (8 + 4) + 1000 * 3 * 8
+    1572000
+    """
+    return int(num_points) * (int(dim) + 1) * (8 + 4) + int(num_points) * 3 * 8
 
 
 def feature_dim(model: nn.Module | EditableModel, bias: bool = True) -> int:
@@ -121,8 +136,8 @@ def host_features(
     The same values as ``feature_matrix(model, X, bias).astype(np.float32)``, computed in chunks of
     ``chunk_size`` points by ``workers`` threads (default: torch's intra-op thread count) that each run
     whole chunks on one intra-op thread. Torch's own threads would split every layer of a small chunk and
-    wait for each other at every layer, which on cores shared with other jobs cost 5-20x (measured); the
-    chunks here are independent, so a descheduled worker holds nobody up.
+    wait for each other at every layer, which is slow on cores shared with other jobs (docs/viewer.md, "What a
+    node costs"); the chunks here are independent, so a descheduled worker holds nobody up.
 
     Examples
     --------

@@ -23,9 +23,16 @@ from genie_inr.gram.features import DEFAULT_CHUNK, feature_dim, feature_matrix, 
 from genie_inr.model import EditableModel, model_device
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GramOperator:
-    """G = H^T H (or H^T H / N) for one model, sampling and bias choice."""
+    """G = H^T H (or H^T H / N) for one model, sampling and bias choice; every field is passed by name.
+
+    Examples
+    --------
+    >>> H = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
+    >>> GramOperator(G=H.T @ H, num_points=3, bias=False, normalized=False).unnormalized.tolist()
+    [[1.0, 0.0], [0.0, 4.0]]
+    """
 
     G: NDArray[np.float64]
     """(D, D) symmetric positive semi-definite matrix, float64."""
@@ -35,9 +42,9 @@ class GramOperator:
     """Whether H had the constant bias column."""
     normalized: bool
     """Whether G was divided by N."""
-    seconds_features: float
+    seconds_features: float = 0.0
     """Wall time spent evaluating features."""
-    seconds_gram: float
+    seconds_gram: float = 0.0
     """Wall time spent accumulating H^T H."""
 
     @property
@@ -141,7 +148,9 @@ def accumulate_gram(
             "the Gram matrix of the model's features is not finite (its float64 sums overflow): the features are "
             "too large"
         )
-    return GramOperator(G, num_points, bias, normalize, t_features, t_gram)
+    return GramOperator(
+        G=G, num_points=num_points, bias=bias, normalized=normalize, seconds_features=t_features, seconds_gram=t_gram
+    )
 
 
 def gram_matrix(

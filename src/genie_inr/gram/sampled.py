@@ -26,11 +26,10 @@ def sampled_gram(
 ) -> GramOperator:
     """Return G for ``num_points`` points of ``distribution`` around ``shape``, never holding them all.
 
-    Chunk i draws its points from its own child seed of ``seed``, so the result is reproducible
-    for a given (seed, chunk_size) and memory stays O(chunk_size x D) for any N (10^7 runs on a
-    2-core, 24 GB machine). Chunk i's seed depends on (seed, i) alone, so under ``torchrun`` (where
-    the chunks are shared out over the ranks, see :func:`accumulate_gram`) the points summed over
-    are the same for every world size.
+    Chunk i draws its points from its own child seed of ``seed``, so the result is reproducible for a given
+    (seed, chunk_size) and memory stays O(chunk_size x D) for any N. Chunk i's seed depends on (seed, i)
+    alone, so under ``torchrun`` (where the chunks are shared out over the ranks, see :func:`accumulate_gram`)
+    the points summed over are the same for every world size.
     """
     chunks = -(-num_points // chunk_size)
     seeds = np.random.SeedSequence(seed).spawn(chunks)

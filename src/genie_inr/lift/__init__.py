@@ -1,38 +1,109 @@
 """Lift the last layer onto a smooth partition of unity: f(x) = sum_k psi_k(x) w_k^T [h(x); 1] (issue 26)."""
 
-from genie_inr.lift.lifted_features import LiftedFeatures, lifted_features
-from genie_inr.lift.lifted_gram import CELL_ROWS, CellMoments, cell_moments, lifted_gram, lifted_gram_sparse
-from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel, lift
-from genie_inr.lift.lifted_ridge import (
-    CONDITION_TOLERANCE,
-    DEFAULT_LIFTED_RIDGE,
-    LANCZOS_TOLERANCE,
-    LiftedRidgeSolver,
-    active_columns,
-    largest_eigenvalue,
-)
-from genie_inr.lift.lifted_session import LiftedEditSession
-from genie_inr.lift.partition import DEGREES, BSplinePartition, SparsePartition
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from genie_inr.lift.bordered_solve import BorderedSolution, bordered_solve, constrained_fit_sq
+    from genie_inr.lift.function_bounds import LIFTED_LARGE_UPDATE, FunctionChangeBounds, function_change_bounds
+    from genie_inr.lift.keep_region import KeepRegionSolve, keep_region_solve
+    from genie_inr.lift.lifted_checkpoint import (
+        LIFT_METADATA_KEY,
+        check_partition_knots,
+        expected_lifted_state_shapes,
+        lift_record,
+        lifted_model_shell,
+        partition_from_record,
+        recorded_architecture_model,
+    )
+    from genie_inr.lift.lifted_drag import (
+        DEFAULT_DRAG_SOLVE,
+        DRAG_SOLVES,
+        LiftedDragEditor,
+        LiftedDragResult,
+    )
+    from genie_inr.lift.lifted_features import LiftedFeatures, lifted_features
+    from genie_inr.lift.lifted_gram import (
+        CELL_ROWS,
+        CellMoments,
+        cell_moments,
+        lifted_gram,
+        lifted_gram_block,
+        lifted_gram_sparse,
+    )
+    from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel, lift
+    from genie_inr.lift.lifted_ridge import (
+        CONDITION_TOLERANCE,
+        DEFAULT_LIFTED_RIDGE,
+        LANCZOS_TOLERANCE,
+        LiftedRidgeSolver,
+        active_columns,
+        largest_eigenvalue,
+        ridge_reference,
+    )
+    from genie_inr.lift.lifted_session import LiftedEditSession, lifted_diagnostics
+    from genie_inr.lift.lifted_surface import LIFTED_SURFACE_RESOLUTION, LiftedSurface, lifted_surface
+    from genie_inr.lift.local_solve import (
+        DEFAULT_LOCAL_CACHE_SIZE,
+        DEFAULT_LOCAL_MARGIN,
+        LocalSolverCache,
+        function_columns,
+        local_functions,
+    )
+    from genie_inr.lift.partition import DEGREES, BSplinePartition, SparsePartition
+else:
+    from genie_inr.lazy_exports import lazy_exports
+
+    __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
     "CELL_ROWS",
-    "DEFAULT_LIFTED_RIDGE",
-    "DEGREES",
     "CONDITION_TOLERANCE",
+    "DEFAULT_DRAG_SOLVE",
+    "DEFAULT_LIFTED_RIDGE",
+    "DEFAULT_LOCAL_CACHE_SIZE",
+    "DEFAULT_LOCAL_MARGIN",
+    "DEGREES",
+    "DRAG_SOLVES",
     "LANCZOS_TOLERANCE",
     "LIFTED_EDIT_BIAS",
+    "LIFTED_LARGE_UPDATE",
+    "LIFTED_SURFACE_RESOLUTION",
+    "LIFT_METADATA_KEY",
     "BSplinePartition",
+    "BorderedSolution",
     "CellMoments",
+    "FunctionChangeBounds",
+    "KeepRegionSolve",
+    "LiftedDragEditor",
+    "LiftedDragResult",
     "LiftedEditSession",
     "LiftedFeatures",
     "LiftedModel",
     "LiftedRidgeSolver",
+    "LiftedSurface",
+    "LocalSolverCache",
     "SparsePartition",
     "active_columns",
+    "bordered_solve",
     "cell_moments",
+    "check_partition_knots",
+    "constrained_fit_sq",
+    "expected_lifted_state_shapes",
+    "function_change_bounds",
+    "function_columns",
     "largest_eigenvalue",
+    "keep_region_solve",
     "lift",
+    "lift_record",
+    "lifted_diagnostics",
     "lifted_features",
     "lifted_gram",
+    "lifted_gram_block",
     "lifted_gram_sparse",
+    "lifted_model_shell",
+    "lifted_surface",
+    "local_functions",
+    "partition_from_record",
+    "recorded_architecture_model",
+    "ridge_reference",
 ]

@@ -88,6 +88,17 @@ class LiftedFeatures:
         np.put_along_axis(psi, self.psi.indices, self.psi.values, axis=1)
         return (psi[:, :, None] * self.A[:, None, :]).reshape(self.num_points, -1)
 
+    def rows(self, index: ArrayLike) -> LiftedFeatures:
+        """Return the lifted features of the samples ``index`` (n,) only (integer indices or a boolean mask)."""
+        i = np.asarray(index)
+        psi = self.psi
+        part = SparsePartition(psi.indices[i], psi.values[i], psi.cells[i], psi.axis_values[i], psi.local[i])
+        return LiftedFeatures(self.A[i], part, self.partition)
+
+    def largest_feature_norm(self) -> float:
+        """Return max_i |[h(x_i); 1]| over the samples: what bounds a function's change per unit update."""
+        return float(np.sqrt(np.max(np.einsum("ij,ij->i", self.A, self.A))))
+
     def function_sample_counts(self) -> NDArray[np.int64]:
         """Return, per function, how many samples lie where it is positive (K,); 0 marks a function with no data."""
         positive = self.psi.values > 0.0

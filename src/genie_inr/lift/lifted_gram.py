@@ -157,6 +157,32 @@ def lifted_gram(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> GramOp
     )
 
 
+def lifted_gram_block(
+    features: LiftedFeatures, functions: NDArray[np.int64], chunk_rows: int = CELL_ROWS
+) -> NDArray[np.float64]:
+    """Return the block of G' among the functions F (n,), sorted: (n (D + 1), n (D + 1)) dense float64.
+
+    The same sums as :func:`lifted_gram` (in the same order, so the entries are equal), without the rest
+    of G': what a local solve on few samples needs (the keep-weighted Gram of :mod:`genie_inr.lift.lifted_drag`).
+    """
+    F = np.asarray(functions, dtype=np.int64)
+    d = features.function_dim
+    position = np.full(features.num_functions, -1, dtype=np.int64)
+    position[F] = np.arange(len(F))
+    G = np.zeros((len(F) * d, len(F) * d))
+    for cell in cell_moments(features, chunk_rows):
+        local = position[cell.functions]
+        keep = np.flatnonzero(local >= 0)
+        if len(keep) == 0:
+            continue
+        cols = (local[keep][:, None] * d + np.arange(d)).ravel()
+        for p in keep.tolist():
+            row = cell.moments[cell.pair_index[p, keep]]  # (n_keep, d, d): blocks (p, q) for the kept q
+            i = int(local[p])
+            G[i * d : (i + 1) * d, cols] += row.transpose(1, 0, 2).reshape(d, -1)
+    return G
+
+
 def lifted_gram_sparse(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> scipy.sparse.bsr_array:
     """Return G' as a sparse float64 block matrix, (D + 1) x (D + 1) blocks, only those of functions that meet.
 

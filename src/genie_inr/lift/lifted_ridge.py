@@ -23,6 +23,7 @@ held-out samples from the same mixture; issue 26). Larger m may want a larger ri
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,16 @@ def active_columns(G: NDArray[np.float64], function_dim: int) -> NDArray[np.int6
     return (functions[:, None] * function_dim + np.arange(function_dim)).ravel()
 
 
+def ridge_reference(G: NDArray[np.float64], ridge_scale: str = "lambda_max") -> float:
+    """Return the number a relative ridge multiplies for a symmetric PSD G (n, n): lambda_max(G) or trace(G) / n.
+
+    Pass G's sampled block (:func:`active_columns`), as :class:`LiftedRidgeSolver` does.
+    """
+    if ridge_scale not in RIDGE_SCALES:
+        raise GenieInputError(f"ridge scale must be one of {', '.join(RIDGE_SCALES)}, got '{ridge_scale}'")
+    return largest_eigenvalue(G) if ridge_scale == "lambda_max" else float(np.trace(G)) / max(len(G), 1)
+
+
 def largest_eigenvalue(G: NDArray[np.float64]) -> float:
     """Return lambda_max of a symmetric positive semi-definite G (n, n) to :data:`LANCZOS_TOLERANCE`, by Lanczos."""
     if len(G) <= 256:
@@ -74,6 +85,9 @@ class LiftedRidgeSolver:
     G : (n, n) lifted Gram H'^T H', float64, n = K (D + 1).
     function_dim : D + 1, the columns per function.
     ridge, ridge_scale : gamma = ridge * lambda_max(G') or ridge * trace(G'_s) / n_s, of the sampled block G'_s.
+    reference : the number the ridge multiplies, when it is known already (:func:`ridge_reference` of a larger
+        Gram): a local solve on a block of G' passes the whole Gram's, so that its gamma is the whole solve's.
+        None: computed from G as above.
 
     The attributes ``gamma``, ``ridge``, ``ridge_scale``, ``method``, ``condition_number`` and
     ``gram_condition_number`` mean what they mean on :class:`~genie_inr.edit.RidgeSolver`.
@@ -92,15 +106,23 @@ class LiftedRidgeSolver:
     function_dim: int
     ridge: float = DEFAULT_LIFTED_RIDGE
     ridge_scale: str = "lambda_max"
+    reference: float | None = None
     method: str = field(init=False, default="cholesky")
     gamma: float = field(init=False)
-    lambda_max: float = field(init=False)
     active: NDArray[np.int64] = field(init=False, repr=False)
     _cho: tuple[NDArray[np.float64], bool] | None = field(init=False, default=None, repr=False)
     _eigh: tuple[NDArray[np.float64], NDArray[np.float64]] | None = field(init=False, default=None, repr=False)
     _lowest: float | None = field(init=False, default=None, repr=False)
+    _lambda_max: float | None = field(init=False, default=None, repr=False)
+    seconds: float = field(init=False, default=0.0)
+    """Time to make the solver: the ridge's reference (unless given) and the factorization."""
 
     def __post_init__(self) -> None:
+        t0 = time.perf_counter()
+        self._factorize()
+        self.seconds = time.perf_counter() - t0
+
+    def _factorize(self) -> None:
         if not (np.isfinite(self.ridge) and self.ridge >= 0.0):
             raise GenieInputError(f"ridge must be a non-negative number, got {self.ridge}")
         if self.ridge_scale not in RIDGE_SCALES:
@@ -110,9 +132,15 @@ class LiftedRidgeSolver:
         self.active = active_columns(self.G, self.function_dim)
         if len(self.active) == 0:
             raise GenieInputError("no partition function holds a sample: the lifted edit has no data")
+        if self.reference is not None and not (np.isfinite(self.reference) and self.reference >= 0.0):
+            raise GenieInputError(f"the ridge's reference must be a non-negative number, got {self.reference}")
         A = self.G[np.ix_(self.active, self.active)]
-        self.lambda_max = largest_eigenvalue(A)
-        scale = self.lambda_max if self.ridge_scale == "lambda_max" else float(np.trace(A)) / len(A)
+        if self.reference is None:
+            scale = ridge_reference(A, self.ridge_scale)
+            if self.ridge_scale == "lambda_max":
+                self._lambda_max = scale
+        else:
+            scale = float(self.reference)
         self.gamma = self.ridge * max(scale, np.finfo(np.float64).tiny)
         A[np.diag_indices_from(A)] += self.gamma
         try:
@@ -134,6 +162,18 @@ class LiftedRidgeSolver:
         x = np.zeros_like(rhs)
         x[self.active] = self.solve_active(rhs[self.active])
         return x
+
+    @property
+    def lambda_max(self) -> float:
+        """lambda_max of the sampled block of G' (by Lanczos, on first use when the ridge's reference was given)."""
+        if self._lambda_max is None:
+            self._lambda_max = largest_eigenvalue(self.G[np.ix_(self.active, self.active)])
+        return self._lambda_max
+
+    @property
+    def dim(self) -> int:
+        """n, the unknowns (columns of G')."""
+        return len(self.G)
 
     def _smallest_regularized_eigenvalue(self) -> float:
         """Return lambda_min of the sampled block of G' + gamma I (Lanczos on its inverse through the factor)."""

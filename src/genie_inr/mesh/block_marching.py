@@ -6,15 +6,15 @@ one sign. :func:`crossing_blocks_mesh` runs skimage's marching cubes (Lewiner) o
 a mask of the crossing blocks' cells, so cells elsewhere produce no triangle.
 
 Why a mask over the whole grid, not a compact volume of only the crossing blocks:
-``bench/marching_cubes_blocks.py`` measured, on the bundled bunny after mode-slider edits at
-128^3 and 256^3, (a) this masked dense call, (b) one call over the crossing blocks' node bricks
-stacked into a compact array (seam cells masked, duplicate block-face vertices welded), (c)
-sub-box crops, and (d) VTK's flying edges and PyMCubes. skimage's cost is dominated by the cells
-that hold triangles, which every exact variant visits alike; the masked loop over the empty
-rest of the grid is the smaller part, and the compact variants spend it again on gathering,
-extra seam vertices and the weld. Welding is not even safe by position: where the surface passes
-through a node (within float32 rounding) skimage leaves one vertex per grid edge at that point,
-which a weld by position merges.
+``bench/marching_cubes_blocks.py`` compares (docs/benchmarks.md, section "Marching cubes of the
+narrow band's blocks"), on the bundled bunny after mode-slider edits at 128^3 and 256^3, (a) this
+masked dense call, (b) one call over the crossing blocks' node bricks stacked into a compact array
+(seam cells masked, duplicate block-face vertices welded), (c) sub-box crops, and (d) VTK's flying
+edges and PyMCubes. skimage's cost is dominated by the cells that hold triangles, which every exact
+variant visits alike; the masked loop over the empty rest of the grid is the smaller part, and the
+compact variants spend it again on gathering, extra seam vertices and the weld. Welding is not even
+safe by position: where the surface passes through a node (within float32 rounding) skimage leaves
+one vertex per grid edge at that point, which a weld by position merges.
 
 VTK's flying edges (``method="flying-edges"``, :func:`flying_edges_mesh`) walks the whole grid
 without a mask and is still several times faster than skimage (one thread each; the table is in
@@ -37,10 +37,32 @@ from numpy.typing import NDArray
 from skimage import measure
 
 from genie_inr.errors import GenieInputError
+from genie_inr.mesh.block_classification import ComputedBlocks, shifted_slices
+from genie_inr.mesh.defaults import MARCHING_CUBES_METHODS
 from genie_inr.mesh.extraction import GRID_LOW
 
-#: Marching-cubes implementations: skimage's Lewiner (the default, as ``extract_mesh``) or VTK's flying edges.
-MARCHING_CUBES_METHODS = ("lewiner", "flying-edges")
+
+def crossing_blocks(computed: ComputedBlocks) -> NDArray[np.bool_]:
+    """Return blocks (nb, nb, nb) whose cells can hold a sign change, for marching cubes' mask.
+
+    Block k's cells use the nodes owned by k and by its upper neighbours k + e, e in {0, 1}^3,
+    so it is needed only if the value range over those 8 blocks straddles zero.
+
+    Examples
+    --------
+    >>> from genie_inr.mesh.block_classification import ComputedBlocks
+    >>> computed = ComputedBlocks(2, 1)
+    >>> computed.mask[:] = True  # every block holds true values: -1 at block 0, +1 elsewhere
+    >>> computed.add(np.arange(8), np.array([[-1.0]] + [[1.0]] * 7, dtype=np.float32))
+    >>> int(crossing_blocks(computed).sum()), bool(crossing_blocks(computed)[0, 0, 0])
+    (1, True)
+    """
+    le8, ge8 = computed.nonpositive.copy(), computed.nonnegative.copy()
+    for axis in range(3):  # over k + {0, 1}^3, one axis at a time
+        upper, lower = shifted_slices(axis)
+        le8[lower] |= le8[upper]
+        ge8[lower] |= ge8[upper]
+    return computed.mask & le8 & ge8
 
 
 def crossing_cells_mask(crossing: NDArray[np.bool_], block: int, shape: tuple[int, ...]) -> NDArray[np.bool_]:

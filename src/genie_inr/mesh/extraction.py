@@ -9,9 +9,9 @@ from numpy.typing import NDArray
 from skimage import measure
 
 from genie_inr.errors import GenieInputError
+from genie_inr.mesh.defaults import MIN_RESOLUTION
 from genie_inr.model import EditableModel, evaluate_sdf
 
-MIN_RESOLUTION = 8
 GRID_LOW, GRID_HIGH = -1.0, 1.0
 
 

@@ -44,7 +44,16 @@ class GridFeatures:
 
 
 def grid_features(model: EditableModel, resolution: int = 96, bias: bool = True) -> GridFeatures:
-    """Evaluate and store the model's features on the resolution^3 grid (R^3 x (D + 1) x 4 bytes)."""
+    """Evaluate and store the model's features on the resolution^3 grid (R^3 x (D + 1) x 4 bytes).
+
+    A lifted model (:class:`~genie_inr.lift.LiftedModel`) gets :func:`~genie_inr.mesh.lifted_grid_features`:
+    its base features and partition values, not the K times wider lifted features.
+    """
+    from genie_inr.lift.lifted_model import LiftedModel
+    from genie_inr.mesh.lifted_grid_features import lifted_grid_features
+
+    if isinstance(model, LiftedModel):
+        return lifted_grid_features(model, resolution, bias)
     if resolution < MIN_RESOLUTION:
         raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
     X = grid_points(resolution)

@@ -14,14 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from genie_inr.gram import feature_matrix
+from genie_inr.mesh.defaults import MODE_AMPLITUDE
 from genie_inr.mesh.grid_features import GridFeatures
 from genie_inr.mesh.pieces import MeshArrays, connected_pieces, largest_clean_step
 from genie_inr.model import EditableModel, head_parameters
 from genie_inr.modes import DeformationModes, check_mode_index
 from genie_inr.sampling import surface_points_with_normals
-
-MODE_AMPLITUDE = 0.03
-"""Default rms normal displacement (SDF units) a mode is drawn at: 1.7% of the normalized shape's 1.8 extent."""
 
 
 @dataclass(frozen=True)

@@ -16,10 +16,9 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-MeshArrays = tuple[NDArray[np.float64], NDArray[np.int64]]
+from genie_inr.mesh.defaults import HALVINGS
 
-#: Halvings of the requested amplitude before a direction is reported as not clean.
-HALVINGS = 4
+MeshArrays = tuple[NDArray[np.float64], NDArray[np.int64]]
 
 
 def connected_pieces(V: NDArray[np.float64], F: NDArray[np.int64]) -> int:

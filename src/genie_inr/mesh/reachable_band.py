@@ -30,7 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh.narrow_band import NarrowBandMesher, _shifted, blocks_with_upper_neighbours
+from genie_inr.mesh.block_classification import blocks_with_upper_neighbours, shifted_slices
+from genie_inr.mesh.narrow_band import NarrowBandMesher
 
 ROUNDING_SLACK = 1e-4
 """SDF units added to each corner interval: the mesher's float32 corner values round by far less."""
@@ -121,7 +122,7 @@ def reachable_blocks(mesher: NarrowBandMesher, box: ParameterBox) -> NDArray[np.
     active = mesher.blocks_near_zero(lo - ROUNDING_SLACK, hi + ROUNDING_SLACK)
     repaired = active.copy()
     for axis in range(3):
-        upper, lower = _shifted(axis)
+        upper, lower = shifted_slices(axis)
         repaired[lower] |= active[upper]
         repaired[upper] |= active[lower]
     return np.flatnonzero(blocks_with_upper_neighbours(repaired))

@@ -4,8 +4,9 @@
 - closed: every edge is shared by exactly two faces (no boundary, nothing non-manifold), which
   also fails when the surface runs into the meshing box;
 - self-intersections: pairs of faces that share no vertex and where an edge of one crosses the
-  other's interior (Moller-Trumbore, strict interior). Candidate pairs come from a k-d tree of
-  face centroids within 4/3 of the longest edge, the farthest apart two crossing faces can be.
+  other's interior (:func:`~genie_inr.mesh.ray_triangle.ray_triangle_hits`, away from its edges).
+  Candidate pairs come from a k-d tree of face centroids within 4/3 of the longest edge, the
+  farthest apart two crossing faces can be.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from genie_inr.mesh.pieces import connected_pieces
+from genie_inr.mesh.ray_triangle import ray_triangle_hits
 
 #: Relative margin that keeps touching (not crossing) faces from counting as intersections.
 TOUCH_MARGIN = 1e-9
@@ -53,20 +55,9 @@ def _segments_cross(
     c: NDArray[np.float64],
 ) -> NDArray[np.bool_]:
     """Return, per row, whether segment p0-p1 crosses the interior of triangle abc (all (n, 3))."""
-    d = p1 - p0
-    e1, e2 = b - a, c - a
-    q = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, q)
-    scale = np.einsum("ij,ij->i", e1, e1) * np.sqrt(np.einsum("ij,ij->i", d, d))
-    ok = np.abs(det) > 1e-12 * np.maximum(scale, 1e-300)
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    s = p0 - a
-    u = np.einsum("ij,ij->i", s, q) * inv
-    r = np.cross(s, e1)
-    v = np.einsum("ij,ij->i", d, r) * inv
-    t = np.einsum("ij,ij->i", e2, r) * inv
+    hits = ray_triangle_hits(p0, p1 - p0, a, b, c)
     m = TOUCH_MARGIN
-    return ok & (u > m) & (v > m) & (u + v < 1 - m) & (t > m) & (t < 1 - m)
+    return hits.inside(m) & (hits.t > m) & (hits.t < 1 - m)
 
 
 def count_self_intersections(V: NDArray[np.float64], F: NDArray[np.int64]) -> int:

@@ -24,10 +24,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.metrics.defaults import DEFAULT_SAMPLES
 from genie_inr.sampling import surface_points_with_normals
 from genie_inr.shapes import Normalization, check_mesh, mesh_unsigned_distance
-
-DEFAULT_SAMPLES = 100_000
 
 
 @dataclass(frozen=True)

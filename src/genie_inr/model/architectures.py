@@ -13,13 +13,17 @@ import math
 import torch
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model.deepsdf import DeepSDF, DeepSDFConfig
+from genie_inr.model.architecture_configs import (
+    ArchitectureConfig,
+    DeepSDFConfig,
+    ReluPEConfig,
+    SirenConfig,
+    check_architecture_name,
+)
+from genie_inr.model.deepsdf import DeepSDF
 from genie_inr.model.last_layer_model import LastLayerModel
-from genie_inr.model.relu_pe import ReluPE, ReluPEConfig
-from genie_inr.model.siren import Siren, SirenConfig
-
-#: Any built-in architecture's config: a frozen dataclass with ``name``, ``out_dim``, ``to_dict`` and ``from_dict``.
-ArchitectureConfig = SirenConfig | ReluPEConfig | DeepSDFConfig
+from genie_inr.model.relu_pe import ReluPE
+from genie_inr.model.siren import Siren
 
 #: name -> (config class, model class)
 ARCHITECTURES: dict[str, tuple[type, type[LastLayerModel]]] = {
@@ -27,21 +31,6 @@ ARCHITECTURES: dict[str, tuple[type, type[LastLayerModel]]] = {
     ReluPEConfig.name: (ReluPEConfig, ReluPE),
     DeepSDFConfig.name: (DeepSDFConfig, DeepSDF),
 }
-
-
-def _check_name(name: str) -> None:
-    if name not in ARCHITECTURES:
-        raise GenieInputError(f"unknown architecture '{name}': use one of {', '.join(ARCHITECTURES)}")
-
-
-def architecture_config(name: str, **fields: object) -> ArchitectureConfig:
-    """Return the config of architecture ``name`` with the given fields (None values are ignored)."""
-    _check_name(name)
-    cls = ARCHITECTURES[name][0]
-    try:
-        return cls(**{k: v for k, v in fields.items() if v is not None})
-    except (TypeError, ValueError) as exc:
-        raise GenieInputError(f"bad {name} architecture: {exc}") from exc
 
 
 def architecture_from_dict(data: dict[str, object]) -> ArchitectureConfig:
@@ -61,7 +50,7 @@ def architecture_from_dict(data: dict[str, object]) -> ArchitectureConfig:
     name = data.get("name", SirenConfig.name)
     if not isinstance(name, str):
         raise GenieInputError("architecture name must be a string")
-    _check_name(name)
+    check_architecture_name(name)
     cls = ARCHITECTURES[name][0]
     fields = {f.name: f for f in dataclasses.fields(cls)}
     for key, value in data.items():
@@ -122,7 +111,7 @@ def expected_state_shapes(config: ArchitectureConfig, size_bound: int) -> dict[s
 
 def build_model(config: ArchitectureConfig) -> LastLayerModel:
     """Return a freshly initialized model of the given config (torch's global generator seeds it)."""
-    _check_name(config.name)
+    check_architecture_name(config.name)
     config_cls, model_cls = ARCHITECTURES[config.name]
     if not isinstance(config, config_cls):
         raise GenieInputError(f"config of type {type(config).__name__} does not match architecture '{config.name}'")

@@ -24,8 +24,6 @@ code*. :meth:`DeepSDF.with_latent` returns the same decoder with another code.
 from __future__ import annotations
 
 import copy
-from dataclasses import asdict, dataclass
-from typing import ClassVar
 
 import numpy as np
 import torch
@@ -33,58 +31,10 @@ from numpy.typing import ArrayLike
 from torch import nn
 
 from genie_inr.errors import GenieInputError
-from genie_inr.model.last_layer_model import LastLayerModel, check_mlp_config
+from genie_inr.model.architecture_configs import DeepSDFConfig
+from genie_inr.model.last_layer_model import LastLayerModel
 
 LATENT_INIT_STD = 0.01
-
-
-@dataclass(frozen=True)
-class DeepSDFConfig:
-    """Architecture of a :class:`DeepSDF` decoder."""
-
-    name: ClassVar[str] = "deepsdf"
-
-    in_dim: int = 3
-    """Input dimension (3 for shapes)."""
-    hidden_dim: int = 128
-    """Width D of every hidden layer, and so of the features."""
-    hidden_layers: int = 8
-    """Number of weight-normalized ReLU layers."""
-    out_dim: int = 1
-    """Number of linear heads K."""
-    latent_dim: int = 0
-    """Length of the latent code concatenated to the input (0: no code)."""
-    skip_in: tuple[int, ...] | None = None
-    """Zero-based layer indices whose input is cat([h, latent, x]); None (the default) becomes the middle layer."""
-
-    def __post_init__(self) -> None:
-        check_mlp_config(self)
-        if self.latent_dim < 0:
-            raise ValueError(f"the latent dimension must be >= 0, got {self.latent_dim}")
-
-    @property
-    def skips(self) -> tuple[int, ...]:
-        """The skip layers (``skip_in``, resolved)."""
-        return tuple(self.skip_in or ())
-
-    @property
-    def input_dim(self) -> int:
-        """Width of the decoder input cat([latent, x])."""
-        return self.latent_dim + self.in_dim
-
-    def to_dict(self) -> dict[str, object]:
-        """Return a JSON-ready description (the skip layers resolved)."""
-        d = asdict(self)
-        d["skip_in"] = list(self.skips)
-        return {"name": self.name, **d}
-
-    @staticmethod
-    def from_dict(data: dict[str, object]) -> DeepSDFConfig:
-        """Inverse of :meth:`to_dict`."""
-        d = {k: v for k, v in data.items() if k != "name"}
-        if d.get("skip_in") is not None:
-            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[arg-type]
-        return DeepSDFConfig(**d)  # type: ignore[arg-type]
 
 
 class WeightNormLinear(nn.Module):

@@ -12,8 +12,6 @@ a linear output layer becomes one with :func:`genie_inr.model.wrap`.
 
 from __future__ import annotations
 
-from typing import Protocol
-
 import torch
 from torch import nn
 
@@ -39,42 +37,3 @@ class LastLayerModel(nn.Module):
     def num_heads(self) -> int:
         """Number of linear heads K."""
         return int(self.final.out_features)
-
-
-class MlpConfig(Protocol):
-    """The fields :func:`check_mlp_config` reads and fills (of :class:`ReluPEConfig` and :class:`DeepSDFConfig`)."""
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def in_dim(self) -> int: ...
-
-    @property
-    def hidden_dim(self) -> int: ...
-
-    @property
-    def hidden_layers(self) -> int: ...
-
-    @property
-    def out_dim(self) -> int: ...
-
-    @property
-    def skip_in(self) -> tuple[int, ...] | None: ...
-
-
-def check_mlp_config(config: MlpConfig) -> None:
-    """Fill a ReLU MLP config's default skip (the middle layer) and check its dimensions and skips.
-
-    Shared by :class:`ReluPEConfig` and :class:`DeepSDFConfig`, frozen dataclasses with ``name``,
-    ``in_dim``, ``hidden_dim``, ``hidden_layers``, ``out_dim`` and ``skip_in`` (None: the middle layer).
-    """
-    c = config
-    layers = c.hidden_layers
-    if c.skip_in is None:
-        object.__setattr__(c, "skip_in", (layers // 2,) if layers > 1 else ())
-    if min(layers, c.hidden_dim, c.out_dim, c.in_dim) < 1:
-        raise ValueError(f"{c.name} dimensions must be positive")
-    skips = tuple(c.skip_in or ())
-    if any(i <= 0 or i >= layers for i in skips):
-        raise ValueError(f"skip indices must lie in 1..{layers - 1}, got {skips}")

@@ -17,62 +17,12 @@ returns the last ReLU layer's output h (D = hidden_dim).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import ClassVar
 
 import torch
 from torch import nn
 
-from genie_inr.model.last_layer_model import LastLayerModel, check_mlp_config
-
-
-@dataclass(frozen=True)
-class ReluPEConfig:
-    """Architecture of a :class:`ReluPE`."""
-
-    name: ClassVar[str] = "relu-pe"
-
-    in_dim: int = 3
-    """Input dimension (3 for shapes)."""
-    hidden_dim: int = 128
-    """Width D of every hidden layer, and so of the features."""
-    hidden_layers: int = 8
-    """Number of ReLU layers."""
-    out_dim: int = 1
-    """Number of linear heads K."""
-    num_frequencies: int = 6
-    """L, the number of octaves 2^0 pi ... 2^(L-1) pi of the encoding (0: the raw input only)."""
-    skip_in: tuple[int, ...] | None = None
-    """Zero-based layer indices whose input is cat([h, encoding]); None (the default) becomes the middle layer."""
-
-    def __post_init__(self) -> None:
-        check_mlp_config(self)
-        if self.num_frequencies < 0:
-            raise ValueError(f"the number of frequencies must be >= 0, got {self.num_frequencies}")
-
-    @property
-    def skips(self) -> tuple[int, ...]:
-        """The skip layers (``skip_in``, resolved)."""
-        return tuple(self.skip_in or ())
-
-    @property
-    def encoding_dim(self) -> int:
-        """Width of the positional encoding, in_dim * (1 + 2 L)."""
-        return self.in_dim * (1 + 2 * self.num_frequencies)
-
-    def to_dict(self) -> dict[str, object]:
-        """Return a JSON-ready description."""
-        d = asdict(self)
-        d["skip_in"] = list(self.skips)
-        return {"name": self.name, **d}
-
-    @staticmethod
-    def from_dict(data: dict[str, object]) -> ReluPEConfig:
-        """Inverse of :meth:`to_dict`."""
-        d = {k: v for k, v in data.items() if k != "name"}
-        if d.get("skip_in") is not None:
-            d["skip_in"] = tuple(d["skip_in"])  # type: ignore[arg-type]
-        return ReluPEConfig(**d)  # type: ignore[arg-type]
+from genie_inr.model.architecture_configs import ReluPEConfig
+from genie_inr.model.last_layer_model import LastLayerModel
 
 
 def positional_encoding(x: torch.Tensor, num_frequencies: int) -> torch.Tensor:

@@ -16,57 +16,12 @@ Forward pass, exactly as in the GENIE release::
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import ClassVar
 
 import torch
 from torch import nn
 
+from genie_inr.model.architecture_configs import SirenConfig
 from genie_inr.model.last_layer_model import LastLayerModel
-
-
-@dataclass(frozen=True)
-class SirenConfig:
-    """Architecture of a :class:`Siren`."""
-
-    name: ClassVar[str] = "siren"
-
-    in_dim: int = 3
-    """Input dimension (3 for shapes)."""
-    hidden_dim: int = 128
-    """Width D of every hidden layer, and so of the features."""
-    hidden_layers: int = 8
-    """Number of sine layers."""
-    out_dim: int = 1
-    """Number of linear heads K."""
-    w0: float = 30.0
-    """Frequency of the first sine layer."""
-    w0_hidden: float = 30.0
-    """Frequency of the other sine layers."""
-    skip_in: tuple[int, ...] = (4,)
-    """Zero-based sine-layer indices whose input is cat([h, x]) / sqrt(2)."""
-
-    def __post_init__(self) -> None:
-        if self.hidden_layers < 1 or self.hidden_dim < 1 or self.out_dim < 1 or self.in_dim < 1:
-            raise ValueError("SIREN dimensions must be positive")
-        for what, w in (("w0", self.w0), ("w0_hidden", self.w0_hidden)):
-            if not (math.isfinite(w) and w > 0.0):
-                raise ValueError(f"{what} must be a positive finite number, got {w}")
-        if any(i <= 0 or i >= self.hidden_layers for i in self.skip_in):
-            raise ValueError(f"skip indices must lie in 1..{self.hidden_layers - 1}, got {self.skip_in}")
-
-    def to_dict(self) -> dict[str, object]:
-        """Return a JSON-ready description."""
-        d = asdict(self)
-        d["skip_in"] = list(self.skip_in)
-        return {"name": self.name, **d}
-
-    @staticmethod
-    def from_dict(data: dict[str, object]) -> SirenConfig:
-        """Inverse of :meth:`to_dict`."""
-        d = {k: v for k, v in data.items() if k != "name"}
-        d["skip_in"] = tuple(d.get("skip_in", (4,)))  # type: ignore[arg-type]
-        return SirenConfig(**d)  # type: ignore[arg-type]
 
 
 class SineLayer(nn.Module):

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path
 from genie_inr.pause_point import pause_point
+from genie_inr.render.defaults import MAX_PANEL_SIZE, MAX_PICTURE_SIDE, MIN_PANEL_SIZE
 from genie_inr.shapes import check_mesh
 from genie_inr.signal_hold import signals_held
 
@@ -28,9 +29,6 @@ MeshArrays = tuple[NDArray[np.float64], NDArray[np.int64]]
 BACKGROUND = "#f4f4f2"
 MESH_COLOR = "#8fb3d9"
 TEXT_COLOR = "#222222"
-#: Panel sides accepted, and the largest picture side: beyond it VTK aborts the process instead of raising.
-MIN_PANEL_SIZE, MAX_PANEL_SIZE = 16, 4096
-MAX_PICTURE_SIDE = 16384
 _UP_VECTORS = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 # Camera direction (from the target towards the eye) for each up axis: front, a little
 # from the right and above, the usual three-quarter view.

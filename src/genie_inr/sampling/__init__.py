@@ -1,20 +1,28 @@
 """Sampling distributions over the normalized domain: surface, band, volumetric, mixtures."""
 
-from genie_inr.sampling.distributions import (
-    EDIT_SAMPLING,
-    Band,
-    Distribution,
-    Mixture,
-    Surface,
-    Volumetric,
-    distribution_needs_surface,
-    parse_distribution,
-    sample_points,
-    sample_points_with_sdf,
-    surface_points_with_normals,
-)
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from genie_inr.sampling.defaults import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING
+    from genie_inr.sampling.distributions import (
+        Band,
+        Distribution,
+        Mixture,
+        Surface,
+        Volumetric,
+        distribution_needs_surface,
+        parse_distribution,
+        sample_points,
+        sample_points_with_sdf,
+        surface_points_with_normals,
+    )
+else:
+    from genie_inr.lazy_exports import lazy_exports
+
+    __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
+    "DEFAULT_GRAM_SAMPLES",
     "EDIT_SAMPLING",
     "Band",
     "Distribution",

@@ -27,10 +27,6 @@ from genie_inr.shapes import Shape
 
 DOMAIN_LOW, DOMAIN_HIGH = -1.0, 1.0
 
-#: The edit samples of the paper's studies and the demo: half in a Gaussian band of width 0.05 around
-#: the surface, half uniform in the box (syntax of :func:`parse_distribution`).
-EDIT_SAMPLING = "0.5*band:0.05+0.5*volumetric"
-
 #: Widest band (standard deviation or half-width): the diagonal of the box [-1, 1]^3. A wider band puts nearly
 #: every point on the box's faces, and a huge one overflows the offsets to inf (points of NaN).
 MAX_BAND_WIDTH = 2.0 * np.sqrt(3.0)

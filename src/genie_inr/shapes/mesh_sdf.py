@@ -4,8 +4,8 @@ The distance is the exact unsigned distance to the triangles
 (``igl.point_mesh_squared_distance``); the sign comes from the generalized winding number
 (``igl.fast_winding_number`` > 0.5 means inside), which stays right on open scans such as the
 Stanford bunny, where ray parity fails. libigl's own fast-winding signed-distance mode is not
-used: it scales distance values by the approximate winding number (errors up to 6e-3 measured
-away from the surface). Negative inside.
+used: it scales distance values by the approximate winding number, so they are off away from
+the surface. Negative inside.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import torch
@@ -38,6 +38,7 @@ from genie_inr.model import (
 )
 from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
+from genie_inr.studies.scales import ARCHITECTURE_SCALES, ArchitectureScale
 from genie_inr.training import FitConfig, FitResult, fit_sdf
 
 log = logging.getLogger(__name__)
@@ -49,81 +50,6 @@ SHIFT = (0.05, 0.0, 0.0)
 SCALE = 1.1
 #: Eigenvalues above this fraction of lambda_1 count towards the numerical rank (dead ReLUs give zeros).
 NUMERICAL_RANK_TOLERANCE = 1e-12
-
-
-@dataclass(frozen=True, kw_only=True)
-class ArchitectureScale:
-    """How big the study is: budget, training, sampling and measurement sizes."""
-
-    name: str
-    """The scale's name in :data:`ARCHITECTURE_SCALES`."""
-    parameter_budget: int
-    """Target number of trainable parameters; each architecture's width is chosen to come closest."""
-    hidden_layers: int
-    """Depth of every architecture."""
-    steps: int
-    """Adam steps of every fit."""
-    batch_size: int
-    """Points per Adam step."""
-    num_points: int
-    """Size of the fixed training set."""
-    edit_samples: int
-    """N, the sample points of every edit (:data:`genie_inr.sampling.EDIT_SAMPLING` around the shape)."""
-    resolution: int
-    """Marching-cubes grid for every mesh."""
-    metric_samples: int
-    """Points per surface for Chamfer distances."""
-    learning_rates: dict[str, float] = field(default_factory=dict)
-    """Adam learning rate per architecture (ReLU networks train with a larger one than SIREN)."""
-    siren_w0: float = 30.0
-    """w0 of the SIREN's layers."""
-
-
-_CPU_LR = {"siren": 1e-4, "relu-pe": 3e-3, "deepsdf": 3e-3}
-_GPU_LR = {"siren": 1e-4, "relu-pe": 1e-3, "deepsdf": 1e-3}
-
-ARCHITECTURE_SCALES: dict[str, ArchitectureScale] = {
-    # A tiny run for smoke tests (about a minute on 2 busy cores).
-    "test": ArchitectureScale(
-        name="test",
-        parameter_budget=4_000,
-        hidden_layers=3,
-        steps=200,
-        batch_size=2048,
-        num_points=20_000,
-        edit_samples=5_000,
-        resolution=40,
-        metric_samples=5_000,
-        learning_rates={"siren": 5e-4, "relu-pe": 3e-3, "deepsdf": 3e-3},
-        siren_w0=15.0,
-    ),
-    # A few minutes on 2 CPU cores.
-    "quick": ArchitectureScale(
-        name="quick",
-        parameter_budget=35_000,
-        hidden_layers=4,
-        steps=1500,
-        batch_size=4096,
-        num_points=100_000,
-        edit_samples=50_000,
-        resolution=96,
-        metric_samples=30_000,
-        learning_rates=_CPU_LR,
-    ),
-    # The authors' 8 x 128 SIREN budget, for a GPU.
-    "paper": ArchitectureScale(
-        name="paper",
-        parameter_budget=133_000,
-        hidden_layers=8,
-        steps=20_000,
-        batch_size=16_384,
-        num_points=500_000,
-        edit_samples=200_000,
-        resolution=192,
-        metric_samples=100_000,
-        learning_rates=_GPU_LR,
-    ),
-}
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The constrained-edit study (issue 14): drags with and without keep regions and volume, brush edits, and
+"""The constrained-edit study: drags with and without keep regions and volume, brush edits, and
 GD-SDF (last) with the same weights and constraints as a penalty, at equal time and at 400 steps.
 
 For each model (the bundled single-head bunny, head 0 of a span-enriched ear model) the handle is the
@@ -30,7 +30,7 @@ import igl
 import numpy as np
 import torch
 
-from genie_inr.baselines import DEFAULT_STEPS, fine_tune_last_layer
+from genie_inr.baselines import fine_tune_last_layer
 from genie_inr.deform import Deformation
 from genie_inr.edit import ConstrainedEditor, Drag, EditSession, combined_constraints
 from genie_inr.mesh import NarrowBandMesher, enclosed_volume
@@ -38,37 +38,12 @@ from genie_inr.model import EditableModel, head_parameters, newton_projection
 from genie_inr.render import render_meshes
 from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
 from genie_inr.shapes import Shape
-from genie_inr.studies.method_comparison import LAST_LAYER_LEARNING_RATES
 from genie_inr.studies.report_files import markdown_table
+from genie_inr.studies.scales import LAST_LAYER_LEARNING_RATES, ConstrainedStudyConfig
 
 log = logging.getLogger(__name__)
 
 CASES = ("drag", "drag + keep", "drag + keep + volume", "grab brush", "grab brush + keep")
-
-
-@dataclass(frozen=True)
-class ConstrainedStudyConfig:
-    """Sizes of the constrained-edit study."""
-
-    edit_samples: int = 50_000
-    """N, edit samples of ``EDIT_SAMPLING`` around each head's own mesh."""
-    resolution: int = 128
-    """Marching-cubes resolution of every measured mesh."""
-    move: float = 0.05
-    """Drag (and grab) length along +x, normalized frame."""
-    radius: float = 0.15
-    """Drag falloff radius, and the grab Kelvinlet's radius."""
-    keep_beyond: float = 0.45
-    """Keep region and far-surface distance from the handle."""
-    gd_steps: int = DEFAULT_STEPS
-    """Adam steps of the full-length gradient baseline."""
-    penalty: float = 1.0
-    """Each constraint row weighs this times all samples together in the gradient baseline."""
-    seed: int = 0
-    panel_size: int = 360
-
-    def to_dict(self) -> dict[str, object]:
-        return asdict(self)
 
 
 @dataclass

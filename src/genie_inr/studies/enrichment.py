@@ -34,43 +34,11 @@ from genie_inr.metrics import surface_distances
 from genie_inr.model import LastLayerModel, head_parameters
 from genie_inr.render import render_meshes
 from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
-from genie_inr.training import FitConfig, fit_sdf, resolve_fit_config
+from genie_inr.studies.scales import ENRICHMENT_SCALES as ENRICHMENT_SCALES  # also importable from here, as before
+from genie_inr.studies.scales import EnrichmentScale
+from genie_inr.training import fit_sdf
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True, kw_only=True)
-class EnrichmentScale:
-    """Training and measurement sizes of the enrichment study."""
-
-    fit: FitConfig
-    """Training of both models (its seed is replaced by the study's)."""
-    num_heads: int = 6
-    """Heads of the multi-head model: the base and its trained modes."""
-    edit_samples: int = 50_000
-    """N, the sample points of every edit (:data:`genie_inr.sampling.EDIT_SAMPLING` around the base)."""
-    resolution: int = 96
-    """Marching-cubes grid for every mesh."""
-    metric_samples: int = 50_000
-    """Points per surface for Chamfer / Hausdorff."""
-
-
-ENRICHMENT_SCALES = {
-    # Seconds: for tests of the machinery only.
-    "test": EnrichmentScale(
-        fit=resolve_fit_config("test", overrides={"steps": 150}),
-        num_heads=3,
-        edit_samples=4_000,
-        resolution=32,
-        metric_samples=5_000,
-    ),
-    # Minutes per shape on 2 CPU cores.
-    "quick": EnrichmentScale(fit=resolve_fit_config("quick", overrides={"steps": 1500, "num_points": 200_000})),
-    # The paper's training, for a GPU.
-    "paper": EnrichmentScale(
-        fit=resolve_fit_config("paper"), edit_samples=200_000, resolution=256, metric_samples=100_000
-    ),
-}
 
 
 def target_combinations(

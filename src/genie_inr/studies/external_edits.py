@@ -35,53 +35,12 @@ from genie_inr.render import render_meshes
 from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
+from genie_inr.studies.scales import ExternalScale
 from genie_inr.training import fit_sdf, resolve_fit_config
 
 log = logging.getLogger(__name__)
 
 AUTHORS_BLEND_TIMES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
-
-
-@dataclass(frozen=True, kw_only=True)
-class ExternalScale:
-    """Sizes of the external-edit study."""
-
-    preset: str = "quick"
-    """Training preset of every model (see :func:`genie_inr.training.resolve_fit_config`)."""
-    fit_steps: int | None = None
-    """Adam steps per fit; None keeps the preset's."""
-    fit_points: int | None = None
-    """Training points per shape; None keeps the preset's."""
-    ear_lift_steps: int = 5
-    """Meshes in the ear-lift sequence (first and last are trained)."""
-    ear_pull_steps: int = 7
-    """Meshes in the ear-pull sequence."""
-    ear_pull_trained: tuple[int, ...] = (0, 1, 3, 5)
-    """Ear-pull steps with a head; the others, the last included, are edit targets."""
-    edit_samples: int = 100_000
-    """N, sample points of each edit."""
-    resolution: int = 128
-    """Grid nodes per axis for every mesh of a model."""
-    metric_samples: int = 100_000
-    """Points per surface for Chamfer / Hausdorff."""
-    reuse_bundled_bunny: bool = False
-    """Edit the bundled quick bunny fit as the single-head model instead of training one."""
-    panel_size: int = 400
-    """Pixels per picture panel (the caption is drawn in the first panel, so it must fit in one)."""
-
-    def to_dict(self) -> dict[str, object]:
-        return asdict(self)
-
-
-#: The scales of ``genie-inr study external --scale``.
-EXTERNAL_SCALES = {
-    # 2 CPU cores: quick fits shortened to 1,500 steps; the single-head model is the bundled quick bunny fit.
-    "quick": ExternalScale(
-        preset="quick", fit_steps=1500, edit_samples=100_000, resolution=128, reuse_bundled_bunny=True
-    ),
-    # A GPU: the paper's training preset (single head trained too), more samples, finer meshes.
-    "paper": ExternalScale(preset="paper", edit_samples=500_000, resolution=256),
-}
 
 
 @dataclass

@@ -22,7 +22,7 @@ from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import Volumetric, sample_points
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, Volumetric, sample_points
 from genie_inr.shapes import make_shape
 
 
@@ -55,7 +55,7 @@ def run_in_span_study(
     modes_per_edit: int = 3,
     max_mode: int = 20,
     amplitude: float = 0.01,
-    n: int = 100_000,
+    n: int = DEFAULT_GRAM_SAMPLES,
     resolution: int = 128,
     seed: int = 0,
     head: int = 0,

@@ -31,7 +31,6 @@ import numpy as np
 import torch
 
 from genie_inr.baselines import (
-    EDIT_METHODS,
     GRADIENT_METHODS,
     METHOD_LABELS,
     SAME_ITERATES,
@@ -45,16 +44,14 @@ from genie_inr.mesh import GridFeatures, extract_mesh, grid_features, model_surf
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, head_parameters, model_device
 from genie_inr.render import render_meshes
-from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
+from genie_inr.sampling import parse_distribution, sample_points
 from genie_inr.shapes import Shape
+from genie_inr.studies.scales import ComparisonConfig
 
 log = logging.getLogger(__name__)
 
 T = TypeVar("T")
 
-#: Learning-rate grids: last-layer methods, and the whole network.
-LAST_LAYER_LEARNING_RATES = (1e-3, 1e-2, 1e-1)
-ALL_PARAMETER_LEARNING_RATES = (1e-5, 1e-4, 1e-3)
 #: Adam steps of the warm-up of a method whose learning rate was searched on another implementation.
 WARMUP_STEPS = 5
 
@@ -65,55 +62,6 @@ def best_learning_rate(trials: list[dict[str, float]]) -> float:
     if not finite:
         raise GenieInputError("every learning rate of the grid diverged (non-finite final loss)")
     return min(finite, key=lambda t: t["final_loss"])["learning_rate"]
-
-
-@dataclass(frozen=True)
-class ComparisonConfig:
-    """Sizes and settings of one comparison."""
-
-    methods: tuple[str, ...] = EDIT_METHODS
-    """Methods to run (``genie`` adds the ``genie-warm`` row)."""
-    edit_samples: int = 50_000
-    """N, the shared sample points."""
-    sampling: str = EDIT_SAMPLING
-    """Their distribution around the model's zero level set."""
-    surface_points: int = 4_000
-    """M, surface points of the boundary-sensitivity methods."""
-    steps: int = 400
-    """Adam steps of the gradient methods (the paper's)."""
-    last_layer_learning_rates: tuple[float, ...] = LAST_LAYER_LEARNING_RATES
-    all_parameter_learning_rates: tuple[float, ...] = ALL_PARAMETER_LEARNING_RATES
-    resolution: int = 128
-    """Grid nodes per axis of every result's mesh."""
-    metric_samples: int = 100_000
-    """Points per surface for CD / HD."""
-    head: int = 0
-    seed: int = 0
-    panel_size: int = 320
-    """Pixels per panel of the side-by-side picture."""
-
-    def __post_init__(self) -> None:
-        unknown = [m for m in self.methods if m not in EDIT_METHODS]
-        if unknown or not self.methods:
-            raise GenieInputError(f"unknown method(s) {', '.join(unknown) or '(none)'}: use {', '.join(EDIT_METHODS)}")
-        sizes = {
-            "edit samples": self.edit_samples,
-            "surface points": self.surface_points,
-            "steps": self.steps,
-            "metric samples": self.metric_samples,
-            "resolution": self.resolution,
-        }
-        for name, value in sizes.items():
-            if value < 1:
-                raise GenieInputError(f"{name} must be positive, got {value}")
-        if self.head < 0 or self.seed < 0:
-            raise GenieInputError(f"head and seed must be >= 0, got {self.head} and {self.seed}")
-        for rates in (self.last_layer_learning_rates, self.all_parameter_learning_rates):
-            if not rates or not all(math.isfinite(r) and r > 0 for r in rates):
-                raise GenieInputError(f"learning-rate grids must be non-empty and positive, got {rates}")
-
-    def to_dict(self) -> dict[str, object]:
-        return asdict(self)
 
 
 @dataclass

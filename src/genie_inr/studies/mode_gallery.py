@@ -15,13 +15,13 @@ from pathlib import Path
 
 from genie_inr.checkpoint import Checkpoint
 from genie_inr.gram import sampled_gram
-from genie_inr.mesh import MODE_AMPLITUDE, DisplacedMode, clean_mode_meshes, displaced_mode_title, grid_features
+from genie_inr.mesh import DisplacedMode, clean_mode_meshes, displaced_mode_title, grid_features
 from genie_inr.modes import check_mode_index, deformation_modes
 from genie_inr.render import render_meshes
-from genie_inr.sampling import Volumetric
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, Volumetric
 from genie_inr.shapes import make_shape
+from genie_inr.studies.scales import DEFAULT_GALLERY_AMPLITUDE
 
-DEFAULT_GALLERY_AMPLITUDE = MODE_AMPLITUDE
 GalleryEntry = DisplacedMode
 """One mode of the gallery (the name this package exported before the amplitude rule moved to genie_inr.mesh)."""
 
@@ -32,7 +32,7 @@ def run_mode_gallery(
     out: Path,
     amplitude: float = DEFAULT_GALLERY_AMPLITUDE,
     head: int = 0,
-    n: int = 100_000,
+    n: int = DEFAULT_GRAM_SAMPLES,
     resolution: int = 128,
     seed: int = 0,
     caption: str | None = None,

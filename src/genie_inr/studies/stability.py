@@ -24,39 +24,7 @@ from genie_inr.gram import sampled_gram
 from genie_inr.modes import DeformationModes, deformation_modes, subspace_similarity
 from genie_inr.sampling import Band, Distribution, Volumetric
 from genie_inr.shapes import Shape
-
-
-@dataclass(frozen=True, kw_only=True)
-class StabilityScale:
-    """Sample counts of the stability study."""
-
-    band_widths: tuple[float, ...] = (0.002, 0.01, 0.03, 0.1, 0.3)
-    """Gaussian band standard deviations, thin to thick; volumetric is always added last."""
-    draw_sizes: tuple[int, ...] = (2_000, 10_000, 50_000)
-    """N of the two independent draws compared for reproducibility."""
-    reference_size: int = 200_000
-    """N of the volumetric reference for agreement."""
-    n_sweep: tuple[int, ...] = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
-    """N of the volumetric sweep; the largest is the reference."""
-    ks: tuple[int, ...] = (10, 20, 40)
-    """Subspace sizes of the N sweep."""
-    k: int = 10
-    """Modes compared in the band sweep."""
-
-
-STABILITY_SCALES = {
-    # Seconds: for tests of the machinery only.
-    "test": StabilityScale(
-        band_widths=(0.01, 0.1), draw_sizes=(500, 4_000), reference_size=8_000, n_sweep=(300, 1_000, 8_000), ks=(5, 10)
-    ),
-    # Minutes on 2 CPU cores.
-    "quick": StabilityScale(),
-    "paper": StabilityScale(
-        draw_sizes=(10_000, 100_000, 1_000_000),
-        reference_size=10_000_000,
-        n_sweep=(1_000, 10_000, 100_000, 1_000_000, 10_000_000),
-    ),
-}
+from genie_inr.studies.scales import StabilityScale
 
 
 @dataclass

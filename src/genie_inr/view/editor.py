@@ -28,21 +28,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.checkpoint import Checkpoint
+from genie_inr.checkpoint import Checkpoint, checkpoint_with_edits, edit_record
 from genie_inr.edit import (
     ConstrainedEditor,
-    ConstrainedEditResult,
-    EditDiagnostics,
     EditSession,
-    mode_parameters,
+    mode_basis,
     shape_target,
 )
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, crossing_blocks_mesh
 from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
-from genie_inr.metrics import surface_distances
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import Shape, make_shape, save_mesh
+from genie_inr.view.editor_updates import BandReport, MeshUpdate, StrokeUpdate, TargetProposal, mesh_chamfer
 from genie_inr.view.picking import first_ray_hit
 from genie_inr.view.strokes import StrokeSettings, bounded_move, solve_stroke
 
@@ -56,74 +54,6 @@ MODE_RANGE = 0.05
 
 RANGE_HALVINGS = 8
 """How many times the slider ranges may be halved to fit the reachable band into the memory budget."""
-
-
-@dataclass(frozen=True)
-class BandReport:
-    """What the editor stored of the reachable band, and what that means for later moves."""
-
-    blocks: int
-    """Blocks the sliders and the blend can reach (0 when nothing is stored)."""
-    grid_blocks: int
-    """Blocks of the whole grid."""
-    kind: str
-    """"full" (every theta served), "projected" (theta in the slider span only) or "none"."""
-    nbytes: int
-    """Bytes of the stored band features."""
-    seconds: float
-    """Time to find and store the band (network evaluation included)."""
-    mode_range: float
-    """Slider half-width the band covers (smaller than asked when the budget forced it)."""
-    note: str
-    """One line for the log and the status panel."""
-
-
-@dataclass(frozen=True)
-class MeshUpdate:
-    """A new mesh (normalized frame) and what it cost."""
-
-    V: NDArray[np.float64]
-    """Vertices (n, 3)."""
-    F: NDArray[np.int64]
-    """Faces (m, 3)."""
-    seconds: float
-    """From the parameter change to the mesh: theta, band mat-vec and marching cubes."""
-    seconds_network: float
-    """Part of ``seconds`` spent evaluating features of blocks not yet cached (0 once warm)."""
-
-
-def mesh_chamfer(base: tuple[NDArray[np.float64], NDArray[np.int64]], update: MeshUpdate, n: int = 2000) -> float:
-    """Return the Chamfer distance between a mesh (V, F) and an update's mesh, ``n`` samples each (seed 0)."""
-    return float(surface_distances(base[0], base[1], update.V, update.F, n=n, seed=0).chamfer)
-
-
-@dataclass(frozen=True)
-class TargetProposal:
-    """A one-shot edit toward a target mesh, computed but not applied yet."""
-
-    name: str
-    """Where the target came from."""
-    delta: NDArray[np.float64]
-    """The update of the edited head's parameters (D,)."""
-    diagnostics: EditDiagnostics
-    """eta, the relative residual, timings."""
-
-
-@dataclass(frozen=True)
-class StrokeUpdate:
-    """One handle move of a drag or brush: the new mesh and the closed-form edit behind it."""
-
-    mesh: MeshUpdate
-    result: ConstrainedEditResult
-    """eta, residual and the locality numbers (handle miss, far-surface motion, volume) of the edit."""
-    seconds_solve: float
-    """Target, constrained solve and diagnostics of this move (the mesh's time is in ``mesh.seconds``)."""
-
-    @property
-    def handle_miss(self) -> float | None:
-        """|f'(q)| at the handle (drags), None for brushes."""
-        miss = self.result.locality.handle_miss
-        return float(max(miss)) if miss else None
 
 
 @dataclass
@@ -198,9 +128,10 @@ class ShapeEditor:
         model = checkpoint.model
         self.num_heads = int(model.num_heads)
         X = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(num_samples, 3))
+        self.seed = seed
         self.session = EditSession(model, X)
         self.num_modes = min(num_modes, self.session.modes.dim)
-        self._mode_directions = np.stack([mode_parameters(self.session.modes, {k: 1.0}) for k in range(self.num_modes)])
+        self._mode_directions = np.ascontiguousarray(mode_basis(self.session.modes, self.num_modes).T)
         self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget, marching_cubes=marching_cubes)
         self.asked_mode_range = float(mode_range)
         self.mode_range = float(mode_range)
@@ -434,18 +365,15 @@ class ShapeEditor:
             raise GenieInputError("no target edit to apply: load a target mesh first")
         proposal = self.proposal
         self._commit(self.theta() + proposal.delta)
-        self.applied.append(
-            {"head": self.head, "target": f"mesh {proposal.name} (genie-inr view)", **proposal.diagnostics.to_dict()}
-        )
+        d = proposal.diagnostics
+        self.applied.append(self._record(f"mesh {proposal.name}", diagnostics=d.to_dict(), warnings=d.warnings()))
         return self.remesh()
 
     def commit(self) -> MeshUpdate:
         """Make the current slider settings the new anchor (so further edits start from them)."""
-        strokes = [dict(s.record) for s in self._strokes()]
+        record = self._slider_record()
         self._commit(self.theta())
-        self.applied.append({"head": self.head, "target": "sliders (genie-inr view)"})
-        if strokes:
-            self.applied[-1]["strokes"] = strokes
+        self.applied.append(record)
         return self.remesh()
 
     def _commit(self, theta: NDArray[np.float64]) -> None:
@@ -500,18 +428,35 @@ class ShapeEditor:
             model = with_head_parameters(model, h, theta)
         records = list(self.applied)
         if np.any(self.coefficients) or self.blend or self._strokes():
-            records.append(
-                {
-                    "head": self.head,
-                    "target": "sliders (genie-inr view)",
-                    "modes": {int(k): float(a) for k, a in enumerate(self.coefficients) if a},
-                    "blend": {"head": self.blend_head, "t": self.blend},
-                }
-            )
-            if self._strokes():
-                records[-1]["strokes"] = [dict(s.record) for s in self._strokes()]
-        c = self.checkpoint
-        return Checkpoint(model, c.normalization, list(c.head_names), c.training, "", c.edits + records)
+            records.append(self._slider_record())
+        return checkpoint_with_edits(model, records, self.checkpoint)
+
+    def _record(self, target: str, **details: Any) -> dict[str, Any]:
+        """Return the edit record of the edited head toward ``target`` on this editor's samples and solve."""
+        session, solver = self.session, self.session.solver
+        return edit_record(
+            tool="view",
+            head=self.head,
+            target=target,
+            sampling="volumetric",
+            n=session.num_points,
+            seed=self.seed,
+            bias=session.bias,
+            ridge=solver.ridge,
+            ridge_scale=solver.ridge_scale,
+            method=solver.method,
+            **details,
+        )
+
+    def _slider_record(self) -> dict[str, Any]:
+        """Return the record of the current sliders (mode amplitudes, blend) and strokes."""
+        strokes = [dict(s.record) for s in self._strokes()]
+        return self._record(
+            "sliders",
+            modes={int(k): float(a) for k, a in enumerate(self.coefficients) if a},
+            blend={"head": self.blend_head, "t": self.blend},
+            **({"strokes": strokes} if strokes else {}),
+        )
 
     def export_mesh(self, path: str) -> None:
         """Write the current mesh (.ply or .obj) in the model's original frame: Lewiner's, as ``genie-inr mesh``."""

@@ -6,9 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-
-#: Triangles whose plane the ray meets at a smaller |det| than this are taken as parallel to it.
-PARALLEL_TOLERANCE = 1e-12
+from genie_inr.mesh.ray_triangle import ray_triangle_hits
 
 
 def first_ray_hit(
@@ -16,7 +14,7 @@ def first_ray_hit(
 ) -> NDArray[np.float64] | None:
     """Return the nearest point (3,) where the ray origin + s direction (s > 0) meets the mesh, or None.
 
-    Moeller-Trumbore over every face at once (vectorized; about 10 ms for 80k faces).
+    :func:`~genie_inr.mesh.ray_triangle.ray_triangle_hits` over every face at once; edges and corners count.
 
     Parameters
     ----------
@@ -39,19 +37,9 @@ def first_ray_hit(
         raise GenieInputError("the ray's direction is zero")
     if len(F) == 0:
         return None
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    e1, e2 = b - a, c - a
-    p = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, p)
-    ok = np.abs(det) > PARALLEL_TOLERANCE
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    t = o - a
-    u = np.einsum("ij,ij->i", t, p) * inv
-    q = np.cross(t, e1)
-    v = (q @ d) * inv
-    s = np.einsum("ij,ij->i", e2, q) * inv
-    hit = ok & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (s > 0.0)
+    hits = ray_triangle_hits(o, d, V[F[:, 0]], V[F[:, 1]], V[F[:, 2]])
+    hit = hits.inside() & (hits.t > 0.0)
     if not np.any(hit):
         return None
-    s_first = float(s[hit].min())
+    s_first = float(hits.t[hit].min())
     return np.asarray(o + s_first * d, dtype=np.float64)

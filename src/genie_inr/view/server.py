@@ -22,7 +22,8 @@ from genie_inr.checkpoint import save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.view.access import EditorAccess, WorkingFolder, guarded_serve
 from genie_inr.view.control_queue import ControlQueue
-from genie_inr.view.editor import MeshUpdate, ShapeEditor, StrokeUpdate, mesh_chamfer
+from genie_inr.view.editor import ShapeEditor
+from genie_inr.view.editor_updates import MeshUpdate, StrokeUpdate, mesh_chamfer
 from genie_inr.view.strokes import KEEP_BEYOND_RANGE, RADIUS_RANGE, TOOLS, StrokeSettings
 
 log = logging.getLogger(__name__)
@@ -30,8 +31,8 @@ log = logging.getLogger(__name__)
 SHAPE_COLOR = (200, 170, 120)
 HANDLE_COLOR = (220, 60, 40)
 CHAMFER_DELAY = 0.5
-"""Seconds without a new mesh before the Chamfer distance to the base is computed and shown: it costs about
-a second at 128^3 on a loaded machine, so it stays off the path of a slider being moved."""
+"""Seconds without a new mesh before the Chamfer distance to the base is computed and shown: it costs far more
+than a re-mesh, so it stays off the path of a slider being moved."""
 HANDLE_SCALE = 0.25
 """Length of the handle gizmo's arrows (normalized frame)."""
 
@@ -146,7 +147,8 @@ class EditorServer:
         with gui.add_folder("Drag / brush"):
             gui.add_markdown("Click the surface: a handle appears; drag it (twist: turn it).")
             self.tool_dropdown = gui.add_dropdown("tool", TOOLS, initial_value="drag")
-            self.radius_slider = gui.add_slider("radius", RADIUS_RANGE[0], RADIUS_RANGE[1], 0.01, 0.15)
+            radius = StrokeSettings().radius
+            self.radius_slider = gui.add_slider("radius", RADIUS_RANGE[0], RADIUS_RANGE[1], 0.01, radius)
             self.keep_checkbox = gui.add_checkbox("keep beyond", False)
             self.keep_slider = gui.add_slider(
                 "keep-beyond radius", KEEP_BEYOND_RANGE[0], KEEP_BEYOND_RANGE[1], 0.05, 0.45
@@ -222,8 +224,7 @@ class EditorServer:
         self.status_text = "  \n".join(lines)
         self.status.content = self.status_text
         # viser sends its queue in windows: after a quiet spell it still waits one window (1/60 s) before
-        # sending a new message. Flush, so the mesh and its status leave now (about 20 ms sooner, measured
-        # in bench/editor_latency.py browser).
+        # sending a new message. Flush, so the mesh and its status leave now rather than a window later.
         self.server.flush()
 
     def _set_status(self, text: str) -> None:

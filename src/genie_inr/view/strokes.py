@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.deform import Deformation
-from genie_inr.edit import ConstrainedEditor, ConstrainedEditResult, Drag
+from genie_inr.edit import DEFAULT_DRAG_RADIUS, ConstrainedEditor, ConstrainedEditResult, Drag
 from genie_inr.errors import GenieInputError
 
 #: The stroke tools: a handle drag (exact) and two brushes of ``genie_inr.deform``.
@@ -40,7 +40,7 @@ class StrokeSettings:
     """How a stroke acts: the tool, its radius, the keep region and the volume."""
 
     tool: str = "drag"
-    radius: float = 0.15
+    radius: float = DEFAULT_DRAG_RADIUS
     """Drag falloff radius, or the Kelvinlet regularization radius of a brush."""
     keep_beyond: float = 0.45
     """Distance from the picked point beyond which the surface is measured as far (and kept, with ``keep``)."""
