@@ -7,8 +7,9 @@ import json
 import pytest
 import torch
 
+import genie_inr.training
 from genie_inr.checkpoint import load_checkpoint
-from genie_inr.cli import fit_command, main
+from genie_inr.cli import main
 from genie_inr.shapes import make_shape
 from genie_inr.training import PRESETS, fit_report
 
@@ -45,7 +46,7 @@ def test_a_fit_with_no_surface_exits_3_and_keeps_its_checkpoint_with_the_reason(
     sphere_test_fit, tmp_path, monkeypatch, capsys
 ):
     failed = _positive_everywhere(sphere_test_fit.model)
-    monkeypatch.setattr(fit_command, "fit_sdf", lambda *a, **k: _result_with(sphere_test_fit, failed))
+    monkeypatch.setattr(genie_inr.training, "fit_sdf", lambda *a, **k: _result_with(sphere_test_fit, failed))
     out, record = tmp_path / "m.safetensors", tmp_path / "fit.json"
     code = main(["fit", "sphere", "-o", str(out), "--preset", "test", "--no-progress", "--json", str(record)])
     assert code == 3

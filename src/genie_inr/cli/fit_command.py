@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import time
 
-from genie_inr.checkpoint import Checkpoint, save_checkpoint_with_sha256
 from genie_inr.cli.arguments import (
     add_config_option,
     add_device_option,
@@ -17,21 +16,10 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
-from genie_inr.distributed import current_group
 from genie_inr.errors import GenieInputError, ResultCheckError
-from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILIES, family_training_shapes
-from genie_inr.io import check_output_path, output_transaction, write_json
-from genie_inr.model import ARCHITECTURES, DeepSDFConfig, ReluPEConfig, SirenConfig
-from genie_inr.shapes import make_shape
-from genie_inr.training import (
-    PRESETS,
-    FitConfig,
-    fit_report,
-    fit_sdf,
-    resolve_fit_config,
-    step_batch,
-    training_step_bytes,
-)
+from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILY_NAMES
+from genie_inr.model import ARCHITECTURE_CONFIGS, DeepSDFConfig, ReluPEConfig, SirenConfig
+from genie_inr.training import PRESETS, SCHEDULES, FitConfig, resolve_fit_config
 
 
 def _preset_values(name: str) -> str:
@@ -60,8 +48,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
     p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default %(default)s)")
     p.add_argument(
+        "--schedule",
+        choices=list(SCHEDULES),
+        default="current",
+        help="the preset's schedule, or the one it had before the closed-form last layer (legacy), to compare "
+        "(default %(default)s)",
+    )
+    p.add_argument(
         "--arch",
-        choices=list(ARCHITECTURES),
+        choices=list(ARCHITECTURE_CONFIGS),
         default=SirenConfig.name,
         help="network architecture (default %(default)s)",
     )
@@ -72,7 +67,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
     p.add_argument(
         "--family",
-        choices=sorted(FAMILIES),
+        choices=sorted(FAMILY_NAMES),
         help="add heads on deformed copies of SHAPE from this deformation family (SHAPE must be the family's base)",
     )
     p.add_argument(
@@ -101,10 +96,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def batch_points(args: argparse.Namespace) -> int:
     """Return the points in one training batch, the work size the thread policy sees."""
-    return args.batch_size if args.batch_size is not None else PRESETS[args.preset].config.batch_size
+    if args.batch_size is not None:
+        return int(args.batch_size)
+    return resolve_fit_config(args.preset, schedule=getattr(args, "schedule", "current")).batch_size
 
 
 def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import Checkpoint, save_checkpoint_with_sha256
+    from genie_inr.distributed import current_group
+    from genie_inr.families import family_training_shapes
+    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.shapes import make_shape
+    from genie_inr.training import fit_report, fit_sdf
+
     out = check_output_path(args.output)
     if args.json:
         check_output_path(args.json)
@@ -120,12 +124,15 @@ def run(args: argparse.Namespace) -> None:
         {
             "steps": args.steps,
             "batch_size": args.batch_size,
+            # a --batch-size is the batch of every step: no coarse batches before it
+            "coarse_batch_size": 0 if args.batch_size is not None else None,
             "lr": args.lr,
             "eikonal_weight": args.eikonal,
             "seed": args.seed,
             "num_frequencies": args.frequencies,
             "latent_dim": args.latent_dim,
         },
+        schedule=args.schedule,
     )
     _check_fit_memory(args, config, group.world_size, 1 + len(args.heads) + (args.num_heads - 1 if args.family else 0))
     if args.family:
@@ -141,12 +148,11 @@ def run(args: argparse.Namespace) -> None:
     result = fit_sdf(shapes, config, device=device, progress=not args.no_progress, group=group)
     training = {
         "preset": args.preset,
+        "schedule": args.schedule,
         "architecture": args.arch,
         "config": config.to_dict(),
         "shapes": [s.name for s in shapes],
-        "final_loss": result.final_loss,
-        "seconds": result.seconds,
-        "sampling_seconds": result.sampling_seconds,
+        **result.to_dict(),
         "device": str(device),
         "world_size": group.world_size,
         "backend": group.backend,
@@ -163,9 +169,11 @@ def run(args: argparse.Namespace) -> None:
         )
         if args.json:
             write_json(args.json, {"output": str(out), "output_sha256": sha256, **training})
+    stopped = f" (stopped early: {result.stop_reason})" if result.stop_reason else ""
     print(
-        f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {config.steps} steps in {result.seconds:.1f} s "
-        f"on {device}, final loss {result.final_loss:.3e}\n{report.summary()}\nwrote {out}"
+        f"fit {len(shapes)} {args.arch} head(s) on {', '.join(names)}: {result.steps_run} steps in "
+        f"{result.seconds:.1f} s on {device}{stopped}, final loss {result.final_loss:.3e}\n{report.summary()}\n"
+        f"wrote {out}"
     )
     if not report.passed:
         raise ResultCheckError(f"the fit failed its report: {report.failure}; {out} was written for inspection")
@@ -173,6 +181,8 @@ def run(args: argparse.Namespace) -> None:
 
 def _check_fit_memory(args: argparse.Namespace, config: FitConfig, world_size: int, heads: int) -> None:
     """Refuse a fit whose training step cannot fit in memory, or whose --batch-size the training set cannot fill."""
+    from genie_inr.training import step_batch, training_step_bytes
+
     given = [f"--batch-size {config.batch_size}" if args.batch_size is not None else f"a batch of {config.batch_size}"]
     arch = config.architecture
     if isinstance(arch, DeepSDFConfig) and arch.latent_dim:

@@ -27,7 +27,7 @@ from genie_inr.training.config import FitConfig
 
 #: Bytes of a float32 value.
 FLOAT32 = 4
-#: Factor on the activations when the eikonal term differentiates through them (measured 2.3).
+#: Factor on the activations when the eikonal term differentiates through them (it keeps more than twice as much).
 EIKONAL_FACTOR = 3
 #: Bytes per parameter while training: the weight, its gradient and Adam's two moments, float32.
 PARAMETER_BYTES = 4 * FLOAT32
@@ -56,8 +56,22 @@ def activation_floats_per_point(config: FitConfig) -> int:
 
 
 def step_batch(config: FitConfig, world_size: int = 1) -> int:
-    """Return the points of one rank's training step: its share of the batch, at most the training set."""
-    return min(max(1, config.batch_size // max(1, world_size)), config.num_points)
+    """Return the points of one rank's widest training step: its share of the batch, at most the training set."""
+    widest = max(config.batch_size, config.coarse_batch_size)
+    return min(max(1, widest // max(1, world_size)), config.num_points)
+
+
+def solve_bytes(config: FitConfig, world_size: int = 1, heads: int = 1) -> int:
+    """Return the bytes of one closed-form solve of the last layer (``config.solve_points``), or 0 without solves.
+
+    A rank's share of the points keeps its float32 features and their float64 copy with the bias column;
+    the Gram and the right-hand sides are (D + 1) x (D + 1 + K) float64 values.
+    """
+    if config.solve_points <= 0:
+        return 0
+    width = config.architecture.hidden_dim
+    points = max(1, config.solve_points // max(1, world_size))
+    return points * (width * FLOAT32 + (width + 1) * 8) + (width + 1) * (width + 1 + heads) * 8
 
 
 def training_step_bytes(config: FitConfig, world_size: int = 1, heads: int | None = None) -> int:
@@ -73,8 +87,9 @@ def training_step_bytes(config: FitConfig, world_size: int = 1, heads: int | Non
     -------
     int
         Bytes: ``num_points x TRAINING_POINT_BYTES x (3 + heads)``, ``parameters x PARAMETER_BYTES`` (the
-        network is built on torch's ``meta`` device to count them, allocating nothing), and
-        ``step_batch x activation_floats_per_point x 4``.
+        network is built on torch's ``meta`` device to count them, allocating nothing), and the larger of
+        ``step_batch x activation_floats_per_point x 4`` (plus the batch's float64 features with the
+        closed-form last layer) and :func:`solve_bytes` (a solve runs between steps, not during one).
 
     Examples
     --------
@@ -90,5 +105,8 @@ def training_step_bytes(config: FitConfig, world_size: int = 1, heads: int | Non
         parameters = parameter_count(build_model(arch))
     fitted = replace(config, architecture=arch)
     training_set = config.num_points * (3 + k) * TRAINING_POINT_BYTES
-    activations = step_batch(config, world_size) * activation_floats_per_point(fitted) * FLOAT32
-    return training_set + parameters * PARAMETER_BYTES + activations
+    batch = step_batch(config, world_size)
+    activations = batch * activation_floats_per_point(fitted) * FLOAT32
+    if config.last_layer == "closed-form":
+        activations += batch * (config.architecture.hidden_dim + 1) * 8
+    return training_set + parameters * PARAMETER_BYTES + max(activations, solve_bytes(config, world_size, k))
