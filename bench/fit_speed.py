@@ -61,14 +61,27 @@ class Run:
     seed: int
     threads: int
     seconds: float
+    cpu_seconds: float
     steps: int
     stop_reason: str | None
-    forward: str
+    forward: str = "eager"
     final_chamfer: float = float("inf")
     final_hausdorff: float = float("inf")
     seconds_to_target: float | None = None
+    cpu_to_target: float | None = None
     seconds_to_legacy_final: float | None = None
+    cpu_to_legacy_final: float | None = None
     checks: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass
+class Copy:
+    """The model at one check, and the fit's wall and CPU seconds until then."""
+
+    steps: int
+    seconds: float
+    cpu_seconds: float
+    state: dict[str, torch.Tensor]
 
 
 def shape_and_reference(name: str, shared: Path) -> tuple[Shape, Shape]:
@@ -90,43 +103,48 @@ def distances(model: LastLayerModel, reference: Shape, resolution: int, samples:
 
 
 def fit_once(shape: Shape, schedule: str, seed: int, threads: int, args: argparse.Namespace):
-    """Fit one schedule; return the result and the copies [(steps, seconds, state_dict)] taken at its checks."""
-    config = resolve_fit_config("quick", overrides={"seed": seed}, schedule=schedule)
+    """Fit one schedule; return the result and the copies of the model taken at its checks."""
+    changes = dict(args.set) if schedule == "current" else {}
+    config = resolve_fit_config("quick", overrides={"seed": seed, **changes}, schedule=schedule)
     if config.check_every == 0:
         config = replace(config, check_every=args.legacy_check_every)
-    copies: list[tuple[int, float, dict[str, torch.Tensor]]] = []
+    copies: list[Copy] = []
 
-    def keep(steps: int, seconds: float, model: LastLayerModel) -> None:
-        copies.append((steps, seconds, {k: v.detach().clone() for k, v in model.state_dict().items()}))
+    def keep(steps: int, seconds: float, cpu_seconds: float, model: LastLayerModel) -> None:
+        copies.append(Copy(steps, seconds, cpu_seconds, {k: v.detach().clone() for k, v in model.state_dict().items()}))
 
     torch.set_num_threads(threads)
     result = fit_sdf([shape], config, progress=False, on_check=keep)
     return result, copies
 
 
-def first_within(copies, model, reference, bound: float, cache: dict[int, tuple[float, float]], args) -> float | None:
-    """Return the seconds of the first copy whose CD is at most ``bound`` (measured in order, cached), or None."""
-    probe = copy.deepcopy(model)
-    for steps, seconds, state in copies:
-        if steps not in cache:
-            probe.load_state_dict(state)
-            cache[steps] = distances(probe, reference, args.resolution, args.samples)
-        if cache[steps][0] <= bound:
-            return seconds
-    return None
+Cache = dict[int | str, tuple[float, float]]
+
+
+def first_within(fitted, reference: Shape, bound: float, cache: Cache, args) -> tuple[float, float] | None:
+    """Return (wall, CPU) seconds of the first copy with CD <= ``bound`` (measured in order, cached), or None.
+
+    The fitted model itself (after any final solve) counts as the last copy, at the fit's own seconds.
+    """
+    result, copies = fitted
+    probe = copy.deepcopy(result.model)
+    for c in copies:
+        if c.steps not in cache:
+            probe.load_state_dict(c.state)
+            cache[c.steps] = distances(probe, reference, args.resolution, args.samples)
+        if cache[c.steps][0] <= bound:
+            return c.seconds, c.cpu_seconds
+    return (result.seconds, result.cpu_seconds) if cache["final"][0] <= bound else None
 
 
 def measure(name: str, schedule: str, seed: int, threads: int, fitted, reference: Shape, args) -> tuple[Run, dict]:
     result, copies = fitted
     cd, hd = distances(result.model, reference, args.resolution, args.samples)
-    run = Run(
-        name, schedule, seed, threads, result.seconds, result.steps_run, result.stop_reason, result.forward, cd, hd
-    )
-    cache: dict[int, tuple[float, float]] = {}
-    run.seconds_to_target = first_within(copies, result.model, reference, args.target, cache, args)
-    if run.seconds_to_target is None and cd <= args.target:
-        run.seconds_to_target = result.seconds
-    return run, {"copies": copies, "cache": cache, "model": result.model}
+    run = Run(name, schedule, seed, threads, result.seconds, result.cpu_seconds, result.steps_run, result.stop_reason)
+    run.forward, run.final_chamfer, run.final_hausdorff = result.forward, cd, hd
+    cache: Cache = {"final": (cd, hd)}
+    run.seconds_to_target, run.cpu_to_target = first_within(fitted, reference, args.target, cache, args) or (None, None)
+    return run, cache
 
 
 def step_times(args: argparse.Namespace) -> None:
@@ -188,6 +206,14 @@ def main() -> None:
         "--shared-data", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
     )
     parser.add_argument("--json")
+    parser.add_argument(
+        "--set",
+        nargs="+",
+        default=[],
+        type=_setting,
+        metavar="FIELD=VALUE",
+        help="change FitConfig fields of the current schedule (to try alternatives), e.g. steps=2500",
+    )
     parser.add_argument("--step-times", action="store_true", help="time single steps instead (see the docstring)")
     parser.add_argument("--forwards", nargs="+", default=["eager", "fused", "compiled"])
     parser.add_argument("--batches", type=int, nargs="+", default=[2048, 8192])
@@ -208,19 +234,21 @@ def main() -> None:
                 fitted = {s: fit_once(shape, s, seed, threads, args) for s in order}
                 measured = {s: measure(name, s, seed, threads, fitted[s], reference, args) for s in order}
                 if "legacy" in measured and "current" in measured:
-                    run, state = measured["current"]
+                    run, cache = measured["current"]
                     bound = measured["legacy"][0].final_chamfer
-                    run.seconds_to_legacy_final = first_within(
-                        state["copies"], state["model"], reference, bound, state["cache"], args
-                    )
-                    if run.seconds_to_legacy_final is None and run.final_chamfer <= bound:
-                        run.seconds_to_legacy_final = run.seconds
+                    reached = first_within(fitted["current"], reference, bound, cache, args)
+                    run.seconds_to_legacy_final, run.cpu_to_legacy_final = reached or (None, None)
                 for s in order:
-                    run, state = measured[s]
+                    run, cache = measured[s]
                     run.checks = [
-                        {"steps": steps, "seconds": seconds, "chamfer": state["cache"][steps][0]}
-                        for steps, seconds, _ in state["copies"]
-                        if steps in state["cache"]
+                        {
+                            "steps": c.steps,
+                            "seconds": c.seconds,
+                            "cpu_seconds": c.cpu_seconds,
+                            "chamfer": cache[c.steps][0],
+                        }
+                        for c in fitted[s][1]
+                        if c.steps in cache
                     ]
                     runs.append(run)
                     print(json.dumps({k: v for k, v in asdict(run).items() if k != "checks"}), flush=True)
@@ -249,6 +277,17 @@ def main() -> None:
             )
 
 
+def _setting(text: str) -> tuple[str, object]:
+    """Parse FIELD=VALUE, the value as a number where it reads as one."""
+    name, _, value = text.partition("=")
+    for kind in (int, float):
+        try:
+            return name, kind(value)
+        except ValueError:
+            pass
+    return name, value
+
+
 def _fmt(x: float | None, spec: str) -> str:
     return "—" if x is None or not np.isfinite(x) else format(x, spec)
 
@@ -258,18 +297,19 @@ def _row(cells: list[str]) -> str:
 
 
 def print_tables(runs: list[Run], target: float) -> None:
-    """Print every run, then per shape the medians over seeds and the ratio the issue asks for."""
-    head = ["shape", "schedule", "seed", "threads", "fit (s)", "steps", "final CD", "final HD"]
-    print(_row([*head, f"to CD ≤ {target:g} (s)", "to legacy final (s)"]))
+    """Print every run, then per shape the medians over seeds and the ratios the issue asks for."""
+    head = ["shape", "schedule", "seed", "threads", "fit s (CPU s)", "steps", "final CD", "final HD"]
+    print(_row([*head, f"to CD ≤ {target:g}: s (CPU s)", "to legacy final: s (CPU s)"]))
     print(_row(["---"] * (len(head) + 2)))
     for r in runs:
-        cells = [r.shape, r.schedule, str(r.seed), str(r.threads), f"{r.seconds:.1f}", str(r.steps)]
+        cells = [r.shape, r.schedule, str(r.seed), str(r.threads), _pair(r.seconds, r.cpu_seconds), str(r.steps)]
         cells += [_fmt(r.final_chamfer, ".5f"), _fmt(r.final_hausdorff, ".4f")]
-        print(_row([*cells, _fmt(r.seconds_to_target, ".1f"), _fmt(r.seconds_to_legacy_final, ".1f")]))
+        cells += [_pair(r.seconds_to_target, r.cpu_to_target), _pair(r.seconds_to_legacy_final, r.cpu_to_legacy_final)]
+        print(_row(cells))
     print()
-    head = ["shape", "threads", "legacy fit (s)", "current to legacy final (s)", "ratio", "legacy CD / HD"]
-    print(_row([*head, "current CD / HD"]))
-    print(_row(["---"] * (len(head) + 1)))
+    head = ["shape", "threads", "seeds", "legacy fit: s (CPU s)", "current to legacy final: s (CPU s)"]
+    print(_row([*head, "ratio wall (CPU)", "legacy CD / HD", "current CD / HD"]))
+    print(_row(["---"] * (len(head) + 3)))
     med = statistics.median
     for shape in dict.fromkeys(r.shape for r in runs):
         for threads in dict.fromkeys(r.threads for r in runs):
@@ -278,14 +318,22 @@ def print_tables(runs: list[Run], target: float) -> None:
             seeds = sorted(set(legacy) & set(current))
             if not seeds:
                 continue
-            to_final = [_or_inf(current[s].seconds_to_legacy_final) for s in seeds]
-            ratios = [t / legacy[s].seconds for t, s in zip(to_final, seeds, strict=True)]
-            cells = [shape, str(threads), f"{med(legacy[s].seconds for s in seeds):.1f}"]
-            cells += [_fmt(med(to_final), ".1f"), _fmt(med(ratios), ".2f")]
+            wall = [_or_inf(current[s].seconds_to_legacy_final) for s in seeds]
+            cpu = [_or_inf(current[s].cpu_to_legacy_final) for s in seeds]
+            cells = [shape, str(threads), str(len(seeds))]
+            cells.append(_pair(med(legacy[s].seconds for s in seeds), med(legacy[s].cpu_seconds for s in seeds)))
+            cells.append(_pair(med(wall), med(cpu)))
+            ratio_wall = med(t / legacy[s].seconds for t, s in zip(wall, seeds, strict=True))
+            ratio_cpu = med(t / legacy[s].cpu_seconds for t, s in zip(cpu, seeds, strict=True))
+            cells.append(f"{_fmt(ratio_wall, '.2f')} ({_fmt(ratio_cpu, '.2f')})")
             for runs_of in (legacy, current):
                 cd, hd = med(runs_of[s].final_chamfer for s in seeds), med(runs_of[s].final_hausdorff for s in seeds)
                 cells.append(f"{cd:.5f} / {hd:.4f}")
             print(_row(cells))
+
+
+def _pair(wall: float | None, cpu: float | None) -> str:
+    return "—" if wall is None or cpu is None or not np.isfinite(wall) else f"{wall:.1f} ({cpu:.1f})"
 
 
 def _or_inf(x: float | None) -> float:

@@ -85,7 +85,7 @@ def _steps_to_chamfer(last_layer: str, bound: float) -> int | None:
     sphere = make_shape("sphere")
     reached: list[int] = []
 
-    def check(steps, seconds, model):
+    def check(steps, seconds, cpu_seconds, model):
         if not reached:
             V, F = extract_mesh(model, 40)
             if surface_distances(sphere.V, sphere.F, V, F, 4000).chamfer <= bound:

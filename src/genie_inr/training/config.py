@@ -117,6 +117,7 @@ _TEST_ARCH = SirenConfig(hidden_dim=64, hidden_layers=4, skip_in=(2,), w0=15.0, 
 #: The ``quick`` preset's schedule (see ``PRESETS``).
 QUICK = FitConfig(
     steps=3000,
+    sampling="0.3*surface+0.4*band:0.01+0.1*band:0.05+0.2*volumetric",
     batch_size=2048,
     coarse_batch_size=1024,
     coarse_fraction=0.5,
@@ -125,7 +126,7 @@ QUICK = FitConfig(
     solve_band=0.02,
     forward="fused",
     check_every=250,
-    stop_surface_error=5e-4,
+    stop_surface_error=4e-4,
 )
 
 #: The schedules of :func:`resolve_fit_config`: a preset's own, or the one it had before issue 30.
@@ -157,9 +158,10 @@ PRESETS: dict[str, FitPreset] = {
         relu_lr=3e-3,
         max_chamfer=0.1,
     ),
-    # The authors' 8 x 128 network on 2 CPU cores: a quarter of the legacy batch for half again as many steps,
-    # the last layer in closed form, fused sine layers, a final solve on the band, and a stop for easy shapes
-    # (docs/benchmarks.md, "Fitting in seconds").
+    # The authors' 8 x 128 network on 2 CPU cores: batches of 1,024 then 2,048 points (the legacy schedule's
+    # 8,192 for 2,000 steps is its legacy), more of them near the surface, the last layer solved in closed form
+    # on the band every 250 steps and at the end, fused sine layers, and a stop for easy shapes
+    # (docs/benchmarks.md, "Fitting in seconds: the quick schedule").
     "quick": FitPreset(QUICK, relu_lr=1e-3, max_chamfer=0.05, legacy=FitConfig()),
     # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
     # (two batches per epoch, so 40,000 steps).

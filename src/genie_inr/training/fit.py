@@ -51,6 +51,8 @@ class FitResult:
     """Why the fit stopped before ``config.steps`` (early stopping); None when it ran them all."""
     forward: str = "eager"
     """The training forward that ran (``StepForward.description``)."""
+    cpu_seconds: float = 0.0
+    """CPU time of this process over the same loop as ``seconds`` (every thread's)."""
     compile_seconds: float = 0.0
     """Seconds of the first compiled step (compiling included); 0 unless ``forward="compiled"``."""
 
@@ -76,6 +78,7 @@ class FitResult:
             "final_loss": self.final_loss,
             "seconds": self.seconds,
             "sampling_seconds": self.sampling_seconds,
+            "cpu_seconds": self.cpu_seconds,
             "steps_run": self.steps_run,
             "stop_reason": self.stop_reason,
             "held_out_surface_error": self.final_surface_error,
@@ -106,7 +109,7 @@ def fit_sdf(
     device: str | torch.device = "cpu",
     progress: bool = True,
     group: ProcessGroup | None = None,
-    on_check: Callable[[int, float, LastLayerModel], None] | None = None,
+    on_check: Callable[[int, float, float, LastLayerModel], None] | None = None,
 ) -> FitResult:
     """Fit one head per shape on a shared trunk, minimizing the summed per-head MSE.
 
@@ -134,9 +137,9 @@ def fit_sdf(
         training set, and DDP averages the gradients, so each step follows the gradient of the global
         batch's loss (the closed-form last layer solves the global batch's summed normal equations). Every
         rank must be given the same training set (checked before training).
-    on_check : called as ``on_check(steps_run, seconds, model)`` after every held-out check, with the loop's
-        seconds so far; its own time is not counted (for benchmarks that keep intermediate models). It must
-        leave the model unchanged.
+    on_check : called as ``on_check(steps_run, seconds, cpu_seconds, model)`` after every held-out check,
+        with the loop's wall and CPU seconds so far; its own time is not counted (for benchmarks that keep
+        intermediate models). It must leave the model unchanged.
 
     Returns
     -------
@@ -185,8 +188,8 @@ def fit_sdf(
     losses: list[float] = []
     checks: list[tuple[int, list[float]]] = []
     stop_reason = None
-    callback_seconds = 0.0
-    t1 = time.perf_counter()
+    callback_seconds = callback_cpu = 0.0
+    t1, cpu1 = time.perf_counter(), time.process_time()
     try:
         for step in range(config.steps):
             for param_group in optimizer.param_groups:
@@ -212,9 +215,10 @@ def fit_sdf(
                 checks.append((step + 1, errors.tolist()))
                 bar.checked(step, errors)
                 if on_check is not None:
-                    t_cb = time.perf_counter()
-                    on_check(step + 1, t_cb - t1 - callback_seconds, model)
+                    t_cb, cpu_cb = time.perf_counter(), time.process_time()
+                    on_check(step + 1, t_cb - t1 - callback_seconds, cpu_cb - cpu1 - callback_cpu, model)
                     callback_seconds += time.perf_counter() - t_cb
+                    callback_cpu += time.process_time() - cpu_cb
                 stop_reason = stopping.stop_reason(errors) if stopping is not None else None
                 if stop_reason is not None and step + 1 < config.steps:
                     log.info("fit: stopped after %d of %d steps: %s", step + 1, config.steps, stop_reason)
@@ -230,6 +234,7 @@ def fit_sdf(
     if solves is not None:
         solves.solve(model)
     seconds = time.perf_counter() - t1 - callback_seconds
+    cpu_seconds = time.process_time() - cpu1 - callback_cpu
     if group.distributed:
         losses = (group.sum(np.asarray(losses)) / group.world_size).tolist()
     model.eval()
@@ -242,6 +247,7 @@ def fit_sdf(
         surface_errors=checks,
         stop_reason=stop_reason,
         forward=forward.description,
+        cpu_seconds=cpu_seconds,
         compile_seconds=forward.compiled.compile_seconds if forward.compiled is not None else 0.0,
     )
 
