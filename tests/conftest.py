@@ -138,3 +138,14 @@ def assert_chart_picture():
         assert len(np.unique(img.reshape(-1, 3), axis=0)) >= 4, path
 
     return check
+
+
+@pytest.fixture(scope="session")
+def short_sphere_fit(tmp_path_factory) -> Path:
+    """A sphere checkpoint from 150 test-preset steps of ``genie-inr fit``: enough surface for drags and lifts."""
+    from genie_inr.cli import main
+
+    path = tmp_path_factory.mktemp("sphere-fit") / "sphere.safetensors"
+    argv = ["fit", "sphere", "-o", str(path), "--preset", "test", "--no-progress", "--steps", "150"]
+    assert main(argv) == 0
+    return path

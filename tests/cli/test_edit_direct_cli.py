@@ -11,21 +11,12 @@ from genie_inr.checkpoint import load_checkpoint
 from genie_inr.cli import main
 from genie_inr.model import evaluate_sdf
 
-
-@pytest.fixture(scope="module")
-def sphere_model(tmp_path_factory):
-    path = tmp_path_factory.mktemp("direct-cli") / "sphere.safetensors"
-    argv = ["fit", "sphere", "-o", str(path), "--preset", "test", "--no-progress", "--steps", "150"]
-    assert main(argv) == 0
-    return path
-
-
 COMMON = ["--frame", "normalized", "--n", "4000", "--sampling", "0.5*band:0.1+0.5*volumetric"]
 
 
-def test_drag_with_keep_region_and_volume(sphere_model, tmp_path, capsys):
+def test_drag_with_keep_region_and_volume(short_sphere_fit, tmp_path, capsys):
     out, report = tmp_path / "drag.safetensors", tmp_path / "drag.json"
-    argv = ["edit", str(sphere_model), "--drag=0.88,0,0:0.93,0,0", "--radius", "0.3", "--keep-beyond", "0.8"]
+    argv = ["edit", str(short_sphere_fit), "--drag=0.88,0,0:0.93,0,0", "--radius", "0.3", "--keep-beyond", "0.8"]
     argv += ["--keep-volume", *COMMON, "-o", str(out), "--json", str(report)]
     assert main(argv) == 0
     printed = capsys.readouterr().out
@@ -44,9 +35,9 @@ def test_drag_with_keep_region_and_volume(sphere_model, tmp_path, capsys):
     assert abs(evaluate_sdf(edited, q[None])[0, 0]) < 1e-5  # float32 weights
 
 
-def test_a_drag_from_a_negative_coordinate_is_given_as_written(sphere_model, tmp_path):
+def test_a_drag_from_a_negative_coordinate_is_given_as_written(short_sphere_fit, tmp_path):
     out, report = tmp_path / "left.safetensors", tmp_path / "left.json"
-    argv = ["edit", str(sphere_model), "--drag", "-0.88,0,0:-0.93,0,0", "--radius", "0.3", *COMMON]
+    argv = ["edit", str(short_sphere_fit), "--drag", "-0.88,0,0:-0.93,0,0", "--radius", "0.3", *COMMON]
     assert main([*argv, "-o", str(out), "--json", str(report)]) == 0
     record = json.loads(report.read_text())
     assert record["tool"] == "edit" and record["output_sha256"] and record["drag_radius"] == 0.3
@@ -54,15 +45,15 @@ def test_a_drag_from_a_negative_coordinate_is_given_as_written(sphere_model, tmp
     assert record["locality"]["far_distance"] == pytest.approx(0.9)  # three drag radii
 
 
-def test_drag_in_the_original_frame_matches_the_normalized_one(sphere_model, tmp_path):
-    norm = load_checkpoint(sphere_model).normalization
+def test_drag_in_the_original_frame_matches_the_normalized_one(short_sphere_fit, tmp_path):
+    norm = load_checkpoint(short_sphere_fit).normalization
     p = norm.to_original(np.array([[0.88, 0.0, 0.0]]))[0]
     q = norm.to_original(np.array([[0.93, 0.0, 0.0]]))[0]
     drag = f"--drag={','.join(map(str, p))}:{','.join(map(str, q))}"
     reports = []
     for frame, extra in (("original", ["--radius", str(0.3 / norm.scale)]), ("normalized", ["--radius", "0.3"])):
         report = tmp_path / f"{frame}.json"
-        argv = ["edit", str(sphere_model), drag if frame == "original" else "--drag=0.88,0,0:0.93,0,0", *extra]
+        argv = ["edit", str(short_sphere_fit), drag if frame == "original" else "--drag=0.88,0,0:0.93,0,0", *extra]
         argv += ["--frame", frame, "--n", "4000", "-o", str(tmp_path / f"{frame}.safetensors"), "--json", str(report)]
         assert main(argv) == 0
         reports.append(json.loads(report.read_text()))
@@ -71,9 +62,9 @@ def test_drag_in_the_original_frame_matches_the_normalized_one(sphere_model, tmp
     assert update_norms[0] == pytest.approx(update_norms[1], rel=1e-6)
 
 
-def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
+def test_brush_edit_without_a_target_mesh(short_sphere_fit, tmp_path):
     report = tmp_path / "brush.json"
-    argv = ["edit", str(sphere_model), "--brush", "grab", "--center=0,0.88,0", "--radius", "0.3"]
+    argv = ["edit", str(short_sphere_fit), "--brush", "grab", "--center=0,0.88,0", "--radius", "0.3"]
     argv += ["--move", "0,0.05,0", *COMMON, "-o", str(tmp_path / "b.safetensors"), "--json", str(report)]
     assert main(argv) == 0
     record = json.loads(report.read_text())
@@ -94,11 +85,11 @@ def test_brush_edit_without_a_target_mesh(sphere_model, tmp_path):
     assert record["brush_target"] == "distance" and record["inverse"]["unconverged_samples"] == 0
 
 
-def test_fixed_points_file(sphere_model, tmp_path):
+def test_fixed_points_file(short_sphere_fit, tmp_path):
     points = tmp_path / "fixed.txt"
     points.write_text("-0.88 0 0\n0 -0.88 0\n")
     report = tmp_path / "fixed.json"
-    argv = ["edit", str(sphere_model), "--drag=0.88,0,0:0.93,0,0", "--fix-points", str(points), *COMMON]
+    argv = ["edit", str(short_sphere_fit), "--drag=0.88,0,0:0.93,0,0", "--fix-points", str(points), *COMMON]
     argv += ["-o", str(tmp_path / "f.safetensors"), "--json", str(report)]
     assert main(argv) == 0
     L = json.loads(report.read_text())["locality"]
@@ -125,9 +116,9 @@ def test_fixed_points_file(sphere_model, tmp_path):
         (["--amplitudes", "1=0.01", "--keep-volume"], "--keep-volume applies to --drag and --brush only"),
     ],
 )
-def test_bad_direct_edits(sphere_model, tmp_path, capsys, flags, message):
+def test_bad_direct_edits(short_sphere_fit, tmp_path, capsys, flags, message):
     out, report = tmp_path / "bad.safetensors", tmp_path / "bad.json"
-    assert main(["edit", str(sphere_model), *flags, *COMMON, "-o", str(out), "--json", str(report)]) == 2
+    assert main(["edit", str(short_sphere_fit), *flags, *COMMON, "-o", str(out), "--json", str(report)]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
     assert not out.exists() and not report.exists()

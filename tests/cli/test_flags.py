@@ -21,6 +21,7 @@ from genie_inr.view.strokes import StrokeSettings
 COMPUTE_COMMANDS = {
     "fit": ["fit", "sphere", "-o", "{out}/m.safetensors"],
     "mesh": ["mesh", "{out}/m.safetensors", "-o", "{out}/m.ply"],
+    "lift": ["lift", "{out}/m.safetensors", "--cells", "3", "-o", "{out}/l.safetensors"],
     "modes": ["modes", "{out}/m.safetensors"],
     "edit": ["edit", "{out}/m.safetensors", "--amplitudes", "1=0.01", "-o", "{out}/e.safetensors"],
     "view": ["view", "{out}/m.safetensors"],
@@ -33,6 +34,7 @@ COMPUTE_COMMANDS = {
     "study architectures": ["study", "architectures", "--out", "{out}/s"],
     "study compare": ["study", "compare", "bunny", "--targets", "ear-edits", "--out", "{out}/s"],
     "study constrained": ["study", "constrained", "--out", "{out}/s"],
+    "study lifted": ["study", "lifted", "bunny", "--out", "{out}/s"],
 }
 
 

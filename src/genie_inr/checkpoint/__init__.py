@@ -19,6 +19,7 @@ if TYPE_CHECKING:
         edit_record,
         edit_report,
     )
+    from genie_inr.checkpoint.lifted_copy import lifted_checkpoint
     from genie_inr.checkpoint.safetensors_file import (
         Checkpoint,
         check_finite_tensors,
@@ -53,4 +54,5 @@ __all__ = [
     "sampling_surface",
     "save_checkpoint",
     "save_checkpoint_with_sha256",
+    "lifted_checkpoint",
 ]

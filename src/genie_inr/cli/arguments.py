@@ -26,6 +26,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from genie_inr.errors import GenieInputError
+from genie_inr.lift.defaults import DEFAULT_DEGREE, DEGREES, MAX_FUNCTIONS_PER_AXIS
 from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
 
 if TYPE_CHECKING:
@@ -253,3 +254,22 @@ def resolve_device(name: str | torch.device) -> torch.device:
         return compute_device(name)
     except GenieInputError as exc:
         raise GenieInputError(f"--device: {exc}") from None
+
+
+def add_lift_options(parser: argparse.ArgumentParser) -> None:
+    """Add --lift M and --lift-degree."""
+    parser.add_argument(
+        "--lift",
+        type=int,
+        metavar="M",
+        help=f"lift the model onto M^3 B-splines first (as genie-inr lift; {min(DEGREES) + 1}.."
+        f"{MAX_FUNCTIONS_PER_AXIS}) and edit the lifted model: local drags, a wider span (a lifted MODEL is edited "
+        "lifted without this flag)",
+    )
+    parser.add_argument(
+        "--lift-degree",
+        type=int,
+        choices=DEGREES,
+        default=DEFAULT_DEGREE,
+        help="B-spline degree of --lift (default %(default)s)",
+    )

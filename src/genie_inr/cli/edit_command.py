@@ -14,6 +14,7 @@ from genie_inr.cli.arguments import (
     add_device_option,
     add_head_option,
     add_json_option,
+    add_lift_options,
     add_renamed_option,
     load_checkpoint_head,
 )
@@ -26,12 +27,14 @@ from genie_inr.cli.edit_direct import (
     parse_direct_request,
     run_direct_edit,
 )
+from genie_inr.cli.edit_lifted import lifted_model_to_edit, run_lifted_edit
 from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.edit import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS
 from genie_inr.errors import GenieInputError
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
 
 if TYPE_CHECKING:
     import numpy as np
@@ -71,7 +74,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_head_option(p, "head to edit")
     add_point_options(p, target)
     add_sampling_options(p)
-    p.add_argument("--ridge", type=float, default=DEFAULT_RIDGE, help="relative ridge (default %(default)g)")
+    add_lift_options(p)
+    p.add_argument(
+        "--ridge",
+        type=float,
+        help=f"relative ridge (default {DEFAULT_RIDGE:g}; a lifted model's {DEFAULT_LIFTED_RIDGE:g})",
+    )
     p.add_argument(
         "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
     )
@@ -131,6 +139,11 @@ def run(args: argparse.Namespace) -> None:
         )
     check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
+    lifted = lifted_model_to_edit(args, ckpt)
+    if lifted is not None:
+        return run_lifted_edit(args, ckpt, lifted, out, t_start)
+    if args.ridge is None:
+        args.ridge = DEFAULT_RIDGE
     if args.points:
         return run_point_edit(args, ckpt, out, t_start)
     model, K = ckpt.model, ckpt.model.num_heads
@@ -143,7 +156,7 @@ def run(args: argparse.Namespace) -> None:
         blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
     target_shape = make_shape(args.target, ckpt.normalization) if args.target is not None else None
     raw_points, raw_y = (
-        _read_raw_y(Path(args.y), args.n, feature_dim(model, args.bias)) if args.y is not None else (None, None)
+        read_raw_y(Path(args.y), args.n, feature_dim(model, args.bias)) if args.y is not None else (None, None)
     )
 
     distribution = parse_sampling(args)
@@ -220,7 +233,7 @@ def run(args: argparse.Namespace) -> None:
         f"solve {d.seconds_solve * 1e3:.2f}, diagnostics {d.seconds_diagnostics * 1e3:.2f}\nwrote {out}"
     )
     if direct is not None:
-        print("\n".join(locality_lines(constrained)))
+        print("\n".join(locality_lines(constrained.locality, constrained.inverse)))
     print_edit_warnings(warnings)
 
 
@@ -230,7 +243,7 @@ def print_edit_warnings(warnings: list[str], edit: str = "") -> None:
         print(f"genie-inr: warning: {edit + ': ' if edit else ''}{warning}", file=sys.stderr)
 
 
-def _read_raw_y(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.ndarray]:
+def read_raw_y(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.ndarray]:
     """Return the sample points (None: sample --n of them) and the target values of an ``--y`` file.
 
     A ``.npy`` holds y (n,) for the --n sampled points; an ``.npz`` holds 'points' (N, 3) and 'y' (N,).

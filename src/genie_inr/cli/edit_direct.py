@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.edit import DEFAULT_DRAG_RADIUS, DEFAULT_KEEP_WEIGHT, FAR_RADII, TARGET_ORDERS
@@ -18,7 +18,14 @@ if TYPE_CHECKING:
 
     from genie_inr.checkpoint import Checkpoint
     from genie_inr.deform import Deformation
-    from genie_inr.edit import ConstrainedEditResult, Drag, EditSession, RegionWeights
+    from genie_inr.edit import (
+        ConstrainedEditResult,
+        Drag,
+        EditSession,
+        InversePoints,
+        LocalityDiagnostics,
+        RegionWeights,
+    )
     from genie_inr.shapes import Shape
 
 FRAMES = ("original", "normalized")
@@ -179,15 +186,7 @@ def run_direct_edit(
     if request.drags is not None:
         assert request.radius is not None
         drags, moved = project_drags(session.model, request.drags, args.head)
-        result = editor.drag(
-            drags,
-            request.radius,
-            keep_beyond=request.keep_beyond,
-            keep_weight=args.keep_weight,
-            keep_volume=args.keep_volume,
-            fixed_points=request.fixed_points,
-            far_distance=request.far_distance,
-        )
+        result = editor.drag(drags, request.radius, **drag_keywords(args, request))
         record["drags"] = [{"point": d.point, "target": d.target} for d in drags]
         record["handle_projection_distance"] = (moved / request.scale).tolist()
         record["drag_radius"] = request.radius
@@ -231,9 +230,19 @@ def run_direct_edit(
     return result, described, record
 
 
-def locality_lines(result: ConstrainedEditResult) -> list[str]:
-    """Return the locality numbers as printable lines."""
-    L = result.locality
+def drag_keywords(args: argparse.Namespace, request: DirectRequest) -> dict[str, Any]:
+    """Return the keep, volume, fixed-point and far-surface arguments of a drag, plain or lifted, from the flags."""
+    return {
+        "keep_beyond": request.keep_beyond,
+        "keep_weight": args.keep_weight,
+        "keep_volume": args.keep_volume,
+        "fixed_points": request.fixed_points,
+        "far_distance": request.far_distance,
+    }
+
+
+def locality_lines(L: LocalityDiagnostics, inverse: InversePoints | None = None) -> list[str]:
+    """Return the locality numbers (and a brush's inverse-map check) as printable lines."""
     lines = []
     if L.handle_miss:
         lines.append("handle miss |f'(q)| = " + ", ".join(f"{m:.2e}" for m in L.handle_miss))
@@ -252,7 +261,6 @@ def locality_lines(result: ConstrainedEditResult) -> list[str]:
     if L.constraint_names:
         worst = max(abs(r) for r in L.constraint_residuals)
         lines.append(f"{len(L.constraint_names)} exact constraints, largest residual {worst:.2e}")
-    inverse = result.inverse
     if inverse is not None:
         lines.append(
             f"inverse map of the stroke: |z + u(z) - x| <= {inverse.max_residual:.1e} at "

@@ -54,7 +54,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> None:
     from genie_inr.io import check_output_path, output_transaction, write_json
-    from genie_inr.mesh import NarrowBandMesher, extract_mesh
+    from genie_inr.mesh import band_mesher, extract_mesh
     from genie_inr.model import head_parameters
     from genie_inr.shapes import save_mesh
 
@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> None:
     method = args.method if args.method != "auto" else ("band" if ckpt.edits else "dense")
     t0 = time.perf_counter()
     if method == "band":
-        mesher = NarrowBandMesher(ckpt.model, args.resolution, memory_budget=memory_budget)
+        mesher = band_mesher(ckpt.model, args.resolution, memory_budget=memory_budget)
         V, F = mesher.mesh(head_parameters(ckpt.model, args.head))
     else:
         V, F = extract_mesh(ckpt.model, args.resolution, args.head)

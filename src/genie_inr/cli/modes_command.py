@@ -77,9 +77,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> None:
     from genie_inr.checkpoint import checkpoint_base_shape, sampling_surface
+    from genie_inr.cli.modes_lifted import run_lifted_modes
     from genie_inr.distributed import current_group
     from genie_inr.gram import feature_dim, feature_matrix_bytes, sampled_gram
     from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.lift import LiftedModel
     from genie_inr.model import head_parameters
     from genie_inr.modes import check_mode_count, check_mode_index, deformation_modes, explained_fraction
 
@@ -89,6 +91,8 @@ def run(args: argparse.Namespace) -> None:
         check_output_path(args.render)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
     model = ckpt.model
+    if isinstance(model, LiftedModel):
+        return run_lifted_modes(args, ckpt, model)
     K = model.num_heads
     D = feature_dim(model, args.bias)
     k = args.num_modes

@@ -15,6 +15,7 @@ from genie_inr.cli import (
     study_enrichment,
     study_external,
     study_in_span,
+    study_lifted,
     study_modes,
     study_stability,
 )
@@ -28,6 +29,7 @@ STUDIES = {
     "architectures": study_architectures,
     "compare": study_compare,
     "constrained": study_constrained,
+    "lifted": study_lifted,
 }
 
 

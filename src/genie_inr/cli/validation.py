@@ -14,6 +14,7 @@ import argparse
 import math
 from collections.abc import Callable
 
+from genie_inr.lift.defaults import DEGREES, MAX_FUNCTIONS_PER_AXIS
 from genie_inr.mesh import MIN_RESOLUTION
 from genie_inr.render import MAX_PANEL_SIZE, MIN_PANEL_SIZE
 
@@ -148,6 +149,10 @@ OPTION_RANGES: dict[str, dict[str, ArgType]] = {
         "metric_samples": positive_int(),
         "num_modes": positive_int(10**6),
         "edit_samples": positive_int(),
+        "cells": int_in_range(min(DEGREES) + 1, MAX_FUNCTIONS_PER_AXIS),
+        "lift": int_in_range(min(DEGREES) + 1, MAX_FUNCTIONS_PER_AXIS),
+        "degree": int_in_range(min(DEGREES), max(DEGREES)),
+        "lift_degree": int_in_range(min(DEGREES), max(DEGREES)),
     },
     "fit": {
         "frequencies": nonnegative_int(32),

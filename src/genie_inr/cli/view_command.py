@@ -12,6 +12,7 @@ from pathlib import Path
 from genie_inr.cli.arguments import (
     MODEL_HELP,
     add_device_option,
+    add_lift_options,
     add_memory_budget_option,
     add_renamed_option,
     load_checkpoint_head,
@@ -53,6 +54,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=".",
         help="folder that save, export and target paths must lie in (default: the working folder)",
     )
+    add_lift_options(p)
     add_memory_budget_option(p)
     add_device_option(p)
     declare_paths(p, inputs=("model",), checkpoints=("model",))
@@ -76,6 +78,8 @@ def run(args: argparse.Namespace) -> None:
         memory_budget=memory_budget,
         progress=True,
         marching_cubes=args.marching_cubes,
+        lift=args.lift,
+        lift_degree=args.lift_degree,
     )
     print(editor.band.note, flush=True)
     try:

@@ -78,6 +78,7 @@ if TYPE_CHECKING:
     from genie_inr.edit.targets import (
         PullbackTarget,
         SignedDistanceField,
+        blend_of_outputs,
         blend_parameters,
         blend_target,
         check_nonzero_target,
@@ -143,6 +144,7 @@ __all__ = [
     "apply_last_layer_update",
     "base_surface",
     "blend_parameters",
+    "blend_of_outputs",
     "blend_target",
     "brush_displacement",
     "check_constraints",

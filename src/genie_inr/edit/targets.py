@@ -198,6 +198,21 @@ def blend_parameters(head_params: NDArray[np.float64], weights: dict[int, float]
     return sum((w * head_params[j] for j, w in weights.items()), np.zeros(head_params.shape[1]))
 
 
+def blend_of_outputs(outputs: ArrayLike, weights: dict[int, float], head: int) -> NDArray[np.float64]:
+    """Return y (N,) = sum_j w_j f_j - f_head from every head's output (N, K) at the samples: the blend's change.
+
+    The same change as :func:`head_blend_target`, for any model whose heads' outputs are known (a lifted one).
+
+    Examples
+    --------
+    >>> blend_of_outputs(np.array([[1.0, 3.0], [2.0, 4.0]]), {0: 0.5, 1: 0.5}, head=0).tolist()
+    [1.0, 1.0]
+    """
+    F = np.asarray(outputs, dtype=np.float64)
+    K = F.shape[1]
+    return F @ (blend_parameters(np.eye(K), weights) - np.eye(K)[head])
+
+
 def blend_target(
     H: NDArray[np.float64], head_params: NDArray[np.float64], weights: dict[int, float], head: int
 ) -> NDArray[np.float64]:

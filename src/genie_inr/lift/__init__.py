@@ -1,11 +1,25 @@
-"""Lift the last layer onto a smooth partition of unity: f(x) = sum_k psi_k(x) w_k^T [h(x); 1] (issue 26)."""
+"""Lift the last layer onto a smooth partition of unity: f(x) = sum_k psi_k(x) w_k^T [h(x); 1]."""
 
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from genie_inr.lift.bordered_solve import BorderedSolution, bordered_solve, constrained_fit_sq
-    from genie_inr.lift.function_bounds import LIFTED_LARGE_UPDATE, FunctionChangeBounds, function_change_bounds
+    from genie_inr.lift.defaults import (
+        DEFAULT_DEGREE,
+        DEFAULT_DRAG_SOLVE,
+        DEFAULT_LIFTED_RIDGE,
+        DEGREES,
+        DRAG_SOLVES,
+        MAX_FUNCTIONS_PER_AXIS,
+    )
+    from genie_inr.lift.function_bounds import (
+        LIFTED_LARGE_UPDATE,
+        FunctionChangeBounds,
+        function_change_bounds,
+        lifted_edit_warnings,
+    )
     from genie_inr.lift.keep_region import KeepRegionSolve, keep_region_solve
+    from genie_inr.lift.lift_error import LIFT_ERROR_POINTS, lift_error
     from genie_inr.lift.lifted_checkpoint import (
         LIFT_METADATA_KEY,
         check_partition_knots,
@@ -15,12 +29,7 @@ if TYPE_CHECKING:
         partition_from_record,
         recorded_architecture_model,
     )
-    from genie_inr.lift.lifted_drag import (
-        DEFAULT_DRAG_SOLVE,
-        DRAG_SOLVES,
-        LiftedDragEditor,
-        LiftedDragResult,
-    )
+    from genie_inr.lift.lifted_drag import LiftedDragEditor, LiftedDragResult
     from genie_inr.lift.lifted_features import LiftedFeatures, lifted_features
     from genie_inr.lift.lifted_gram import (
         CELL_ROWS,
@@ -28,12 +37,13 @@ if TYPE_CHECKING:
         cell_moments,
         lifted_gram,
         lifted_gram_block,
+        lifted_gram_bytes,
         lifted_gram_sparse,
     )
     from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel, lift
+    from genie_inr.lift.lifted_modes import LiftedSpectrum, lifted_spectrum
     from genie_inr.lift.lifted_ridge import (
         CONDITION_TOLERANCE,
-        DEFAULT_LIFTED_RIDGE,
         LANCZOS_TOLERANCE,
         LiftedRidgeSolver,
         active_columns,
@@ -49,7 +59,7 @@ if TYPE_CHECKING:
         function_columns,
         local_functions,
     )
-    from genie_inr.lift.partition import DEGREES, BSplinePartition, SparsePartition
+    from genie_inr.lift.partition import BSplinePartition, SparsePartition
 else:
     from genie_inr.lazy_exports import lazy_exports
 
@@ -58,6 +68,7 @@ else:
 __all__ = [
     "CELL_ROWS",
     "CONDITION_TOLERANCE",
+    "DEFAULT_DEGREE",
     "DEFAULT_DRAG_SOLVE",
     "DEFAULT_LIFTED_RIDGE",
     "DEFAULT_LOCAL_CACHE_SIZE",
@@ -68,7 +79,9 @@ __all__ = [
     "LIFTED_EDIT_BIAS",
     "LIFTED_LARGE_UPDATE",
     "LIFTED_SURFACE_RESOLUTION",
+    "LIFT_ERROR_POINTS",
     "LIFT_METADATA_KEY",
+    "MAX_FUNCTIONS_PER_AXIS",
     "BSplinePartition",
     "BorderedSolution",
     "CellMoments",
@@ -80,6 +93,7 @@ __all__ = [
     "LiftedFeatures",
     "LiftedModel",
     "LiftedRidgeSolver",
+    "LiftedSpectrum",
     "LiftedSurface",
     "LocalSolverCache",
     "SparsePartition",
@@ -94,13 +108,17 @@ __all__ = [
     "largest_eigenvalue",
     "keep_region_solve",
     "lift",
+    "lift_error",
     "lift_record",
     "lifted_diagnostics",
     "lifted_features",
     "lifted_gram",
     "lifted_gram_block",
+    "lifted_gram_bytes",
+    "lifted_edit_warnings",
     "lifted_gram_sparse",
     "lifted_model_shell",
+    "lifted_spectrum",
     "lifted_surface",
     "local_functions",
     "partition_from_record",

@@ -22,11 +22,12 @@ the threshold sits above the ratios of well-behaved lifted edits (docs/lifted-ed
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from genie_inr.edit import EditDiagnostics
 from genie_inr.errors import GenieInputError
 from genie_inr.lift.partition import SparsePartition
 
@@ -126,3 +127,12 @@ def function_change_bounds(
         raise GenieInputError(f"the feature bound must be a non-negative number, got {feature_bound}")
     norms = np.linalg.norm(d.reshape(-1, function_dim), axis=1)
     return FunctionChangeBounds(norms, np.linalg.norm(w.reshape(-1, function_dim), axis=1), float(feature_bound))
+
+
+def lifted_edit_warnings(diagnostics: EditDiagnostics, bounds: FunctionChangeBounds) -> list[str]:
+    """Return a lifted edit's warnings: per function a change larger than its weights, then the edit's own.
+
+    The plain large-update warning (|dtheta| against the whole head) is left out: the per-function bound is
+    its lifted meaning.
+    """
+    return bounds.warnings() + replace(diagnostics, update_relative=0.0).warnings()

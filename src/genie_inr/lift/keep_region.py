@@ -24,9 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from genie_inr.errors import GenieInputError
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
 from genie_inr.lift.lifted_features import LiftedFeatures
 from genie_inr.lift.lifted_gram import lifted_gram_block
-from genie_inr.lift.lifted_ridge import DEFAULT_LIFTED_RIDGE, LiftedRidgeSolver
+from genie_inr.lift.lifted_ridge import LiftedRidgeSolver
 
 
 @dataclass(frozen=True)

@@ -21,8 +21,9 @@ import torch
 from torch import nn
 
 from genie_inr.errors import GenieInputError
+from genie_inr.lift.defaults import DEGREES
 from genie_inr.lift.lifted_model import LiftedModel
-from genie_inr.lift.partition import DEGREES, BSplinePartition
+from genie_inr.lift.partition import BSplinePartition
 from genie_inr.model import ArchitectureConfig, build_model, expected_state_shapes
 
 LIFT_METADATA_KEY = "lift"

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -53,7 +53,8 @@ from genie_inr.edit import (
 )
 from genie_inr.errors import GenieInputError
 from genie_inr.lift.bordered_solve import bordered_solve, constrained_fit_sq
-from genie_inr.lift.function_bounds import FunctionChangeBounds, function_change_bounds
+from genie_inr.lift.defaults import DEFAULT_DRAG_SOLVE, DRAG_SOLVES
+from genie_inr.lift.function_bounds import FunctionChangeBounds, function_change_bounds, lifted_edit_warnings
 from genie_inr.lift.keep_region import KeepRegionSolve
 from genie_inr.lift.lifted_features import LiftedFeatures
 from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS
@@ -62,11 +63,6 @@ from genie_inr.lift.lifted_session import LiftedEditSession, lifted_diagnostics
 from genie_inr.lift.lifted_surface import LIFTED_SURFACE_RESOLUTION, LiftedSurface, lifted_surface
 from genie_inr.lift.local_solve import DEFAULT_LOCAL_MARGIN, function_columns, local_functions
 from genie_inr.model import head_parameters, sdf_and_gradient, with_head_parameters
-
-#: How a lifted drag solves: free only the functions near the handles, or all of them.
-DRAG_SOLVES = ("local", "full")
-#: The lifted drag's solve by default (the measurements behind it: docs/lifted-edits.md).
-DEFAULT_DRAG_SOLVE = "local"
 
 
 @dataclass(frozen=True)
@@ -91,8 +87,7 @@ class LiftedDragResult:
 
     def warnings(self) -> list[str]:
         """Return the drag's warnings: a function's update larger than its weights, low eta, leakage."""
-        plain = replace(self.diagnostics, update_relative=0.0).warnings()  # the lifted meaning replaces it
-        return self.bounds.warnings() + plain + self.locality.warnings()
+        return lifted_edit_warnings(self.diagnostics, self.bounds) + self.locality.warnings()
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict of every diagnostic."""

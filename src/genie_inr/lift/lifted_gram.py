@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import GramOperator
 from genie_inr.lift.lifted_features import LiftedFeatures
+from genie_inr.lift.lifted_model import LiftedModel
 
 CELL_ROWS = 2048
 """Samples of one cell processed at a time: bounds the temporaries to CELL_ROWS x (D + 1)(D + 2) / 2 values."""
@@ -118,6 +119,20 @@ def cell_moments(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> Itera
         moments[:, tu, tv] = flat
         moments[:, tv, tu] = flat
         yield CellMoments(psi.indices[rows[0]], moments, pair_index)
+
+
+def lifted_gram_bytes(model: LiftedModel) -> int:
+    """Return the memory estimate of a lifted edit session's dense G' and one whole factorization, float64.
+
+    Examples
+    --------
+    >>> from genie_inr.lift import lift
+    >>> from genie_inr.model import Siren, SirenConfig
+    >>> lifted_gram_bytes(lift(Siren(SirenConfig(hidden_dim=8, hidden_layers=1, skip_in=())), cells=3))
+    944784
+    """
+    dim = model.final.in_features
+    return 2 * dim * dim * 8
 
 
 def lifted_gram(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> GramOperator:

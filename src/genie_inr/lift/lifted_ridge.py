@@ -33,11 +33,10 @@ from numpy.typing import NDArray
 
 from genie_inr.edit.ridge_solver import RIDGE_SCALES
 from genie_inr.errors import GenieInputError
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
 
 log = logging.getLogger(__name__)
 
-DEFAULT_LIFTED_RIDGE = 1e-8
-"""Relative ridge of a lifted edit: gamma = 1e-8 lambda_max(G')."""
 
 LANCZOS_TOLERANCE = 1e-6
 """Relative accuracy of the Lanczos estimate of lambda_max(G'), which sets gamma."""

@@ -23,12 +23,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.edit import EditDiagnostics, EditResult, check_raw_target
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
 from genie_inr.lift.function_bounds import FunctionChangeBounds, function_change_bounds
 from genie_inr.lift.keep_region import KeepRegionSolve, keep_region_solve
 from genie_inr.lift.lifted_features import lifted_features
 from genie_inr.lift.lifted_gram import lifted_gram
 from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel
-from genie_inr.lift.lifted_ridge import DEFAULT_LIFTED_RIDGE, LiftedRidgeSolver, active_columns, ridge_reference
+from genie_inr.lift.lifted_ridge import LiftedRidgeSolver, active_columns, ridge_reference
 from genie_inr.lift.local_solve import DEFAULT_LOCAL_CACHE_SIZE, LocalSolverCache
 from genie_inr.model import head_parameters
 

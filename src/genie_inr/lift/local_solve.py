@@ -26,7 +26,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-from genie_inr.lift.lifted_ridge import DEFAULT_LIFTED_RIDGE, LiftedRidgeSolver
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
+from genie_inr.lift.lifted_ridge import LiftedRidgeSolver
 from genie_inr.lift.partition import BSplinePartition
 
 DEFAULT_LOCAL_MARGIN = 0.0

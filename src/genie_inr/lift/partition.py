@@ -25,9 +25,7 @@ import torch
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
-
-DEGREES = (2, 3)
-"""The B-spline degrees offered: 2 (C^1 across knot planes) and 3 (C^2)."""
+from genie_inr.lift.defaults import DEGREES
 
 DOMAIN_LOW = -1.0
 DOMAIN_HIGH = 1.0

@@ -6,6 +6,7 @@ if TYPE_CHECKING:
     from genie_inr.modes.eigenmodes import (
         DeformationModes,
         SubspaceComparison,
+        canonical_signs,
         check_mode_count,
         check_mode_index,
         deformation_modes,
@@ -21,6 +22,7 @@ else:
 __all__ = [
     "DeformationModes",
     "SubspaceComparison",
+    "canonical_signs",
     "check_mode_count",
     "check_mode_index",
     "deformation_modes",

@@ -69,11 +69,19 @@ def deformation_modes(gram: GramOperator) -> DeformationModes:
         raise GenieInputError("the Gram matrix's eigendecomposition is not finite: the model's features are too large")
     order = np.argsort(lam)[::-1]
     lam = np.clip(lam[order], 0.0, None)
-    V = V[:, order]
-    # Fix each vector's sign (largest component positive) so results are reproducible.
+    return DeformationModes(lam, canonical_signs(V[:, order]), gram.num_points, gram.normalized, gram.bias)
+
+
+def canonical_signs(V: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the eigenvectors (columns of V) each signed so that its largest component is positive: reproducible.
+
+    Examples
+    --------
+    >>> canonical_signs(np.array([[0.6, 0.5], [-0.8, -1.0]])).tolist()
+    [[-0.6, -0.5], [0.8, 1.0]]
+    """
     signs = np.sign(V[np.argmax(np.abs(V), axis=0), np.arange(V.shape[1])])
-    V = V * np.where(signs == 0, 1.0, signs)
-    return DeformationModes(lam, V, gram.num_points, gram.normalized, gram.bias)
+    return V * np.where(signs == 0, 1.0, signs)
 
 
 def mode_field(model: EditableModel, modes: DeformationModes, index: int, X: ArrayLike) -> NDArray[np.float64]:

@@ -48,7 +48,7 @@ if TYPE_CHECKING:
         run_lifted_study,
         squeezed_shape,
     )
-    from genie_inr.studies.lifted_study_report import lifted_study_markdown
+    from genie_inr.studies.lifted_study_report import lifted_study_markdown, plot_lifted_motion
     from genie_inr.studies.method_comparison import (
         ComparisonResult,
         ComparisonRow,
@@ -142,6 +142,7 @@ __all__ = [
     "hessian_norms",
     "lifted_change",
     "lifted_study_markdown",
+    "plot_lifted_motion",
     "plain_change",
     "run_lifted_study",
     "squeezed_shape",

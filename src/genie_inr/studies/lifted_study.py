@@ -38,7 +38,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 
 import igl
 import numpy as np
@@ -47,7 +47,6 @@ from numpy.typing import NDArray
 from genie_inr.edit import (
     ConstrainedEditor,
     Drag,
-    EditDiagnostics,
     EditSession,
     displacement_target,
     drag_displacement,
@@ -60,6 +59,7 @@ from genie_inr.lift import (
     LiftedEditSession,
     LiftedModel,
     lift,
+    lifted_edit_warnings,
     lifted_features,
 )
 from genie_inr.mesh import connected_pieces, enclosed_volume, grid_features
@@ -120,6 +120,10 @@ class LiftedStudyResult:
     drag_target_roughness: float = 0.0
     """The roughness of the drag's target -grad f . u itself, at the drag rows' points."""
     seconds: float = 0.0
+    base_mesh: tuple[NDArray[np.float64], NDArray[np.int64]] | None = field(default=None, repr=False)
+    """The base mesh (V, F) the drags' motion is measured on (not in :meth:`to_dict`)."""
+    motions: dict[str, NDArray[np.float64]] = field(default_factory=dict, repr=False)
+    """Per "method, edit" of a drag, each base vertex's distance to the edited mesh (not in :meth:`to_dict`)."""
 
     def to_dict(self) -> dict[str, object]:
         return {
@@ -195,6 +199,8 @@ class _Base:
         inside = self.ball if len(self.ball) <= count else rng.choice(self.ball, count, replace=False)
         self.rough_ball = self.V0[inside]
         self.step = 2.0 / (scale.resolution - 1)
+        self.motions: dict[str, NDArray[np.float64]] = {}
+        """Per "method, edit" of a drag, each base vertex's distance to the edited mesh."""
 
         def target(P: NDArray[np.float64]) -> NDArray[np.float64]:
             return displacement_target(
@@ -204,11 +210,12 @@ class _Base:
         self.target_roughness = _roughness(target, self.rough_ball, self.step)
 
     def drag_row(self, row: LiftedStudyRow, V: NDArray[np.float64], F: NDArray[np.int64], change: Change) -> None:
-        d = distances_to_mesh(np.vstack([self.q[None], self.V0[self.far], self.ball_moved]), V, F)
-        far = d[1 : 1 + int(self.far.sum())]
+        d = distances_to_mesh(np.vstack([self.q[None], self.V0, self.ball_moved]), V, F)
+        motion = self.motions[f"{row.method}, {row.edit}"] = d[1 : 1 + len(self.V0)]
+        far = motion[self.far]
         row.handle_miss = float(d[0])
         row.far_mean_motion, row.far_max_motion = float(far.mean()), float(far.max())
-        row.ball_fidelity = float(d[1 + len(far) :].mean()) if len(self.ball) else None
+        row.ball_fidelity = float(d[1 + len(self.V0) :].mean()) if len(self.ball) else None
         row.volume_change_relative = (enclosed_volume(V, F) - self.volume0) / self.volume0
         row.held_out_rmse = float(np.sqrt(np.mean((change(self.X_held) - self.y_held) ** 2)))
         row.roughness = float(np.sqrt(np.mean(hessian_norms(change, self.rough_ball, self.step) ** 2)))
@@ -248,6 +255,7 @@ def run_lifted_study(
     for m in scale.cells:
         result.rows += _lifted_rows(lift(model, m, scale.degree), f"lifted m={m}", base, squeeze)
         log.info("lifted m=%d: done", m)
+    result.base_mesh, result.motions = (base.V0, base.F0), base.motions
     result.seconds = time.perf_counter() - t_start
     return result
 
@@ -355,7 +363,7 @@ def _lifted_rows(lifted: LiftedModel, name: str, base: _Base, squeeze: _Squeeze)
         seconds_form=form,
         seconds_factorization=session.seconds_reference + session.seconds_factorization,
         seconds_solve=edit.diagnostics.seconds_solve,
-        warnings=session.update_bounds(edit.delta, 0).warnings() + _eta_warnings(edit.diagnostics),
+        warnings=lifted_edit_warnings(edit.diagnostics, session.update_bounds(edit.delta, 0)),
     )
     edited = theta + edit.delta
     squeeze.measure(row, *grid.mesh(np.r_[edited, bias]), lifted_features(lifted, base.X_held).matvec(edited))
@@ -366,8 +374,3 @@ def _lifted_rows(lifted: LiftedModel, name: str, base: _Base, squeeze: _Squeeze)
 
 def _roughness(change: Change, points: NDArray[np.float64], step: float) -> float:
     return float(np.sqrt(np.mean(hessian_norms(change, points, step) ** 2)))
-
-
-def _eta_warnings(diagnostics: EditDiagnostics) -> list[str]:
-    """The diagnostics' warnings but the plain large-update one (a lifted edit has its own, per function)."""
-    return replace(diagnostics, update_relative=0.0).warnings()

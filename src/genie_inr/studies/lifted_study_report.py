@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
+import numpy as np
+
+from genie_inr.errors import GenieInputError
 from genie_inr.studies.lifted_study import EDITS, LiftedStudyResult, LiftedStudyRow
 from genie_inr.studies.report_files import markdown_table
 
@@ -91,4 +97,27 @@ def lifted_study_markdown(result: LiftedStudyResult) -> str:
             "",
             markdown_table(SQUEEZE_HEADER, [squeeze_cells(r) for r in squeezes]),
         ]
+    )
+
+
+#: The colour scale of the motion maps: log10 of the distance, from 1e-6 (or less) to 1e-1 (or more).
+MOTION_LOG_RANGE = (-6.0, -1.0)
+
+
+def plot_lifted_motion(result: LiftedStudyResult, path: str | os.PathLike[str], edit: str = EDITS[0]) -> Path:
+    """Draw the base mesh once per method, coloured by log10 of how far each vertex moved in ``edit``: a PNG.
+
+    Raises GenieInputError when the result holds no motion of that edit (a result read back from JSON).
+    """
+    from genie_inr.render import render_meshes
+
+    names = [name for name in result.motions if name.endswith(f", {edit}")]
+    if result.base_mesh is None or not names:
+        raise GenieInputError(f"the study result holds no motion maps of '{edit}'")
+    low, high = MOTION_LOG_RANGE
+    values = [np.log10(np.maximum(result.motions[name], 10.0**low)) for name in names]
+    titles = [f"{name.rsplit(', ', 1)[0]}: log10 motion" for name in names]
+    mesh = result.base_mesh
+    return render_meshes(
+        [mesh] * len(names), path, titles=titles, panel_size=360, vertex_values=values, value_range=(low, high)
     )

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.checkpoint import Checkpoint, checkpoint_with_edits, edit_record
+from genie_inr.checkpoint import Checkpoint, checkpoint_with_edits, edit_record, lifted_checkpoint
 from genie_inr.edit import (
     ConstrainedEditor,
     EditSession,
@@ -36,11 +36,20 @@ from genie_inr.edit import (
     shape_target,
 )
 from genie_inr.errors import GenieInputError
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, crossing_blocks_mesh
+from genie_inr.lift import DEFAULT_DEGREE, LiftedModel
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, NarrowBandMesher, band_mesher
 from genie_inr.mesh.reachable_band import ParameterBox, reachable_blocks
 from genie_inr.model import head_parameters, with_head_parameters
 from genie_inr.shapes import Shape, make_shape, save_mesh
-from genie_inr.view.editor_updates import BandReport, MeshUpdate, StrokeUpdate, TargetProposal, mesh_chamfer
+from genie_inr.view.editor_updates import (
+    BandReport,
+    MeshUpdate,
+    StrokeUpdate,
+    TargetProposal,
+    lewiner_mesh,
+    mesh_chamfer,
+)
+from genie_inr.view.lifted_strokes import LiftedStrokes, tiled_directions
 from genie_inr.view.picking import first_ray_hit
 from genie_inr.view.strokes import StrokeSettings, bounded_move, solve_stroke
 
@@ -81,30 +90,24 @@ class ShapeEditor:
 
     Parameters
     ----------
-    checkpoint : Checkpoint
-        The model to edit; it is not modified (edits go to :meth:`edited_checkpoint`).
-    resolution : int
-        Grid nodes per axis for the meshes.
-    num_modes : int
-        How many top Gram eigenmodes get sliders.
-    num_samples : int
-        Uniform sample points in [-1, 1]^3 for the Gram, the modes and target edits.
-    memory_budget : int
-        Bytes of cached band features (see :class:`~genie_inr.mesh.NarrowBandMesher`), the reachable band's included.
-    seed : int
-        Seed of the sample points.
-    mode_range : float
-        Mode sliders span [-mode_range, mode_range] (SDF units); :attr:`mode_range` may be smaller
+    checkpoint : the model to edit; it is not modified (edits go to :meth:`edited_checkpoint`).
+    resolution : grid nodes per axis for the meshes.
+    num_modes : how many top Gram eigenmodes get sliders.
+    num_samples : uniform sample points in [-1, 1]^3 for the Gram, the modes and target edits.
+    memory_budget : bytes of cached band features (:class:`~genie_inr.mesh.NarrowBandMesher`), the reachable
+        band's included.
+    seed : seed of the sample points.
+    mode_range : mode sliders span [-mode_range, mode_range] (SDF units); :attr:`mode_range` may be smaller
         if the memory budget cannot hold the reachable band of the asked range.
-    reachable_band : bool
-        Store the features of every block the sliders and the blend can reach, so that moves inside
-        the ranges never evaluate the network (see :attr:`band`).
-    progress : bool
-        Show a progress bar while the band's features are evaluated.
-    marching_cubes : str
-        How the shown meshes are made: ``"flying-edges"`` (VTK, the default: several times faster)
-        or ``"lewiner"`` (skimage, as ``genie-inr mesh``); they differ only in how ambiguous cells
+    reachable_band : store the features of every block the sliders and the blend can reach, so that moves
+        inside the ranges never evaluate the network (see :attr:`band`).
+    progress : show a progress bar while the band's features are evaluated.
+    marching_cubes : how the shown meshes are made: ``"flying-edges"`` (VTK, the default: several times
+        faster) or ``"lewiner"`` (skimage, as ``genie-inr mesh``); they differ only in how ambiguous cells
         are triangulated. Exported meshes are always Lewiner's (:meth:`export_mesh`).
+    lift, lift_degree : edit the model lifted onto lift^3 B-splines (:func:`~genie_inr.lift.lift`); a lifted
+        checkpoint is edited lifted without them. A lifted editor's sliders are the plain modes, its drags are
+        local (:mod:`genie_inr.view.lifted_strokes`) and it stores no reachable band.
     """
 
     def __init__(
@@ -119,27 +122,38 @@ class ShapeEditor:
         reachable_band: bool = True,
         progress: bool = True,
         marching_cubes: str = "flying-edges",
+        lift: int | None = None,
+        lift_degree: int = DEFAULT_DEGREE,
     ) -> None:
         if num_modes < 1:
             raise GenieInputError(f"num_modes must be at least 1, got {num_modes}")
         if not (np.isfinite(mode_range) and mode_range > 0):
             raise GenieInputError(f"mode_range must be positive, got {mode_range}")
+        if lift is not None:
+            checkpoint = lifted_checkpoint(checkpoint, lift, lift_degree)
         self.checkpoint = checkpoint
         model = checkpoint.model
         self.num_heads = int(model.num_heads)
         X = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(num_samples, 3))
         self.seed = seed
-        self.session = EditSession(model, X)
+        self.lifted = LiftedStrokes(model, X, STROKE_SURFACE_RESOLUTION) if isinstance(model, LiftedModel) else None
+        """The lifted model's drags and target edits; None for a plain model."""
+        self.session = EditSession(model.base if isinstance(model, LiftedModel) else model, X)
         self.num_modes = min(num_modes, self.session.modes.dim)
-        self._mode_directions = np.ascontiguousarray(mode_basis(self.session.modes, self.num_modes).T)
-        self.mesher = NarrowBandMesher(model, resolution, memory_budget=memory_budget, marching_cubes=marching_cubes)
+        directions = mode_basis(self.session.modes, self.num_modes)
+        if isinstance(model, LiftedModel):
+            directions = tiled_directions(directions, model.num_functions)
+            reachable_band = False
+        self._mode_directions = np.ascontiguousarray(directions.T)
+        self.mesher = band_mesher(model, resolution, memory_budget=memory_budget, marching_cubes=marching_cubes)
         self.asked_mode_range = float(mode_range)
         self.mode_range = float(mode_range)
         """Mode sliders span [-mode_range, mode_range]: what the reachable band covers."""
         self.blend_range = BLEND_RANGE
         self.reachable_band = reachable_band
         self.progress = progress
-        self.band = BandReport(0, self.mesher.num_blocks**3, "none", 0, 0.0, self.mode_range, "no band stored")
+        note = "no band stored" if self.lifted is None else self.lifted.describe()
+        self.band = BandReport(0, self.mesher.num_blocks**3, "none", 0, 0.0, self.mode_range, note)
         self._heads = [_HeadState(head_parameters(model, h)) for h in range(self.num_heads)]
         self._trained = [s.anchor.copy() for s in self._heads]
         self.head = 0
@@ -175,7 +189,7 @@ class ShapeEditor:
         """Mesh the current parameters; the latency is in the returned update."""
         t0 = time.perf_counter()
         key = (self.head, self.blend_head, id(self._heads[self.head].anchor), id(self._heads[self.blend_head].anchor))
-        if key != self._basis_key:
+        if key != self._basis_key and isinstance(self.mesher, NarrowBandMesher):
             # Slider moves stay in this span: the mesher then needs a mat-vec with k + 2 columns, not D.
             # Uncommitted strokes leave it (theta + delta meshes through the full columns until committed), so
             # that the reachable band, stored for this span, is not re-stored on every stroke.
@@ -184,9 +198,14 @@ class ShapeEditor:
             self._basis_key = key
             if self.reachable_band:
                 self.band = self._store_reachable_band()
-        V, F = self.mesher.mesh(self.theta())
-        stats = self.mesher.last_stats
-        self.last_update = MeshUpdate(V, F, time.perf_counter() - t0, stats.seconds_network if stats else 0.0)
+        if isinstance(self.mesher, NarrowBandMesher):
+            V, F = self.mesher.mesh(self.theta())
+            network = self.mesher.last_stats.seconds_network if self.mesher.last_stats else 0.0
+        else:
+            before = self.mesher.seconds_network
+            V, F = self.mesher.mesh(self.theta())
+            network = self.mesher.seconds_network - before
+        self.last_update = MeshUpdate(V, F, time.perf_counter() - t0, network)
         return self.last_update
 
     def parameter_box(self, mode_range: float | None = None) -> ParameterBox:
@@ -208,6 +227,7 @@ class ShapeEditor:
         t0 = time.perf_counter()
         self.mode_range = self.asked_mode_range  # a band stored earlier may have shrunk it
         mesher = self.mesher
+        assert isinstance(mesher, NarrowBandMesher)  # a lifted editor stores no band
         anchor = self._heads[self.head].anchor
         box = self.parameter_box(self.asked_mode_range)
         basis = mesher.basis
@@ -320,14 +340,17 @@ class ShapeEditor:
             raise GenieInputError(f"a stroke starts at a point inside [-1, 1]^3, got {np.ravel(p).tolist()}")
         s = settings or StrokeSettings()
         self.end_stroke()
-        editor = self.constrained_editor()
-        editor.rebase(self.theta())
-        editor.gradients  # noqa: B018 (computed now, not on the first move)
-        editor.surface  # noqa: B018
+        if self.lifted is not None:
+            self.lifted.begin(self.head, self.theta(), s)
+        else:
+            editor = self.constrained_editor()
+            editor.rebase(self.theta())
+            editor.gradients  # noqa: B018 (computed now, not on the first move)
+            editor.surface  # noqa: B018
         record = {"tool": s.tool, "point": p.tolist(), "radius": s.radius, "keep_volume": s.keep_volume}
         if s.keep:
             record["keep_beyond"] = s.keep_beyond
-        self.stroke = _Stroke(p, s, np.zeros_like(editor.theta), record)
+        self.stroke = _Stroke(p, s, np.zeros_like(self.theta()), record)
         return time.perf_counter() - t0
 
     def move_stroke(self, target: ArrayLike, wxyz: ArrayLike | None = None) -> StrokeUpdate:
@@ -337,9 +360,12 @@ class ShapeEditor:
             raise GenieInputError("no drag or brush in progress: pick a surface point first")
         t0 = time.perf_counter()
         move = bounded_move(stroke.point, target, wxyz)
-        result = solve_stroke(self.constrained_editor(), stroke.point, stroke.settings, move)
+        if self.lifted is not None:
+            result, stroke.delta = self.lifted.solve(self.head, stroke.point, stroke.settings, move)
+        else:
+            result = solve_stroke(self.constrained_editor(), stroke.point, stroke.settings, move)
+            stroke.delta = result.delta
         seconds_solve = time.perf_counter() - t0
-        stroke.delta = result.delta
         stroke.record.update(target=move.target.tolist(), angle_degrees=move.angle_degrees, axis=move.axis.tolist())
         self.last_stroke = StrokeUpdate(self.remesh(), result, seconds_solve)
         return self.last_stroke
@@ -354,9 +380,12 @@ class ShapeEditor:
     def propose_target(self, path: str) -> TargetProposal:
         """Solve the one-shot edit from the current parameters toward the mesh at ``path`` (original frame)."""
         target: Shape = make_shape(path, self.checkpoint.normalization)
-        y = shape_target(target, self.session.X, self.session.H @ self.theta())
-        result = self.session.solve(y, self.head)
-        self.proposal = TargetProposal(str(path), result.delta, result.diagnostics)
+        if self.lifted is not None:
+            result, delta = self.lifted.propose(self.head, self.theta(), target)
+        else:
+            result = self.session.solve(shape_target(target, self.session.X, self.session.H @ self.theta()), self.head)
+            delta = result.delta
+        self.proposal = TargetProposal(str(path), delta, result.diagnostics)
         return self.proposal
 
     def apply_proposal(self) -> MeshUpdate:
@@ -433,18 +462,18 @@ class ShapeEditor:
 
     def _record(self, target: str, **details: Any) -> dict[str, Any]:
         """Return the edit record of the edited head toward ``target`` on this editor's samples and solve."""
-        session, solver = self.session, self.session.solver
+        solver = self.session.solver
+        solve: dict[str, Any] = {"bias": self.session.bias, "ridge": solver.ridge, "ridge_scale": solver.ridge_scale}
+        if self.lifted is not None:  # every edit but the sliders (plain modes, tiled) solved on the lifted features
+            solve = {**self.lifted.solve_record(), "plain_modes_tiled": True}
         return edit_record(
             tool="view",
             head=self.head,
             target=target,
             sampling="volumetric",
-            n=session.num_points,
+            n=self.session.num_points,
             seed=self.seed,
-            bias=session.bias,
-            ridge=solver.ridge,
-            ridge_scale=solver.ridge_scale,
-            method=solver.method,
+            **{"method": solver.method, **solve},
             **details,
         )
 
@@ -464,6 +493,5 @@ class ShapeEditor:
             raise GenieInputError(f"mesh export must end in .ply or .obj, got {path}")
         V, F = self.last_update.V, self.last_update.F
         if self.mesher.marching_cubes != "lewiner":
-            values, crossing = self.mesher.marching_cubes_input(self.theta())
-            V, F = crossing_blocks_mesh(values, crossing, self.mesher.block, self.mesher.step, "lewiner")
+            V, F = lewiner_mesh(self.mesher, self.checkpoint.model, self.theta())
         save_mesh(path, self.checkpoint.normalization.to_original(V), F)

@@ -8,7 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from genie_inr.edit import ConstrainedEditResult, EditDiagnostics
+from genie_inr.mesh import LiftedBandMesher, NarrowBandMesher, band_mesher, crossing_blocks_mesh
 from genie_inr.metrics import surface_distances
+from genie_inr.model import LastLayerModel
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,16 @@ class MeshUpdate:
     """From the parameter change to the mesh: theta, band mat-vec and marching cubes."""
     seconds_network: float
     """Part of ``seconds`` spent evaluating features of blocks not yet cached (0 once warm)."""
+
+
+def lewiner_mesh(
+    mesher: NarrowBandMesher | LiftedBandMesher, model: LastLayerModel, theta: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Return the mesh of theta by Lewiner's marching cubes (as ``genie-inr mesh``), whatever ``mesher`` shows."""
+    if isinstance(mesher, NarrowBandMesher):
+        values, crossing = mesher.marching_cubes_input(theta)
+        return crossing_blocks_mesh(values, crossing, mesher.block, mesher.step, "lewiner")
+    return band_mesher(model, mesher.resolution, memory_budget=mesher.memory_budget).mesh(theta)
 
 
 def mesh_chamfer(base: tuple[NDArray[np.float64], NDArray[np.int64]], update: MeshUpdate, n: int = 2000) -> float:

@@ -1,0 +1,97 @@
+"""``genie-inr study lifted``: the plain last layer against lifted ones, on the same samples and edits."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+from genie_inr.cli.arguments import (
+    MODEL_HELP,
+    add_device_option,
+    add_out_folder_option,
+    add_scale_option,
+    load_checkpoint_head,
+)
+from genie_inr.cli.command_paths import declare_paths
+from genie_inr.studies import LIFTED_SCALES
+
+HELP = "lifted edits: plain against lifted last layers on the ear drag and the squeeze, with motion maps"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
+    add_out_folder_option(p, "study-lifted")
+    add_scale_option(
+        p,
+        LIFTED_SCALES,
+        "sizes: test (seconds), quick (minutes on 2 CPU cores, default; m = 3, 4) or paper (m = 6 too)",
+    )
+    p.add_argument(
+        "--cells",
+        type=int,
+        nargs="+",
+        metavar="M",
+        help="functions per axis of each lifted model (default: the scale's, 3 and 4; paper adds 6)",
+    )
+    p.add_argument(
+        "--target",
+        metavar="MESH",
+        help="the squeeze's shape (mesh file or name, original frame; default: the base shape recorded at fit time)",
+    )
+    p.add_argument(
+        "--reference",
+        metavar="MESH",
+        help="the mesh CD and HD of the squeeze are measured against, squeezed the same way (a closed version of a "
+        "scan, say; default: the target itself)",
+    )
+    add_device_option(p)
+    declare_paths(p, inputs=("model", "target", "reference"), folders=("out",), checkpoints=("model",))
+
+
+def run(args: argparse.Namespace) -> None:
+    from genie_inr.checkpoint import checkpoint_base_shape, model_path
+    from genie_inr.cli.process_group import study_output_folder
+    from genie_inr.errors import GenieInputError
+    from genie_inr.shapes import make_shape
+    from genie_inr.studies import (
+        lifted_study_markdown,
+        plot_lifted_motion,
+        run_lifted_study,
+        run_record,
+        write_report,
+    )
+
+    path = model_path(args.model)
+    ckpt = load_checkpoint_head(str(path), 0, args.device)
+    target = (
+        make_shape(args.target, ckpt.normalization) if args.target is not None else checkpoint_base_shape(ckpt, 0, None)
+    )
+    if target is None:
+        raise GenieInputError(f"{args.model} records no base shape: give the squeeze's shape with --target")
+    reference = make_shape(args.reference, ckpt.normalization) if args.reference is not None else None
+    scale = LIFTED_SCALES[args.scale]
+    if args.cells:
+        scale = replace(scale, cells=tuple(dict.fromkeys(args.cells)))
+    with study_output_folder(args.out) as folder:
+        out = folder.path
+        result = run_lifted_study(ckpt.model, target, None if reference is None else (reference.V, reference.F), scale)
+        plot_lifted_motion(result, out / "motion-ear-drag.png")
+        markdown = (
+            f"# Lifted edits on {path.name}\n\n"
+            "`motion-ear-drag.png`: the base mesh per method, coloured by log10 of each vertex's distance to the "
+            "edited mesh, from 1e-6 or less (dark) to 0.1 (yellow).\n\n" + lifted_study_markdown(result)
+        )
+        data = {
+            "model": str(path),
+            "scale": args.scale,
+            "target": args.target,
+            "reference": args.reference,
+            "run": run_record(args.argv, args.device).to_dict(),
+            **result.to_dict(),
+        }
+        report, _ = write_report(out, markdown, data)
+    for row in result.rows:
+        far = "" if row.far_mean_motion is None else f", far mean {row.far_mean_motion:.2e}"
+        cd = "" if row.chamfer is None else f", CD {row.chamfer:.4f}"
+        print(f"{row.method:>12} | {row.edit:<24} eta {row.eta:.3f}{far}{cd}")
+    print(f"wrote {args.out}/report.md, results.json and motion-ear-drag.png ({result.seconds:.0f} s)")
