@@ -2,7 +2,7 @@
 
     PYTHONPATH=src python bench/design_space_acceptance.py --out bench-design.json
 
-1. In span: a three-mode ``edit --modes`` of the bunny, 20,000 points sampled on its 128^3 mesh,
+1. In span: a three-mode ``edit --amplitudes`` of the bunny, 20,000 points sampled on its 128^3 mesh,
    recovered by ``edit --points`` (whole last layer; 20 modes; with and without normals); the
    point-to-surface Chamfer distance of each result's 128^3 mesh to the target mesh.
 2. Out of span: the bunny's 128^3 mesh stretched by 10% along x and squeezed by 8% along y about
@@ -31,7 +31,7 @@ import genie_inr as gi
 from genie_inr.baselines import fine_tune_last_layer
 from genie_inr.cli.main import main as cli
 from genie_inr.demo import bundled_bunny_checkpoint
-from genie_inr.design import DesignSpace, LevelSetIntegrals, LinearConstraint, PointDistances, optimize
+from genie_inr.design import CoefficientConstraint, DesignSpace, LevelSetIntegrals, PointDistances, optimize
 from genie_inr.edit import edited_copy
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import extract_mesh
@@ -143,7 +143,7 @@ def main() -> None:
         v0 = q.volume(torch.zeros(20, dtype=torch.float64)).detach()
         setup = time.perf_counter() - t
         opt = {"setup_seconds": setup, "base_meshed_volume": vol0, "base_smooth_volume": float(v0)}
-        for name, cons in (("volume", []), ("volume_ears_fixed", [LinearConstraint.fixed_points(space, ears)])):
+        for name, cons in (("volume", []), ("volume_ears_fixed", [CoefficientConstraint.fixed_points(space, ears)])):
             r = optimize(
                 space, lambda c: (q.volume(c) / v0 - 1.1) ** 2, constraints=cons, bounds=None if cons else "auto"
             )

@@ -24,7 +24,7 @@ ears = tips[np.random.default_rng(0).choice(len(tips), 8, replace=False)]
 grow = gi.optimize(
     space,
     lambda c: (geometry.volume(c) / v0 - 1.1) ** 2,
-    constraints=[gi.LinearConstraint.fixed_points(space, ears)],
+    constraints=[gi.CoefficientConstraint.fixed_points(space, ears)],
     bounds=None,
 )
 

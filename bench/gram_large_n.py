@@ -17,7 +17,7 @@ import time
 from genie_inr.checkpoint import bundled_bunny_checkpoint, load_checkpoint
 from genie_inr.gram import sampled_gram
 from genie_inr.modes import deformation_modes, subspace_similarity
-from genie_inr.sampling import Volumetric
+from genie_inr.sampling import VolumetricSampling
 from genie_inr.shapes import make_shape
 from genie_inr.studies import machine_description
 
@@ -38,7 +38,7 @@ def main() -> None:
     runs = []
     for n in sorted(args.sizes):
         t0 = time.perf_counter()
-        gram = sampled_gram(model, placeholder, Volumetric(), n, seed=1, chunk_size=args.chunk, progress=False)
+        gram = sampled_gram(model, placeholder, VolumetricSampling(), n, seed=1, chunk_size=args.chunk, progress=False)
         seconds = time.perf_counter() - t0
         runs.append((n, seconds, peak_rss_mib(), deformation_modes(gram)))
     reference = runs[-1][3].top(10)

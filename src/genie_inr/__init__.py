@@ -7,16 +7,16 @@ user needs; the subpackages hold the rest. Each name's module is imported the fi
 study code.
 """
 
-__version__ = "0.1.0"
-
 from typing import TYPE_CHECKING
+
+from genie_inr.version import __version__
 
 if TYPE_CHECKING:
     from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
     from genie_inr.design import (
+        CoefficientConstraint,
         DesignSpace,
         LevelSetIntegrals,
-        LinearConstraint,
         PointDistances,
         load_design_space,
         optimize,
@@ -67,10 +67,10 @@ if TYPE_CHECKING:
     from genie_inr.modes import DeformationModes, deformation_modes
     from genie_inr.render import render_meshes
     from genie_inr.sampling import (
-        Band,
-        Mixture,
-        Surface,
-        Volumetric,
+        BandSampling,
+        MixtureSampling,
+        SurfaceSampling,
+        VolumetricSampling,
         parse_distribution,
         sample_points,
         sample_points_with_sdf,
@@ -92,14 +92,15 @@ else:
     __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
-    "Band",
+    "BandSampling",
     "Checkpoint",
+    "CoefficientConstraint",
     "ConstrainedEditor",
-    "Drag",
     "DeepSDF",
     "DeepSDFConfig",
     "DeformationModes",
     "DesignSpace",
+    "Drag",
     "EditDiagnostics",
     "EditResult",
     "EditSession",
@@ -109,8 +110,7 @@ __all__ = [
     "GenieInputError",
     "GramOperator",
     "LevelSetIntegrals",
-    "LinearConstraint",
-    "Mixture",
+    "MixtureSampling",
     "Normalization",
     "PointDistances",
     "ReluPE",
@@ -118,9 +118,9 @@ __all__ = [
     "Shape",
     "Siren",
     "SirenConfig",
-    "Surface",
     "SurfaceDistances",
-    "Volumetric",
+    "SurfaceSampling",
+    "VolumetricSampling",
     "WrappedModel",
     "__version__",
     "blend_parameters",
@@ -146,10 +146,10 @@ __all__ = [
     "load_point_cloud",
     "make_shape",
     "mesh_signed_distance",
-    "orient_faces",
     "mode_parameters",
     "mode_target",
     "optimize",
+    "orient_faces",
     "parse_distribution",
     "point_cloud_rows",
     "preset_config",

@@ -4,6 +4,7 @@ import pytest
 import safetensors.torch
 import torch
 
+from genie_inr import __version__
 from genie_inr.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
 from genie_inr.errors import GenieInputError
 from genie_inr.shapes import Normalization
@@ -18,7 +19,7 @@ def test_round_trip_is_bit_exact(tmp_path, tiny_model):
     assert back.head_names == ["base", "deformed"]
     assert back.training == {"steps": 7, "note": "x"}
     assert back.model.config == tiny_model.config
-    assert back.package_version == "0.1.0"
+    assert back.package_version == __version__
     a, b = tiny_model.state_dict(), back.model.state_dict()
     assert a.keys() == b.keys()
     for k in a:

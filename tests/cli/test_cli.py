@@ -170,5 +170,5 @@ def test_commands_that_take_a_model_take_the_bundled_names(tmp_path, capsys):
     assert main(["mesh", "double-torus", "-o", str(tmp_path / "t.ply"), "--resolution", "16"]) == 0
     assert "meshed head 0 (double-torus)" in capsys.readouterr().out
     assert main(["modes", "bunny", "--n", "2000", "--k", "5"]) == 0
-    assert main(["edit", "bunny", "--n", "2000", "--modes", "1=0.01", "-o", str(tmp_path / "e.safetensors")]) == 0
+    assert main(["edit", "bunny", "--n", "2000", "--amplitudes", "1=0.01", "-o", str(tmp_path / "e.safetensors")]) == 0
     assert "eta = 1.0000" in capsys.readouterr().out

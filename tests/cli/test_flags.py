@@ -86,18 +86,23 @@ def test_device_cuda_without_a_gpu_is_one_line_and_exit_2_with_nothing_written(c
 
 #: (old command line, new command line): each pair must parse to the same values.
 RENAMED = [
-    (["edit", "m", "--modes", "1=0.1", "-o", "e"], ["edit", "m", "--amplitudes", "1=0.1", "-o", "e"]),
-    (["view", "m", "--modes", "3"], ["view", "m", "--num-modes", "3"]),
     (["modes", "m", "--k", "7"], ["modes", "m", "--num-modes", "7"]),
     (["modes", "m", "--render-modes", "4,5"], ["modes", "m", "--modes", "4,5"]),
-    (["metrics", "a", "b", "--samples", "99"], ["metrics", "a", "b", "--metric-samples", "99"]),
-    (["study", "compare", "m", "--samples", "99"], ["study", "compare", "m", "--n", "99"]),
-    (["deform", "x", "--brush", "grab", "-o", "d"], ["deform", "x", "--brush", "grab", "--out", "d"]),
-    (["deform", "x", "--brush", "grab", "--output", "d"], ["deform", "x", "--brush", "grab", "--out", "d"]),
     (["study", "stability", "m", "--scale", "cpu"], ["study", "stability", "m", "--scale", "quick"]),
     (["study", "enrichment", "--scale", "cpu"], ["study", "enrichment", "--scale", "quick"]),
     (["study", "architectures", "--scale", "cpu"], ["study", "architectures", "--scale", "quick"]),
 ]
+
+
+def test_every_flag_has_one_meaning_across_commands():
+    """A flag (or an old spelling of one) stores into the same destination in every command that takes it."""
+    meanings: dict[str, set[str]] = {}
+    for parser in _subparsers(build_parser()).values():
+        for action in parser._actions:
+            for flag in [*action.option_strings, *getattr(action, "old_spellings", ())]:
+                meanings.setdefault(flag, set()).add(action.dest)
+    assert {flag: dests for flag, dests in meanings.items() if len(dests) > 1} == {}
+    assert meanings["--solver"] == {"solver"} and "--method" in meanings and "--samples" in meanings
 
 
 def _parsed(argv: list[str]) -> dict[str, object]:
@@ -114,16 +119,16 @@ def test_old_spellings_parse_as_the_new_ones_with_one_deprecation_line(old, new,
 
 
 def test_old_spellings_are_left_out_of_help_but_named_in_it(capsys):
-    assert main(["edit", "--help"]) == 0  # --help: main returns the exit code
-    out = capsys.readouterr().out
-    assert "--amplitudes K=A,..." in out and "--modes K=A" not in out and "formerly --modes (deprecated)" in out
+    assert main(["modes", "--help"]) == 0  # --help: main returns the exit code
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--num-modes K" in out and "--k K" not in out and "formerly --k (deprecated)" in out
 
 
-def test_deprecated_spelling_works_end_to_end(tmp_path, capsys):
-    assert main(["metrics", "sphere", "sphere", "--samples", "2000"]) == 0
+def test_deprecated_spelling_works_end_to_end(capsys):
+    assert main(["modes", "bunny", "--k", "3", "--n", "2000"]) == 0
     captured = capsys.readouterr()
-    assert "(2000 points per surface" in captured.out
-    assert "--samples is deprecated" in captured.err and "use --metric-samples" in captured.err
+    assert "top-3 modes explain" in captured.out
+    assert "--k is deprecated" in captured.err and "use --num-modes" in captured.err
 
 
 def test_config_help_comes_from_the_dataclass_docstrings_and_defaults(capsys):

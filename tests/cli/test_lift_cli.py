@@ -87,7 +87,7 @@ def test_modes_of_a_lifted_model_sit_on_the_plain_bound(lifted_sphere, tmp_path,
         (["--amplitudes", "1=0.01"], "--amplitudes does not apply to a lifted model"),
         (["--brush", "grab", "--center", "0.9,0,0", "--move", "0.05,0,0"], "--brush does not apply to a lifted model"),
         (["--lift", "3", *DRAG], "is lifted already"),
-        (["--method", "pinv", *DRAG], "--method does not apply to a lifted model"),
+        (["--solver", "pinv", *DRAG], "--solver does not apply to a lifted model"),
     ],
 )
 def test_what_a_lifted_edit_refuses(lifted_sphere, tmp_path, capsys, extra, message):

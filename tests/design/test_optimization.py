@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from genie_inr.design import DesignSpace, LevelSetIntegrals, LinearConstraint, PointDistances, optimize
+from genie_inr.design import CoefficientConstraint, DesignSpace, LevelSetIntegrals, PointDistances, optimize
 from genie_inr.errors import GenieInputError
 
 K = 5
@@ -25,7 +25,7 @@ def integrals(space) -> LevelSetIntegrals:
 def test_volume_target_is_met_with_fixed_points_exact(space, integrals):
     v0 = integrals.volume(torch.zeros(K, dtype=torch.float64)).detach()
     Q = np.array([[0.6, 0.0, 0.0], [0.0, 0.6, 0.0]])
-    fixed = LinearConstraint.fixed_points(space, Q)
+    fixed = CoefficientConstraint.fixed_points(space, Q)
     r = optimize(space, lambda c: (integrals.volume(c) / v0 - 1.05) ** 2, constraints=[fixed], bounds=None)
     assert r.success and r.iterations <= 50 and r.free_dimensions == K - 2
     assert float(integrals.volume(torch.from_numpy(r.c)) / v0) == pytest.approx(1.05, abs=1e-6)
@@ -58,9 +58,11 @@ def test_constraints_that_cannot_hold_are_refused(space, integrals):
     A = np.zeros((2, K))
     A[:, 0] = 1.0
     with pytest.raises(GenieInputError, match="contradict"):
-        optimize(space, lambda c: (c**2).sum(), constraints=[LinearConstraint(A, [0.0, 1.0])], bounds=None)
+        optimize(space, lambda c: (c**2).sum(), constraints=[CoefficientConstraint(A, [0.0, 1.0])], bounds=None)
     with pytest.raises(GenieInputError, match="fix c completely"):
-        optimize(space, lambda c: (c**2).sum(), constraints=[LinearConstraint(np.eye(K), np.zeros(K))], bounds=None)
+        optimize(
+            space, lambda c: (c**2).sum(), constraints=[CoefficientConstraint(np.eye(K), np.zeros(K))], bounds=None
+        )
     with pytest.raises(GenieInputError, match="slsqp"):
         optimize(space, lambda c: (c**2).sum(), constraints=[lambda c: c[:1]], bounds=None)
     with pytest.raises(GenieInputError, match="method"):
@@ -69,7 +71,7 @@ def test_constraints_that_cannot_hold_are_refused(space, integrals):
 
 def test_update_constraints_map_through_the_basis(space):
     A = np.random.default_rng(0).normal(size=(2, space.spec.basis.shape[0]))
-    con = LinearConstraint.on_update(space, A, [0.1, -0.2])
+    con = CoefficientConstraint.on_update(space, A, [0.1, -0.2])
     assert con.A == pytest.approx(A @ space.spec.basis)
 
 

@@ -12,7 +12,7 @@ from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix, sampled_gram
 from genie_inr.mesh import connected_pieces, extract_mesh
 from genie_inr.model import Siren, SirenConfig, head_parameters
-from genie_inr.sampling import Volumetric
+from genie_inr.sampling import VolumetricSampling
 from genie_inr.shapes import make_shape
 
 K = 6
@@ -26,7 +26,7 @@ def space(closed_form_model) -> DesignSpace:
 
 def test_coordinates_are_in_sdf_units(space, closed_form_model):
     """B^T G B = N I: each c_j = 1 changes the SDF by 1 in rms over the Gram's samples, and the modes do not mix."""
-    G = sampled_gram(closed_form_model, make_shape("sphere"), Volumetric(), N, seed=3, progress=False).G
+    G = sampled_gram(closed_form_model, make_shape("sphere"), VolumetricSampling(), N, seed=3, progress=False).G
     B = space.spec.basis
     assert B.T @ G @ B == pytest.approx(N * np.eye(K), abs=1e-6 * N)
     assert space.spec.scaling == pytest.approx(np.linalg.norm(B, axis=0))

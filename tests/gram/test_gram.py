@@ -5,7 +5,7 @@ from torch import nn
 
 from genie_inr.gram import GramOperator, feature_dim, feature_matrix, feature_matrix_bytes, gram_operator, sampled_gram
 from genie_inr.model import Siren, SirenConfig, head_parameters, trunk_fingerprint
-from genie_inr.sampling import Volumetric, sample_points
+from genie_inr.sampling import VolumetricSampling, sample_points
 from genie_inr.shapes import make_shape
 
 
@@ -61,11 +61,13 @@ def test_bias_column_makes_the_output_linear_in_the_features(siren):
 
 def test_sampled_gram_is_the_gram_of_its_chunked_points(siren):
     shape = make_shape("sphere")
-    gram = sampled_gram(siren, shape, Volumetric(), 2500, seed=4, chunk_size=1000, progress=False)
+    gram = sampled_gram(siren, shape, VolumetricSampling(), 2500, seed=4, chunk_size=1000, progress=False)
     seeds = np.random.SeedSequence(4).spawn(3)
-    X = np.concatenate([Volumetric().sample(shape, n, s) for n, s in zip((1000, 1000, 500), seeds, strict=True)])
+    X = np.concatenate(
+        [VolumetricSampling().sample(shape, n, s) for n, s in zip((1000, 1000, 500), seeds, strict=True)]
+    )
     np.testing.assert_allclose(gram.G, gram_operator(siren, X).G, rtol=1e-12, atol=1e-12)
-    again = sampled_gram(siren, shape, Volumetric(), 2500, seed=4, chunk_size=1000, progress=False)
+    again = sampled_gram(siren, shape, VolumetricSampling(), 2500, seed=4, chunk_size=1000, progress=False)
     assert np.array_equal(gram.G, again.G)
     assert gram.seconds_features > 0 and gram.num_points == 2500
 
@@ -83,7 +85,7 @@ def test_trunk_fingerprint_ignores_the_last_layer(siren):
 
 def test_volumetric_points_reach_every_feature(siren):
     # With N >= D generic points, the Gram is positive definite.
-    X = sample_points(make_shape("sphere"), Volumetric(), 2000, seed=0)
+    X = sample_points(make_shape("sphere"), VolumetricSampling(), 2000, seed=0)
     assert np.linalg.eigvalsh(gram_operator(siren, X).G).min() > 0
 
 

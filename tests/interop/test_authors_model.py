@@ -13,7 +13,7 @@ from genie_inr.gram import sampled_gram
 from genie_inr.interop import load_authors_model
 from genie_inr.model import head_parameters
 from genie_inr.modes import deformation_modes, explained_fraction
-from genie_inr.sampling import Volumetric
+from genie_inr.sampling import VolumetricSampling
 from genie_inr.shapes import make_shape
 
 
@@ -60,7 +60,7 @@ def test_state_dict_import_matches_the_json_import(released_path, tmp_path):
 def test_reference_explained_fractions_are_reproduced(released_path, shared_models):
     model = load_authors_model(released_path)
     reference = json.loads((shared_models / "bunny_ear.meta.json").read_text())
-    gram = sampled_gram(model, make_shape("sphere"), Volumetric(), 120_000, seed=0, bias=False, progress=False)
+    gram = sampled_gram(model, make_shape("sphere"), VolumetricSampling(), 120_000, seed=0, bias=False, progress=False)
     modes = deformation_modes(gram)
     for head, key in ((0, "expl_source_topk"), (1, "expl_target_topk")):
         ours = explained_fraction(modes, head_parameters(model, head, bias=False), 20)

@@ -74,7 +74,7 @@ def test_main_restores_the_callers_thread_count(tmp_path, capsys):
     previous = torch.get_num_threads()
     try:
         torch.set_num_threads(1)
-        assert main(["--threads", "2", "metrics", "sphere", "sphere", "--samples", "500"]) == 0
+        assert main(["--threads", "2", "metrics", "sphere", "sphere", "--metric-samples", "500"]) == 0
         assert torch.get_num_threads() == 1
     finally:
         torch.set_num_threads(previous)

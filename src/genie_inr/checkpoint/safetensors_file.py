@@ -8,7 +8,7 @@ Metadata keys (all strings, JSON where structured):
 - ``normalization``: the transform from the original frame (``Normalization.to_dict``)
 - ``head_names``: list of K names, one per head
 - ``training``: the training configuration and figures, free-form JSON
-- ``package_version``: the genie-inr version that wrote the file
+- ``package_version``: the genie-inr version that wrote the file (:data:`genie_inr.version.__version__`)
 - ``edits``: list of the closed-form edits applied since training (target, sampling, ridge,
   diagnostics), oldest first; absent in files written before any edit
 - ``lift``: only in a lifted model's checkpoint, its partition ``{"functions_per_axis": m, "degree": d}``;
@@ -53,6 +53,7 @@ from genie_inr.model import (
     expected_state_shapes,
 )
 from genie_inr.shapes import Normalization
+from genie_inr.version import __version__
 
 FORMAT = "genie-inr-checkpoint"
 FORMAT_VERSION = "1"
@@ -67,6 +68,9 @@ class Checkpoint:
     head_names: list[str] = field(default_factory=list)
     training: dict[str, Any] = field(default_factory=dict)
     package_version: str = ""
+    """The genie-inr version that wrote the file this checkpoint was loaded from ("" for a new one).
+
+    :func:`save_checkpoint` records the running version whatever this holds, so a file's version is its writer's."""
     edits: list[dict[str, Any]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -74,12 +78,6 @@ class Checkpoint:
             self.head_names = [f"head{k}" for k in range(self.model.num_heads)]
         if len(self.head_names) != self.model.num_heads:
             raise ValueError(f"{len(self.head_names)} head names for {self.model.num_heads} heads")
-
-
-def _package_version() -> str:
-    from genie_inr import __version__
-
-    return __version__
 
 
 def save_checkpoint(path: str | os.PathLike[str], checkpoint: Checkpoint) -> Path:
@@ -118,7 +116,7 @@ def save_checkpoint_with_sha256(path: str | os.PathLike[str], checkpoint: Checkp
         "normalization": json_text(checkpoint.normalization.to_dict(), indent=None),
         "head_names": json_text(checkpoint.head_names, indent=None),
         "training": json_text(checkpoint.training, indent=None),
-        "package_version": checkpoint.package_version or _package_version(),
+        "package_version": __version__,
         "edits": json_text(checkpoint.edits, indent=None),
     }
     if lifted is not None:

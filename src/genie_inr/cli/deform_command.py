@@ -7,7 +7,6 @@ import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from genie_inr.cli.arguments import add_renamed_option
 from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
@@ -37,10 +36,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=5,
         help="meshes to write, input and full deformation included (default %(default)s)",
     )
-    add_renamed_option(
-        p,
-        ["--out"],
-        ["-o", "--output"],
+    p.add_argument(
+        "--out",
         required=True,
         metavar="DIR",
         help="folder for step-K meshes and deformation.json",

@@ -15,7 +15,6 @@ from genie_inr.cli.arguments import (
     add_head_option,
     add_json_option,
     add_lift_options,
-    add_renamed_option,
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
@@ -56,10 +55,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
     target = p.add_mutually_exclusive_group()
-    add_renamed_option(
-        target,
-        ["--amplitudes"],
-        ["--modes"],
+    target.add_argument(
+        "--amplitudes",
         metavar="K=A,...",
         help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01",
     )
@@ -83,7 +80,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
     )
-    p.add_argument("--method", choices=SOLVE_METHODS, default="eigh", help="solver (default %(default)s)")
+    p.add_argument("--solver", choices=SOLVE_METHODS, default="eigh", help="ridge solver (default %(default)s)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
     add_device_option(p)
     add_json_option(p)
@@ -167,7 +164,7 @@ def run(args: argparse.Namespace) -> None:
     else:
         X = sample_points(sampling_surface(ckpt, args.head, base, distribution), distribution, args.n, args.seed)
     t_sampled = time.perf_counter()
-    session = EditSession(model, X, args.bias, args.ridge, args.ridge_scale, args.method)
+    session = EditSession(model, X, args.bias, args.ridge, args.ridge_scale, args.solver)
 
     y_def = None
     extra: dict[str, object] = {}

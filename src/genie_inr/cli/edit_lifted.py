@@ -54,8 +54,8 @@ def lifted_model_to_edit(args: argparse.Namespace, ckpt: Checkpoint) -> LiftedMo
     for name, why in _PLAIN_ONLY.items():
         if getattr(args, name) is not None:
             raise GenieInputError(f"--{name} does not apply to a lifted model: {why}")
-    if args.method != "eigh":
-        raise GenieInputError("--method does not apply to a lifted model: its edits solve by Cholesky")
+    if args.solver != "eigh":
+        raise GenieInputError("--solver does not apply to a lifted model: its edits solve by Cholesky")
     return lifted
 
 

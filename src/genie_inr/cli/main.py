@@ -56,7 +56,7 @@ _COMMANDS = (
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
-    from genie_inr import __version__
+    from genie_inr.version import __version__
 
     parser = OneLineErrorParser(
         prog="genie-inr",

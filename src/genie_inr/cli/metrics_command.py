@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import add_json_option, add_renamed_option, add_seed_option
+from genie_inr.cli.arguments import add_json_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory, surface_samples_bytes
 from genie_inr.metrics import DEFAULT_SAMPLES
@@ -22,10 +22,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("reference", metavar="A", help="reference mesh file, or a shape name (e.g. bunny-closed)")
     p.add_argument("other", metavar="B", help="mesh file or shape name to measure")
-    add_renamed_option(
-        p,
-        ["--metric-samples"],
-        ["--samples"],
+    p.add_argument(
+        "--metric-samples",
         type=int,
         default=DEFAULT_SAMPLES,
         metavar="N",

@@ -13,7 +13,6 @@ from genie_inr.cli.arguments import (
     add_device_option,
     add_head_option,
     add_out_folder_option,
-    add_renamed_option,
     add_seed_option,
     field_default,
     field_help,
@@ -69,10 +68,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     add_out_folder_option(p, "genie-study-compare")
     add_head_option(p, "head to edit")
-    add_renamed_option(
-        p,
-        ["--n"],
-        ["--samples"],
+    p.add_argument(
+        "--n",
         type=int,
         default=field_default(ComparisonConfig, "edit_samples"),
         help=field_help(ComparisonConfig, "edit_samples"),

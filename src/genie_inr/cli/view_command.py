@@ -14,7 +14,6 @@ from genie_inr.cli.arguments import (
     add_device_option,
     add_lift_options,
     add_memory_budget_option,
-    add_renamed_option,
     load_checkpoint_head,
     memory_budget_bytes,
     resolution,
@@ -38,9 +37,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default %(default)s, this machine only)")
     p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
-    add_renamed_option(
-        p, ["--num-modes"], ["--modes"], type=int, default=10, metavar="K", help="mode sliders (default %(default)s)"
-    )
+    p.add_argument("--num-modes", type=int, default=10, metavar="K", help="mode sliders (default %(default)s)")
     p.add_argument(
         "--marching-cubes",
         choices=MARCHING_CUBES_METHODS,

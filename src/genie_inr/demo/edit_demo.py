@@ -14,7 +14,13 @@ from genie_inr.mesh import clean_mode_meshes, displaced_mode_title, grid_feature
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
+from genie_inr.sampling import (
+    DEFAULT_GRAM_SAMPLES,
+    EDIT_SAMPLING,
+    VolumetricSampling,
+    parse_distribution,
+    sample_points,
+)
 from genie_inr.shapes import Shape, make_shape, save_mesh
 
 #: The in-span target: amplitudes (SDF units, rms over the samples) of three modes.
@@ -67,7 +73,7 @@ def squeeze_caption(eta: float) -> str:
 def run_edit_demo(ckpt: Checkpoint, out: Path, caption: str, seed: int = 0) -> EditDemoResult:
     """Compute modes, edit in span and out of span, measure, and render into ``out``."""
     model = ckpt.model
-    X = sample_points(make_shape("sphere"), Volumetric(), EDIT_SAMPLES, seed)
+    X = sample_points(make_shape("sphere"), VolumetricSampling(), EDIT_SAMPLES, seed)
     session = EditSession(model, X)
     theta = head_parameters(model, 0)
     t0 = time.perf_counter()

@@ -4,7 +4,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from genie_inr.design.level_set_integrals import LevelSetIntegrals, smoothed_delta, smoothed_heaviside
-    from genie_inr.design.optimization import LinearConstraint, OptimizationResult, optimize
+    from genie_inr.design.optimization import CoefficientConstraint, OptimizationResult, optimize
     from genie_inr.design.point_distances import PointDistances
     from genie_inr.design.space import DesignSpace, SpaceBasis, compute_space_basis
     from genie_inr.design.space_file import load_design_space, save_design_space
@@ -14,9 +14,9 @@ else:
     __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
+    "CoefficientConstraint",
     "DesignSpace",
     "LevelSetIntegrals",
-    "LinearConstraint",
     "OptimizationResult",
     "PointDistances",
     "SpaceBasis",

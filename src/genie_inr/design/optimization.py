@@ -5,10 +5,10 @@
 - ``objective(c)`` takes c (k,) float64 with gradients and returns a scalar tensor; build it from
   :class:`~genie_inr.design.LevelSetIntegrals`, :class:`~genie_inr.design.PointDistances`, or the
   space itself (``space(x, c)``, any function of f at points).
-- :class:`LinearConstraint` A c = b is exact with every method: c = c_p + N z over the null space
+- :class:`CoefficientConstraint` A c = b is exact with every method: c = c_p + N z over the null space
   N of A, and the optimizer moves z only. Closed-form edit constraints on the update
   A_theta dtheta = b (handle points, fixed points, the first-order volume, as the constrained
-  editor builds them) become A_theta B c = b (:meth:`LinearConstraint.on_update`).
+  editor builds them) become A_theta B c = b (:meth:`CoefficientConstraint.on_update`).
 - ``method="lbfgs"`` (scipy's L-BFGS-B): bounds are exact when there are no linear constraints;
   with them, the box is not enforced and the result says whether it holds (``within_bounds``).
   ``method="slsqp"``: bounds, linear constraints and nonlinear equality constraints (callables
@@ -34,8 +34,9 @@ Objective = Callable[[torch.Tensor], torch.Tensor]
 
 
 @dataclass(frozen=True)
-class LinearConstraint:
-    """A c = b, exactly: A (r, k), b (r,)."""
+class CoefficientConstraint:
+    """A c = b on the design coefficients c, exactly: A (r, k), b (r,). (Rows on the update dtheta are
+    :class:`~genie_inr.edit.LinearConstraints`.)"""
 
     A: NDArray[np.float64]
     b: NDArray[np.float64]
@@ -49,18 +50,18 @@ class LinearConstraint:
         object.__setattr__(self, "b", b)
 
     @staticmethod
-    def on_update(space: DesignSpace, A: ArrayLike, b: ArrayLike) -> LinearConstraint:
+    def on_update(space: DesignSpace, A: ArrayLike, b: ArrayLike) -> CoefficientConstraint:
         """Return the constraint A dtheta = b on the head's update, dtheta = B c, as (A B) c = b."""
         A_theta = np.atleast_2d(np.asarray(A, dtype=np.float64))
         if A_theta.shape[1] != space.spec.basis.shape[0]:
             raise GenieInputError(f"A has {A_theta.shape[1]} columns, the head has {space.spec.basis.shape[0]}")
-        return LinearConstraint(A_theta @ space.spec.basis, np.asarray(b, dtype=np.float64))
+        return CoefficientConstraint(A_theta @ space.spec.basis, np.asarray(b, dtype=np.float64))
 
     @staticmethod
-    def fixed_points(space: DesignSpace, Q: ArrayLike) -> LinearConstraint:
+    def fixed_points(space: DesignSpace, Q: ArrayLike) -> CoefficientConstraint:
         """Return f(q; c) = f(q; 0) at points Q (r, 3): P(Q) c = 0, so the base surface's points there stay on it."""
         _, P = space.field_basis(np.asarray(Q, dtype=np.float64))
-        return LinearConstraint(P, np.zeros(len(P)))
+        return CoefficientConstraint(P, np.zeros(len(P)))
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,9 @@ class OptimizationResult:
     seconds: float
 
 
-def _null_space(constraints: Sequence[LinearConstraint], k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _null_space(
+    constraints: Sequence[CoefficientConstraint], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return (c_p (k,), N (k, k - r)): every c = c_p + N z satisfies the constraints, r their rank."""
     if not constraints:
         return np.zeros(k), np.eye(k)
@@ -108,7 +111,7 @@ def optimize(
     space: DesignSpace,
     objective: Objective,
     c0: ArrayLike | None = None,
-    constraints: Sequence[LinearConstraint | Callable[[torch.Tensor], torch.Tensor]] = (),
+    constraints: Sequence[CoefficientConstraint | Callable[[torch.Tensor], torch.Tensor]] = (),
     method: str = "lbfgs",
     bounds: ArrayLike | str | None = "auto",
     max_iter: int = 50,
@@ -121,7 +124,7 @@ def optimize(
     space : the design space (its ``k`` fixes the size of c).
     objective : c (k,) float64 tensor -> scalar tensor, differentiable.
     c0 : the start (default 0, the model itself); projected onto the linear constraints.
-    constraints : :class:`LinearConstraint` (exact) and, for ``slsqp``, callables g(c) = 0.
+    constraints : :class:`CoefficientConstraint` (exact) and, for ``slsqp``, callables g(c) = 0.
     method : ``lbfgs`` or ``slsqp``.
     bounds : ``"auto"`` (:meth:`DesignSpace.bounds`), None (unbounded) or a (k, 2) array.
     max_iter, tolerance : the optimizer's iteration limit and its tolerance on the objective.
@@ -131,8 +134,8 @@ def optimize(
     if max_iter < 1:
         raise GenieInputError(f"max_iter must be at least 1, got {max_iter}")
     k = space.k
-    linear = [con for con in constraints if isinstance(con, LinearConstraint)]
-    nonlinear = [con for con in constraints if not isinstance(con, LinearConstraint)]
+    linear = [con for con in constraints if isinstance(con, CoefficientConstraint)]
+    nonlinear = [con for con in constraints if not isinstance(con, CoefficientConstraint)]
     if nonlinear and method != "slsqp":
         raise GenieInputError("nonlinear constraints need method='slsqp' (lbfgs takes linear constraints only)")
     if isinstance(bounds, str):

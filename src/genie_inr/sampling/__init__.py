@@ -5,11 +5,11 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from genie_inr.sampling.defaults import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING
     from genie_inr.sampling.distributions import (
-        Band,
+        BandSampling,
         Distribution,
-        Mixture,
-        Surface,
-        Volumetric,
+        MixtureSampling,
+        SurfaceSampling,
+        VolumetricSampling,
         distribution_needs_surface,
         parse_distribution,
         sample_points,
@@ -22,13 +22,13 @@ else:
     __getattr__, __dir__ = lazy_exports(__name__, __file__)
 
 __all__ = [
+    "BandSampling",
     "DEFAULT_GRAM_SAMPLES",
-    "EDIT_SAMPLING",
-    "Band",
     "Distribution",
-    "Mixture",
-    "Surface",
-    "Volumetric",
+    "EDIT_SAMPLING",
+    "MixtureSampling",
+    "SurfaceSampling",
+    "VolumetricSampling",
     "distribution_needs_surface",
     "parse_distribution",
     "sample_points",

@@ -1,14 +1,14 @@
 """Named, seeded sampling distributions mu over the normalized domain [-1, 1]^3.
 
-- ``Surface()``: uniform (area-weighted) points on the shape's surface mesh.
-- ``Band(width, profile)``: surface points pushed along their face normal by an offset t.
+- ``SurfaceSampling()``: uniform (area-weighted) points on the shape's surface mesh.
+- ``BandSampling(width, profile)``: surface points pushed along their face normal by an offset t.
   ``profile="gaussian"`` (default) draws t ~ N(0, width^2): width is the standard deviation.
   ``profile="uniform"`` draws t ~ U(-width, width), so every point lies within ``width`` of the
   surface: |sdf(x)| <= width. Thin bands (width ~ 0.002-0.02) concentrate on the zero level set;
   thick bands (~ 0.1-0.3) reach well into the volume. Points pushed outside [-1, 1]^3 are
   clipped onto the box.
-- ``Volumetric()``: uniform in the box [-1, 1]^3.
-- ``Mixture(parts)``: a weighted mix; each part draws a fixed share of the points
+- ``VolumetricSampling()``: uniform in the box [-1, 1]^3.
+- ``MixtureSampling(parts)``: a weighted mix; each part draws a fixed share of the points
   (``round`` of weight x N, the remainder to the first part), from its own child seed.
   Written as text (:func:`parse_distribution`), the weights must sum to 1.
 
@@ -66,7 +66,7 @@ def surface_points_with_normals(
 
 
 @dataclass(frozen=True)
-class Surface:
+class SurfaceSampling:
     """Uniform points on the surface."""
 
     def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
@@ -80,7 +80,7 @@ class Surface:
 
 
 @dataclass(frozen=True)
-class Band:
+class BandSampling:
     """Points offset from the surface along the normal (see module docstring)."""
 
     width: float
@@ -113,7 +113,7 @@ class Band:
 
 
 @dataclass(frozen=True)
-class Volumetric:
+class VolumetricSampling:
     """Uniform points in the box [-1, 1]^3."""
 
     def sample(self, shape: Shape, n: int, seed: int | np.random.SeedSequence) -> NDArray[np.float64]:
@@ -126,7 +126,7 @@ class Volumetric:
 
 
 @dataclass(frozen=True)
-class Mixture:
+class MixtureSampling:
     """A weighted mixture of distributions; weights need not sum to 1 (each part draws weight / sum of the points)."""
 
     parts: tuple[tuple[float, Distribution], ...]
@@ -165,14 +165,14 @@ class Mixture:
         return "+".join(f"{_number(w / scale)}*{d.describe()}" for w, d in self.parts)
 
 
-Distribution = Surface | Band | Volumetric | Mixture
+Distribution = SurfaceSampling | BandSampling | VolumetricSampling | MixtureSampling
 
 
 def distribution_needs_surface(distribution: Distribution) -> bool:
     """True when the distribution samples around a surface (it has surface or band parts)."""
-    if isinstance(distribution, Mixture):
+    if isinstance(distribution, MixtureSampling):
         return any(distribution_needs_surface(d) for _, d in distribution.parts)
-    return not isinstance(distribution, Volumetric)
+    return not isinstance(distribution, VolumetricSampling)
 
 
 def parse_distribution(text: str) -> Distribution:
@@ -193,7 +193,7 @@ def parse_distribution(text: str) -> Distribution:
     Examples
     --------
     >>> parse_distribution("0.3*surface+0.7*band:0.05")
-    Mixture(parts=((0.3, Surface()), (0.7, Band(width=0.05, profile='gaussian'))))
+    MixtureSampling(parts=((0.3, SurfaceSampling()), (0.7, BandSampling(width=0.05, profile='gaussian'))))
     """
     text = text.strip()
     if "+" in text or "*" in text:
@@ -214,15 +214,15 @@ def parse_distribution(text: str) -> Distribution:
             terms = " + ".join(_number(w) for w, _ in parts)
             got = terms if len(parts) == 1 else f"{_short(terms, 120)} = {total:.10g}"
             raise GenieInputError(f"mixture weights must sum to 1, got {got} in '{_short(text)}'")
-        return Mixture(tuple(parts))
+        return MixtureSampling(tuple(parts))
     if text == "surface":
-        return Surface()
+        return SurfaceSampling()
     if text == "volumetric":
-        return Volumetric()
+        return VolumetricSampling()
     if text == "thin-band":
-        return Band(0.01)
+        return BandSampling(0.01)
     if text == "thick-band":
-        return Band(0.1)
+        return BandSampling(0.1)
     if text.startswith("band:"):
         fields = text.split(":")
         if len(fields) > 3:
@@ -232,7 +232,7 @@ def parse_distribution(text: str) -> Distribution:
         except ValueError as exc:
             raise GenieInputError(f"band width '{_short(fields[1])}' is not a number") from exc
         profile = fields[2] if len(fields) > 2 else "gaussian"
-        return Band(width, _short(profile))
+        return BandSampling(width, _short(profile))
     raise GenieInputError(
         f"unknown sampling distribution '{_short(text)}': use surface, volumetric, band:WIDTH[:uniform], "
         "thin-band, thick-band, or a mixture W*DIST+W*DIST"

@@ -32,7 +32,7 @@ from genie_inr.mesh import grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, LastLayerModel, Siren, head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import EDIT_SAMPLING, Volumetric, parse_distribution, sample_points
+from genie_inr.sampling import EDIT_SAMPLING, VolumetricSampling, parse_distribution, sample_points
 from genie_inr.shapes import Shape, make_shape
 from genie_inr.studies.ear_sequences import EAR_LIFT, EAR_PULL, ear_lift_sequence, ear_pull_sequence
 from genie_inr.studies.scales import ExternalScale
@@ -266,7 +266,7 @@ def _authors_model(path: Path) -> Siren:
 
 def _authors_blends(model: Siren, out: Path, cfg: ExternalScale, seed: int) -> tuple[list[dict[str, float]], str]:
     """One-shot edits from head 0 toward head blends (1 - t) f_0 + t f_1 of the authors' model."""
-    X = sample_points(make_shape("sphere"), Volumetric(), cfg.edit_samples, seed)
+    X = sample_points(make_shape("sphere"), VolumetricSampling(), cfg.edit_samples, seed)
     session = EditSession(model, X)
     grid = grid_features(model, cfg.resolution)
     K = model.num_heads

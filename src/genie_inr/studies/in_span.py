@@ -22,7 +22,7 @@ from genie_inr.mesh import extract_mesh, grid_features
 from genie_inr.metrics import SurfaceDistances, surface_distances
 from genie_inr.model import head_parameters
 from genie_inr.render import render_meshes
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, Volumetric, sample_points
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, VolumetricSampling, sample_points
 from genie_inr.shapes import make_shape
 
 
@@ -66,7 +66,7 @@ def run_in_span_study(
     """Make ``edits`` in-span edits, measure them, and render targets beside edits into ``out``."""
     model = ckpt.model
     rng = np.random.default_rng(seed)
-    X = sample_points(make_shape("sphere"), Volumetric(), n, seed)
+    X = sample_points(make_shape("sphere"), VolumetricSampling(), n, seed)
     session = EditSession(model, X)
     grid = grid_features(model, resolution)
     theta = head_parameters(model, head)

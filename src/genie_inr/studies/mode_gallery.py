@@ -18,7 +18,7 @@ from genie_inr.gram import sampled_gram
 from genie_inr.mesh import DisplacedMode, clean_mode_meshes, displaced_mode_title, grid_features
 from genie_inr.modes import check_mode_index, deformation_modes
 from genie_inr.render import render_meshes
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, Volumetric
+from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, VolumetricSampling
 from genie_inr.shapes import make_shape
 from genie_inr.studies.scales import DEFAULT_GALLERY_AMPLITUDE
 
@@ -40,7 +40,7 @@ def run_mode_gallery(
 ) -> tuple[list[GalleryEntry], Path]:
     """Render the gallery into ``out/mode_gallery.png`` and return its entries and the picture path."""
     model = ckpt.model
-    gram = sampled_gram(model, make_shape("sphere"), Volumetric(), n, seed=seed, progress=False)
+    gram = sampled_gram(model, make_shape("sphere"), VolumetricSampling(), n, seed=seed, progress=False)
     dm = deformation_modes(gram)
     for k in modes:
         check_mode_index(k, dm.dim)

@@ -22,7 +22,7 @@ import numpy as np
 from genie_inr.checkpoint import Checkpoint, sampling_surface
 from genie_inr.gram import sampled_gram
 from genie_inr.modes import DeformationModes, deformation_modes, subspace_similarity
-from genie_inr.sampling import Band, Distribution, Volumetric
+from genie_inr.sampling import BandSampling, Distribution, VolumetricSampling
 from genie_inr.shapes import Shape
 from genie_inr.studies.scales import StabilityScale
 
@@ -66,9 +66,9 @@ def run_stability_study(
 ) -> StabilityResults:
     """Run both parts of the stability study on one model and return the numbers."""
     s = scale or StabilityScale()
-    settings: list[Distribution] = [Band(w) for w in s.band_widths]
-    settings.append(Volumetric())
-    surface = sampling_surface(ckpt, head, base, Band(0.01))
+    settings: list[Distribution] = [BandSampling(w) for w in s.band_widths]
+    settings.append(VolumetricSampling())
+    surface = sampling_surface(ckpt, head, base, BandSampling(0.01))
     model = ckpt.model
     seeds = iter(np.random.SeedSequence(seed).generate_state(4 * len(settings) * len(s.draw_sizes) + 64))
 
@@ -77,7 +77,7 @@ def run_stability_study(
         return deformation_modes(gram)
 
     results = StabilityResults(settings=[_setting_name(d) for d in settings])
-    reference = modes_of(Volumetric(), s.reference_size)
+    reference = modes_of(VolumetricSampling(), s.reference_size)
     for dist in settings:
         name = _setting_name(dist)
         results.reproducibility[name] = {}
@@ -86,7 +86,7 @@ def run_stability_study(
             results.reproducibility[name][n] = _compare(first, modes_of(dist, n), s.k)
         results.agreement[name] = _compare(first, reference, s.k)
 
-    sweep = {n: modes_of(Volumetric(), n) for n in sorted(s.n_sweep)}
+    sweep = {n: modes_of(VolumetricSampling(), n) for n in sorted(s.n_sweep)}
     largest = sweep[max(sweep)]
     for k in s.ks:
         results.n_sweep[k] = {n: subspace_similarity(m.top(k), largest.top(k)).similarity for n, m in sweep.items()}

@@ -20,7 +20,7 @@ import torch
 from numpy.typing import NDArray
 from torch import nn
 
-from genie_inr.sampling import Surface, sample_points
+from genie_inr.sampling import SurfaceSampling, sample_points
 from genie_inr.shapes import Shape
 
 #: The seed-sequence entry that keeps the held-out points' stream apart from the training set's.
@@ -38,9 +38,9 @@ def held_out_surface_points(shapes: Sequence[Shape], n: int, seed: int = 0) -> N
     ((200, 3), True)
     """
     seeds = np.random.SeedSequence([seed, HELD_OUT_STREAM]).spawn(len(shapes))
-    return np.concatenate([sample_points(s, Surface(), n, sq) for s, sq in zip(shapes, seeds, strict=True)]).astype(
-        np.float32
-    )
+    return np.concatenate(
+        [sample_points(s, SurfaceSampling(), n, sq) for s, sq in zip(shapes, seeds, strict=True)]
+    ).astype(np.float32)
 
 
 @torch.no_grad()

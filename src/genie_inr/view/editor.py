@@ -8,7 +8,7 @@ tested in-process without a browser. The edited head's last-layer parameters are
 with ``theta_anchor`` the committed state (the trained head, then each applied target edit),
 ``t`` the head-blend weight (t = 0 the head itself, t = 1 the other head, outside [0, 1]
 extrapolation), and ``a_k`` the mode coefficients in SDF units (the rms of mode k's change over
-the sample points, as in ``genie-inr edit --modes``). Each change re-meshes through a
+the sample points, as in ``genie-inr edit --amplitudes``). Each change re-meshes through a
 :class:`~genie_inr.mesh.NarrowBandMesher`: a mat-vec over cached band features and marching cubes.
 
 At start-up (and whenever the anchors change) the editor stores the features of every block the
