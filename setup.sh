@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # genie-inr set-up, idempotent: a virtual environment .venv with the package, its test tools and the pinned CPU
 # torch, and the system Chromium the editor's browser test drives. `make demo` and `make test` run it first.
-# A second run finds the stamp .venv/.setup-stamp (keyed on pyproject.toml, constraints.txt and this file) and
-# returns at once. Users who manage their own environment skip this script: pip install -e ".[dev]".
+# A second run finds the stamp .venv/.setup-stamp (keyed on pyproject.toml, constraints.txt, this file and
+# src/genie_inr/version.py) and returns at once. Users who manage their own environment skip this script:
+# pip install -e ".[dev]".
 set -euo pipefail
 cd "$(dirname "$0")"
 
 VENV=.venv
 STAMP="$VENV/.setup-stamp"
-KEY="$(cat pyproject.toml constraints.txt setup.sh | sha256sum | cut -d' ' -f1)"
+KEY="$(cat pyproject.toml constraints.txt setup.sh src/genie_inr/version.py | sha256sum | cut -d' ' -f1)"
 
 if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$KEY" ] && [ -x "$VENV/bin/python" ]; then
-    echo "setup.sh: $VENV is set up (pyproject.toml, constraints.txt and setup.sh unchanged); nothing to do"
+    echo "setup.sh: $VENV is set up (pyproject.toml, constraints.txt, setup.sh and the version unchanged); nothing to do"
     exit 0
 fi
 

@@ -12,7 +12,7 @@ import pytest
 
 from genie_inr.checkpoint import Checkpoint, save_checkpoint
 from genie_inr.cli import main
-from genie_inr.cli.view_command import _stop_signal_waiter
+from genie_inr.cli.termination import stop_signal_waiter
 from genie_inr.metrics import surface_distances
 from genie_inr.shapes import load_mesh
 
@@ -85,7 +85,7 @@ def test_view_started_in_the_background_stops_cleanly_on_sigint(edited_model):
 def test_the_editor_waits_for_sigint_or_sigterm_even_when_sigint_is_ignored(stop_signal):
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # as in a background job
     try:
-        wait = _stop_signal_waiter()
+        wait = stop_signal_waiter()
         os.kill(os.getpid(), stop_signal)  # sent before the wait (right after "editor ready"): caught, not lost
         assert wait() == signal.Signals(stop_signal).name
         assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN  # the handlers are put back

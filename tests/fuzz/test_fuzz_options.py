@@ -37,6 +37,8 @@ BASE = {
     "study architectures": ["study", "architectures"],
     "study compare": ["study", "compare", "bunny"],
     "study constrained": ["study", "constrained"],
+    "study lifted": ["study", "lifted", "bunny"],
+    "lift": ["lift", "model.safetensors", "--cells", "4", "-o", "out.safetensors"],
     "demo": ["demo"],
     "view": ["view", "model.safetensors"],
     "space": ["space", "model.safetensors", "-o", "out.safetensors"],

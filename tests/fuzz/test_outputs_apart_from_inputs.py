@@ -71,7 +71,7 @@ def test_an_input_inside_an_output_folder_is_refused_before_anything_is_written(
     (work / "out").mkdir()
     (work / "victim.obj").rename(work / "out" / "step-3.obj")
     argv = ["deform", "out/step-3.obj", "--brush", "grab", "--center=0,0,0", "--radius", "1", "--move", "1,0,0"]
-    assert_refused([*argv, "--format", "obj", "-o", "out"], work, "refusing to overwrite the input file")
+    assert_refused([*argv, "--format", "obj", "--out", "out"], work, "refusing to overwrite the input file")
 
 
 def test_the_json_records_the_written_checkpoint_content_hash(work, capsys):

@@ -41,6 +41,18 @@ def test_wrapped_features_are_the_input_of_the_last_layer():
     assert wrap(net, last_layer=net[4]).final is net[4]
 
 
+def test_wrapped_features_come_out_whole_from_several_threads_at_once():
+    # host_features runs chunks on several threads, each with its own hook on the same output layer.
+    from genie_inr.gram import host_features
+
+    net = mlp()
+    X = np.random.default_rng(0).uniform(-1, 1, (20_000, 3))
+    H = host_features(wrap(net), X, bias=False, workers=4, chunk_size=512)
+    with torch.no_grad():
+        expected = net[:4](torch.from_numpy(X.astype(np.float32))).numpy()
+    np.testing.assert_allclose(H, expected, rtol=0, atol=1e-6)
+
+
 def test_a_wrapped_sphere_meshes_measures_and_edits_in_closed_form():
     model = wrap(RadialNet(0.5))
     sphere = make_shape("sphere")  # radius 0.9

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from genie_inr.deform import Deformation
 
 
-def vector3(text: str) -> tuple[float, float, float]:
+def parse_vector3(text: str) -> tuple[float, float, float]:
     """argparse type: ``X,Y,Z`` as three finite floats, each at most MAX_BRUSH_MAGNITUDE (1e100) in magnitude."""
     shown = text if len(text) <= 60 else text[:57] + "..."
     parts = text.split(",")
@@ -43,19 +43,19 @@ def add_brush_options(parser: argparse.ArgumentParser, brush_required: bool, rad
         "--brush", required=brush_required, metavar="|".join(BRUSHES), help="grab, twist, scale (Kelvinlets) or bend"
     )
     parser.add_argument(
-        "--center", type=vector3, metavar="X,Y,Z", help="brush centre (default: the selection's centroid)"
+        "--center", type=parse_vector3, metavar="X,Y,Z", help="brush centre (default: the selection's centroid)"
     )
     parser.add_argument(
         "--radius",
         type=float,
         help=radius_help or "Kelvinlet radius eps, or the bent ball's radius (default: the selection's rms radius)",
     )
-    parser.add_argument("--move", type=vector3, metavar="DX,DY,DZ", help="grab: displacement of the centre")
+    parser.add_argument("--move", type=parse_vector3, metavar="DX,DY,DZ", help="grab: displacement of the centre")
     parser.add_argument("--angle", type=float, metavar="DEG", help="twist, bend: rotation angle in degrees")
-    parser.add_argument("--axis", type=vector3, metavar="AX,AY,AZ", help="twist, bend: rotation axis")
+    parser.add_argument("--axis", type=parse_vector3, metavar="AX,AY,AZ", help="twist, bend: rotation axis")
     parser.add_argument("--factor", type=float, metavar="S", help="scale: scale factor at the centre")
     parser.add_argument(
-        "--hinge", type=vector3, metavar="X,Y,Z", help="bend: a point of the hinge line (default: centre)"
+        "--hinge", type=parse_vector3, metavar="X,Y,Z", help="bend: a point of the hinge line (default: centre)"
     )
     parser.add_argument(
         "--falloff", type=float, help="bend and selections: width of the smooth falloff (default radius/2)"
@@ -76,7 +76,7 @@ def add_brush_options(parser: argparse.ArgumentParser, brush_required: bool, rad
     )
 
 
-def brush_from_arguments(
+def parse_brush(
     args: argparse.Namespace, V: NDArray[np.float64] | None
 ) -> tuple[Deformation, NDArray[np.int64] | None, float]:
     """Return the stroke, the selected vertex indices (None without --selection) and the selection's falloff.

@@ -7,15 +7,14 @@ import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
+from genie_inr.cli.brush_options import add_brush_options, parse_brush
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_not_protected
 from genie_inr.memory import format_bytes
 
 if TYPE_CHECKING:
-    import numpy as np
-    from numpy.typing import NDArray
+    pass
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -48,7 +47,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    from genie_inr.deform import check_brush_scale, deformation_steps, selection_weights, trajectory_times
+    from genie_inr.deform import (
+        check_brush_scale,
+        deformation_steps,
+        largest_displacement,
+        selection_weights,
+        trajectory_times,
+    )
     from genie_inr.io import check_output_folder, staged_output_folder, write_json
     from genie_inr.shapes import make_shape, save_mesh, shape_mesh_in_original_frame
 
@@ -60,18 +65,18 @@ def run(args: argparse.Namespace) -> None:
         check_not_protected(path)  # an input inside the output folder, at a name this run writes
     shape = make_shape(args.mesh)
     V, F = shape_mesh_in_original_frame(shape)
-    deformation, selected, falloff = brush_from_arguments(args, V)
+    deformation, selected, falloff = parse_brush(args, V)
     norm = shape.normalization
     check_brush_scale(deformation, norm.center, norm.scale, None if selected is None else falloff)
     weights = None if selected is None else selection_weights(V, selected, falloff)
     steps = deformation_steps(V, deformation, args.steps, weights)  # the full stroke is computed and checked here
-    _check_disk_space(out, args.steps, len(V), len(F), args.format)
+    check_disk_space(out, args.steps, len(V), len(F), args.format)
     with staged_output_folder(out) as folder:  # the meshes and deformation.json together, or none of them
         files, last = [], V
         for path, Vk in zip(paths, steps, strict=True):  # one step in memory at a time, written as it comes
             files.append(save_mesh(folder.path / path.name, Vk, F).name)
             last = Vk
-        max_move = largest_row_norm(last - V)
+        max_move = largest_displacement(last - V)
         write_json(
             folder.path / "deformation.json",
             {
@@ -99,7 +104,7 @@ def run(args: argparse.Namespace) -> None:
 MESH_FILE_BYTES = {"ply": (24, 13), "obj": (3 * 18 + 3, 3 * 2 + 3)}
 
 
-def _check_disk_space(out: Path, steps: int, vertices: int, faces: int, file_format: str) -> None:
+def check_disk_space(out: Path, steps: int, vertices: int, faces: int, file_format: str) -> None:
     """Refuse ``--steps`` whose meshes cannot fit in the free space of the output folder's file system."""
     per_vertex, per_face = MESH_FILE_BYTES[file_format]
     need = steps * (vertices * per_vertex + faces * per_face)
@@ -113,18 +118,3 @@ def _check_disk_space(out: Path, steps: int, vertices: int, faces: int, file_for
             f"--steps {steps} writes about {format_bytes(need)} of meshes ({steps} x {vertices} vertices), more "
             f"than the {format_bytes(free)} free in {folder}"
         )
-
-
-def largest_row_norm(D: NDArray[np.float64]) -> float:
-    """Return the largest Euclidean norm of the rows of D (n, 3), without overflow for rows near float64's limit."""
-    import numpy as np
-
-    if len(D) == 0:
-        return 0.0
-    big = float(np.max(np.abs(D)))
-    if big == 0.0 or not np.isfinite(big):
-        return big
-    value = big * float(np.max(np.linalg.norm(D / big, axis=1)))
-    if not np.isfinite(value):
-        raise GenieInputError(f"the largest vertex displacement overflows float64 ({big:.3g} along one axis)")
-    return value

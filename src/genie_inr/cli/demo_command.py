@@ -7,8 +7,9 @@ import argparse
 from genie_inr.cli.arguments import add_device_option, add_out_folder_option, resolution
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_command import print_edit_warnings
-from genie_inr.cli.memory_estimate import grid_bytes, require_memory
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.demo import DEMO_RESOLUTION
+from genie_inr.mesh.grid_memory import grid_bytes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -21,12 +21,12 @@ from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_direct import (
     add_direct_options,
     check_direct_flags,
-    is_direct,
     locality_lines,
     parse_direct_request,
+    parse_is_direct,
     run_direct_edit,
 )
-from genie_inr.cli.edit_lifted import lifted_model_to_edit, run_lifted_edit
+from genie_inr.cli.edit_lifted import parse_lift_request, run_lifted_edit
 from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import require_memory
@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> None:
         )
     check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
-    lifted = lifted_model_to_edit(args, ckpt)
+    lifted = parse_lift_request(args, ckpt)
     if lifted is not None:
         return run_lifted_edit(args, ckpt, lifted, out, t_start)
     if args.ridge is None:
@@ -153,12 +153,12 @@ def run(args: argparse.Namespace) -> None:
         blend_parameters(np.zeros((K, 1)), weights)  # checks head indices before any work
     target_shape = make_shape(args.target, ckpt.normalization) if args.target is not None else None
     raw_points, raw_y = (
-        read_raw_y(Path(args.y), args.n, feature_dim(model, args.bias)) if args.y is not None else (None, None)
+        parse_raw_y_file(Path(args.y), args.n, feature_dim(model, args.bias)) if args.y is not None else (None, None)
     )
 
     distribution = parse_sampling(args)
     base = checkpoint_base_shape(ckpt, args.head, args.base)
-    direct = parse_direct_request(args, ckpt, base) if is_direct(args) else None
+    direct = parse_direct_request(args, ckpt, base) if parse_is_direct(args) else None
     if raw_points is not None:
         X = raw_points
     else:
@@ -240,7 +240,7 @@ def print_edit_warnings(warnings: list[str], edit: str = "") -> None:
         print(f"genie-inr: warning: {edit + ': ' if edit else ''}{warning}", file=sys.stderr)
 
 
-def read_raw_y(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.ndarray]:
+def parse_raw_y_file(path: Path, n: int, dim: int) -> tuple[np.ndarray | None, np.ndarray]:
     """Return the sample points (None: sample --n of them) and the target values of an ``--y`` file.
 
     A ``.npy`` holds y (n,) for the --n sampled points; an ``.npz`` holds 'points' (N, 3) and 'y' (N,).

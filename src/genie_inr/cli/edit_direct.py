@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from genie_inr.cli.brush_options import add_brush_options, brush_from_arguments
+from genie_inr.cli.brush_options import add_brush_options, parse_brush
 from genie_inr.edit import DEFAULT_DRAG_RADIUS, DEFAULT_KEEP_WEIGHT, FAR_RADII, TARGET_ORDERS
 from genie_inr.errors import GenieInputError
 from genie_inr.io import open_regular_file
@@ -83,7 +83,7 @@ def add_direct_options(parser: argparse.ArgumentParser, target: argparse._Mutual
     )
 
 
-def is_direct(args: argparse.Namespace) -> bool:
+def parse_is_direct(args: argparse.Namespace) -> bool:
     """Whether the edit is a drag or a brush."""
     return bool(args.drag) or args.brush is not None
 
@@ -111,7 +111,7 @@ def check_direct_flags(args: argparse.Namespace) -> None:
         given = [name for name in brush_only if getattr(args, name) is not None] + (["biscale"] if args.biscale else [])
         if given:
             raise GenieInputError(f"--{given[0].replace('_', '-')} applies to --brush only")
-    if not is_direct(args):
+    if not parse_is_direct(args):
         direct_only = ("radius", "keep_beyond", "fix_points", "far_distance")
         given = [name for name in direct_only if getattr(args, name) is not None]
         given += ["keep_volume"] if args.keep_volume else []
@@ -147,9 +147,9 @@ def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape
     far = length(args.far_distance, "--far-distance")
     fixed = None
     if args.fix_points:
-        fixed = domain_points(to_normalized(_read_points(Path(args.fix_points))), "fixed point")
+        fixed = domain_points(to_normalized(parse_points_file(Path(args.fix_points))), "fixed point")
     if args.drag:
-        P, Q = zip(*(_parse_drag(text) for text in args.drag), strict=True)
+        P, Q = zip(*(parse_drag(text) for text in args.drag), strict=True)
         Pn = domain_points(to_normalized(np.array(P)), "handle")
         Qn = domain_points(to_normalized(np.array(Q)), "handle target")
         drags = [Drag.between(p, q) for p, q in zip(Pn, Qn, strict=True)]
@@ -162,7 +162,7 @@ def parse_direct_request(args: argparse.Namespace, ckpt: Checkpoint, base: Shape
         if base is None:
             raise GenieInputError("--selection indexes the base mesh's vertices: give --base")
         V = shape_mesh_in_original_frame(base)[0] if original else base.V
-    deformation, selected, falloff = brush_from_arguments(args, V)
+    deformation, selected, falloff = parse_brush(args, V)
     anchors = None if selected is None or V is None else to_normalized(V[selected])
     # In proportion to the shape, before the stroke is mapped (a huge --move would overflow on the way).
     check_brush_scale(
@@ -186,7 +186,7 @@ def run_direct_edit(
     if request.drags is not None:
         assert request.radius is not None
         drags, moved = project_drags(session.model, request.drags, args.head)
-        result = editor.drag(drags, request.radius, **drag_keywords(args, request))
+        result = editor.drag(drags, request.radius, **parse_drag_keywords(args, request))
         record["drags"] = [{"point": d.point, "target": d.target} for d in drags]
         record["handle_projection_distance"] = (moved / request.scale).tolist()
         record["drag_radius"] = request.radius
@@ -230,7 +230,7 @@ def run_direct_edit(
     return result, described, record
 
 
-def drag_keywords(args: argparse.Namespace, request: DirectRequest) -> dict[str, Any]:
+def parse_drag_keywords(args: argparse.Namespace, request: DirectRequest) -> dict[str, Any]:
     """Return the keep, volume, fixed-point and far-surface arguments of a drag, plain or lifted, from the flags."""
     return {
         "keep_beyond": request.keep_beyond,
@@ -269,7 +269,7 @@ def locality_lines(L: LocalityDiagnostics, inverse: InversePoints | None = None)
     return lines
 
 
-def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     import numpy as np
 
     usage = "--drag expects PX,PY,PZ:QX,QY,QZ (the surface point, then where it goes)"
@@ -287,7 +287,7 @@ def _parse_drag(text: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return P, Q
 
 
-def _read_points(path: Path) -> NDArray[np.float64]:
+def parse_points_file(path: Path) -> NDArray[np.float64]:
     """Return the (k, 3) points of a ``--fix-points`` file: .npy (shape and dtype checked from its header) or text."""
     import numpy as np
 

@@ -33,7 +33,7 @@ _PLAIN_ONLY = {
 }
 
 
-def lifted_model_to_edit(args: argparse.Namespace, ckpt: Checkpoint) -> LiftedModel | None:
+def parse_lift_request(args: argparse.Namespace, ckpt: Checkpoint) -> LiftedModel | None:
     """Return the lifted model the edit acts on (the checkpoint's own, or lifted by --lift), or None: a plain edit.
 
     Raises GenieInputError for --lift on a lifted checkpoint and for a target a lifted edit does not take.
@@ -69,8 +69,8 @@ def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedMod
         sampling_surface,
         save_checkpoint_with_sha256,
     )
-    from genie_inr.cli.edit_command import print_edit_warnings, read_raw_y
-    from genie_inr.cli.edit_direct import is_direct, parse_direct_request
+    from genie_inr.cli.edit_command import parse_raw_y_file, print_edit_warnings
+    from genie_inr.cli.edit_direct import parse_direct_request, parse_is_direct
     from genie_inr.cli.edit_sampling import parse_sampling
     from genie_inr.cli.memory_estimate import require_memory
     from genie_inr.edit import check_nonzero_target, edited_copy
@@ -88,8 +88,8 @@ def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedMod
     require_memory(lifted_gram_bytes(model), f"a lifted edit on {model.partition.functions_per_axis}^3 functions")
     distribution = parse_sampling(args)
     base = checkpoint_base_shape(ckpt, args.head, args.base)
-    direct = parse_direct_request(args, ckpt, base) if is_direct(args) else None
-    X, raw_y = (None, None) if args.y is None else read_raw_y(Path(args.y), args.n, model.final.in_features)
+    direct = parse_direct_request(args, ckpt, base) if parse_is_direct(args) else None
+    X, raw_y = (None, None) if args.y is None else parse_raw_y_file(Path(args.y), args.n, model.final.in_features)
     if X is None:
         X = sample_points(sampling_surface(ckpt, args.head, base, distribution), distribution, args.n, args.seed)
     t_sampled = time.perf_counter()
@@ -97,11 +97,11 @@ def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedMod
     extra: dict[str, object] = {"lift": lift_record(model), "lifted_on_the_fly": args.lift is not None}
     lines: list[str] = []
     if direct is not None:
-        result, described, drag_record, lines = _lifted_drag(args, direct, session)
+        result, described, drag_record, lines = run_lifted_drag(args, direct, session)
         d, warnings, delta = result.diagnostics, result.warnings(), result.delta
         extra.update(drag_record)
     else:
-        y, described = _lifted_target(args, ckpt, session, raw_y)
+        y, described = run_lifted_target(args, ckpt, session, raw_y)
         edit = session.solve(check_nonzero_target(y, described), args.head)
         d, delta = edit.diagnostics, edit.delta
         bounds = session.update_bounds(delta, args.head)
@@ -150,7 +150,7 @@ def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedMod
     print_edit_warnings(warnings)
 
 
-def _lifted_target(
+def run_lifted_target(
     args: argparse.Namespace, ckpt: Checkpoint, session: LiftedEditSession, raw_y: NDArray[np.float64] | None
 ) -> tuple[NDArray[np.float64], str]:
     """Return y at the session's samples and its description, for --target, --blend or --y."""
@@ -169,18 +169,18 @@ def _lifted_target(
     return check_raw_target(raw_y, len(X)), f"raw y from {args.y}"
 
 
-def _lifted_drag(
+def run_lifted_drag(
     args: argparse.Namespace, request: DirectRequest, session: LiftedEditSession
 ) -> tuple[LiftedDragResult, str, dict[str, object], list[str]]:
     """Return the lifted drag's result, description, record fields and locality lines."""
-    from genie_inr.cli.edit_direct import drag_keywords, locality_lines
+    from genie_inr.cli.edit_direct import locality_lines, parse_drag_keywords
     from genie_inr.edit import project_drags
     from genie_inr.lift import LiftedDragEditor
 
     assert request.drags is not None and request.radius is not None  # brushes are refused before
     editor = LiftedDragEditor(session, args.head)
     drags, moved = project_drags(session.model, request.drags, args.head)
-    result = editor.drag(drags, request.radius, **drag_keywords(args, request))
+    result = editor.drag(drags, request.radius, **parse_drag_keywords(args, request))
     record: dict[str, object] = {
         "frame": args.frame,
         "lengths_in_diagnostics": "normalized frame",

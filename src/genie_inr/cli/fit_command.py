@@ -22,12 +22,12 @@ from genie_inr.model import ARCHITECTURE_CONFIGS, DeepSDFConfig, ReluPEConfig, S
 from genie_inr.training import PRESETS, SCHEDULES, FitConfig, resolve_fit_config
 
 
-def _preset_values(name: str) -> str:
+def preset_values_help(name: str) -> str:
     """Return what field ``name`` of FitConfig is in each preset, for the help: ``test 300, quick 2000, ...``."""
     return ", ".join(f"{p} {getattr(preset.config, name):g}" for p, preset in PRESETS.items())
 
 
-def _learning_rates() -> str:
+def learning_rates_help() -> str:
     """Return each preset's learning rate for SIREN and for the ReLU networks, for the help."""
     siren = ", ".join(f"{p} {resolve_fit_config(p, SirenConfig.name).lr:g}" for p in PRESETS)
     relu = ", ".join(f"{p} {resolve_fit_config(p, ReluPEConfig.name).lr:g}" for p in PRESETS)
@@ -79,11 +79,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=DEFAULT_FAMILY_AMPLITUDE,
         help="with --family: mode amplitude in units of the shape's size (default %(default)s)",
     )
-    add_config_option(p, "--steps", FitConfig, "steps", f"the preset's: {_preset_values('steps')}", type=int)
+    add_config_option(p, "--steps", FitConfig, "steps", f"the preset's: {preset_values_help('steps')}", type=int)
     add_config_option(
-        p, "--batch-size", FitConfig, "batch_size", f"the preset's: {_preset_values('batch_size')}", type=int
+        p, "--batch-size", FitConfig, "batch_size", f"the preset's: {preset_values_help('batch_size')}", type=int
     )
-    add_config_option(p, "--lr", FitConfig, "lr", _learning_rates(), type=float)
+    add_config_option(p, "--lr", FitConfig, "lr", learning_rates_help(), type=float)
     add_config_option(p, "--eikonal", FitConfig, "eikonal_weight", type=float, metavar="WEIGHT")
     add_seed_option(p, field_doc(FitConfig, "seed"))
     add_device_option(p, "where the network trains")
@@ -91,10 +91,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_json_option(p)
     declare_paths(p, inputs=("shape", "heads"), outputs={"output": (".safetensors",), "json": ()})
     mark_distributed(p)
-    p.set_defaults(run=run, work_points=batch_points)
+    p.set_defaults(run=run, work_points=parse_batch_points)
 
 
-def batch_points(args: argparse.Namespace) -> int:
+def parse_batch_points(args: argparse.Namespace) -> int:
     """Return the points in one training batch, the work size the thread policy sees."""
     if args.batch_size is not None:
         return int(args.batch_size)
@@ -134,7 +134,7 @@ def run(args: argparse.Namespace) -> None:
         },
         schedule=args.schedule,
     )
-    _check_fit_memory(args, config, group.world_size, 1 + len(args.heads) + (args.num_heads - 1 if args.family else 0))
+    check_fit_memory(args, config, group.world_size, 1 + len(args.heads) + (args.num_heads - 1 if args.family else 0))
     if args.family:
         if args.shape != args.family:
             raise GenieInputError(f"--family {args.family} deforms the shape '{args.family}'; got SHAPE '{args.shape}'")
@@ -179,7 +179,7 @@ def run(args: argparse.Namespace) -> None:
         raise ResultCheckError(f"the fit failed its report: {report.failure}; {out} was written for inspection")
 
 
-def _check_fit_memory(args: argparse.Namespace, config: FitConfig, world_size: int, heads: int) -> None:
+def check_fit_memory(args: argparse.Namespace, config: FitConfig, world_size: int, heads: int) -> None:
     """Refuse a fit whose training step cannot fit in memory, or whose --batch-size the training set cannot fill."""
     from genie_inr.training import step_batch, training_step_bytes
 

@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from genie_inr.errors import GenieInputError
 from genie_inr.memory import available_memory_bytes, format_bytes
-
-#: Bytes per grid node of a dense meshing pass: the float64 node coordinates (24), values (8) and the
-#: float32 network input and outputs of a batch, rounded up.
-GRID_NODE_BYTES = 48
+from genie_inr.mesh.grid_memory import grid_features_bytes
 
 
 def require_memory(nbytes: float, request: str) -> None:
@@ -17,21 +14,6 @@ def require_memory(nbytes: float, request: str) -> None:
         raise GenieInputError(
             f"{request} needs about {format_bytes(nbytes)} of memory, more than the {format_bytes(available)} available"
         )
-
-
-def grid_bytes(resolution: int) -> int:
-    """Return the memory estimate of one dense pass over a resolution^3 grid."""
-    return int(resolution) ** 3 * GRID_NODE_BYTES
-
-
-def grid_features_bytes(resolution: int, dim: int) -> int:
-    """Return the memory estimate of cached float32 grid features (R^3, D) plus the dense pass."""
-    return grid_bytes(resolution) + int(resolution) ** 3 * int(dim) * 4
-
-
-def surface_samples_bytes(n: int) -> int:
-    """Return the memory estimate of n points sampled on each of two surfaces with normals, faces and distances."""
-    return int(n) * 2 * 96
 
 
 #: Feature width assumed before a study's checkpoint is read: the authors' 128 plus the bias column.

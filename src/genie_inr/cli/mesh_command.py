@@ -16,7 +16,8 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.cli.memory_estimate import grid_bytes, require_memory
+from genie_inr.cli.memory_estimate import require_memory
+from genie_inr.mesh.grid_memory import grid_bytes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -6,8 +6,9 @@ import argparse
 
 from genie_inr.cli.arguments import add_json_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.cli.memory_estimate import require_memory, surface_samples_bytes
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.metrics import DEFAULT_SAMPLES
+from genie_inr.metrics.sample_memory import surface_samples_bytes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -18,10 +18,11 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
-from genie_inr.cli.memory_estimate import grid_features_bytes, require_memory
+from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.cli.validation import parse_index_list
 from genie_inr.mesh import HALVINGS, MODE_AMPLITUDE
+from genie_inr.mesh.grid_memory import grid_features_bytes
 
 if TYPE_CHECKING:
     from genie_inr.mesh import DisplacedMode
@@ -129,7 +130,7 @@ def run(args: argparse.Namespace) -> None:
     if not current_group().is_main:
         return  # rank 0 writes the outputs
     with output_transaction():  # the picture and the --json together, or neither
-        drawn = _render_modes(args, ckpt.model, modes, render_modes) if args.render else []
+        drawn = run_mode_render(args, ckpt.model, modes, render_modes) if args.render else []
         if args.json:
             write_json(
                 args.json,
@@ -159,7 +160,7 @@ def run(args: argparse.Namespace) -> None:
         print(f"wrote {args.render}")
 
 
-def _render_modes(args: argparse.Namespace, model, modes, indices: list[int]) -> list[DisplacedMode]:
+def run_mode_render(args: argparse.Namespace, model, modes, indices: list[int]) -> list[DisplacedMode]:
     from genie_inr.mesh import clean_mode_meshes, displaced_mode_title, grid_features
     from genie_inr.render import render_meshes
 

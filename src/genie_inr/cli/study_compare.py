@@ -19,9 +19,10 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.cli.memory_estimate import require_memory, require_study_memory, surface_samples_bytes
+from genie_inr.cli.memory_estimate import require_memory, require_study_memory
 from genie_inr.errors import GenieInputError
 from genie_inr.io import require_regular_file
+from genie_inr.metrics.sample_memory import surface_samples_bytes
 from genie_inr.studies import ComparisonConfig
 
 if TYPE_CHECKING:
@@ -83,7 +84,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     declare_paths(p, inputs=("model", "targets"), folders=("out", "models_dir"))
 
 
-def _target_files(items: list[str]) -> list[Path]:
+def parse_target_files(items: list[str]) -> list[Path]:
     files: list[Path] = []
     for item in items:
         path = require_regular_file(item, "target", folder_ok=True)
@@ -148,7 +149,7 @@ def run(args: argparse.Namespace) -> None:
         if EAR_EDITS in args.targets:
             targets += ear_edit_targets(make_shape("bunny-closed"))
         targets += [
-            make_shape(f, ckpt.normalization) for f in _target_files([t for t in args.targets if t != EAR_EDITS])
+            make_shape(f, ckpt.normalization) for f in parse_target_files([t for t in args.targets if t != EAR_EDITS])
         ]
         names = [t.name for t in targets]
         if len(set(names)) != len(names):

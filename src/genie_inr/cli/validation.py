@@ -126,7 +126,7 @@ resolution = int_in_range(MIN_RESOLUTION, MAX_RESOLUTION)
 MAX_BRUSH_MAGNITUDE = 1e100
 
 #: The brush flags shared by ``deform`` and ``edit --brush`` (``--center``, ``--move``, ``--axis`` and ``--hinge``
-#: are vectors: :func:`genie_inr.cli.brush_options.vector3`, each coordinate within MAX_BRUSH_MAGNITUDE).
+#: are vectors: :func:`genie_inr.cli.brush_options.parse_vector3`, each coordinate within MAX_BRUSH_MAGNITUDE).
 BRUSH_RANGES: dict[str, ArgType] = {
     "radius": positive_float(MAX_BRUSH_MAGNITUDE),
     "angle": float_in_range(-36000.0, 36000.0),

@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import signal
-import threading
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from genie_inr.cli.arguments import (
@@ -19,9 +16,11 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.cli.memory_estimate import grid_bytes, require_memory
+from genie_inr.cli.memory_estimate import require_memory
+from genie_inr.cli.termination import stop_signal_waiter
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import MARCHING_CUBES_METHODS
+from genie_inr.mesh.grid_memory import grid_bytes
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -85,7 +84,7 @@ def run(args: argparse.Namespace) -> None:
         raise GenieInputError(f"cannot listen on {args.host}:{args.port}: {exc}") from exc
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"genie-inr: warning: listening on {args.host}: anyone who can reach it can drive the editor")
-    wait_for_stop_signal = _stop_signal_waiter()
+    wait_for_stop_signal = stop_signal_waiter()
     print(f"editor ready in {time.perf_counter() - t0:.1f} s: {server.url}  (Ctrl-C to stop)", flush=True)
     received = wait_for_stop_signal()
     server.stop()
@@ -102,31 +101,3 @@ def check_editor_root(root: str) -> Path:
     if not is_folder:
         raise GenieInputError(f"--root {root[:120]} {'is not a folder' if exists else 'does not exist'}")
     return folder
-
-
-def _stop_signal_waiter() -> Callable[[], str]:
-    """Catch SIGINT and SIGTERM from now on; return a function that blocks until one arrives and returns its name.
-
-    Handlers are installed explicitly because a shell starts a background job with SIGINT ignored, and SIGTERM's
-    default would end the process without stopping the server. They go in before "editor ready" is printed, so a
-    signal sent as soon as that line appears is not lost; the waiting function puts the old handlers back.
-    """
-    stop = threading.Event()
-    received: list[str] = []
-
-    def handle(signum: int, _frame: object) -> None:
-        received.append(signal.Signals(signum).name)
-        stop.set()
-
-    previous = {s: signal.signal(s, handle) for s in (signal.SIGINT, signal.SIGTERM)}
-
-    def wait() -> str:
-        try:
-            while not stop.wait(3600):
-                pass
-        finally:
-            for s, handler in previous.items():
-                signal.signal(s, handler)
-        return received[0]
-
-    return wait

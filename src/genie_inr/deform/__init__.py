@@ -27,6 +27,7 @@ if TYPE_CHECKING:
         Deformation,
         deformation_sequence,
         deformation_steps,
+        largest_displacement,
         trajectory_times,
     )
 else:
@@ -49,6 +50,7 @@ __all__ = [
     "check_brush_scale",
     "deformation_sequence",
     "deformation_steps",
+    "largest_displacement",
     "grab_displacement",
     "grab_displacement_envelope",
     "load_vertex_selection",

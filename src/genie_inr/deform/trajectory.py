@@ -257,3 +257,20 @@ def _checked_weights(weights: ArrayLike, n: int) -> NDArray[np.float64]:
     if w.shape != (n,):
         raise GenieInputError(f"weights have shape {w.shape}, expected ({n},)")
     return w
+
+
+def largest_displacement(D: NDArray[np.float64]) -> float:
+    """Return the largest Euclidean norm of the rows of D (n, 3), without overflow for rows near float64's limit.
+
+    >>> largest_displacement(np.array([[3.0, 4.0, 0.0], [0.0, 1.0, 0.0]])), largest_displacement(np.full((1, 3), 1e300))
+    (5.0, 1.7320508075688774e+300)
+    """
+    if len(D) == 0:
+        return 0.0
+    big = float(np.max(np.abs(D)))
+    if big == 0.0 or not np.isfinite(big):
+        return big
+    value = big * float(np.max(np.linalg.norm(D / big, axis=1)))
+    if not np.isfinite(value):
+        raise GenieInputError(f"the largest vertex displacement overflows float64 ({big:.3g} along one axis)")
+    return value

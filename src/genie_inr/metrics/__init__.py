@@ -4,6 +4,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from genie_inr.metrics.defaults import DEFAULT_SAMPLES
+    from genie_inr.metrics.sample_memory import surface_samples_bytes
     from genie_inr.metrics.surface_distance import (
         SurfaceDistances,
         chamfer_distance,
@@ -25,4 +26,5 @@ __all__ = [
     "hausdorff_distance",
     "one_sided_distances",
     "surface_distances",
+    "surface_samples_bytes",
 ]

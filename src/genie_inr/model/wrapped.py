@@ -9,6 +9,8 @@ layer) fails the check and is refused.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import torch
 from torch import nn
@@ -50,9 +52,13 @@ class WrappedModel(LastLayerModel):
 def _run_capturing_features(model: nn.Module, layer: nn.Linear, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Run the module on x; return its output and the input its output layer saw (called exactly once)."""
     seen: list[torch.Tensor] = []
+    caller = threading.get_ident()
 
     def hook(_module: nn.Module, inputs: tuple[torch.Tensor, ...]) -> None:
-        seen.append(inputs[0])
+        # Feature chunks run on several threads at once (genie_inr.gram.host_features), each with its own hook on
+        # the same layer: each hook records only its own thread's call.
+        if threading.get_ident() == caller:
+            seen.append(inputs[0])
 
     # The hook lives only for this call, so copies of the model (edits) never share it.
     handle = layer.register_forward_pre_hook(hook)
