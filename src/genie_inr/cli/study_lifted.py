@@ -13,6 +13,7 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.lift.defaults import DEGREES
 from genie_inr.studies import LIFTED_SCALES
 
 HELP = "lifted edits: plain against lifted last layers on the ear drag and the squeeze, with motion maps"
@@ -34,6 +35,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="functions per axis of each lifted model (default: the scale's, 3 and 4; paper adds 6)",
     )
     p.add_argument(
+        "--degree",
+        type=int,
+        choices=DEGREES,
+        help="B-spline degree of every lift: 2 (C^1) or 3 (C^2) (default: the scale's, 2)",
+    )
+    p.add_argument(
         "--target",
         metavar="MESH",
         help="the squeeze's shape (mesh file or name, original frame; default: the base shape recorded at fit time)",
@@ -52,6 +59,7 @@ def run(args: argparse.Namespace) -> None:
     from genie_inr.checkpoint import checkpoint_base_shape, model_path
     from genie_inr.cli.process_group import study_output_folder
     from genie_inr.errors import GenieInputError
+    from genie_inr.lift import BSplinePartition
     from genie_inr.shapes import make_shape
     from genie_inr.studies import (
         lifted_study_markdown,
@@ -72,6 +80,10 @@ def run(args: argparse.Namespace) -> None:
     scale = LIFTED_SCALES[args.scale]
     if args.cells:
         scale = replace(scale, cells=tuple(dict.fromkeys(args.cells)))
+    if args.degree is not None:
+        scale = replace(scale, degree=args.degree)
+    for m in scale.cells:
+        BSplinePartition(m, scale.degree)  # a degree-3 lift needs m >= 4: refused before any work
     with study_output_folder(args.out) as folder:
         out = folder.path
         result = run_lifted_study(ckpt.model, target, None if reference is None else (reference.V, reference.F), scale)

@@ -19,7 +19,7 @@ DEFAULT_CHUNK = 65536
 HOST_CHUNK = 2048
 """Points per network call of :func:`host_features`: each layer's (chunk, width) activations stay in a core's
 cache, where chunks of 65,536 points (32 MiB an activation at width 128) stream every layer through memory; the
-cost of a node either way is in docs/viewer.md ("What a node costs")."""
+cost of a node either way is in docs/benchmarks.md ("What a node costs")."""
 
 
 NONFINITE_FEATURES = (
@@ -136,7 +136,7 @@ def host_features(
     The same values as ``feature_matrix(model, X, bias).astype(np.float32)``, computed in chunks of
     ``chunk_size`` points by ``workers`` threads (default: torch's intra-op thread count) that each run
     whole chunks on one intra-op thread. Torch's own threads would split every layer of a small chunk and
-    wait for each other at every layer, which is slow on cores shared with other jobs (docs/viewer.md, "What a
+    wait for each other at every layer, which is slow on cores shared with other jobs (docs/benchmarks.md, "What a
     node costs"); the chunks here are independent, so a descheduled worker holds nobody up.
 
     Examples
