@@ -2,7 +2,7 @@
 
     python bench/constrained_edits.py --ear-models DIR [--out docs/constrained-edits/results.json]
 
-Part 1 (issue 14, acceptance 1-2), the bundled bunny in its normalized frame, N = 50,000 samples of
+Part 1, the bundled bunny in its normalized frame, N = 50,000 samples of
 ``0.5*band:0.05+0.5*volumetric`` around the model's own zero level set (128^3 marching cubes):
 drag the topmost point of the ear (the highest vertex, Newton-projected) by 0.05 along +x, radius
 0.15, without and with a keep region beyond 0.45 and with --keep-volume. Every number is measured

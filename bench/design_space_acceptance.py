@@ -1,4 +1,4 @@
-"""Acceptance measurements of the design space (issue 18), on the bundled bunny; writes a JSON record.
+"""Acceptance measurements of the design space, on the bundled bunny; writes a JSON record.
 
     PYTHONPATH=src python bench/design_space_acceptance.py --out bench-design.json
 

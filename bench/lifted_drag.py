@@ -1,4 +1,4 @@
-"""Benchmark: the lifted ear drag on the bundled bunny, local and full solves, against the plain drag (issue 26).
+"""Benchmark: the lifted ear drag on the bundled bunny, local and full solves, against the plain drag.
 
     OPENBLAS_NUM_THREADS=1 python bench/lifted_drag.py [--cells 4] [--n 50000] [--out docs/lifted-edits/drag.json]
 

@@ -1,4 +1,4 @@
-"""Benchmark: meshing a lifted model against the plain one (issue 26: at most 1.5x at 128^3).
+"""Benchmark: meshing a lifted model against the plain one (the target: at most 1.5x at 128^3).
 
     OPENBLAS_NUM_THREADS=1 python bench/lifted_mesh.py [--cells 4] [--resolution 128] [--band-resolution 128]
 

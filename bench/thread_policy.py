@@ -6,7 +6,7 @@
 ``loaded``: starts one CPU-bound competing job (a Python busy loop, in its own process), then alternates
 ``genie-inr fit sphere --preset test`` with the default policy (no thread variable set) and with
 ``OMP_NUM_THREADS=1`` and with torch's own default thread count (what every command used before the policy).
-Acceptance (issue 17): the policy is no more than 15% slower than one thread.
+The target: the policy is no more than 15% slower than one thread.
 
 ``idle``: waits until the one-minute load average is below ``--max-load`` (gives up after ``--wait`` seconds
 and says so), then alternates the quick-preset bunny fit and a 128^3 mesh of the bundled bunny model with the

@@ -17,7 +17,7 @@ lower held-out error and a much smaller update. It was chosen by held-out sample
 ridges 1e-12 to 1e-4, the one whose held-out error was closest to each case's best, at worst and on
 average, over degree 2 at m = 3 and 4 and degree 3 at m = 4, on the bundled bunny and double torus,
 for a squeeze to 90% height and a drag of the topmost point (N = 50,000 samples of the edit mixture,
-held-out samples from the same mixture; issue 26). Larger m may want a larger ridge.
+held-out samples from the same mixture). Larger m may want a larger ridge.
 """
 
 from __future__ import annotations

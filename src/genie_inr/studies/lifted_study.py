@@ -1,4 +1,4 @@
-"""The lifted-edit study (issue 26): a plain last layer against lifted ones, on the same samples and targets.
+"""The lifted-edit study: a plain last layer against lifted ones, on the same samples and targets.
 
 Methods: the plain model (:class:`~genie_inr.edit.ConstrainedEditor`, :class:`~genie_inr.edit.EditSession`)
 and its lifts at each m of the scale (:func:`~genie_inr.lift.lift`, degree 2 by default), edited with

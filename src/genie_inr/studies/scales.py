@@ -289,7 +289,7 @@ DEFAULT_GALLERY_AMPLITUDE = MODE_AMPLITUDE
 
 @dataclass(frozen=True, kw_only=True)
 class LiftedStudyScale:
-    """Sizes of the lifted-edit study (issue 26): plain against lifted last layers, on the same samples."""
+    """Sizes of the lifted-edit study: plain against lifted last layers, on the same samples."""
 
     name: str
     """The scale's name in :data:`LIFTED_SCALES`."""

@@ -116,8 +116,9 @@ _TEST_ARCH = SirenConfig(hidden_dim=64, hidden_layers=4, skip_in=(2,), w0=15.0, 
 
 #: The ``quick`` preset's schedule (see ``PRESETS``).
 QUICK = FitConfig(
-    steps=3000,
+    steps=1500,
     sampling="0.3*surface+0.4*band:0.01+0.1*band:0.05+0.2*volumetric",
+    lr=2e-4,
     batch_size=2048,
     coarse_batch_size=1024,
     coarse_fraction=0.5,
@@ -129,7 +130,7 @@ QUICK = FitConfig(
     stop_surface_error=4e-4,
 )
 
-#: The schedules of :func:`resolve_fit_config`: a preset's own, or the one it had before issue 30.
+#: The schedules of :func:`resolve_fit_config`: a preset's own, or the one it had before the fast fit (legacy).
 SCHEDULES = ("current", "legacy")
 
 
@@ -144,7 +145,7 @@ class FitPreset:
     max_chamfer: float
     """The fit report's bound: a head whose Chamfer distance to its shape exceeds it failed (see ``fit_report``)."""
     legacy: FitConfig | None = None
-    """The preset's schedule before issue 30 (Adam on every layer, batch 8,192, no checks), where it changed."""
+    """The preset's schedule before the fast fit (Adam on every layer, batch 8,192, no checks), where it changed."""
 
 
 # Each preset's max_chamfer is several times the worst Chamfer distance it reaches on the shapes it is
@@ -158,9 +159,11 @@ PRESETS: dict[str, FitPreset] = {
         relu_lr=3e-3,
         max_chamfer=0.1,
     ),
-    # The authors' 8 x 128 network on 2 CPU cores: batches of 1,024 then 2,048 points (the legacy schedule's
-    # 8,192 for 2,000 steps is its legacy), more of them near the surface, the last layer solved in closed form
-    # on the band every 250 steps and at the end, fused sine layers, and a stop for easy shapes
+    # The authors' 8 x 128 network on 2 CPU cores in 1,500 steps (the legacy schedule: 2,000 steps of 8,192
+    # points, Adam on every layer): batches of 1,024 points for the first half and 2,048 after, most of them on
+    # or near the surface; twice the legacy learning rate, with the cosine decay compressed into the shorter
+    # run (a larger step leaves floaters); the last layer solved in closed form on the band every 250 steps and
+    # at the end; fused sine layers; and a stop for easy shapes once the held-out surface error is 4e-4
     # (docs/benchmarks.md, "Fitting in seconds: the quick schedule").
     "quick": FitPreset(QUICK, relu_lr=1e-3, max_chamfer=0.05, legacy=FitConfig()),
     # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
@@ -192,7 +195,7 @@ def resolve_fit_config(
     ``relu_lr``. ``overrides`` replaces fields of :class:`FitConfig` (``steps``, ``lr``, ``seed``, ...)
     or of the architecture's config (``num_frequencies``, ``latent_dim``, ``hidden_dim``, ...);
     None values are ignored. ``schedule="legacy"`` starts from the schedule the preset had before
-    issue 30 (``FitPreset.legacy``; the same as ``current`` for presets that did not change), so the two
+    the fast fit (``FitPreset.legacy``; the same as ``current`` for presets that did not change), so the two
     can be compared (``bench/fit_speed.py``).
 
     Examples
