@@ -1,12 +1,14 @@
-"""Benchmark: the ``quick`` preset's schedule before issue 30 (legacy) and now (current), side by side.
+"""Benchmark: the ``quick`` preset's schedule before the fast fit (legacy) and now (current), side by side.
 
     python bench/fit_speed.py [--shapes bunny spot cow fandisk torus] [--seeds 0 1 2] [--threads 2]
-        [--schedules legacy current] [--resolution 128] [--samples 30000] [--json out.json]
+        [--schedules legacy current] [--resolution 128] [--samples 30000] [--json out.json] [--set FIELD=VALUE ...]
+    python bench/fit_speed.py --tables out.json
 
 For each seed and shape (every shape with the first seed, then with the next), both schedules are fitted one
 after the other, their order alternating from one pair to the next, so that a change in the machine's load
-falls on both. With ``--json OUT`` every run is also appended to ``OUTl`` (JSON lines) as soon as it is
-measured, so an interrupted run keeps what it finished.
+falls on both. With ``--json OUT`` the record (the command, the machine, every run with the load average
+after it) is rewritten after every pair, ``"finished": false`` until the last, so an interrupted run keeps
+what it finished; ``--tables OUT`` prints the tables of such a record again.
 During each fit the model is copied at every held-out check (every ``--legacy-check-every`` steps for the
 legacy schedule, which has no checks of its own; the current schedule's own checks), outside the timed
 loop. Afterwards the copies are meshed at ``--resolution``^3 and measured against the reference surface
@@ -35,6 +37,7 @@ import json
 import os
 import platform
 import statistics
+import sys
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -71,6 +74,7 @@ class Run:
     cpu_to_target: float | None = None
     seconds_to_legacy_final: float | None = None
     cpu_to_legacy_final: float | None = None
+    load_average: list[float] = field(default_factory=list)
     checks: list[dict[str, float]] = field(default_factory=list)
 
 
@@ -205,7 +209,8 @@ def main() -> None:
     parser.add_argument(
         "--shared-data", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
     )
-    parser.add_argument("--json")
+    parser.add_argument("--json", help="write the record here (see the docstring)")
+    parser.add_argument("--tables", metavar="JSON", help="print the tables of a record written by --json, and exit")
     parser.add_argument(
         "--set",
         nargs="+",
@@ -223,8 +228,16 @@ def main() -> None:
         step_times(args)
         return
 
+    if args.tables:
+        record = json.loads(Path(args.tables).read_text(encoding="utf-8"))
+        print(f"{record['command']}\nmachine: {record['machine']}\n")
+        print_tables([Run(**r) for r in record["runs"]], record["args"]["target"])
+        return
+
     runs: list[Run] = []
     t_start = time.time()
+    machine = f"{machine_description()}, python {platform.python_version()}"
+    command = "python bench/fit_speed.py " + " ".join(sys.argv[1:])
     shapes = {name: shape_and_reference(name, args.shared_data) for name in args.shapes}
     for i, seed in enumerate(args.seeds):
         for j, name in enumerate(args.shapes):
@@ -240,6 +253,7 @@ def main() -> None:
                     run.seconds_to_legacy_final, run.cpu_to_legacy_final = reached or (None, None)
                 for s in order:
                     run, cache = measured[s]
+                    run.load_average = list(os.getloadavg())
                     run.checks = [
                         {
                             "steps": c.steps,
@@ -252,29 +266,32 @@ def main() -> None:
                     ]
                     runs.append(run)
                     print(json.dumps({k: v for k, v in asdict(run).items() if k != "checks"}), flush=True)
-                    if args.json:
-                        with open(args.json + "l", "a", encoding="utf-8") as handle:
-                            handle.write(json.dumps(asdict(run) | {"load_average": os.getloadavg()}) + "\n")
+                if args.json:
+                    write_record(args.json, command, machine, args, runs, finished=False)
 
     load = os.getloadavg()
-    machine = f"{machine_description()}, python {platform.python_version()}, torch {torch.__version__}"
     print(f"\nmachine: {machine}; load average at the end {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}; ")
     print(
         f"{(time.time() - t_start) / 60:.0f} min in all; mesh {args.resolution}^3, {args.samples:,} points a surface\n"
     )
     print_tables(runs, args.target)
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump(
-                {
-                    "machine": machine,
-                    "load_average": load,
-                    "args": vars(args) | {"shared_data": str(args.shared_data)},
-                    "runs": [asdict(r) for r in runs],
-                },
-                handle,
-                indent=2,
-            )
+        write_record(args.json, command, machine, args, runs, finished=True)
+
+
+def write_record(path: str, command: str, machine: str, args: argparse.Namespace, runs: list[Run], finished: bool):
+    """Write the benchmark's record to ``path`` (atomically: a temporary file, then renamed)."""
+    record = {
+        "command": command,
+        "machine": machine,
+        "finished": finished,
+        "load_average": os.getloadavg(),
+        "args": vars(args) | {"shared_data": str(args.shared_data)},
+        "runs": [asdict(r) for r in runs],
+    }
+    tmp = Path(path + ".tmp")
+    tmp.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    tmp.replace(path)
 
 
 def _setting(text: str) -> tuple[str, object]:

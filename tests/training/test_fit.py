@@ -178,7 +178,7 @@ def test_the_legacy_schedule_is_the_previous_quick_preset():
     legacy = resolve_fit_config("quick", schedule="legacy")
     assert legacy == FitConfig()  # every default: Adam on all layers, batch 8,192, 2,000 steps, no checks
     current = resolve_fit_config("quick")
-    assert current.batch_size < legacy.batch_size and current.steps < legacy.steps and current.check_every > 0
+    assert current.batch_size < legacy.batch_size and current.solve_every > 0 and current.check_every > 0
     assert resolve_fit_config("test", schedule="legacy") == resolve_fit_config("test")
     assert resolve_fit_config("quick", "relu-pe", schedule="legacy").batch_size == legacy.batch_size
     with pytest.raises(GenieInputError, match="unknown schedule"):

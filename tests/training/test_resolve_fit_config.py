@@ -8,11 +8,10 @@ from genie_inr.errors import GenieInputError
 from genie_inr.model import DeepSDFConfig, ReluPEConfig, SirenConfig
 from genie_inr.training import PRESETS, preset_config, resolve_fit_config
 
-#: The documented learning rates: SIREN's preset rate (quick's doubled by its shorter schedule, the
-#: legacy one's still 1e-4), and the ReLU networks' larger step.
+#: The learning rates the docs give: SIREN's preset rate, and the ReLU networks' larger step.
 DOCUMENTED_LR = {
     ("test", "siren"): 5e-4,
-    ("quick", "siren"): 2e-4,
+    ("quick", "siren"): 1e-4,
     ("paper", "siren"): 1e-4,
     ("test", "relu-pe"): 3e-3,
     ("quick", "relu-pe"): 1e-3,

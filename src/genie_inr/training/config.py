@@ -116,9 +116,7 @@ _TEST_ARCH = SirenConfig(hidden_dim=64, hidden_layers=4, skip_in=(2,), w0=15.0, 
 
 #: The ``quick`` preset's schedule (see ``PRESETS``).
 QUICK = FitConfig(
-    steps=1500,
-    sampling="0.3*surface+0.4*band:0.01+0.1*band:0.05+0.2*volumetric",
-    lr=2e-4,
+    steps=3000,
     batch_size=2048,
     coarse_batch_size=1024,
     coarse_fraction=0.5,
@@ -127,7 +125,7 @@ QUICK = FitConfig(
     solve_band=0.02,
     forward="fused",
     check_every=250,
-    stop_surface_error=4e-4,
+    stop_surface_error=5e-4,
 )
 
 #: The schedules of :func:`resolve_fit_config`: a preset's own, or the one it had before the fast fit (legacy).
@@ -159,12 +157,10 @@ PRESETS: dict[str, FitPreset] = {
         relu_lr=3e-3,
         max_chamfer=0.1,
     ),
-    # The authors' 8 x 128 network on 2 CPU cores in 1,500 steps (the legacy schedule: 2,000 steps of 8,192
-    # points, Adam on every layer): batches of 1,024 points for the first half and 2,048 after, most of them on
-    # or near the surface; twice the legacy learning rate, with the cosine decay compressed into the shorter
-    # run (a larger step leaves floaters); the last layer solved in closed form on the band every 250 steps and
-    # at the end; fused sine layers; and a stop for easy shapes once the held-out surface error is 4e-4
-    # (docs/benchmarks.md, "Fitting in seconds: the quick schedule").
+    # The authors' 8 x 128 network on 2 CPU cores: 3,000 steps of 1,024 points for the first half and 2,048 after
+    # (the legacy schedule: 2,000 steps of 8,192, Adam on every layer), the last layer solved in closed form on
+    # the band every 250 steps and at the end, fused sine layers, and a stop for easy shapes once the held-out
+    # surface error is 5e-4 (docs/benchmarks.md, "Fitting in seconds: the quick schedule").
     "quick": FitPreset(QUICK, relu_lr=1e-3, max_chamfer=0.05, legacy=FitConfig()),
     # The paper's setting, for a GPU: 60,000 volumetric points, batch 40,960, 20,000 epochs
     # (two batches per epoch, so 40,000 steps).
