@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -55,23 +56,42 @@ def tiny_model() -> Siren:
     return Siren(SirenConfig(hidden_dim=16, hidden_layers=3, skip_in=(2,), out_dim=2))
 
 
+def closed_form_siren(
+    config: SirenConfig, num_points: int, sdfs: Callable[[np.ndarray], np.ndarray], seed: int = 0
+) -> Siren:
+    """A SIREN of ``config`` at seed ``seed`` whose last layer is the least-squares fit (ridge 1e-8) of ``sdfs``.
+
+    ``sdfs`` maps points (n, 3) to targets (n, heads), fitted at ``num_points`` uniform points of [-1, 1]^3: a
+    trained-like model in milliseconds.
+    """
+    torch.manual_seed(seed)
+    model = Siren(config)
+    X = np.random.default_rng(seed).uniform(-1, 1, size=(num_points, 3))
+    H = feature_matrix(model, X)
+    Y = sdfs(X)
+    theta = np.linalg.solve(H.T @ H + 1e-8 * np.eye(H.shape[1]), H.T @ Y)
+    with torch.no_grad():
+        model.final.weight.copy_(torch.from_numpy(theta[:-1].T).float())
+        model.final.bias.copy_(torch.from_numpy(theta[-1]).float())
+    return model.eval()
+
+
 @pytest.fixture(scope="session")
 def closed_form_model() -> Siren:
     """A two-head SIREN whose last layer is fitted in closed form: head 0 a torus SDF, head 1 a sphere of radius 0.6.
 
     A trained-like model in milliseconds (least squares on 6,000 uniform points).
     """
-    seed = 0
-    torch.manual_seed(seed)
-    model = Siren(SirenConfig(hidden_dim=64, hidden_layers=3, skip_in=(2,), out_dim=2, w0=6.0, w0_hidden=6.0))
-    X = np.random.default_rng(seed).uniform(-1, 1, size=(6000, 3))
-    H = feature_matrix(model, X)
-    Y = np.stack([torus_sdf(X, 0.55, 0.25), sphere_sdf(X, 0.6)], axis=1)
-    theta = np.linalg.solve(H.T @ H + 1e-8 * np.eye(H.shape[1]), H.T @ Y)
-    with torch.no_grad():
-        model.final.weight.copy_(torch.from_numpy(theta[:-1].T).float())
-        model.final.bias.copy_(torch.from_numpy(theta[-1]).float())
-    return model.eval()
+    config = SirenConfig(hidden_dim=64, hidden_layers=3, skip_in=(2,), out_dim=2, w0=6.0, w0_hidden=6.0)
+    return closed_form_siren(config, 6000, lambda X: np.stack([torus_sdf(X, 0.55, 0.25), sphere_sdf(X, 0.6)], axis=1))
+
+
+@pytest.fixture(scope="session")
+def small_sphere_model() -> Siren:
+    """16 features, last layer least-squares fitted to the SDF of a sphere of radius 0.6 (its surface lies within
+    0.48..0.69 of the origin). Read only."""
+    config = SirenConfig(hidden_dim=16, hidden_layers=2, skip_in=(), out_dim=1, w0=2.0, w0_hidden=2.0)
+    return closed_form_siren(config, 4000, lambda X: sphere_sdf(X, 0.6)[:, None])
 
 
 @pytest.fixture(scope="session")

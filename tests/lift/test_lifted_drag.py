@@ -32,8 +32,8 @@ def _setup(model, cells, n=2500, seed=0, corner=(0.35, 0.35, 0.35)):
 
 
 @pytest.fixture(scope="module")
-def m4(sphere_model):
-    return _setup(sphere_model, 4)
+def m4(small_sphere_model):
+    return _setup(small_sphere_model, 4)
 
 
 def _dense_constrained_least_squares(H, y, gamma, C, d):
@@ -101,10 +101,10 @@ def test_the_local_solve_frees_the_functions_near_the_handle_and_holds_the_rest(
     assert np.array_equal(result.bounds.moving_functions(0.0), result.functions)
 
 
-def test_the_far_field_of_a_local_drag_does_not_move_at_all(sphere_model):
+def test_the_far_field_of_a_local_drag_does_not_move_at_all(small_sphere_model):
     """m = 6: per axis the B-splines 0..2 live on [-1, 0.5] and 3..5 on [-0.5, 1]; a ball in y > 0.5 frees only
     functions 3..5 in y, so every point with y < -0.5 lies in the supports of held functions only."""
-    lifted, session, editor, drag = _setup(sphere_model, 6, corner=(0.05, 0.9, 0.05))
+    lifted, session, editor, drag = _setup(small_sphere_model, 6, corner=(0.05, 0.9, 0.05))
     assert drag.point[1] > 0.55
     result = editor.drag([drag], drag.point[1] - 0.52, solve="local")
     assert (np.unravel_index(result.functions, (6, 6, 6))[1] >= 3).all()

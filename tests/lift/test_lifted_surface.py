@@ -6,8 +6,8 @@ from genie_inr.edit import base_surface
 from genie_inr.lift import LIFTED_EDIT_BIAS, lift, lifted_surface
 
 
-def test_the_lifted_surface_equals_the_dense_base_surface_of_the_lifted_model(sphere_model):
-    lifted = lift(sphere_model, 3)
+def test_the_lifted_surface_equals_the_dense_base_surface_of_the_lifted_model(small_sphere_model):
+    lifted = lift(small_sphere_model, 3)
     ours = lifted_surface(lifted, resolution=24)
     dense = base_surface(lifted, 0, bias=LIFTED_EDIT_BIAS, resolution=24)
     assert np.array_equal(ours.points, dense.points) and ours.volume == dense.volume
@@ -19,9 +19,9 @@ def test_the_lifted_surface_equals_the_dense_base_surface_of_the_lifted_model(sp
     assert np.array_equal(far, dense.farther_than([[0.0, 0.6, 0.0]], 0.5)) and 0 < far.sum() < len(far)
 
 
-def test_a_constant_change_moves_the_volume_by_the_area_over_the_gradient(sphere_model):
+def test_a_constant_change_moves_the_volume_by_the_area_over_the_gradient(small_sphere_model):
     """Raising the field by c everywhere (every w_k's constant by c) shrinks the volume by c int 1 / |grad f| dA."""
-    lifted = lift(sphere_model, 4)
+    lifted = lift(small_sphere_model, 4)
     surface = lifted_surface(lifted, resolution=24)
     delta = np.zeros(lifted.final.in_features)
     delta[lifted.function_dim - 1 :: lifted.function_dim] = 0.01

@@ -3,12 +3,8 @@
 from dataclasses import replace
 
 import numpy as np
-import pytest
-import torch
 
-from genie_inr.gram import feature_matrix
-from genie_inr.model import Siren, SirenConfig
-from genie_inr.shapes import make_shape, sphere_sdf
+from genie_inr.shapes import make_shape
 from genie_inr.studies import (
     LIFTED_SCALES,
     hessian_norms,
@@ -16,20 +12,6 @@ from genie_inr.studies import (
     run_lifted_study,
     squeezed_shape,
 )
-
-
-@pytest.fixture(scope="module")
-def sphere_model():
-    """16 features, last layer least-squares fitted to a sphere of radius 0.6."""
-    torch.manual_seed(0)
-    model = Siren(SirenConfig(hidden_dim=16, hidden_layers=2, skip_in=(), out_dim=1, w0=2.0, w0_hidden=2.0))
-    X = np.random.default_rng(0).uniform(-1, 1, size=(4000, 3))
-    H = feature_matrix(model, X)
-    theta = np.linalg.solve(H.T @ H + 1e-8 * np.eye(H.shape[1]), H.T @ sphere_sdf(X, 0.6))
-    with torch.no_grad():
-        model.final.weight.copy_(torch.from_numpy(theta[:-1][None]).float())
-        model.final.bias.copy_(torch.from_numpy(theta[-1:]).float())
-    return model.eval()
 
 
 def test_hessian_norms_are_exact_for_a_quadratic():
@@ -47,10 +29,10 @@ def test_squeezed_shape_scales_the_height_only():
     )
 
 
-def test_the_study_measures_every_method_and_edit(sphere_model):
+def test_the_study_measures_every_method_and_edit(small_sphere_model):
     scale = replace(LIFTED_SCALES["test"], cells=(3, 4))
     sphere = make_shape("sphere")
-    result = run_lifted_study(sphere_model, sphere, None, scale)
+    result = run_lifted_study(small_sphere_model, sphere, None, scale)
     assert [(r.method, r.edit) for r in result.rows] == [
         (method, edit)
         for method in ("plain", "lifted m=3", "lifted m=4")

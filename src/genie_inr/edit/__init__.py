@@ -33,6 +33,7 @@ if TYPE_CHECKING:
         drag_falloff,
         inverse_points,
     )
+    from genie_inr.edit.edited_head import EditedHead
     from genie_inr.edit.locality import (
         BaseSurface,
         LocalityDiagnostics,
@@ -125,6 +126,7 @@ __all__ = [
     "BaseSurface",
     "ConstrainedEditResult",
     "ConstrainedEditor",
+    "EditedHead",
     "Drag",
     "EditDiagnostics",
     "EditResult",

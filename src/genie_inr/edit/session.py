@@ -11,7 +11,7 @@ import logging
 import time
 import warnings
 from dataclasses import asdict, dataclass
-from typing import TypeVar
+from typing import Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +32,22 @@ log = logging.getLogger(__name__)
 LARGE_UPDATE = 1.0
 #: Warn when eta is below this.
 LOW_ETA = 0.5
+
+
+class SolverNumbers(Protocol):
+    """What an edit's diagnostics read of the solver: the plain :class:`RidgeSolver` or the lifted one."""
+
+    @property
+    def gamma(self) -> float: ...
+
+    @property
+    def method(self) -> str: ...
+
+    @property
+    def condition_number(self) -> float: ...
+
+    @property
+    def gram_condition_number(self) -> float: ...
 
 
 @dataclass(frozen=True)
@@ -80,7 +96,7 @@ class EditDiagnostics:
         cls,
         delta: NDArray[np.float64],
         theta: NDArray[np.float64],
-        solver: RidgeSolver,
+        solver: SolverNumbers,
         *,
         eta: float,
         relative_residual: float,
@@ -89,20 +105,22 @@ class EditDiagnostics:
         num_points: int,
         eta_deformation: float | None = None,
         seconds: tuple[float, float, float, float, float],
+        condition_numbers: bool = True,
     ) -> EditDiagnostics:
         """Return the diagnostics of update ``delta`` (D,) of head parameters ``theta`` (D,), solved by ``solver``.
 
         ``change_sq`` is ||H delta||^2 over the samples and ``target_rms`` the rms of y; ``seconds`` holds
         (features, Gram, factorization, solve, diagnostics). The norms and the solver's numbers are read here,
-        so every kind of edit reports them the same way.
+        so every kind of edit reports them the same way. Without ``condition_numbers`` both condition numbers are
+        NaN: a lifted solver's cost a Lanczos run over its factor (once per factorization), more than a drag.
         """
         norm = float(np.linalg.norm(delta))
         return cls(
             eta=eta,
             relative_residual=relative_residual,
             eta_deformation=eta_deformation,
-            condition_number=solver.condition_number,
-            gram_condition_number=solver.gram_condition_number,
+            condition_number=solver.condition_number if condition_numbers else float("nan"),
+            gram_condition_number=solver.gram_condition_number if condition_numbers else float("nan"),
             gamma=solver.gamma,
             update_norm=norm,
             update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),

@@ -19,7 +19,6 @@ a point on the surface: :func:`project_drags` moves each handle onto it first.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -43,6 +42,7 @@ from genie_inr.edit.displacement import (
     drag_falloff,
     stroke_move_bound,
 )
+from genie_inr.edit.edited_head import EditedHead
 from genie_inr.edit.locality import DEFAULT_SURFACE_RESOLUTION, BaseSurface, base_surface, nearest_distance
 from genie_inr.edit.session import EditSession
 from genie_inr.edit.stroked_distance import (
@@ -64,7 +64,7 @@ from genie_inr.edit.targets import (
 from genie_inr.edit.weighted import DEFAULT_CACHE_SIZE, WeightedRidge, WeightedRidgeCache
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
-from genie_inr.model import EditableModel, head_parameters, newton_projection, sdf_and_gradient, with_head_parameters
+from genie_inr.model import EditableModel, newton_projection
 
 #: The targets that evaluate the stroke away from the samples (at the pulled-back points).
 PULLED_BACK_ORDERS = ("pullback", "distance")
@@ -126,7 +126,7 @@ def project_drags(
     return moved, np.linalg.norm(projected - P, axis=1)
 
 
-class StrokeTargets:
+class StrokeTargets(EditedHead[EditableModel]):
     """The targets, weights and constraints of drags and brushes on one head, on an :class:`EditSession`.
 
     Parameters
@@ -144,49 +144,28 @@ class StrokeTargets:
         surface_resolution: int = DEFAULT_SURFACE_RESOLUTION,
         cache_size: int = DEFAULT_CACHE_SIZE,
     ) -> None:
+        super().__init__(session.model, session.X, head, session.bias)
         self.session = session
-        self.head = head
-        self.theta = head_parameters(session.model, head, session.bias)
         self.surface_resolution = surface_resolution
         self.cache = WeightedRidgeCache(session, cache_size)
-        self._gradients: NDArray[np.float64] | None = None
         self._surface: BaseSurface | None = None
         self._drag_geometry: _DragGeometry | None = None
         self._values: NDArray[np.float64] | None = None
         self._surface_distances: SurfacePointDistances | None = None
-        self._model = session.model
-        self.seconds_gradients = 0.0
 
-    def rebase(self, theta: ArrayLike) -> None:
-        """Edit from ``theta`` (D,) instead of the head's trained parameters (an editor's current shape).
+    def forget_theta(self) -> None:
+        """Drop what depends on theta: the gradients, the base surface, the head's values.
 
-        What depends on theta is dropped and recomputed on first use (the gradients at the samples,
-        the base surface, the head's values); what depends only on the samples stays (the weighted
-        factorizations, the drag balls). The same theta again costs nothing.
+        What depends only on the samples stays: the weighted factorizations, the drag balls.
         """
-        t = np.asarray(theta, dtype=np.float64)
-        if t.shape != self.theta.shape:
-            raise GenieInputError(f"theta has shape {t.shape}, expected {self.theta.shape}")
-        if np.array_equal(t, self.theta):
-            return
-        self.theta = t.copy()
-        self._model = with_head_parameters(self.session.model, self.head, t, self.session.bias)
-        self._gradients = self._surface = self._values = self._surface_distances = None
-
-    @property
-    def gradients(self) -> NDArray[np.float64]:
-        """(N, 3) grad f of the head at the samples, by autograd on first use."""
-        if self._gradients is None:
-            t0 = time.perf_counter()
-            _, self._gradients = sdf_and_gradient(self._model, self.session.X, self.head)
-            self.seconds_gradients = time.perf_counter() - t0
-        return self._gradients
+        super().forget_theta()
+        self._surface = self._values = self._surface_distances = None
 
     @property
     def surface(self) -> BaseSurface:
         """The head's base surface, meshed on first use."""
         if self._surface is None:
-            self._surface = base_surface(self._model, self.head, self.session.bias, self.surface_resolution)
+            self._surface = base_surface(self.model, self.head, self.session.bias, self.surface_resolution)
         return self._surface
 
     @property

@@ -50,7 +50,7 @@ if TYPE_CHECKING:
         largest_eigenvalue,
         ridge_reference,
     )
-    from genie_inr.lift.lifted_session import LiftedEditSession, lifted_diagnostics
+    from genie_inr.lift.lifted_session import LiftedEditSession
     from genie_inr.lift.lifted_surface import LIFTED_SURFACE_RESOLUTION, LiftedSurface, lifted_surface
     from genie_inr.lift.local_solve import (
         DEFAULT_LOCAL_CACHE_SIZE,
@@ -110,7 +110,6 @@ __all__ = [
     "lift",
     "lift_error",
     "lift_record",
-    "lifted_diagnostics",
     "lifted_features",
     "lifted_gram",
     "lifted_gram_block",

@@ -39,6 +39,7 @@ from genie_inr.edit import (
     DEFAULT_KEEP_WEIGHT,
     Drag,
     EditDiagnostics,
+    EditedHead,
     LinearConstraints,
     LocalityDiagnostics,
     check_constraints,
@@ -57,12 +58,11 @@ from genie_inr.lift.defaults import DEFAULT_DRAG_SOLVE, DRAG_SOLVES
 from genie_inr.lift.function_bounds import FunctionChangeBounds, function_change_bounds, lifted_edit_warnings
 from genie_inr.lift.keep_region import KeepRegionSolve
 from genie_inr.lift.lifted_features import LiftedFeatures
-from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS
+from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel
 from genie_inr.lift.lifted_ridge import LiftedRidgeSolver
-from genie_inr.lift.lifted_session import LiftedEditSession, lifted_diagnostics
+from genie_inr.lift.lifted_session import LiftedEditSession
 from genie_inr.lift.lifted_surface import LIFTED_SURFACE_RESOLUTION, LiftedSurface, lifted_surface
 from genie_inr.lift.local_solve import DEFAULT_LOCAL_MARGIN, function_columns, local_functions
-from genie_inr.model import head_parameters, sdf_and_gradient, with_head_parameters
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,7 @@ class LiftedDragResult:
         }
 
 
-class LiftedDragEditor:
+class LiftedDragEditor(EditedHead[LiftedModel]):
     """Drags of one head of a lifted model, on a :class:`~genie_inr.lift.LiftedEditSession`.
 
     Parameters
@@ -135,18 +135,14 @@ class LiftedDragEditor:
         surface_resolution: int = LIFTED_SURFACE_RESOLUTION,
         condition_numbers: bool = False,
     ) -> None:
+        super().__init__(session.model, session.X, head, LIFTED_EDIT_BIAS)
         self.session = session
-        self.head = head
         self.surface_resolution = surface_resolution
         self.condition_numbers = condition_numbers
-        self.theta = head_parameters(session.model, head, LIFTED_EDIT_BIAS)
-        self._model = session.model
-        self._gradients: NDArray[np.float64] | None = None
         self._surface: LiftedSurface | None = None
         self._balls: dict[tuple[tuple[float, float, float], float], NDArray[np.int64]] = {}
         self._far: tuple[tuple[bytes, float], LiftedSurface, LiftedFeatures, NDArray[np.float64]] | None = None
         self._units: tuple[tuple[object, ...], NDArray[np.float64]] | None = None
-        self.seconds_gradients = 0.0
         self.feature_bound = session.features.largest_feature_norm()
         """A of the bounds: the samples' largest |[h; 1]|."""
 
@@ -155,31 +151,16 @@ class LiftedDragEditor:
         """D + 1."""
         return self.session.features.function_dim
 
-    def rebase(self, theta: ArrayLike) -> None:
-        """Edit from ``theta`` (K (D + 1),) instead of the head's parameters: the gradients and the surface follow."""
-        t = np.asarray(theta, dtype=np.float64)
-        if t.shape != self.theta.shape:
-            raise GenieInputError(f"theta has shape {t.shape}, expected {self.theta.shape}")
-        if np.array_equal(t, self.theta):
-            return
-        self.theta = t.copy()
-        self._model = with_head_parameters(self.session.model, self.head, t, LIFTED_EDIT_BIAS)
-        self._gradients = self._surface = self._far = self._units = None
-
-    @property
-    def gradients(self) -> NDArray[np.float64]:
-        """(N, 3) grad f of the head at the samples, by autograd on first use."""
-        if self._gradients is None:
-            t0 = time.perf_counter()
-            _, self._gradients = sdf_and_gradient(self._model, self.session.X, self.head)
-            self.seconds_gradients = time.perf_counter() - t0
-        return self._gradients
+    def forget_theta(self) -> None:
+        """Drop what depends on theta (K (D + 1),): the gradients, the surface and what was measured on it."""
+        super().forget_theta()
+        self._surface = self._far = self._units = None
 
     @property
     def surface(self) -> LiftedSurface:
         """The head's lifted base surface, meshed on first use."""
         if self._surface is None:
-            self._surface = lifted_surface(self._model, self.head, self.surface_resolution)
+            self._surface = lifted_surface(self.model, self.head, self.surface_resolution)
         return self._surface
 
     def ball(self, point: ArrayLike, radius: float) -> NDArray[np.int64]:
@@ -312,7 +293,7 @@ class LiftedDragEditor:
         factorization = session.seconds_reference + plain.seconds
         if keep is not None:
             factorization += keep.seconds_gram + keep.seconds_factorization
-        diagnostics = lifted_diagnostics(
+        diagnostics = EditDiagnostics.of_update(
             solution.delta,
             self.theta[cols],
             solver,

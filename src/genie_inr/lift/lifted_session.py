@@ -202,7 +202,7 @@ class LiftedEditSession:
             residual_sq = float(np.sum((y_hat - yv) ** 2))
         eta = fit_sq / yy if yy > 0.0 else 1.0
         residual = float(np.sqrt(max(residual_sq, 0.0) / yy)) if yy > 0.0 else 0.0
-        diagnostics = lifted_diagnostics(
+        diagnostics = EditDiagnostics.of_update(
             delta,
             theta,
             solver,
@@ -220,45 +220,3 @@ class LiftedEditSession:
             ),
         )
         return EditResult(delta, diagnostics)
-
-
-def lifted_diagnostics(
-    delta: NDArray[np.float64],
-    theta: NDArray[np.float64],
-    solver: LiftedRidgeSolver,
-    *,
-    eta: float,
-    relative_residual: float,
-    change_sq: float,
-    target_rms: float,
-    num_points: int,
-    seconds: tuple[float, float, float, float, float],
-    condition_numbers: bool = True,
-) -> EditDiagnostics:
-    """Return the :class:`~genie_inr.edit.EditDiagnostics` of a lifted update, as ``EditDiagnostics.of_update`` would.
-
-    ``delta`` and ``theta`` are what the solver solved for (a local solve: the free columns only), ``seconds``
-    (features, Gram, factorization, solve, diagnostics). Without ``condition_numbers`` both condition numbers
-    are NaN: they cost a Lanczos run over the factor (once per factorization), more than a drag.
-    """
-    norm = float(np.linalg.norm(delta))
-    return EditDiagnostics(
-        eta=eta,
-        relative_residual=relative_residual,
-        eta_deformation=None,
-        condition_number=solver.condition_number if condition_numbers else float("nan"),
-        gram_condition_number=solver.gram_condition_number if condition_numbers else float("nan"),
-        gamma=solver.gamma,
-        update_norm=norm,
-        update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),
-        rms_change=float(np.sqrt(max(change_sq, 0.0) / num_points)),
-        target_rms=target_rms,
-        num_points=num_points,
-        dim=int(len(delta)),
-        method=solver.method,
-        seconds_features=seconds[0],
-        seconds_gram=seconds[1],
-        seconds_factorization=seconds[2],
-        seconds_solve=seconds[3],
-        seconds_diagnostics=seconds[4],
-    )

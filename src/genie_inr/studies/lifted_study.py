@@ -297,21 +297,9 @@ def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[Li
     session = EditSession(model, base.X)
     editor = ConstrainedEditor(session)
     form = session.gram.seconds_features + session.gram.seconds_gram
-    rows = []
-    for i, keep_volume in enumerate((False, True)):
-        drag = editor.drag(
-            [base.drag],
-            scale.radius,
-            keep_beyond=scale.keep_beyond,
-            keep_volume=keep_volume,
-            far_distance=scale.keep_beyond,
-        )
-        row = LiftedStudyRow("plain", EDITS[i], len(theta), eta=drag.diagnostics.eta, seconds_form=form)
-        row.seconds_factorization = drag.diagnostics.seconds_factorization if i == 0 else 0.0
-        row.seconds_solve = drag.seconds_target + drag.diagnostics.seconds_solve
-        row.warnings = drag.warnings()
-        base.drag_row(row, *grid.mesh(theta + drag.delta), plain_change(model, drag.delta))
-        rows.append(row)
+    rows = _drag_rows(
+        "plain", editor, base, form, lambda delta: grid.mesh(theta + delta), lambda delta: plain_change(model, delta)
+    )
     edit = session.solve(shape_target(squeeze.sdf, base.X, session.head_output(0)), head=0)
     row = LiftedStudyRow(
         "plain",
@@ -331,29 +319,20 @@ def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[Li
 def _lifted_rows(lifted: LiftedModel, name: str, base: _Base, squeeze: _Squeeze) -> list[LiftedStudyRow]:
     scale = base.scale
     theta = head_parameters(lifted, 0, LIFTED_EDIT_BIAS)
-    bias = float(
-        head_parameters(lifted, 0)[-1]
-    )  # the lifted layer's own bias (0 after lifting): the grid takes it last
+    # The lifted layer's own bias (0 after lifting): the grid takes it last.
+    bias = float(head_parameters(lifted, 0)[-1])
     grid = grid_features(lifted, scale.resolution)
     session = LiftedEditSession(lifted, base.X)
     form = session.seconds_features + session.seconds_gram
     editor = LiftedDragEditor(session)
-    rows = []
-    for i, keep_volume in enumerate((False, True)):
-        drag = editor.drag(
-            [base.drag],
-            scale.radius,
-            keep_beyond=scale.keep_beyond,
-            keep_volume=keep_volume,
-            far_distance=scale.keep_beyond,
-        )
-        d = drag.diagnostics
-        row = LiftedStudyRow(name, EDITS[i], d.dim, eta=d.eta, seconds_form=form)
-        row.seconds_factorization = d.seconds_factorization if i == 0 else 0.0
-        row.seconds_solve = drag.seconds_target + d.seconds_solve
-        row.warnings = drag.warnings()
-        base.drag_row(row, *grid.mesh(np.r_[theta + drag.delta, bias]), lifted_change(lifted, drag.delta))
-        rows.append(row)
+    rows = _drag_rows(
+        name,
+        editor,
+        base,
+        form,
+        lambda delta: grid.mesh(np.r_[theta + delta, bias]),
+        lambda delta: lifted_change(lifted, delta),
+    )
     edit = session.solve(shape_target(squeeze.sdf, base.X, session.head_output(0)), head=0)
     row = LiftedStudyRow(
         name,
@@ -369,6 +348,35 @@ def _lifted_rows(lifted: LiftedModel, name: str, base: _Base, squeeze: _Squeeze)
     squeeze.measure(row, *grid.mesh(np.r_[edited, bias]), lifted_features(lifted, base.X_held).matvec(edited))
     row.roughness = _roughness(lifted_change(lifted, edit.delta), base.rough_all, base.step)
     rows.append(row)
+    return rows
+
+
+def _drag_rows(
+    name: str,
+    editor: ConstrainedEditor | LiftedDragEditor,
+    base: _Base,
+    seconds_form: float,
+    edited_mesh: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.int64]]],
+    change: Callable[[NDArray[np.float64]], Change],
+) -> list[LiftedStudyRow]:
+    """Return the rows of the ear drag without and with the volume row; the first drag's factorization is timed."""
+    scale = base.scale
+    rows = []
+    for i, keep_volume in enumerate((False, True)):
+        drag = editor.drag(
+            [base.drag],
+            scale.radius,
+            keep_beyond=scale.keep_beyond,
+            keep_volume=keep_volume,
+            far_distance=scale.keep_beyond,
+        )
+        d = drag.diagnostics
+        row = LiftedStudyRow(name, EDITS[i], d.dim, eta=d.eta, seconds_form=seconds_form)
+        row.seconds_factorization = d.seconds_factorization if i == 0 else 0.0
+        row.seconds_solve = drag.seconds_target + d.seconds_solve
+        row.warnings = drag.warnings()
+        base.drag_row(row, *edited_mesh(drag.delta), change(drag.delta))
+        rows.append(row)
     return rows
 
 
