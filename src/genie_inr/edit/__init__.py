@@ -38,6 +38,7 @@ if TYPE_CHECKING:
         BaseSurface,
         LocalityDiagnostics,
         base_surface,
+        base_surface_mesh,
         far_field_distance,
         nearest_distance,
     )
@@ -145,6 +146,7 @@ __all__ = [
     "absolute_ridge",
     "apply_last_layer_update",
     "base_surface",
+    "base_surface_mesh",
     "blend_parameters",
     "blend_of_outputs",
     "blend_target",

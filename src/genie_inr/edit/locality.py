@@ -93,16 +93,37 @@ def nearest_distance(X: ArrayLike, centers: ArrayLike) -> NDArray[np.float64]:
     return out
 
 
-def base_surface(
-    model: EditableModel, head: int = 0, bias: bool = True, resolution: int = DEFAULT_SURFACE_RESOLUTION
-) -> BaseSurface:
-    """Mesh head ``head``'s zero level set at ``resolution`` and return it as a :class:`BaseSurface`."""
-    t0 = time.perf_counter()
+def base_surface_mesh(
+    model: EditableModel, head: int = 0, resolution: int = DEFAULT_SURFACE_RESOLUTION
+) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
+    """Return head ``head``'s zero level set meshed at ``resolution``: V (M, 3), F (T, 3) and |grad f| (M,) at V.
+
+    The mesh and the gradient norms that :func:`base_surface` and the lifted
+    :func:`~genie_inr.lift.lifted_surface` build their quadrature on; a vanishing gradient on the surface
+    (no normal, so no normal motion) is refused.
+
+    Examples
+    --------
+    >>> import genie_inr as gi
+    >>> from genie_inr.checkpoint import bundled_bunny_checkpoint
+    >>> V, F, norms = base_surface_mesh(gi.load_checkpoint(bundled_bunny_checkpoint()).model, resolution=16)
+    >>> V.shape[1], F.shape[1], norms.shape == (len(V),), bool(np.all(norms > 0.0))
+    (3, 3, True, True)
+    """
     V, F = extract_mesh(model, resolution, head)
     _, g = sdf_and_gradient(model, V, head)
     norms = np.linalg.norm(g, axis=1)
     if np.any(norms == 0.0):
         raise GenieInputError("the SDF gradient vanishes on the zero level set: the surface has no normal there")
+    return V, F, norms
+
+
+def base_surface(
+    model: EditableModel, head: int = 0, bias: bool = True, resolution: int = DEFAULT_SURFACE_RESOLUTION
+) -> BaseSurface:
+    """Mesh head ``head``'s zero level set at ``resolution`` and return it as a :class:`BaseSurface`."""
+    t0 = time.perf_counter()
+    V, F, norms = base_surface_mesh(model, head, resolution)
     H = feature_matrix(model, V, bias)
     areas = vertex_areas(V, F)
     row = -(H.T @ (areas / norms))

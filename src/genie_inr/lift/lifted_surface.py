@@ -18,12 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.edit import nearest_distance
-from genie_inr.errors import GenieInputError
+from genie_inr.edit import base_surface_mesh, nearest_distance
 from genie_inr.lift.lifted_features import LiftedFeatures, lifted_features
 from genie_inr.lift.lifted_model import LiftedModel
-from genie_inr.mesh import enclosed_volume, extract_mesh, vertex_areas
-from genie_inr.model import sdf_and_gradient
+from genie_inr.mesh import enclosed_volume, vertex_areas
 
 LIFTED_SURFACE_RESOLUTION = 64
 """Marching-cubes resolution of a lifted base surface by default (the plain editor's): quadrature, not a mesh."""
@@ -74,11 +72,7 @@ def lifted_surface(model: LiftedModel, head: int = 0, resolution: int = LIFTED_S
     ((3483,), True, True)
     """
     t0 = time.perf_counter()
-    V, F = extract_mesh(model, resolution, head)
-    _, g = sdf_and_gradient(model, V, head)
-    norms = np.linalg.norm(g, axis=1)
-    if np.any(norms == 0.0):
-        raise GenieInputError("the SDF gradient vanishes on the zero level set: the surface has no normal there")
+    V, F, norms = base_surface_mesh(model, head, resolution)
     features = lifted_features(model, V)
     areas = vertex_areas(V, F)
     row = -features.rmatvec(areas / norms)

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from genie_inr.errors import GenieInputError
+from genie_inr.mesh.defaults import MIN_RESOLUTION
 from genie_inr.mesh.extraction import GRID_HIGH, GRID_LOW
 
 
@@ -66,3 +68,35 @@ class BlockGrid:
         R = self.resolution
         i, j, k = np.unravel_index(idx, (R, R, R))
         return np.stack([self.axis[i], self.axis[j], self.axis[k]], axis=-1)
+
+
+def check_band_settings(resolution: int, block: int, lipschitz: float) -> None:
+    """Refuse a narrow band's grid below ``MIN_RESOLUTION`` nodes, a block under one cell, a lipschitz not > 0."""
+    if resolution < MIN_RESOLUTION:
+        raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
+    if block < 1:
+        raise GenieInputError(f"block must be at least 1 cell, got {block}")
+    if not lipschitz > 0:
+        raise GenieInputError(f"lipschitz must be positive, got {lipschitz}")
+
+
+def band_block_capacity(memory_budget: int, coarse_bytes: int, block_bytes: int, resolution: int, block: int) -> int:
+    """Return how many blocks' nodes fit in ``memory_budget`` bytes beside the coarse level's ``coarse_bytes``.
+
+    Raises
+    ------
+    GenieInputError
+        If the coarse level alone does not fit.
+
+    Examples
+    --------
+    >>> band_block_capacity(10_000, 2_000, 1_000, 64, 4)
+    8
+    """
+    capacity = max(0, (memory_budget - coarse_bytes) // block_bytes)
+    if capacity == 0:
+        raise GenieInputError(
+            f"memory budget {memory_budget} bytes is below the coarse level alone ({coarse_bytes} bytes at "
+            f"{resolution}^3 with block {block}): raise it or the block size"
+        )
+    return int(capacity)

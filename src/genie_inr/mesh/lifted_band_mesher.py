@@ -34,9 +34,9 @@ from genie_inr.mesh.block_classification import (
     active_blocks,
     blocks_with_upper_neighbours,
 )
-from genie_inr.mesh.block_grid import BlockGrid
+from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity, check_band_settings
 from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks, crossing_blocks_mesh
-from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
+from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET
 from genie_inr.model import EditableModel
 
 if TYPE_CHECKING:
@@ -97,10 +97,7 @@ class LiftedBandMesher:
         check_marching_cubes_method(marching_cubes)
         if not isinstance(model, LiftedModel):
             raise GenieInputError(f"a LiftedBandMesher meshes lifted models, got {type(model).__name__}")
-        if resolution < MIN_RESOLUTION:
-            raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
-        if block < 1 or not lipschitz > 0:
-            raise GenieInputError(f"block must be at least 1 cell and lipschitz positive, got {block}, {lipschitz}")
+        check_band_settings(resolution, block, lipschitz)
         self.model = model
         self.marching_cubes = marching_cubes
         self.grid = BlockGrid(resolution, block)
@@ -116,12 +113,9 @@ class LiftedBandMesher:
         self._corners = self._nodes(self.grid.corner_points())
         block_bytes = self.block**3 * ((self.function_dim + partition.support_size) * 4 + 8)
         self.memory_budget = int(memory_budget)
-        self.capacity = max(0, (self.memory_budget - self._corners.nbytes) // block_bytes)
-        if self.capacity == 0:
-            raise GenieInputError(
-                f"memory budget {self.memory_budget} bytes is below the coarse level alone ({self._corners.nbytes} "
-                f"bytes at {resolution}^3 with block {block}): raise it or the block size"
-            )
+        self.capacity = band_block_capacity(
+            self.memory_budget, self._corners.nbytes, block_bytes, self.resolution, self.block
+        )
         self._cache: OrderedDict[int, _Nodes] = OrderedDict()
         self.values = np.ones((self.resolution,) * 3, dtype=np.float32)
         """(R, R, R) the last field: true on the computed blocks, a constant of its sign elsewhere."""

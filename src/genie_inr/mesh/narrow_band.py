@@ -35,9 +35,9 @@ from genie_inr.gram import feature_dim, feature_tensor, host_features
 from genie_inr.mesh.band_store import BandFeatureStore, band_feature_store
 from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.block_classification import active_blocks, block_corner_range, near_zero
-from genie_inr.mesh.block_grid import BlockGrid
+from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity, check_band_settings
 from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks, crossing_blocks_mesh
-from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET, MIN_RESOLUTION
+from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET
 from genie_inr.mesh.field_pass import BandField, FieldPass
 from genie_inr.model import EditableModel, model_device
 
@@ -132,12 +132,7 @@ class NarrowBandMesher:
         """With flying edges, leave certified upper neighbours at their constants
         (:func:`~genie_inr.mesh.block_classification.certified_signs`); False computes every upper neighbour,
         the same triangles at more cost (for comparison)."""
-        if resolution < MIN_RESOLUTION:
-            raise GenieInputError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
-        if block < 1:
-            raise GenieInputError(f"block must be at least 1 cell, got {block}")
-        if not lipschitz > 0:
-            raise GenieInputError(f"lipschitz must be positive, got {lipschitz}")
+        check_band_settings(resolution, block, lipschitz)
         self.model = model
         self.grid = BlockGrid(resolution, block)
         """The grid and the nodes each block owns."""
@@ -153,12 +148,7 @@ class NarrowBandMesher:
         self._corner_features = self._host_features(C)
         block_bytes = b**3 * self.dim * 4
         self.memory_budget = int(memory_budget)
-        self.capacity = max(0, (self.memory_budget - self._corner_features.nbytes) // block_bytes)
-        if self.capacity == 0:
-            raise GenieInputError(
-                f"memory budget {self.memory_budget} bytes is below the coarse level alone "
-                f"({self._corner_features.nbytes} bytes at {R}^3 with block {b}): raise it or the block size"
-            )
+        self.capacity = band_block_capacity(self.memory_budget, self._corner_features.nbytes, block_bytes, R, b)
         device = model_device(model)
         on_device = device.type == "cuda"  # the band's features stay on the GPU, the mat-vec runs there
         evaluate = self._evaluate_blocks_on_device if on_device else self._evaluate_blocks
