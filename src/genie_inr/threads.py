@@ -35,8 +35,10 @@ logger = logging.getLogger(__name__)
 THREADS_VARIABLE = "GENIE_INR_THREADS"
 """Environment variable that fixes the thread count, like ``--threads``."""
 
-POINTS_PER_THREAD = 4096
-"""Fewest points per network batch worth another thread; smaller batches run on one thread."""
+POINTS_PER_THREAD = 512
+"""Fewest points per network batch worth another thread; smaller batches run on one thread.
+
+Chosen with ``bench/fit_step_threads.py`` (docs/benchmarks.md, "Torch threads: the CLI's thread policy")."""
 
 _LIBRARY_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -145,7 +147,7 @@ def policy_threads(cores: int, load: float, work_points: int | None = None) -> i
 
     Examples
     --------
-    >>> policy_threads(2, 0.1), policy_threads(2, 4.8), policy_threads(2, 0.1, work_points=2048)
+    >>> policy_threads(2, 0.1), policy_threads(2, 4.8), policy_threads(2, 0.1, work_points=256)
     (2, 1, 1)
     """
     free = min(cores, max(1, math.floor(cores - load + 0.5)))

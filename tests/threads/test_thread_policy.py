@@ -22,7 +22,8 @@ from genie_inr.threads import POINTS_PER_THREAD, ThreadChoice, choose_threads, p
         (2, 5.0, None, 1),  # oversubscribed: never below one
         (16, 3.2, None, 13),
         (1, 0.0, None, 1),
-        (16, 0.0, 2048, 1),  # the test preset's batches: one thread even when idle
+        (16, 0.0, POINTS_PER_THREAD - 1, 1),  # a batch too small to split: one thread even when idle
+        (2, 0.0, 1024, 2),  # the quick schedule's coarse batches: both free cores
         (16, 0.0, 3 * POINTS_PER_THREAD, 3),
         (2, 0.0, 10**6, 2),  # large work: the cores decide
     ],
