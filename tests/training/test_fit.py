@@ -33,6 +33,28 @@ def test_seeded_fits_are_bit_identical():
     assert other.losses[0] != first.losses[0]
 
 
+def test_one_and_two_threads_give_the_same_fit():
+    """The quick schedule (fused forward, coarse then full batches, closed-form solves) on the test preset's network,
+    on 1 and on 2 torch threads: the same weights. They came out bit-identical on the x86 CPUs tried; the bound
+    leaves room for a BLAS that splits a reduction by the thread count.
+    """
+    cfg = resolve_fit_config("quick", overrides={"steps": 40, "solve_every": 20, "check_every": 20})
+    small = resolve_fit_config("test").architecture
+    cfg = replace(cfg, architecture=small, num_points=20_000, solve_points=4096, stop_surface_error=0.0)
+    previous = torch.get_num_threads()
+    fits = []
+    try:
+        for threads in (1, 2):
+            torch.set_num_threads(threads)
+            fits.append(fit_sdf([make_shape("torus")], cfg, progress=False))
+    finally:
+        torch.set_num_threads(previous)
+    one, two = fits
+    np.testing.assert_allclose(two.losses, one.losses, rtol=1e-4)
+    for a, b in zip(two.model.state_dict().values(), one.model.state_dict().values(), strict=True):
+        assert float((a - b).abs().max()) <= 1e-5 * max(float(b.abs().max()), 1.0)
+
+
 def test_fit_leaves_global_random_state_alone():
     torch.manual_seed(123)
     expected = torch.rand(3)
