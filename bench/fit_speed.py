@@ -1,4 +1,4 @@
-"""Benchmark: the ``quick`` preset's schedule before the fast fit (legacy) and now (current), side by side.
+"""Benchmark: the ``quick`` preset's legacy and current schedules (``--schedule legacy|current``), side by side.
 
     python bench/fit_speed.py [--shapes bunny spot cow fandisk torus] [--seeds 0 1 2] [--threads 2]
         [--schedules legacy current] [--resolution 128] [--samples 30000] [--json out.json] [--set FIELD=VALUE ...]

@@ -51,8 +51,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--schedule",
         choices=list(SCHEDULES),
         default="current",
-        help="the preset's schedule, or the one it had before the closed-form last layer (legacy), to compare "
-        "(default %(default)s)",
+        help="the preset's schedule (current), or its legacy one: quick's is 2,000 Adam steps of 8,192 points on "
+        "every layer, no closed-form last layer (default %(default)s)",
     )
     p.add_argument(
         "--arch",

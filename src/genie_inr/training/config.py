@@ -128,7 +128,7 @@ QUICK = FitConfig(
     stop_surface_error=5e-4,
 )
 
-#: The schedules of :func:`resolve_fit_config`: a preset's own, or the one it had before the fast fit (legacy).
+#: The schedules of :func:`resolve_fit_config`: a preset's own (current), or its legacy one where it has one.
 SCHEDULES = ("current", "legacy")
 
 
@@ -143,7 +143,7 @@ class FitPreset:
     max_chamfer: float
     """The fit report's bound: a head whose Chamfer distance to its shape exceeds it failed (see ``fit_report``)."""
     legacy: FitConfig | None = None
-    """The preset's schedule before the fast fit (Adam on every layer, batch 8,192, no checks), where it changed."""
+    """The preset's legacy schedule, where it has one (Adam on every layer, batch 8,192, no held-out checks)."""
 
 
 # Each preset's max_chamfer is several times the worst Chamfer distance it reaches on the shapes it is
@@ -190,9 +190,9 @@ def resolve_fit_config(
     same width, depth and (relu-pe) skip layers, so about as many parameters, and the preset's
     ``relu_lr``. ``overrides`` replaces fields of :class:`FitConfig` (``steps``, ``lr``, ``seed``, ...)
     or of the architecture's config (``num_frequencies``, ``latent_dim``, ``hidden_dim``, ...);
-    None values are ignored. ``schedule="legacy"`` starts from the schedule the preset had before
-    the fast fit (``FitPreset.legacy``; the same as ``current`` for presets that did not change), so the two
-    can be compared (``bench/fit_speed.py``).
+    None values are ignored. ``schedule="legacy"`` starts from the preset's legacy schedule
+    (``FitPreset.legacy``; the same as ``current`` for presets without one), so the two can be compared
+    (``bench/fit_speed.py``).
 
     Examples
     --------
