@@ -25,7 +25,8 @@ from startup import machine
 from genie_inr.shapes import make_shape
 from genie_inr.training import fit_sdf, resolve_fit_config
 
-PLAIN_STEPS = {"coarse_batch_size": None, "check_every": 0, "solve_points": 0, "num_points": 20_000}
+#: Every step at the batch size asked for (no coarse phase), Adam on every layer, no checks.
+PLAIN_STEPS = {"coarse_fraction": 0.0, "check_every": 0, "solve_points": 0, "num_points": 20_000}
 
 
 def main() -> None:
@@ -43,6 +44,8 @@ def main() -> None:
         for preset, batch, threads in itertools.product(args.presets, args.batches, args.threads):
             torch.set_num_threads(threads)
             config = resolve_fit_config(preset, "siren", {"steps": args.steps, "batch_size": batch, **PLAIN_STEPS})
+            if config.batch_at(0) != batch:
+                raise SystemExit(f"{preset}: the timed steps would not all run at {batch} points")
             result = fit_sdf(shapes, config, progress=False)
             samples[(preset, batch, threads)].append(1000.0 * result.seconds / args.steps)
     medians = {key: statistics.median(values) for key, values in samples.items()}
