@@ -1,8 +1,10 @@
-"""Shared fixtures: small meshes, a tiny trained model, and where the authors' released models are."""
+"""Shared fixtures: small meshes, a tiny trained model, where the authors' released models are, the README runner."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -169,3 +171,15 @@ def short_sphere_fit(tmp_path_factory) -> Path:
     argv = ["fit", "sphere", "-o", str(path), "--preset", "test", "--no-progress", "--steps", "150"]
     assert main(argv) == 0
     return path
+
+
+@pytest.fixture(scope="session")
+def runner():
+    """``scripts/run_readme_commands.py`` imported as a module (it is a script, not part of the package)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / "run_readme_commands.py"
+    spec = importlib.util.spec_from_file_location("run_readme_commands", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module

@@ -4,25 +4,11 @@ The docs pages' blocks are checked in tests/docs/test_code_blocks.py."""
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def runner():
-    spec = importlib.util.spec_from_file_location("run_readme_commands", ROOT / "scripts" / "run_readme_commands.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_readme_commands_start_with_the_two_commands_and_the_script_parses(runner, tmp_path):

@@ -3,30 +3,16 @@ fresh clone) or is marked ``<!-- ci: skip: REASON -->`` with a reason; this file
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
 #: Blocks marked ``<!-- ci: skip: REASON -->`` in README.md and docs/ (GPU, several nodes, benchmarks, long studies,
 #: set-up steps CI does another way). Skipping a block is a decision: change this number with the mark.
 SKIPPED_BLOCKS = 33
-
-
-@pytest.fixture(scope="module")
-def runner():
-    spec = importlib.util.spec_from_file_location("run_readme_commands", ROOT / "scripts" / "run_readme_commands.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
 
 
 def all_pages() -> list[Path]:
