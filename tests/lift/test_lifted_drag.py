@@ -182,7 +182,9 @@ def test_a_keep_region_weighs_the_far_samples_as_the_dense_weighted_problem(m4, 
     change = H[far] @ expected
     assert result.locality.keep_rms_change == pytest.approx(np.sqrt(np.mean(change**2)), rel=1e-6)
     unweighted = editor.drag([drag], RADIUS, keep_beyond=0.5, keep_weight=None, keep_volume=True, solve=solve)
-    assert unweighted.diagnostics.eta == pytest.approx(result.diagnostics.eta, rel=1e-12)  # eta: the unweighted span
+    # eta: the unweighted span. The solver may answer one drag by its factor and the next by its inverse
+    # (lifted_ridge), which agree to about cond(G' + gamma I) times the rounding unit: 1e-8 at this ridge.
+    assert unweighted.diagnostics.eta == pytest.approx(result.diagnostics.eta, rel=1e-7)
     assert result.locality.keep_rms_change < np.sqrt(np.mean((H[far] @ unweighted.delta[cols]) ** 2))
 
 
@@ -219,3 +221,16 @@ def test_a_handle_reuses_its_keep_region_factorization(m4):
     assert again is solver
     with pytest.raises(GenieInputError, match="no keep region"):
         editor.drag([drag], RADIUS, keep_beyond=10.0)
+
+
+@pytest.mark.parametrize("keep_beyond", [None, 0.5])
+def test_a_warm_drag_from_cached_unit_moves_equals_a_cold_drag_to_the_same_target(small_sphere_model, keep_beyond):
+    lifted, session, editor, drag = _setup(small_sphere_model, 3, n=1500)
+    editor.drag([drag], RADIUS, keep_beyond=keep_beyond, keep_volume=True)  # caches this handle's unit moves
+    target = Drag.between(drag.point, np.asarray(drag.target) + [0.01, 0.02, -0.01])
+    warm = editor.drag([target], RADIUS, keep_beyond=keep_beyond, keep_volume=True)
+    cold_editor = LiftedDragEditor(LiftedEditSession(lifted, session.X, ridge=RIDGE), surface_resolution=24)
+    cold = cold_editor.drag([target], RADIUS, keep_beyond=keep_beyond, keep_volume=True)
+    assert np.linalg.norm(warm.delta - cold.delta) <= 1e-9 * np.linalg.norm(cold.delta)
+    assert warm.diagnostics.eta == pytest.approx(cold.diagnostics.eta, rel=1e-9)
+    assert warm.locality.handle_miss[0] <= 1e-9

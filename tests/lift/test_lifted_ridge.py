@@ -14,6 +14,7 @@ from genie_inr.lift import (
     active_columns,
     largest_eigenvalue,
     lifted_gram,
+    principal_submatrix,
 )
 from genie_inr.modes import deformation_modes
 
@@ -104,3 +105,46 @@ def test_a_failed_cholesky_falls_back_to_the_clipped_eigendecomposition(caplog):
     w = np.array([1.0, -1.0]) / np.sqrt(2.0)
     gamma = 0.1 * 3.0
     assert np.allclose(solver.solve(v + w), v / (3.0 + gamma) + w / gamma, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("cols", [[0, 1, 2, 5, 6, 9], [3], list(range(10)), [0, 2, 4, 6, 8]])
+def test_principal_submatrix_equals_the_gather_of_its_rows_and_columns(cols):
+    G = np.random.default_rng(0).normal(size=(10, 10))
+    block = principal_submatrix(G, np.array(cols))
+    assert np.array_equal(block, G[np.ix_(cols, cols)])
+    assert not np.shares_memory(block, G)
+
+
+def test_principal_submatrix_of_every_column_is_the_matrix_itself_when_no_copy_is_asked():
+    G = np.random.default_rng(0).normal(size=(6, 6))
+    assert principal_submatrix(G, np.arange(6), copy=False) is G
+
+
+def test_a_reused_solver_answers_through_its_inverse_as_through_its_factor():
+    from genie_inr.lift.lifted_ridge import INVERSE_AFTER_SOLVES, INVERSE_MIN_DIM
+
+    rng = np.random.default_rng(0)
+    n = INVERSE_MIN_DIM + 3
+    H = rng.normal(size=(2 * n, n))
+    G = H.T @ H
+    solver = LiftedRidgeSolver(G, function_dim=1, ridge=1e-6)
+    A = G + solver.gamma * np.eye(n)
+    B = rng.normal(size=(n, 20))
+    by_factor = [solver.solve(B[:, 0]) for _ in range(INVERSE_AFTER_SOLVES)]
+    assert solver.seconds_inverse == 0.0
+    for x in by_factor:
+        np.testing.assert_allclose(A @ x, B[:, 0], rtol=0, atol=1e-9 * np.abs(B[:, 0]).max())
+    one, few, many = solver.solve(B[:, 0]), solver.solve(B[:, :3]), solver.solve(B)
+    assert solver.seconds_inverse > 0.0
+    for x, b in ((one, B[:, 0]), (few, B[:, :3]), (many, B)):
+        np.testing.assert_allclose(A @ x, b, rtol=0, atol=1e-8 * np.abs(B).max())
+    np.testing.assert_allclose(one, by_factor[0], rtol=0, atol=1e-10 * np.abs(by_factor[0]).max())
+
+
+def test_a_small_solver_keeps_its_factor_however_often_it_solves():
+    rng = np.random.default_rng(0)
+    H = rng.normal(size=(40, 12))
+    solver = LiftedRidgeSolver(H.T @ H, function_dim=3)
+    for _ in range(5):
+        solver.solve(rng.normal(size=12))
+    assert solver.seconds_inverse == 0.0 and solver.method == "cholesky"

@@ -48,6 +48,7 @@ if TYPE_CHECKING:
         LiftedRidgeSolver,
         active_columns,
         largest_eigenvalue,
+        principal_submatrix,
         ridge_reference,
     )
     from genie_inr.lift.lifted_session import LiftedEditSession
@@ -98,6 +99,7 @@ __all__ = [
     "LocalSolverCache",
     "SparsePartition",
     "active_columns",
+    "principal_submatrix",
     "bordered_solve",
     "cell_moments",
     "check_partition_knots",

@@ -41,12 +41,17 @@ class BorderedSolution:
 
 
 def bordered_solve(
-    solver: LiftedRidgeSolver, b: NDArray[np.float64], constraints: LinearConstraints
+    solver: LiftedRidgeSolver,
+    b: NDArray[np.float64],
+    constraints: LinearConstraints,
+    unconstrained: NDArray[np.float64] | None = None,
 ) -> BorderedSolution:
     """Return the update (n,) minimizing the ridge objective of ``solver`` with right-hand side b, with C dtheta = d.
 
     The constraints should pass :func:`~genie_inr.edit.check_constraints` first. A constraint that only
     involves functions without samples (which the solver keeps at zero change) cannot hold and is refused.
+    ``unconstrained``: x0 = A^-1 b when the caller has it already (from cached solutions), so that only
+    the constraint rows are solved for.
 
     Examples
     --------
@@ -59,11 +64,16 @@ def bordered_solve(
     C, d = constraints.rows, constraints.values
     if rhs.shape != (solver.dim,) or C.shape[1] != solver.dim:
         raise GenieInputError(f"right-hand side {rhs.shape} and constraints {C.shape} must have {solver.dim} columns")
-    X = solver.solve(np.column_stack([rhs, C.T]))
-    x0 = X[:, 0]
+    if unconstrained is not None and unconstrained.shape != (solver.dim,):
+        raise GenieInputError(f"the unconstrained solution has shape {unconstrained.shape}, not ({solver.dim},)")
+    if unconstrained is None:
+        X = solver.solve(np.column_stack([rhs, C.T]))
+        x0, Z = X[:, 0], X[:, 1:]
+    else:
+        x0 = unconstrained
+        Z = solver.solve(C.T) if constraints.count else np.zeros((solver.dim, 0))
     if constraints.count == 0:
         return BorderedSolution(x0, np.zeros(0), x0)
-    Z = X[:, 1:]
     S = C @ Z
     S = (S + S.T) / 2.0
     diagonal = np.diagonal(S)

@@ -142,7 +142,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         self._surface: LiftedSurface | None = None
         self._balls: dict[tuple[tuple[float, float, float], float], NDArray[np.int64]] = {}
         self._far: tuple[tuple[bytes, float], LiftedSurface, LiftedFeatures, NDArray[np.float64]] | None = None
-        self._units: tuple[tuple[object, ...], NDArray[np.float64]] | None = None
+        self._units: dict[tuple[object, ...], tuple[LiftedRidgeSolver, NDArray[np.float64]]] = {}
         self.feature_bound = session.features.largest_feature_norm()
         """A of the bounds: the samples' largest |[h; 1]|."""
 
@@ -154,7 +154,8 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
     def forget_theta(self) -> None:
         """Drop what depends on theta (K (D + 1),): the gradients, the surface and what was measured on it."""
         super().forget_theta()
-        self._surface = self._far = self._units = None
+        self._surface = self._far = None
+        self._units = {}
 
     @property
     def surface(self) -> LiftedSurface:
@@ -266,7 +267,9 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         ys = y[support]
         b = ball.rmatvec(ys)[cols]
         weighted_b = b if keep is None else ball.rmatvec(keep.weights(support) * ys)[cols]
-        solution = bordered_solve(solver, weighted_b, local)
+        solution = bordered_solve(
+            solver, weighted_b, local, unconstrained=self._unit_solution(drags, radius, functions, solver, keep)
+        )
         delta = np.zeros(K * d)
         delta[cols] = solution.delta
         t3 = time.perf_counter()
@@ -283,7 +286,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
             change_sq = (fit_sq + (keep.keep_weight - 1.0) * near_sq) / keep.keep_weight
             kept = session.num_points - len(keep.near)
             keep_rms = float(np.sqrt(max(change_sq - near_sq, 0.0) / max(kept, 1)))
-            x0 = self._unweighted_solution(drags, radius, functions, plain)
+            x0 = self._unit_solution(drags, radius, functions, plain)
         # eta as in the paper: the share of y in the span, from the unweighted projection x0 (of the same span).
         eta = (float(x0 @ b) - plain.gamma * float(x0 @ x0)) / yy if yy > 0.0 else 1.0
         largest = float(max(np.linalg.norm(dr.move) for dr in drags))
@@ -313,27 +316,40 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         )
         return LiftedDragResult(delta, diagnostics, locality, bounds, functions, solve, seconds_target)
 
-    def _unweighted_solution(
-        self, drags: Sequence[Drag], radius: float, functions: NDArray[np.int64], solver: LiftedRidgeSolver
+    def _unit_solution(
+        self,
+        drags: Sequence[Drag],
+        radius: float,
+        functions: NDArray[np.int64],
+        solver: LiftedRidgeSolver,
+        keep: KeepRegionSolve | None = None,
     ) -> NDArray[np.float64]:
-        """Return (G'_FF + gamma I)^-1 H'_F^T y of the drags' target, from solutions of unit moves cached per handle.
+        """Return solver's (G'_FF + gamma I)^-1 H'_F^T W y of the drags' target (W: ``keep``'s weights, or 1).
 
         y is linear in the moves d_j for fixed handles, so the solutions of the 3 k unit moves, solved once per
-        handle (one multi-column back-substitution), give every later drag's by a product.
+        handle and solver (one multi-column solve), give every later drag's by a product: a drag to a new target
+        then solves only for its constraint rows.
         """
         key = (tuple(d.point for d in drags), float(radius), functions.tobytes(), id(solver))
-        if self._units is None or self._units[0] != key:
+        found = self._units.get(key)
+        if found is not None and found[0] is solver:  # the solver itself, not one that reuses its id
+            units = found[1]
+        else:
             X, g = self.session.X, self.gradients
             cols = function_columns(functions, self.function_dim)
             columns = []
             for drag in drags:
                 idx = self.ball(drag.point, radius)
                 rows = self.session.features.rows(idx)
+                weights = 1.0 if keep is None else keep.weights(idx)
                 for axis in np.eye(3):
                     y = displacement_target(g[idx], drag_displacement(X[idx], drag.point, axis, radius))
-                    columns.append(rows.rmatvec(y)[cols])
-            self._units = (key, solver.solve(np.stack(columns, axis=1)))
-        return self._units[1] @ np.concatenate([d.move for d in drags])
+                    columns.append(rows.rmatvec(weights * y)[cols])
+            if len(self._units) >= 4:
+                self._units.pop(next(iter(self._units)))
+            units = solver.solve(np.stack(columns, axis=1))
+            self._units[key] = (solver, units)
+        return units @ np.concatenate([d.move for d in drags])
 
     def near_samples(self, centers: ArrayLike, keep_beyond: float) -> NDArray[np.int64]:
         """Return the samples (n,) within ``keep_beyond`` of a centre (k, 3): those outside the keep region."""

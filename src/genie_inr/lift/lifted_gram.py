@@ -121,6 +121,30 @@ def cell_moments(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> Itera
         yield CellMoments(psi.indices[rows[0]], moments, pair_index)
 
 
+def _add_upper_blocks(G: NDArray[np.float64], cell: CellMoments, position: NDArray[np.int64], d: int) -> None:
+    """Add the cell's blocks (p, q) of functions held in G into G's upper block triangle.
+
+    ``position`` (K,) gives each function's block row in G, -1 for a function G does not hold; it increases
+    with the function, as the cell's functions do, so a pair p <= q lands on or above the diagonal.
+    """
+    local = position[cell.functions]
+    kept = np.flatnonzero(local >= 0).tolist()
+    for a, p in enumerate(kept):
+        i = int(local[p])
+        rows = G[i * d : (i + 1) * d]
+        for q in kept[a:]:
+            j = int(local[q])
+            rows[:, j * d : (j + 1) * d] += cell.moments[cell.pair_index[p, q]]
+
+
+def _mirror_upper_blocks(G: NDArray[np.float64], d: int) -> None:
+    """Copy the transposes of G's upper off-diagonal blocks below the diagonal: G is then exactly symmetric."""
+    n = len(G) // d
+    for i in range(n):
+        upper = G[i * d : (i + 1) * d, (i + 1) * d :]
+        G[(i + 1) * d :, i * d : (i + 1) * d] = upper.T
+
+
 def lifted_gram_bytes(model: LiftedModel) -> int:
     """Return the memory estimate of a lifted edit session's dense G' and one whole factorization, float64.
 
@@ -155,11 +179,10 @@ def lifted_gram(features: LiftedFeatures, chunk_rows: int = CELL_ROWS) -> GramOp
     t0 = time.perf_counter()
     d = features.function_dim
     G = np.zeros((features.dim, features.dim))
+    everything = np.arange(features.num_functions, dtype=np.int64)
     for cell in cell_moments(features, chunk_rows):
-        cols = (cell.functions[:, None] * d + np.arange(d)).ravel()
-        for p, k in enumerate(cell.functions.tolist()):
-            row = cell.moments[cell.pair_index[p]]  # (P, d, d): blocks (p, q) for every q
-            G[k * d : (k + 1) * d, cols] += row.transpose(1, 0, 2).reshape(d, -1)
+        _add_upper_blocks(G, cell, everything, d)
+    _mirror_upper_blocks(G, d)
     if not np.all(np.isfinite(G)):
         raise GenieInputError("the lifted Gram is not finite (its float64 sums overflow): the features are too large")
     return GramOperator(
@@ -186,15 +209,8 @@ def lifted_gram_block(
     position[F] = np.arange(len(F))
     G = np.zeros((len(F) * d, len(F) * d))
     for cell in cell_moments(features, chunk_rows):
-        local = position[cell.functions]
-        keep = np.flatnonzero(local >= 0)
-        if len(keep) == 0:
-            continue
-        cols = (local[keep][:, None] * d + np.arange(d)).ravel()
-        for p in keep.tolist():
-            row = cell.moments[cell.pair_index[p, keep]]  # (n_keep, d, d): blocks (p, q) for the kept q
-            i = int(local[p])
-            G[i * d : (i + 1) * d, cols] += row.transpose(1, 0, 2).reshape(d, -1)
+        _add_upper_blocks(G, cell, position, d)
+    _mirror_upper_blocks(G, d)
     return G
 
 

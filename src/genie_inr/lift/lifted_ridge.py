@@ -10,6 +10,14 @@ Functions with no samples (zero blocks of G' and of H'^T y) are left out of the 
 get exactly zero change; that is also what the full system gives, since their rows decouple and
 their right-hand side is zero. So they neither cost anything nor spoil the conditioning.
 
+Repeated solves. A back-substitution reads the factor twice, at a fraction of the memory bandwidth; a
+symmetric matrix-vector product with the explicit inverse reads half of it once. So a solver that is
+used again (an editor's drags from one handle, a Lanczos run) forms (G' + gamma I)^-1 from the factor
+in place, once, on its :data:`INVERSE_AFTER_SOLVES`-th solve, and answers few right-hand sides from
+then on by ``dsymv``. The inverse costs about twice the factorization, which a one-off edit never pays.
+Its error is of the order of cond(G' + gamma I) times the rounding unit, as for the triangular solves
+of an ill-conditioned system.
+
 Default ridge. :data:`DEFAULT_LIFTED_RIDGE` is relative to lambda_max(G'), which is far below
 lambda_max of the plain Gram, and it is larger than the plain default: with K times the unknowns a
 lifted edit can fit noise between the samples, and the ridge trades a little training error for a
@@ -28,6 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.blas
+import scipy.linalg.lapack
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
@@ -40,6 +50,15 @@ log = logging.getLogger(__name__)
 
 LANCZOS_TOLERANCE = 1e-6
 """Relative accuracy of the Lanczos estimate of lambda_max(G'), which sets gamma."""
+
+INVERSE_AFTER_SOLVES = 2
+"""Solves through the Cholesky factor before a solver replaces it by the explicit inverse (see the module)."""
+
+INVERSE_MIN_DIM = 1024
+"""Smaller systems keep their factor: their back-substitutions cost little."""
+
+INVERSE_MAX_COLUMNS = 16
+"""Right-hand sides answered one ``dsymv`` each; more go through one product with the whole inverse."""
 
 CONDITION_TOLERANCE = 1e-3
 """Relative accuracy of the smallest eigenvalue of G' + gamma I behind the condition numbers (diagnostics only:
@@ -54,6 +73,25 @@ def active_columns(G: NDArray[np.float64], function_dim: int) -> NDArray[np.int6
     diagonal = np.diagonal(G).reshape(-1, function_dim)
     functions = np.flatnonzero(np.any(diagonal > 0.0, axis=1))
     return (functions[:, None] * function_dim + np.arange(function_dim)).ravel()
+
+
+def principal_submatrix(G: NDArray[np.float64], cols: NDArray[np.int64], copy: bool = True) -> NDArray[np.float64]:
+    """Return G[cols][:, cols] for sorted columns ``cols`` (n,), copied by slices over runs of consecutive columns.
+
+    Lifted columns come in runs (a function's D + 1 columns, and neighbouring functions), so the copy is a few
+    block copies, not an element-wise gather. With every column and ``copy=False``, G itself is returned.
+    """
+    cols = np.asarray(cols, dtype=np.int64)
+    if len(cols) == len(G) and (len(cols) == 0 or (cols[0] == 0 and cols[-1] == len(G) - 1)):
+        return G.copy() if copy else G
+    breaks = np.flatnonzero(np.diff(cols) != 1) + 1
+    runs = list(zip(np.r_[0, breaks].tolist(), np.r_[breaks, len(cols)].tolist(), strict=True))
+    out = np.empty((len(cols), len(cols)))
+    for a, b in runs:
+        rows = G[cols[a] : cols[b - 1] + 1]
+        for c, e in runs:
+            out[a:b, c:e] = rows[:, cols[c] : cols[e - 1] + 1]
+    return out
 
 
 def ridge_reference(G: NDArray[np.float64], ridge_scale: str = "lambda_max") -> float:
@@ -113,6 +151,9 @@ class LiftedRidgeSolver:
     _eigh: tuple[NDArray[np.float64], NDArray[np.float64]] | None = field(init=False, default=None, repr=False)
     _lowest: float | None = field(init=False, default=None, repr=False)
     _lambda_max: float | None = field(init=False, default=None, repr=False)
+    _inverse: NDArray[np.float64] | None = field(init=False, default=None, repr=False)
+    _solves: int = field(init=False, default=0, repr=False)
+    _seconds_inverse: float = field(init=False, default=0.0, repr=False)
     seconds: float = field(init=False, default=0.0)
     """Time to make the solver: the ridge's reference (unless given) and the factorization."""
 
@@ -133,7 +174,7 @@ class LiftedRidgeSolver:
             raise GenieInputError("no partition function holds a sample: the lifted edit has no data")
         if self.reference is not None and not (np.isfinite(self.reference) and self.reference >= 0.0):
             raise GenieInputError(f"the ridge's reference must be a non-negative number, got {self.reference}")
-        A = self.G[np.ix_(self.active, self.active)]
+        A = principal_submatrix(self.G, self.active)
         if self.reference is None:
             scale = ridge_reference(A, self.ridge_scale)
             if self.ridge_scale == "lambda_max":
@@ -148,7 +189,7 @@ class LiftedRidgeSolver:
             if self.gamma <= 0.0:
                 raise GenieInputError("the lifted Gram is singular and the ridge is 0: give a positive ridge") from None
             log.warning("Cholesky factorization of G' + gamma I failed (not numerically positive definite); using eigh")
-            A = self.G[np.ix_(self.active, self.active)]
+            A = principal_submatrix(self.G, self.active)
             lam, V = np.linalg.eigh(A)
             self._eigh = (np.clip(lam, 0.0, None) + self.gamma, V)
             self.method = "eigh"
@@ -166,7 +207,7 @@ class LiftedRidgeSolver:
     def lambda_max(self) -> float:
         """lambda_max of the sampled block of G' (by Lanczos, on first use when the ridge's reference was given)."""
         if self._lambda_max is None:
-            self._lambda_max = largest_eigenvalue(self.G[np.ix_(self.active, self.active)])
+            self._lambda_max = largest_eigenvalue(principal_submatrix(self.G, self.active, copy=False))
         return self._lambda_max
 
     @property
@@ -190,12 +231,35 @@ class LiftedRidgeSolver:
 
     def solve_active(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return (G'_s + gamma I)^-1 b on the sampled block G'_s only: b and the result have len(active) rows."""
+        if self._cho is not None and len(self.active) >= INVERSE_MIN_DIM:
+            self._solves += 1
+            if self._solves > INVERSE_AFTER_SOLVES:
+                self._invert()
+        if self._inverse is not None:
+            return _symmetric_product(self._inverse, b)
         if self._cho is not None:
             return scipy.linalg.cho_solve(self._cho, b, check_finite=False)
         assert self._eigh is not None
         lam, V = self._eigh
         c = V.T @ b
         return V @ (c / lam[:, None] if c.ndim == 2 else c / lam)
+
+    @property
+    def seconds_inverse(self) -> float:
+        """Time the explicit inverse took (0 while the solver still solves through its factor)."""
+        return self._seconds_inverse
+
+    def _invert(self) -> None:
+        """Replace the Cholesky factor by the inverse of G'_s + gamma I, in place (its lower triangle)."""
+        assert self._cho is not None
+        t0 = time.perf_counter()
+        factor, lower = self._cho
+        inverse, info = scipy.linalg.lapack.dpotri(factor, lower=lower, overwrite_c=True)
+        if info != 0:  # a factor that potrf accepted has a nonzero diagonal: LAPACK refused its arguments
+            raise RuntimeError(f"dpotri failed on a Cholesky factor (LAPACK info {info})")
+        self._inverse = np.asfortranarray(inverse if lower else inverse.T)
+        self._cho = None
+        self._seconds_inverse = time.perf_counter() - t0
 
     @property
     def condition_number(self) -> float:
@@ -210,3 +274,13 @@ class LiftedRidgeSolver:
         lowest = self._smallest_regularized_eigenvalue() - self.gamma
         floor = len(self.G) * np.finfo(np.float64).eps * self.lambda_max
         return float(self.lambda_max / lowest) if lowest > floor else float("inf")
+
+
+def _symmetric_product(inverse: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return S b for the symmetric S whose lower triangle ``inverse`` holds (Fortran order), b (n,) or (n, r)."""
+    if b.ndim == 1:
+        return scipy.linalg.blas.dsymv(1.0, inverse, b, lower=1)
+    if b.shape[1] <= INVERSE_MAX_COLUMNS:
+        return np.column_stack([scipy.linalg.blas.dsymv(1.0, inverse, b[:, j], lower=1) for j in range(b.shape[1])])
+    full = np.tril(inverse) + np.tril(inverse, -1).T
+    return full @ b

@@ -29,7 +29,7 @@ from genie_inr.lift.keep_region import KeepRegionSolve, keep_region_solve
 from genie_inr.lift.lifted_features import lifted_features
 from genie_inr.lift.lifted_gram import lifted_gram
 from genie_inr.lift.lifted_model import LIFTED_EDIT_BIAS, LiftedModel
-from genie_inr.lift.lifted_ridge import LiftedRidgeSolver, active_columns, ridge_reference
+from genie_inr.lift.lifted_ridge import LiftedRidgeSolver, active_columns, principal_submatrix, ridge_reference
 from genie_inr.lift.local_solve import DEFAULT_LOCAL_CACHE_SIZE, LocalSolverCache
 from genie_inr.model import head_parameters
 
@@ -107,7 +107,7 @@ class LiftedEditSession:
             t0 = time.perf_counter()
             G = self.gram.G
             active = active_columns(G, self.features.function_dim)
-            self._reference = ridge_reference(G[np.ix_(active, active)], self.ridge_scale)
+            self._reference = ridge_reference(principal_submatrix(G, active, copy=False), self.ridge_scale)
             self.seconds_reference = time.perf_counter() - t0
         return self._reference
 

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
 from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
-from genie_inr.lift.lifted_ridge import LiftedRidgeSolver
+from genie_inr.lift.lifted_ridge import LiftedRidgeSolver, principal_submatrix
 from genie_inr.lift.partition import BSplinePartition
 
 DEFAULT_LOCAL_MARGIN = 0.0
@@ -121,7 +121,7 @@ class LocalSolverCache:
             return solver
         cols = function_columns(F, self.function_dim)
         solver = LiftedRidgeSolver(
-            self.G[np.ix_(cols, cols)], self.function_dim, self.ridge, self.ridge_scale, reference=self.reference
+            principal_submatrix(self.G, cols), self.function_dim, self.ridge, self.ridge_scale, reference=self.reference
         )
         self.factorizations += 1
         self._solvers[key] = solver
