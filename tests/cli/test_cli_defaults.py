@@ -9,14 +9,26 @@ import argparse
 import inspect
 
 import pytest
+from subcommand_parsers import subcommand_parsers
 
 from genie_inr.cli.main import build_parser
+from genie_inr.deform import Deformation
 from genie_inr.edit import DEFAULT_DRAG_RADIUS, ConstrainedEditor, EditSession, edit_to_points
+from genie_inr.families import family_training_shapes
 from genie_inr.lift import lift
-from genie_inr.mesh import DEFAULT_MEMORY_BUDGET
+from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, clean_mode_meshes, extract_mesh
 from genie_inr.metrics import surface_distances
+from genie_inr.render import render_meshes
 from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
-from genie_inr.view import ShapeEditor
+from genie_inr.studies import (
+    ear_edit_models,
+    run_architecture_study,
+    run_in_span_study,
+    run_mode_gallery,
+    run_stability_study,
+)
+from genie_inr.studies.design_exploration import explore_design_space
+from genie_inr.view import EditorServer, ShapeEditor
 
 
 def _parameter(function, name):
@@ -43,6 +55,32 @@ PAIRS = [
     ("view", "marching_cubes", _parameter(ShapeEditor, "marching_cubes")),
     ("view", "lift_degree", _parameter(ShapeEditor, "lift_degree")),
     ("metrics", "metric_samples", _parameter(surface_distances, "n")),
+    ("fit", "amplitude", _parameter(family_training_shapes, "amplitude")),
+    ("mesh", "resolution", _parameter(extract_mesh, "resolution")),
+    ("modes", "amplitude", _parameter(clean_mode_meshes, "amplitude")),
+    ("edit", "poisson_ratio", _parameter(Deformation, "poisson_ratio")),
+    ("deform", "poisson_ratio", _parameter(Deformation, "poisson_ratio")),
+    ("render", "size", _parameter(render_meshes, "panel_size")),
+    ("render", "up", _parameter(render_meshes, "up")),
+    ("explore", "samples", _parameter(explore_design_space, "samples")),
+    ("explore", "sigma", _parameter(explore_design_space, "sigma")),
+    ("explore", "resolution", _parameter(explore_design_space, "resolution")),
+    ("explore", "up", _parameter(explore_design_space, "up")),
+    ("view", "port", _parameter(EditorServer, "port")),
+    ("view", "host", _parameter(EditorServer, "host")),
+    ("study architectures", "shape", _parameter(run_architecture_study, "shape_name")),
+    ("study compare", "fit_steps", _parameter(ear_edit_models, "steps")),
+    ("study stability", "bias", _parameter(run_stability_study, "bias")),
+    ("study modes", "amplitude", _parameter(run_mode_gallery, "amplitude")),
+    ("study modes", "n", _parameter(run_mode_gallery, "n")),
+    ("study modes", "resolution", _parameter(run_mode_gallery, "resolution")),
+    ("study modes", "up", _parameter(run_mode_gallery, "up")),
+    ("study in-span", "edits", _parameter(run_in_span_study, "edits")),
+    ("study in-span", "modes_per_edit", _parameter(run_in_span_study, "modes_per_edit")),
+    ("study in-span", "max_mode", _parameter(run_in_span_study, "max_mode")),
+    ("study in-span", "amplitude", _parameter(run_in_span_study, "amplitude")),
+    ("study in-span", "n", _parameter(run_in_span_study, "n")),
+    ("study in-span", "resolution", _parameter(run_in_span_study, "resolution")),
 ]
 
 #: Options whose default None means the library's, with the value the command resolves None to.
@@ -52,17 +90,7 @@ RESOLVED = [
 ]
 
 
-def _subparsers(parser, prefix=""):
-    found = {}
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                found[f"{prefix}{name}"] = sub
-                found.update(_subparsers(sub, f"{prefix}{name} "))
-    return found
-
-
-COMMANDS = _subparsers(build_parser())
+COMMANDS = subcommand_parsers(build_parser())
 
 
 def _default(command, dest):

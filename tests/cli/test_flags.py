@@ -7,6 +7,7 @@ import inspect
 
 import pytest
 import torch
+from subcommand_parsers import subcommand_parsers
 
 from genie_inr.cli import build_parser, main
 from genie_inr.cli.arguments import field_default, field_help
@@ -38,22 +39,12 @@ COMPUTE_COMMANDS = {
 }
 
 
-def _subparsers(parser: argparse.ArgumentParser, prefix: str = "") -> dict[str, argparse.ArgumentParser]:
-    found = {}
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                found[f"{prefix}{name}"] = sub
-                found.update(_subparsers(sub, f"{prefix}{name} "))
-    return found
-
-
 def _option(parser: argparse.ArgumentParser, flag: str) -> argparse.Action | None:
     return next((a for a in parser._actions if flag in a.option_strings), None)
 
 
 def test_every_compute_command_and_only_those_take_device_with_default_auto():
-    commands = _subparsers(build_parser())
+    commands = subcommand_parsers(build_parser())
     with_device = {name for name, p in commands.items() if _option(p, "--device") is not None}
     assert with_device == set(COMPUTE_COMMANDS)
     assert {_option(commands[name], "--device").default for name in with_device} == {"auto"}
@@ -63,7 +54,7 @@ def test_every_compute_command_and_only_those_take_device_with_default_auto():
 def test_shared_options_have_one_default_everywhere(flag):
     defaults = {
         name: _option(p, flag).default
-        for name, p in _subparsers(build_parser()).items()
+        for name, p in subcommand_parsers(build_parser()).items()
         if _option(p, flag) is not None
     }
     assert len(defaults) >= 2
@@ -97,7 +88,7 @@ RENAMED = [
 def test_every_flag_has_one_meaning_across_commands():
     """A flag (or an old spelling of one) stores into the same destination in every command that takes it."""
     meanings: dict[str, set[str]] = {}
-    for parser in _subparsers(build_parser()).values():
+    for parser in subcommand_parsers(build_parser()).values():
         for action in parser._actions:
             for flag in [*action.option_strings, *getattr(action, "old_spellings", ())]:
                 meanings.setdefault(flag, set()).add(action.dest)

@@ -6,14 +6,16 @@ import argparse
 import math
 from typing import TYPE_CHECKING
 
+from genie_inr.cli.arguments import add_config_option
 from genie_inr.cli.validation import MAX_BRUSH_MAGNITUDE
-from genie_inr.deform import BRUSHES, DEFAULT_POISSON_RATIO
+from genie_inr.deform import BRUSHES
 from genie_inr.errors import GenieInputError
 
 if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
+    from genie_inr.configs import BrushOptions
     from genie_inr.deform import Deformation
 
 
@@ -36,44 +38,26 @@ def parse_vector3(text: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def add_brush_options(parser: argparse.ArgumentParser, brush_required: bool, radius_help: str | None = None) -> None:
+def add_brush_options(
+    parser: argparse.ArgumentParser, cls: type[BrushOptions], brush_required: bool, radius_default: str
+) -> None:
     """Add --brush, --center, --radius, --move, --angle, --axis, --factor, --hinge, --falloff,
-    --poisson-ratio, --biscale and --selection."""
-    parser.add_argument(
-        "--brush", required=brush_required, metavar="|".join(BRUSHES), help="grab, twist, scale (Kelvinlets) or bend"
+    --poisson-ratio, --biscale and --selection, from the fields of ``cls``; ``radius_default`` says what a missing
+    --radius means."""
+    add_config_option(parser, "--brush", cls, "brush", required=brush_required, metavar="|".join(BRUSHES))
+    add_config_option(
+        parser, "--center", cls, "center", "the selection's centroid", type=parse_vector3, metavar="X,Y,Z"
     )
-    parser.add_argument(
-        "--center", type=parse_vector3, metavar="X,Y,Z", help="brush centre (default: the selection's centroid)"
-    )
-    parser.add_argument(
-        "--radius",
-        type=float,
-        help=radius_help or "Kelvinlet radius eps, or the bent ball's radius (default: the selection's rms radius)",
-    )
-    parser.add_argument("--move", type=parse_vector3, metavar="DX,DY,DZ", help="grab: displacement of the centre")
-    parser.add_argument("--angle", type=float, metavar="DEG", help="twist, bend: rotation angle in degrees")
-    parser.add_argument("--axis", type=parse_vector3, metavar="AX,AY,AZ", help="twist, bend: rotation axis")
-    parser.add_argument("--factor", type=float, metavar="S", help="scale: scale factor at the centre")
-    parser.add_argument(
-        "--hinge", type=parse_vector3, metavar="X,Y,Z", help="bend: a point of the hinge line (default: centre)"
-    )
-    parser.add_argument(
-        "--falloff", type=float, help="bend and selections: width of the smooth falloff (default radius/2)"
-    )
-    parser.add_argument(
-        "--poisson-ratio",
-        type=float,
-        default=DEFAULT_POISSON_RATIO,
-        help=f"grab, scale: the material's Poisson ratio in (-1, 0.5] (default {DEFAULT_POISSON_RATIO})",
-    )
-    parser.add_argument(
-        "--biscale", action="store_true", help="Kelvinlets: bi-scale field, decaying as 1/r^3 (more local)"
-    )
-    parser.add_argument(
-        "--selection",
-        metavar="FILE",
-        help="vertex selection file (0-based indices): the brush acts on these vertices, with a smooth falloff",
-    )
+    add_config_option(parser, "--radius", cls, "radius", radius_default, type=float)
+    add_config_option(parser, "--move", cls, "move", type=parse_vector3, metavar="DX,DY,DZ")
+    add_config_option(parser, "--angle", cls, "angle", type=float, metavar="DEG")
+    add_config_option(parser, "--axis", cls, "axis", type=parse_vector3, metavar="AX,AY,AZ")
+    add_config_option(parser, "--factor", cls, "factor", type=float, metavar="S")
+    add_config_option(parser, "--hinge", cls, "hinge", "the centre", type=parse_vector3, metavar="X,Y,Z")
+    add_config_option(parser, "--falloff", cls, "falloff", "radius/2", type=float)
+    add_config_option(parser, "--poisson-ratio", cls, "poisson_ratio", type=float)
+    add_config_option(parser, "--biscale", cls, "biscale", action="store_true")
+    add_config_option(parser, "--selection", cls, "selection", metavar="FILE")
 
 
 def parse_brush(

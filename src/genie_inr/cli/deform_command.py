@@ -7,8 +7,11 @@ import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from genie_inr.cli.arguments import add_config_argument, add_config_option, add_out_folder_option
 from genie_inr.cli.brush_options import add_brush_options, parse_brush
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import DeformConfig
+from genie_inr.configs.deform_config import MESH_FORMATS
 from genie_inr.errors import GenieInputError
 from genie_inr.io import check_not_protected
 from genie_inr.memory import format_bytes
@@ -27,21 +30,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "plus deformation.json. Coordinates are in the mesh's own frame."
         ),
     )
-    p.add_argument("mesh", metavar="MESH", help="mesh file (.obj .ply .stl .off) or a shape name")
-    add_brush_options(p, brush_required=True)
-    p.add_argument(
-        "--steps",
-        type=int,
-        default=5,
-        help="meshes to write, input and full deformation included (default %(default)s)",
-    )
-    p.add_argument(
-        "--out",
-        required=True,
-        metavar="DIR",
-        help="folder for step-K meshes and deformation.json",
-    )
-    p.add_argument("--format", choices=("ply", "obj"), default="ply", help="mesh file format (default %(default)s)")
+    add_config_argument(p, DeformConfig, "mesh", metavar="MESH")
+    add_brush_options(p, DeformConfig, brush_required=True, radius_default="the selection's rms radius")
+    add_config_option(p, "--steps", DeformConfig, "steps", type=int)
+    add_out_folder_option(p, DeformConfig, required=True)
+    add_config_option(p, "--format", DeformConfig, "format", choices=MESH_FORMATS)
     declare_paths(p, inputs=("mesh", "selection"), folders=("out",))
     p.set_defaults(run=run)
 

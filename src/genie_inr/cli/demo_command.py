@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import add_device_option, add_out_folder_option, resolution
+from genie_inr.cli.arguments import add_config_option, add_device_option, add_out_folder_option, resolution
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_command import print_edit_warnings
 from genie_inr.cli.memory_estimate import require_memory
-from genie_inr.demo import DEMO_RESOLUTION
+from genie_inr.configs import DemoConfig
 from genie_inr.mesh.grid_memory import grid_bytes
 
 
@@ -21,12 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "bunny (point-to-surface CD/HD), and render a picture."
         ),
     )
-    add_out_folder_option(p, "genie-demo")
-    p.add_argument(
-        "--resolution", type=resolution, default=DEMO_RESOLUTION, help="grid resolution (default %(default)s)"
-    )
-    p.add_argument("--no-edits", action="store_true", help="only mesh, measure and render; skip the editing part")
-    add_device_option(p)
+    add_out_folder_option(p, DemoConfig)
+    add_config_option(p, "--resolution", DemoConfig, "resolution", type=resolution)
+    add_config_option(p, "--no-edits", DemoConfig, "no_edits", action="store_true")
+    add_device_option(p, DemoConfig)
     declare_paths(p, folders=("out",))
     p.set_defaults(run=run)
 

@@ -10,11 +10,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from genie_inr.cli.arguments import (
-    MODEL_HELP,
+    add_config_option,
     add_device_option,
     add_head_option,
     add_json_option,
     add_lift_options,
+    add_model_argument,
+    add_output_option,
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
@@ -31,6 +33,7 @@ from genie_inr.cli.edit_points import add_point_options, run_point_edit
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
+from genie_inr.configs import EditConfig
 from genie_inr.edit import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS
 from genie_inr.errors import GenieInputError
 from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
@@ -53,37 +56,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "checkpoint; every other head is left bit-identical."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
+    add_model_argument(p, EditConfig)
     target = p.add_mutually_exclusive_group()
-    target.add_argument(
-        "--amplitudes",
-        metavar="K=A,...",
-        help="mode amplitudes in SDF units (rms change), e.g. 3=0.02,10=-0.01",
-    )
-    target.add_argument(
-        "--target", metavar="MESH", help="target mesh (file or shape name) in the model's original frame"
-    )
-    target.add_argument("--blend", metavar="H:W,...", help="blend of heads with any real weights, e.g. 0:0.3,1:0.7")
-    target.add_argument(
-        "--y", metavar="FILE", help="raw y: .npy (N,) on this sampling, or .npz with 'points' (N, 3) and 'y'"
-    )
+    add_config_option(target, "--amplitudes", EditConfig, "amplitudes", metavar="K=A,...")
+    add_config_option(target, "--target", EditConfig, "target", metavar="MESH")
+    add_config_option(target, "--blend", EditConfig, "blend", metavar="H:W,...")
+    add_config_option(target, "--y", EditConfig, "y", metavar="FILE")
     add_direct_options(p, target)
-    add_head_option(p, "head to edit")
+    add_head_option(p, EditConfig)
     add_point_options(p, target)
-    add_sampling_options(p)
-    add_lift_options(p)
-    p.add_argument(
-        "--ridge",
-        type=float,
-        help=f"relative ridge (default {DEFAULT_RIDGE:g}; a lifted model's {DEFAULT_LIFTED_RIDGE:g})",
-    )
-    p.add_argument(
-        "--ridge-scale", choices=RIDGE_SCALES, default="lambda_max", help="gamma = ridge x this (default %(default)s)"
-    )
-    p.add_argument("--solver", choices=SOLVE_METHODS, default="eigh", help="ridge solver (default %(default)s)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="edited checkpoint to write")
-    add_device_option(p)
-    add_json_option(p)
+    add_sampling_options(p, EditConfig)
+    add_lift_options(p, EditConfig)
+    ridge = f"{DEFAULT_RIDGE:g}; a lifted model's {DEFAULT_LIFTED_RIDGE:g}"
+    add_config_option(p, "--ridge", EditConfig, "ridge", ridge, type=float)
+    add_config_option(p, "--ridge-scale", EditConfig, "ridge_scale", choices=RIDGE_SCALES)
+    add_config_option(p, "--solver", EditConfig, "solver", choices=SOLVE_METHODS)
+    add_output_option(p, EditConfig, "OUT.safetensors")
+    add_device_option(p, EditConfig)
+    add_json_option(p, EditConfig)
     declare_paths(
         p,
         inputs=("model", "target", "y", "base", "fix_points", "selection", "points"),

@@ -7,8 +7,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from genie_inr.cli.arguments import add_config_option
 from genie_inr.cli.brush_options import add_brush_options, parse_brush
-from genie_inr.edit import DEFAULT_DRAG_RADIUS, DEFAULT_KEEP_WEIGHT, FAR_RADII, TARGET_ORDERS
+from genie_inr.configs import EditConfig
+from genie_inr.configs.shared_options import FRAMES
+from genie_inr.edit import DEFAULT_DRAG_RADIUS, FAR_RADII, TARGET_ORDERS
 from genie_inr.errors import GenieInputError
 from genie_inr.io import open_regular_file
 
@@ -28,59 +31,21 @@ if TYPE_CHECKING:
     )
     from genie_inr.shapes import Shape
 
-FRAMES = ("original", "normalized")
-
 
 def add_direct_options(parser: argparse.ArgumentParser, target: argparse._MutuallyExclusiveGroup) -> None:
     """Add --drag (to the target group), the brush flags, --keep-beyond, --keep-weight, --keep-volume,
-    --fix-points, --far-distance and --frame."""
-    target.add_argument(
-        "--drag",
-        action="append",
-        metavar="PX,PY,PZ:QX,QY,QZ",
-        help="move the surface point p by q - p (p is first projected onto the surface); repeat for several",
-    )
-    add_brush_options(
-        parser,
-        brush_required=False,
-        radius_help=f"drag: falloff radius (default {DEFAULT_DRAG_RADIUS} in the normalized frame); brush: its radius",
-    )
-    parser.add_argument(
-        "--keep-beyond",
-        type=float,
-        metavar="K",
-        help="keep the SDF at samples farther than K from every handle (brush: its centre), with --keep-weight",
-    )
-    parser.add_argument(
-        "--keep-weight",
-        type=float,
-        default=DEFAULT_KEEP_WEIGHT,
-        help=f"weight of a keep-region sample (default {DEFAULT_KEEP_WEIGHT:g}; the others weigh 1)",
-    )
-    parser.add_argument(
-        "--keep-volume", action="store_true", help="hold the enclosed volume fixed (first order, exactly)"
-    )
-    parser.add_argument(
-        "--fix-points", metavar="FILE", help="points (k, 3) whose SDF must not change: .npy, or text X Y Z per line"
-    )
-    parser.add_argument(
-        "--far-distance",
-        type=float,
-        help=f"measure the base surface's motion beyond this distance from the handles (default: --keep-beyond, "
-        f"else {FAR_RADII:g} radii)",
-    )
-    parser.add_argument(
-        "--brush-target",
-        choices=TARGET_ORDERS,
-        default="linear",
-        help="brush: y = -grad f . u (linear, default), the SDF carried along the stroke (transported), the SDF "
-        "pulled back through the stroke, f(phi^-1(x)) - f(x) (pullback: exact zero level set for large strokes, one "
-        "forward pass), or the signed distance to the stroked surface (distance: the pullback near the surface, the "
-        "distance to the base surface's points pushed through the stroke off it)",
-    )
-    parser.add_argument(
-        "--frame", choices=FRAMES, default="original", help="frame of every coordinate and length (default original)"
-    )
+    --fix-points, --far-distance, --brush-target and --frame."""
+    add_config_option(target, "--drag", EditConfig, "drag", action="append", metavar="PX,PY,PZ:QX,QY,QZ")
+    radius = f"a drag's {DEFAULT_DRAG_RADIUS} in the normalized frame, a brush's the selection's rms radius"
+    add_brush_options(parser, EditConfig, brush_required=False, radius_default=radius)
+    add_config_option(parser, "--keep-beyond", EditConfig, "keep_beyond", type=float, metavar="K")
+    add_config_option(parser, "--keep-weight", EditConfig, "keep_weight", type=float)
+    add_config_option(parser, "--keep-volume", EditConfig, "keep_volume", action="store_true")
+    add_config_option(parser, "--fix-points", EditConfig, "fix_points", metavar="FILE")
+    far = f"--keep-beyond, else {FAR_RADII:g} radii"
+    add_config_option(parser, "--far-distance", EditConfig, "far_distance", far, type=float)
+    add_config_option(parser, "--brush-target", EditConfig, "brush_target", choices=TARGET_ORDERS)
+    add_config_option(parser, "--frame", EditConfig, "frame", choices=FRAMES)
 
 
 def parse_is_direct(args: argparse.Namespace) -> bool:

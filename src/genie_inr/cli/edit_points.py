@@ -7,8 +7,9 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from genie_inr.cli.arguments import add_config_option
 from genie_inr.cli.edit_sampling import parse_sampling
-from genie_inr.edit import NORMAL_OFFSET, POINT_TOLERANCE, SMOOTHNESS
+from genie_inr.configs import EditConfig
 
 if TYPE_CHECKING:
     from genie_inr.checkpoint import Checkpoint
@@ -19,35 +20,15 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
 
     The scan's frame is the edit's shared ``--frame`` (original by default, or normalized).
     """
-    target.add_argument(
-        "--points", metavar="SCAN", help="scan to pass the surface through: .ply, .xyz or .npy (n x 3, or n x 6)"
-    )
+    add_config_option(target, "--points", EditConfig, "points", metavar="SCAN")
     g = parser.add_argument_group("point-cloud edit (--points)")
-    g.add_argument("--normals", action="store_true", help="read per-point normals from the scan and add normal rows")
-    g.add_argument(
-        "--model-normals",
-        action="store_true",
-        help="without --normals, add normal rows along the model's own gradient (for noisy scans)",
-    )
-    g.add_argument("--robust", action="store_true", help="IRLS weights against outliers (Huber, then Tukey)")
-    g.add_argument(
-        "--num-modes", type=int, metavar="K", help="edit in the first K Gram modes (default: the whole last layer)"
-    )
-    g.add_argument(
-        "--tolerance",
-        type=float,
-        default=POINT_TOLERANCE,
-        help=f"|f| counted as on the surface (default {POINT_TOLERANCE:g})",
-    )
-    g.add_argument(
-        "--normal-offset", type=float, default=NORMAL_OFFSET, help=f"offset of normal rows (default {NORMAL_OFFSET})"
-    )
-    g.add_argument(
-        "--smoothness",
-        type=float,
-        default=SMOOTHNESS,
-        help=f"weight of the SDF's mean-square change over the --sampling domain (default {SMOOTHNESS:g})",
-    )
+    add_config_option(g, "--normals", EditConfig, "normals", action="store_true")
+    add_config_option(g, "--model-normals", EditConfig, "model_normals", action="store_true")
+    add_config_option(g, "--robust", EditConfig, "robust", action="store_true")
+    add_config_option(g, "--num-modes", EditConfig, "num_modes", "the whole last layer", type=int, metavar="K")
+    add_config_option(g, "--tolerance", EditConfig, "tolerance", type=float)
+    add_config_option(g, "--normal-offset", EditConfig, "normal_offset", type=float)
+    add_config_option(g, "--smoothness", EditConfig, "smoothness", type=float)
 
 
 def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_start: float) -> None:

@@ -5,38 +5,23 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from genie_inr.cli.arguments import add_seed_option
+from genie_inr.cli.arguments import add_config_option, add_seed_option
 from genie_inr.errors import GenieInputError
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES, EDIT_SAMPLING
 
 if TYPE_CHECKING:
+    from genie_inr.configs import SamplingOptions
     from genie_inr.sampling import Distribution
 
 
-def add_sampling_options(parser: argparse.ArgumentParser) -> None:
-    """Add --sampling, --n (default :data:`~genie_inr.sampling.DEFAULT_GRAM_SAMPLES`), --seed, --base and --bias."""
-    parser.add_argument(
-        "--sampling",
-        default="volumetric",
-        help="sampling distribution mu: volumetric (default), surface, band:W, thin-band, thick-band, or a mixture "
-        f"like {EDIT_SAMPLING}",
+def add_sampling_options(parser: argparse.ArgumentParser, cls: type[SamplingOptions]) -> None:
+    """Add --sampling, --n, --seed, --base and --bias, from the fields of ``cls``."""
+    add_config_option(parser, "--sampling", cls, "sampling")
+    add_config_option(parser, "--n", cls, "n", type=int)
+    add_seed_option(parser, cls)
+    add_config_option(
+        parser, "--base", cls, "base", "the shape recorded at fit time, if it can be found", metavar="MESH"
     )
-    parser.add_argument(
-        "--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="number of sample points N (default %(default)s)"
-    )
-    add_seed_option(parser, "sampling seed")
-    parser.add_argument(
-        "--base",
-        metavar="MESH",
-        help="the model's base shape (mesh file or name), in the model's original frame; default: the shape "
-        "recorded at fit time, if it can be found",
-    )
-    parser.add_argument(
-        "--bias",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="include the last-layer bias as a constant feature (default); --no-bias is the authors' protocol",
-    )
+    add_config_option(parser, "--bias", cls, "bias", action=argparse.BooleanOptionalAction)
 
 
 def parse_sampling(args: argparse.Namespace) -> Distribution:

@@ -6,15 +6,18 @@ import argparse
 
 from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import (
+    add_config_option,
     add_head_option,
+    add_model_argument,
     add_out_folder_option,
     add_renamed_option,
     add_seed_option,
+    add_up_option,
     load_checkpoint_head,
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
+from genie_inr.configs import ExploreConfig
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -27,19 +30,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "Writes gallery.png, sensitivity.png, report.md and results.json into --out."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    p.add_argument("--space", metavar="SPACE.safetensors", help="a stored design space (default: compute one)")
-    add_renamed_option(
-        p, ["--num-modes"], ["--k"], type=int, default=10, metavar="K", help="number of modes (default %(default)s)"
-    )
-    p.add_argument("--samples", type=int, default=16, help="random designs (default 16)")
-    p.add_argument("--sigma", type=float, default=0.01, help="standard deviation of each c_j, SDF units (default 0.01)")
-    add_head_option(p, "head whose design space it is")
-    p.add_argument("--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="volumetric Gram samples (default %(default)s)")
-    add_seed_option(p, "seed of the Gram and of the designs")
-    p.add_argument("--resolution", type=resolution, default=64, help="mesh resolution (default 64)")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default y)")
-    add_out_folder_option(p, "explore")
+    add_model_argument(p, ExploreConfig)
+    add_config_option(p, "--space", ExploreConfig, "space", "compute one", metavar="SPACE.safetensors")
+    add_renamed_option(p, ["--num-modes"], ["--k"], ExploreConfig, "num_modes", type=int, metavar="K")
+    add_config_option(p, "--samples", ExploreConfig, "samples", type=int)
+    add_config_option(p, "--sigma", ExploreConfig, "sigma", type=float)
+    add_head_option(p, ExploreConfig)
+    add_config_option(p, "--n", ExploreConfig, "n", type=int)
+    add_seed_option(p, ExploreConfig)
+    add_config_option(p, "--resolution", ExploreConfig, "resolution", type=resolution)
+    add_up_option(p, ExploreConfig)
+    add_out_folder_option(p, ExploreConfig)
     declare_paths(p, inputs=("model", "space"), folders=("out",), checkpoints=("model",))
     p.set_defaults(run=run)
 

@@ -6,18 +6,19 @@ import argparse
 import time
 
 from genie_inr.cli.arguments import (
+    add_config_argument,
     add_config_option,
     add_device_option,
     add_json_option,
+    add_output_option,
     add_seed_option,
-    field_doc,
-    field_help,
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
+from genie_inr.configs import FitCommandConfig
 from genie_inr.errors import GenieInputError, ResultCheckError
-from genie_inr.families import DEFAULT_FAMILY_AMPLITUDE, FAMILY_NAMES
+from genie_inr.families import FAMILY_NAMES
 from genie_inr.model import ARCHITECTURE_CONFIGS, DeepSDFConfig, ReluPEConfig, SirenConfig
 from genie_inr.training import PRESETS, SCHEDULES, FitConfig, resolve_fit_config
 
@@ -44,51 +45,43 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "DeepSDF decoder (deepsdf), at the preset's width and depth."
         ),
     )
-    p.add_argument("shape", metavar="SHAPE", help="mesh file (OBJ/PLY/STL/OFF) or shape name (sphere, torus, ...)")
-    p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
-    p.add_argument("--preset", choices=list(PRESETS), default="quick", help="training preset (default %(default)s)")
-    p.add_argument(
-        "--schedule",
-        choices=list(SCHEDULES),
-        default="current",
-        help="the preset's schedule (current), or its legacy one: quick's is 2,000 Adam steps of 8,192 points on "
-        "every layer, no closed-form last layer (default %(default)s)",
+    add_config_argument(p, FitCommandConfig, "shape", metavar="SHAPE")
+    add_output_option(p, FitCommandConfig, "MODEL.safetensors")
+    add_config_option(p, "--preset", FitCommandConfig, "preset", choices=list(PRESETS))
+    add_config_option(p, "--schedule", FitCommandConfig, "schedule", choices=list(SCHEDULES))
+    add_config_option(p, "--arch", FitCommandConfig, "arch", choices=list(ARCHITECTURE_CONFIGS))
+    add_config_option(
+        p,
+        "--frequencies",
+        ReluPEConfig,
+        "num_frequencies",
+        f"{ReluPEConfig.num_frequencies}; --arch relu-pe only",
+        type=int,
+        metavar="L",
     )
-    p.add_argument(
-        "--arch",
-        choices=list(ARCHITECTURE_CONFIGS),
-        default=SirenConfig.name,
-        help="network architecture (default %(default)s)",
+    add_config_option(
+        p,
+        "--latent-dim",
+        DeepSDFConfig,
+        "latent_dim",
+        f"{DeepSDFConfig.latent_dim}; --arch deepsdf only",
+        type=int,
+        metavar="N",
     )
-    p.add_argument(
-        "--frequencies", type=int, metavar="L", help="relu-pe: " + field_help(ReluPEConfig, "num_frequencies")
-    )
-    p.add_argument("--latent-dim", type=int, metavar="N", help="deepsdf: " + field_help(DeepSDFConfig, "latent_dim"))
-    p.add_argument("--heads", nargs="+", default=[], metavar="SHAPE", help="more shapes, one head each")
-    p.add_argument(
-        "--family",
-        choices=sorted(FAMILY_NAMES),
-        help="add heads on deformed copies of SHAPE from this deformation family (SHAPE must be the family's base)",
-    )
-    p.add_argument(
-        "--num-heads", type=int, default=6, help="with --family: heads in all, base included (default %(default)s)"
-    )
-    p.add_argument(
-        "--amplitude",
-        type=float,
-        default=DEFAULT_FAMILY_AMPLITUDE,
-        help="with --family: mode amplitude in units of the shape's size (default %(default)s)",
-    )
+    add_config_option(p, "--heads", FitCommandConfig, "heads", nargs="+", metavar="SHAPE")
+    add_config_option(p, "--family", FitCommandConfig, "family", choices=sorted(FAMILY_NAMES))
+    add_config_option(p, "--num-heads", FitCommandConfig, "num_heads", type=int)
+    add_config_option(p, "--amplitude", FitCommandConfig, "amplitude", type=float)
     add_config_option(p, "--steps", FitConfig, "steps", f"the preset's: {preset_values_help('steps')}", type=int)
     add_config_option(
         p, "--batch-size", FitConfig, "batch_size", f"the preset's: {preset_values_help('batch_size')}", type=int
     )
     add_config_option(p, "--lr", FitConfig, "lr", learning_rates_help(), type=float)
     add_config_option(p, "--eikonal", FitConfig, "eikonal_weight", type=float, metavar="WEIGHT")
-    add_seed_option(p, field_doc(FitConfig, "seed"))
-    add_device_option(p, "where the network trains")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    add_json_option(p)
+    add_seed_option(p, FitConfig)
+    add_device_option(p, FitCommandConfig)
+    add_config_option(p, "--no-progress", FitCommandConfig, "no_progress", action="store_true")
+    add_json_option(p, FitCommandConfig)
     declare_paths(p, inputs=("shape", "heads"), outputs={"output": (".safetensors",), "json": ()})
     mark_distributed(p)
     p.set_defaults(run=run, work_points=parse_batch_points)

@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from genie_inr.cli.arguments import add_config_argument, add_config_option, add_output_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import ImportConfig
 from genie_inr.errors import GenieInputError
 
 
@@ -19,9 +21,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "is [-1, 1]^3, so the checkpoint gets the identity normalization."
         ),
     )
-    p.add_argument("file", metavar="FILE", help="authors' model: .json export or .pth/.pt state dict")
-    p.add_argument("-o", "--output", required=True, metavar="MODEL.safetensors", help="checkpoint to write")
-    p.add_argument("--head-names", nargs="+", metavar="NAME", help="one name per head (default head0, head1, ...)")
+    add_config_argument(p, ImportConfig, "file", metavar="FILE")
+    add_output_option(p, ImportConfig, "MODEL.safetensors")
+    add_config_option(p, "--head-names", ImportConfig, "head_names", "head0, head1, ...", nargs="+", metavar="NAME")
     declare_paths(p, inputs=("file",), outputs={"output": (".safetensors",)})
     p.set_defaults(run=run)
 

@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import MODEL_HELP, add_device_option, add_json_option
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_device_option,
+    add_json_option,
+    add_model_argument,
+    add_output_option,
+)
 from genie_inr.cli.command_paths import declare_paths
-from genie_inr.lift.defaults import DEFAULT_DEGREE, DEGREES, MAX_FUNCTIONS_PER_AXIS
+from genie_inr.configs import LiftConfig
+from genie_inr.lift.defaults import DEGREES
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -21,25 +28,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "checkpoint; edit --lift M and view --lift M lift on the fly instead."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
-    p.add_argument(
-        "--cells",
-        type=int,
-        required=True,
-        metavar="M",
-        help=f"B-splines per axis, M^3 functions ({DEFAULT_DEGREE + 1}..{MAX_FUNCTIONS_PER_AXIS}; 4 is interactive "
-        "on a CPU)",
-    )
-    p.add_argument(
-        "--degree",
-        type=int,
-        choices=DEGREES,
-        default=DEFAULT_DEGREE,
-        help="B-spline degree: 2 (C^1 across knot planes) or 3 (C^2) (default %(default)s)",
-    )
-    p.add_argument("-o", "--output", required=True, metavar="OUT.safetensors", help="lifted checkpoint to write")
-    add_device_option(p)
-    add_json_option(p)
+    add_model_argument(p, LiftConfig)
+    add_config_option(p, "--cells", LiftConfig, "cells", type=int, required=True, metavar="M")
+    add_config_option(p, "--degree", LiftConfig, "degree", type=int, choices=DEGREES)
+    add_output_option(p, LiftConfig, "OUT.safetensors")
+    add_device_option(p, LiftConfig)
+    add_json_option(p, LiftConfig)
     declare_paths(p, inputs=("model",), outputs={"output": (".safetensors",), "json": ()}, checkpoints=("model",))
     p.set_defaults(run=run)
 

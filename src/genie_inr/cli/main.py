@@ -24,13 +24,14 @@ from genie_inr.cli import (
     study_command,
     view_command,
 )
-from genie_inr.cli.arguments import resolve_device
+from genie_inr.cli.arguments import add_config_option, resolve_device
 from genie_inr.cli.command_paths import checked_command_paths, guarded_run
 from genie_inr.cli.messages import OneLineErrorParser, one_line
 from genie_inr.cli.process_group import join_process_group
 from genie_inr.cli.standard_output import StandardOutputError, guarded_stdout, silence_stdout
 from genie_inr.cli.termination import terminate_as_interrupt
 from genie_inr.cli.validation import apply_option_ranges
+from genie_inr.configs import GlobalOptions
 from genie_inr.devices import always_available
 from genie_inr.distributed.peer_lost import PeerLostError
 from genie_inr.errors import GenieInputError, ResultCheckError
@@ -63,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fit, mesh, measure, render and edit neural signed distance fields, and run studies.",
     )
     parser.add_argument("--version", action="version", version=f"genie-inr {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    add_config_option(parser, ("-v", "--verbose"), GlobalOptions, "verbose", action="store_true")
     _add_threads_option(parser, default=None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS:
@@ -76,13 +77,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _add_threads_option(parser: argparse.ArgumentParser, default: object) -> None:
     """Add ``--threads N``; on subcommands its default is SUPPRESS so it never hides the top-level value."""
-    parser.add_argument(
+    add_config_option(
+        parser,
         "--threads",
+        GlobalOptions,
+        "threads",
+        f"${THREADS_VARIABLE}, else $OMP_NUM_THREADS, else the cores that other jobs leave free, measured at start; "
+        "see docs/benchmarks.md",
         type=_thread_count,
         default=default,
         metavar="N",
-        help=f"torch intra-op threads (default: ${THREADS_VARIABLE}, else $OMP_NUM_THREADS, else the cores "
-        "that other jobs leave free, measured at start; see docs/benchmarks.md)",
     )
 
 

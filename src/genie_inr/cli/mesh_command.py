@@ -6,17 +6,22 @@ import argparse
 import time
 
 from genie_inr.cli.arguments import (
-    MODEL_HELP,
+    add_config_option,
     add_device_option,
     add_head_option,
     add_json_option,
     add_memory_budget_option,
+    add_model_argument,
+    add_output_option,
     load_checkpoint_head,
     memory_budget_bytes,
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory
+from genie_inr.configs import MeshConfig
+from genie_inr.configs.mesh_config import MESH_METHODS
+from genie_inr.configs.shared_options import FRAMES
 from genie_inr.mesh.grid_memory import grid_bytes
 
 
@@ -26,29 +31,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="extract a mesh from a model",
         description="Marching cubes of one head's zero level set on a regular grid over [-1, 1]^3.",
     )
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.ply", help="mesh to write (.ply or .obj)")
-    p.add_argument(
-        "--resolution", type=resolution, default=256, help="grid nodes per axis (default %(default)s, at least 8)"
-    )
-    add_head_option(p, "head to mesh")
-    p.add_argument(
-        "--frame",
-        choices=("original", "normalized"),
-        default="original",
-        help="write vertices in the shape's original frame (default) or the normalized [-1, 1]^3 frame",
-    )
-    p.add_argument(
-        "--method",
-        choices=("auto", "dense", "band"),
-        default="auto",
-        help="dense: evaluate the network on every grid node; band: cached features in a narrow band around "
-        "the surface, refined coarse to fine (same mesh, far less work); auto (default): band for checkpoints "
-        "with recorded edits, dense otherwise",
-    )
-    add_memory_budget_option(p, " for --method band")
-    add_device_option(p)
-    add_json_option(p)
+    add_model_argument(p, MeshConfig)
+    add_output_option(p, MeshConfig, "OUT.ply")
+    add_config_option(p, "--resolution", MeshConfig, "resolution", type=resolution)
+    add_head_option(p, MeshConfig)
+    add_config_option(p, "--frame", MeshConfig, "frame", choices=FRAMES)
+    add_config_option(p, "--method", MeshConfig, "method", choices=MESH_METHODS)
+    add_memory_budget_option(p, MeshConfig)
+    add_device_option(p, MeshConfig)
+    add_json_option(p, MeshConfig)
     declare_paths(p, inputs=("model",), outputs={"output": (".ply", ".obj"), "json": ()}, checkpoints=("model",))
     p.set_defaults(run=run)
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from genie_inr.cli.arguments import add_json_option, add_seed_option
+from genie_inr.cli.arguments import add_config_argument, add_config_option, add_json_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory
-from genie_inr.metrics import DEFAULT_SAMPLES
+from genie_inr.configs import MetricsConfig
 from genie_inr.metrics.sample_memory import surface_samples_bytes
 
 
@@ -21,17 +21,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "are measured in A's normalized frame (A's bounding-box centre at the origin, longest side 1.8)."
         ),
     )
-    p.add_argument("reference", metavar="A", help="reference mesh file, or a shape name (e.g. bunny-closed)")
-    p.add_argument("other", metavar="B", help="mesh file or shape name to measure")
-    p.add_argument(
-        "--metric-samples",
-        type=int,
-        default=DEFAULT_SAMPLES,
-        metavar="N",
-        help="points per surface (default %(default)s)",
-    )
-    add_seed_option(p, "seed of the surface samples")
-    add_json_option(p)
+    add_config_argument(p, MetricsConfig, "reference", metavar="A")
+    add_config_argument(p, MetricsConfig, "other", metavar="B")
+    add_config_option(p, "--metric-samples", MetricsConfig, "metric_samples", type=int, metavar="N")
+    add_seed_option(p, MetricsConfig)
+    add_json_option(p, MetricsConfig)
     declare_paths(p, inputs=("reference", "other"), outputs={"json": ()})
     p.set_defaults(run=run)
 

@@ -8,11 +8,13 @@ import time
 from typing import TYPE_CHECKING
 
 from genie_inr.cli.arguments import (
-    MODEL_HELP,
+    add_config_option,
     add_device_option,
     add_head_option,
     add_json_option,
+    add_model_argument,
     add_renamed_option,
+    add_up_option,
     load_checkpoint_head,
     resolution,
 )
@@ -21,7 +23,8 @@ from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.cli.validation import parse_index_list
-from genie_inr.mesh import HALVINGS, MODE_AMPLITUDE
+from genie_inr.configs import ModesConfig
+from genie_inr.mesh import HALVINGS
 from genie_inr.mesh.grid_memory import grid_features_bytes
 
 if TYPE_CHECKING:
@@ -39,38 +42,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "in float64, and report its spectrum and each head's explained fraction ||V_k V_k^T w||^2/||w||^2."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
-    add_renamed_option(
-        p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="top modes to report (default %(default)s)"
-    )
-    add_sampling_options(p)
-    p.add_argument("--normalize", action="store_true", help="divide G by N (eigenvalues become mean squares)")
-    p.add_argument("--render", metavar="OUT.png", help="also draw the base shape deformed along some modes")
-    add_renamed_option(
-        p,
-        ["--modes"],
-        ["--render-modes"],
-        default="0,1,2",
-        metavar="I,J,...",
-        help="mode indices to draw with --render (default %(default)s)",
-    )
-    p.add_argument(
-        "--amplitude",
-        type=float,
-        default=MODE_AMPLITUDE,
-        help="largest rms normal displacement of the surface for --render, SDF units; halved per mode (up to "
-        f"{HALVINGS} times) until the surface stays in as many pieces as before, as in `study modes` "
-        "(default %(default)s)",
-    )
-    p.add_argument(
-        "--resolution", type=resolution, default=96, help="grid resolution for --render (default %(default)s)"
-    )
-    p.add_argument(
-        "--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up in --render (default %(default)s)"
-    )
-    add_head_option(p, "head whose surface is sampled and drawn")
-    add_device_option(p)
-    add_json_option(p)
+    add_model_argument(p, ModesConfig)
+    add_renamed_option(p, ["--num-modes"], ["--k"], ModesConfig, "num_modes", type=int, metavar="K")
+    add_sampling_options(p, ModesConfig)
+    add_config_option(p, "--normalize", ModesConfig, "normalize", action="store_true")
+    add_config_option(p, "--render", ModesConfig, "render", metavar="OUT.png")
+    add_renamed_option(p, ["--modes"], ["--render-modes"], ModesConfig, "modes", metavar="I,J,...")
+    add_config_option(p, "--amplitude", ModesConfig, "amplitude", type=float)
+    add_config_option(p, "--resolution", ModesConfig, "resolution", type=resolution)
+    add_up_option(p, ModesConfig)
+    add_head_option(p, ModesConfig)
+    add_device_option(p, ModesConfig)
+    add_json_option(p, ModesConfig)
     declare_paths(p, inputs=("model", "base"), outputs={"json": (), "render": (".png",)}, checkpoints=("model",))
     mark_distributed(p)
     p.set_defaults(run=run)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from genie_inr.cli.arguments import add_config_argument, add_config_option, add_output_option, add_up_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import RenderConfig
 from genie_inr.errors import GenieInputError
 
 
@@ -14,17 +16,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="render meshes to a PNG",
         description="Render one or more meshes (files or shape names) side by side into a PNG, headless.",
     )
-    p.add_argument("meshes", nargs="+", metavar="MESH", help="mesh files or shape names, left to right")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="picture to write")
-    p.add_argument("--titles", nargs="+", metavar="TITLE", help="one title per mesh")
-    p.add_argument("--caption", help="a line of text under the pictures")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
-    p.add_argument("--size", type=int, default=800, help="pixels per panel side (default %(default)s)")
-    p.add_argument(
-        "--separate-views",
-        action="store_true",
-        help="frame each mesh on its own (default: one shared view, to compare)",
-    )
+    add_config_argument(p, RenderConfig, "meshes", nargs="+", metavar="MESH")
+    add_output_option(p, RenderConfig, "OUT.png")
+    add_config_option(p, "--titles", RenderConfig, "titles", nargs="+", metavar="TITLE")
+    add_config_option(p, "--caption", RenderConfig, "caption")
+    add_up_option(p, RenderConfig)
+    add_config_option(p, "--size", RenderConfig, "size", type=int)
+    add_config_option(p, "--separate-views", RenderConfig, "separate_views", action="store_true")
     declare_paths(p, inputs=("meshes",), outputs={"output": (".png",)})
     p.set_defaults(run=run)
 

@@ -6,9 +6,18 @@ import argparse
 import time
 
 from genie_inr.checkpoint import model_path
-from genie_inr.cli.arguments import add_head_option, add_json_option, add_renamed_option, load_checkpoint_head
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_head_option,
+    add_json_option,
+    add_model_argument,
+    add_output_option,
+    add_renamed_option,
+    load_checkpoint_head,
+)
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
+from genie_inr.configs import SpaceConfig
 from genie_inr.errors import GenieInputError
 
 
@@ -22,15 +31,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "fingerprint to a .safetensors file. Loading it needs the same model (checked by the fingerprint)."
         ),
     )
-    p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    add_renamed_option(
-        p, ["--num-modes"], ["--k"], type=int, default=20, metavar="K", help="number of modes (default %(default)s)"
-    )
-    add_head_option(p, "head whose design space it is")
-    add_sampling_options(p)
-    p.add_argument("--bounds", action="store_true", help="also find and print the one-piece range of each c_j")
-    p.add_argument("-o", "--output", required=True, metavar="SPACE.safetensors", help="file to write")
-    add_json_option(p)
+    add_model_argument(p, SpaceConfig)
+    add_renamed_option(p, ["--num-modes"], ["--k"], SpaceConfig, "num_modes", type=int, metavar="K")
+    add_head_option(p, SpaceConfig)
+    add_sampling_options(p, SpaceConfig)
+    add_config_option(p, "--bounds", SpaceConfig, "bounds", action="store_true")
+    add_output_option(p, SpaceConfig, "SPACE.safetensors")
+    add_json_option(p, SpaceConfig)
     declare_paths(
         p, inputs=("model", "base"), outputs={"output": (".safetensors",), "json": ()}, checkpoints=("model",)
     )

@@ -6,8 +6,15 @@ import argparse
 import time
 from pathlib import Path
 
-from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_device_option,
+    add_out_folder_option,
+    add_scale_option,
+    add_seed_option,
+)
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import StudyArchitecturesConfig
 from genie_inr.errors import GenieInputError
 from genie_inr.model import ARCHITECTURE_CONFIGS
 from genie_inr.studies import ARCHITECTURE_SCALES
@@ -16,24 +23,13 @@ HELP = "fit and edit each architecture at a matched budget: which is most editab
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--shape", default="bunny", help="shape name or mesh file to fit (default %(default)s)")
-    add_out_folder_option(p, "study-architectures")
-    add_scale_option(
-        p,
-        ARCHITECTURE_SCALES,
-        "quick: ~35k parameters, a few minutes on 2 cores (default); paper: the 8 x 128 budget, for a GPU; "
-        "test: a tiny run, for smoke tests",
-    )
-    p.add_argument(
-        "--arch",
-        nargs="+",
-        choices=list(ARCHITECTURE_CONFIGS),
-        default=list(ARCHITECTURE_CONFIGS),
-        help="architectures to compare",
-    )
-    add_seed_option(p, "seed for points, initializations and batches")
-    add_device_option(p, "where the networks train")
-    p.add_argument("--progress", action="store_true", help="show training progress bars")
+    add_config_option(p, "--shape", StudyArchitecturesConfig, "shape")
+    add_out_folder_option(p, StudyArchitecturesConfig)
+    add_scale_option(p, StudyArchitecturesConfig, ARCHITECTURE_SCALES)
+    add_config_option(p, "--arch", StudyArchitecturesConfig, "arch", nargs="+", choices=list(ARCHITECTURE_CONFIGS))
+    add_seed_option(p, StudyArchitecturesConfig)
+    add_device_option(p, StudyArchitecturesConfig)
+    add_config_option(p, "--progress", StudyArchitecturesConfig, "progress", action="store_true")
     declare_paths(p, inputs=("shape",), folders=("out",))
 
 

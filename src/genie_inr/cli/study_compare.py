@@ -6,20 +6,20 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from genie_inr.baselines import EDIT_METHODS
 from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import (
+    add_config_argument,
     add_config_option,
     add_device_option,
     add_head_option,
     add_out_folder_option,
     add_seed_option,
-    field_default,
-    field_help,
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory, require_study_memory
+from genie_inr.configs import StudyCompareConfig
+from genie_inr.configs.study_compare_config import EAR_EDITS, EAR_MODELS
 from genie_inr.errors import GenieInputError
 from genie_inr.io import require_regular_file
 from genie_inr.metrics.sample_memory import surface_samples_bytes
@@ -29,10 +29,6 @@ if TYPE_CHECKING:
     from genie_inr.shapes import Shape
     from genie_inr.studies import ComparisonResult
 
-#: ``--targets ear-edits``: the six bunny shapes of Table 4 (needs a model of the closed bunny).
-EAR_EDITS = "ear-edits"
-#: MODEL ``ear-models``: the span-enriched ear-lift and ear-pull models, each edited toward its own targets.
-EAR_MODELS = "ear-models"
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
 
 
@@ -40,47 +36,20 @@ HELP = "every edit method (GENIE and the baselines) on every target, timed side 
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "model",
-        metavar="MODEL",
-        help=f"checkpoint to edit, 'bunny' for the bundled quick bunny fit, or '{EAR_MODELS}': the ear-lift and "
-        "ear-pull multi-head models of the external-edit study, fitted once into --models-dir, each edited toward "
-        "its own three Table 4 targets",
-    )
-    p.add_argument(
-        "--targets",
-        nargs="+",
-        metavar="DIR|MESH",
-        help=f"target meshes, folders of meshes, or '{EAR_EDITS}' (the six bunny ear edits of Table 4); "
-        f"implied by {EAR_MODELS}",
-    )
-    p.add_argument(
-        "--models-dir",
-        metavar="DIR",
-        help=f"where {EAR_MODELS} keeps its checkpoints (default OUT/models; reused when there)",
-    )
-    p.add_argument(
-        "--fit-steps", type=int, default=1500, help=f"Adam steps of each {EAR_MODELS} fit (default %(default)s)"
-    )
-    p.add_argument(
-        "--methods",
-        default=",".join(EDIT_METHODS),
-        help="comma-separated subset of %(default)s",
-    )
-    add_out_folder_option(p, "genie-study-compare")
-    add_head_option(p, "head to edit")
-    p.add_argument(
-        "--n",
-        type=int,
-        default=field_default(ComparisonConfig, "edit_samples"),
-        help=field_help(ComparisonConfig, "edit_samples"),
-    )
+    add_config_argument(p, StudyCompareConfig, "model", metavar="MODEL")
+    add_config_option(p, "--targets", StudyCompareConfig, "targets", nargs="+", metavar="DIR|MESH")
+    add_config_option(p, "--models-dir", StudyCompareConfig, "models_dir", "OUT/models", metavar="DIR")
+    add_config_option(p, "--fit-steps", StudyCompareConfig, "fit_steps", type=int)
+    add_config_option(p, "--methods", StudyCompareConfig, "methods")
+    add_out_folder_option(p, StudyCompareConfig)
+    add_head_option(p, StudyCompareConfig)
+    add_config_option(p, "--n", ComparisonConfig, "edit_samples", type=int)
     add_config_option(p, "--surface-points", ComparisonConfig, "surface_points", type=int)
     add_config_option(p, "--steps", ComparisonConfig, "steps", type=int)
     add_config_option(p, "--resolution", ComparisonConfig, "resolution", type=resolution)
     add_config_option(p, "--metric-samples", ComparisonConfig, "metric_samples", type=int)
-    add_device_option(p, "where the methods run and are timed")
-    add_seed_option(p, "seed of samples and metrics")
+    add_device_option(p, StudyCompareConfig)
+    add_seed_option(p, StudyCompareConfig)
     declare_paths(p, inputs=("model", "targets"), folders=("out", "models_dir"))
 
 

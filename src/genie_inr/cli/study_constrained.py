@@ -8,42 +8,27 @@ from pathlib import Path
 
 from genie_inr.checkpoint import bundled_bunny_checkpoint
 from genie_inr.cli.arguments import (
+    add_config_option,
     add_device_option,
     add_out_folder_option,
     add_seed_option,
-    field_default,
-    field_help,
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
+from genie_inr.configs import StudyConstrainedConfig
 from genie_inr.studies import ConstrainedStudyConfig
 
 HELP = "constrained edits: drag, keep region, volume, brush; GD-SDF (last) with the same constraints as penalties"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_out_folder_option(p, "genie-study-constrained")
-    p.add_argument(
-        "--ear-models",
-        metavar="DIR",
-        help="folder with (or for) the span-enriched ear models of study compare; the ear-pull model's head 0 is "
-        "studied too (fitting them takes about 15 minutes on 2 cores when they are not there)",
-    )
-    p.add_argument(
-        "--n",
-        type=int,
-        default=field_default(ConstrainedStudyConfig, "edit_samples"),
-        help=field_help(ConstrainedStudyConfig, "edit_samples"),
-    )
-    p.add_argument(
-        "--resolution",
-        type=resolution,
-        default=field_default(ConstrainedStudyConfig, "resolution"),
-        help=field_help(ConstrainedStudyConfig, "resolution"),
-    )
-    add_seed_option(p, "sampling seed")
-    add_device_option(p, "where the models are edited")
+    add_out_folder_option(p, StudyConstrainedConfig)
+    add_config_option(p, "--ear-models", StudyConstrainedConfig, "ear_models", metavar="DIR")
+    add_config_option(p, "--n", ConstrainedStudyConfig, "edit_samples", type=int)
+    add_config_option(p, "--resolution", ConstrainedStudyConfig, "resolution", type=resolution)
+    add_seed_option(p, StudyConstrainedConfig)
+    add_device_option(p, StudyConstrainedConfig)
     declare_paths(p, folders=("out", "ear_models"))
 
 

@@ -6,8 +6,15 @@ import argparse
 import time
 from dataclasses import asdict
 
-from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_scale_option, add_seed_option
+from genie_inr.cli.arguments import (
+    add_config_option,
+    add_device_option,
+    add_out_folder_option,
+    add_scale_option,
+    add_seed_option,
+)
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import StudyEnrichmentConfig
 from genie_inr.errors import GenieInputError
 from genie_inr.studies import ENRICHMENT_SCALES
 
@@ -15,15 +22,11 @@ HELP = "span enrichment: single-head vs multi-head one-shot edits on five shapes
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--shapes", default="ellipsoid,cylinder,sheet,sphere,torus", help="comma-separated base shapes (default all)"
-    )
-    add_scale_option(
-        p, ENRICHMENT_SCALES, "test (seconds), quick (minutes per shape on 2 CPU cores, default) or paper (GPU)"
-    )
-    add_seed_option(p, "seed of training and samples")
-    add_out_folder_option(p, "study-enrichment")
-    add_device_option(p, "where the models train and are edited")
+    add_config_option(p, "--shapes", StudyEnrichmentConfig, "shapes")
+    add_scale_option(p, StudyEnrichmentConfig, ENRICHMENT_SCALES)
+    add_seed_option(p, StudyEnrichmentConfig)
+    add_out_folder_option(p, StudyEnrichmentConfig)
+    add_device_option(p, StudyEnrichmentConfig)
     declare_paths(p, inputs=(), folders=("out",))
 
 

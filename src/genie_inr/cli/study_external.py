@@ -6,32 +6,20 @@ import argparse
 import sys
 from pathlib import Path
 
-from genie_inr.cli.arguments import add_device_option, add_out_folder_option, add_seed_option
+from genie_inr.cli.arguments import add_config_option, add_device_option, add_out_folder_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import StudyExternalConfig
 from genie_inr.studies import EXTERNAL_SCALES
-
-#: The authors' released model, relative to the repository root (not shipped with the package).
-AUTHORS_MODEL = Path("../shared/models/bunny_ear_movement_two_head.json")
 
 HELP = "external edits: bunny ear lift and ear pull, one-shot edits toward held-out shapes (Table 3)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_out_folder_option(p, "genie-study-external")
-    p.add_argument(
-        "--scale",
-        choices=tuple(EXTERNAL_SCALES),
-        default="quick",
-        help="quick (2 CPU cores, default) or paper (the paper's training, for a GPU)",
-    )
-    p.add_argument(
-        "--authors-model",
-        default=str(AUTHORS_MODEL),
-        metavar="FILE",
-        help="the authors' two-head JSON model; skipped with a note if missing (default %(default)s)",
-    )
-    add_seed_option(p, "seed of fits, samples and metrics")
-    add_device_option(p, "where the models train and are edited")
+    add_out_folder_option(p, StudyExternalConfig)
+    add_config_option(p, "--scale", StudyExternalConfig, "scale", choices=tuple(EXTERNAL_SCALES))
+    add_config_option(p, "--authors-model", StudyExternalConfig, "authors_model", metavar="FILE")
+    add_seed_option(p, StudyExternalConfig)
+    add_device_option(p, StudyExternalConfig)
     declare_paths(p, inputs=("authors_model",), folders=("out",))
 
 

@@ -6,6 +6,8 @@ import argparse
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
+    add_config_argument,
+    add_config_option,
     add_device_option,
     add_out_folder_option,
     add_seed_option,
@@ -15,7 +17,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
+from genie_inr.configs import StudyInSpanConfig
 
 HELP = "in-span one-shot edits and their CD/HD (Fig. 5, Table 3 in-span rows)"
 
@@ -25,26 +27,16 @@ SETTINGS = ("models", "edits", "modes_per_edit", "max_mode", "amplitude", "n", "
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     mark_distributed(p)
-    p.add_argument(
-        "models",
-        nargs="*",
-        metavar="MODEL",
-        default=["bunny", "double-torus"],
-        help="checkpoints or bundled model names (default: the bundled bunny and double-torus)",
-    )
-    p.add_argument("--edits", type=int, default=3, help="edits per model (default %(default)s)")
-    p.add_argument("--modes-per-edit", type=int, default=3, help="modes combined in each target (default %(default)s)")
-    p.add_argument(
-        "--max-mode", type=int, default=20, help="modes are drawn among the top MAX_MODE (default %(default)s)"
-    )
-    p.add_argument("--amplitude", type=float, default=0.01, help="mode amplitude, SDF units (default %(default)s)")
-    p.add_argument(
-        "--n", type=int, default=DEFAULT_GRAM_SAMPLES, help="volumetric sample points N (default %(default)s)"
-    )
-    p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default %(default)s)")
-    add_seed_option(p, "seed of the targets and samples")
-    add_out_folder_option(p, "study-in-span")
-    add_device_option(p)
+    add_config_argument(p, StudyInSpanConfig, "models", nargs="*", metavar="MODEL")
+    add_config_option(p, "--edits", StudyInSpanConfig, "edits", type=int)
+    add_config_option(p, "--modes-per-edit", StudyInSpanConfig, "modes_per_edit", type=int)
+    add_config_option(p, "--max-mode", StudyInSpanConfig, "max_mode", type=int)
+    add_config_option(p, "--amplitude", StudyInSpanConfig, "amplitude", type=float)
+    add_config_option(p, "--n", StudyInSpanConfig, "n", type=int)
+    add_config_option(p, "--resolution", StudyInSpanConfig, "resolution", type=resolution)
+    add_seed_option(p, StudyInSpanConfig)
+    add_out_folder_option(p, StudyInSpanConfig)
+    add_device_option(p, StudyInSpanConfig)
     declare_paths(p, inputs=("models",), folders=("out",), checkpoints=("models",))
 
 

@@ -6,52 +6,41 @@ import argparse
 from dataclasses import replace
 
 from genie_inr.cli.arguments import (
-    MODEL_HELP,
+    add_config_option,
     add_device_option,
+    add_model_argument,
     add_out_folder_option,
     add_scale_option,
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.configs import StudyLiftedConfig
 from genie_inr.lift.defaults import DEGREES
 from genie_inr.studies import LIFTED_SCALES
 
 HELP = "lifted edits: plain against lifted last layers on the ear drag and the squeeze, with motion maps"
 
 
+def scale_values_help(name: str) -> str:
+    """Return what field ``name`` of each lifted scale is, for the help: ``the scale's: test 2, quick 2, ...``."""
+    values = {scale: getattr(s, name) for scale, s in LIFTED_SCALES.items()}
+    shown = {scale: " ".join(map(str, v)) if isinstance(v, tuple) else str(v) for scale, v in values.items()}
+    return "the scale's: " + ", ".join(f"{scale} {text}" for scale, text in shown.items())
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
-    add_out_folder_option(p, "study-lifted")
-    add_scale_option(
-        p,
-        LIFTED_SCALES,
-        "sizes: test (seconds), quick (minutes on 2 CPU cores, default; m = 3, 4) or paper (m = 6 too)",
+    add_model_argument(p, StudyLiftedConfig)
+    add_out_folder_option(p, StudyLiftedConfig)
+    add_scale_option(p, StudyLiftedConfig, LIFTED_SCALES)
+    add_config_option(
+        p, "--cells", StudyLiftedConfig, "cells", scale_values_help("cells"), type=int, nargs="+", metavar="M"
     )
-    p.add_argument(
-        "--cells",
-        type=int,
-        nargs="+",
-        metavar="M",
-        help="functions per axis of each lifted model (default: the scale's, 3 and 4; paper adds 6)",
+    add_config_option(
+        p, "--degree", StudyLiftedConfig, "degree", scale_values_help("degree"), type=int, choices=DEGREES
     )
-    p.add_argument(
-        "--degree",
-        type=int,
-        choices=DEGREES,
-        help="B-spline degree of every lift: 2 (C^1) or 3 (C^2) (default: the scale's, 2)",
-    )
-    p.add_argument(
-        "--target",
-        metavar="MESH",
-        help="the squeeze's shape (mesh file or name, original frame; default: the base shape recorded at fit time)",
-    )
-    p.add_argument(
-        "--reference",
-        metavar="MESH",
-        help="the mesh CD and HD of the squeeze are measured against, squeezed the same way (a closed version of a "
-        "scan, say; default: the target itself)",
-    )
-    add_device_option(p)
+    add_config_option(p, "--target", StudyLiftedConfig, "target", "the base shape recorded at fit time", metavar="MESH")
+    add_config_option(p, "--reference", StudyLiftedConfig, "reference", "the target itself", metavar="MESH")
+    add_device_option(p, StudyLiftedConfig)
     declare_paths(p, inputs=("model", "target", "reference"), folders=("out",), checkpoints=("model",))
 
 

@@ -6,10 +6,13 @@ import argparse
 
 from genie_inr.checkpoint import model_caption, model_path
 from genie_inr.cli.arguments import (
+    add_config_option,
     add_device_option,
     add_head_option,
+    add_model_argument,
     add_out_folder_option,
     add_seed_option,
+    add_up_option,
     load_checkpoint_head,
     parse_mode_indices,
     resolution,
@@ -17,36 +20,23 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_study_memory
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
-from genie_inr.sampling import DEFAULT_GRAM_SAMPLES
-from genie_inr.studies import DEFAULT_GALLERY_AMPLITUDE
+from genie_inr.configs import StudyModesConfig
 
 HELP = "mode gallery: the shape deformed along chosen Gram modes (Fig. 3)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     mark_distributed(p)
-    p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    p.add_argument(
-        "--modes", default="0,10,39", metavar="I,J,...", help="comma-separated mode indices (default %(default)s)"
-    )
-    p.add_argument(
-        "--amplitude",
-        type=float,
-        default=DEFAULT_GALLERY_AMPLITUDE,
-        help="rms normal displacement of the surface, SDF units (default %(default)s)",
-    )
-    add_out_folder_option(p, "study-modes")
-    add_head_option(p, "head to deform")
-    p.add_argument(
-        "--n",
-        type=int,
-        default=DEFAULT_GRAM_SAMPLES,
-        help="volumetric sample points N of the Gram (default %(default)s)",
-    )
-    p.add_argument("--resolution", type=resolution, default=128, help="grid resolution (default %(default)s)")
-    p.add_argument("--up", choices=("x", "y", "z"), default="y", help="axis drawn pointing up (default %(default)s)")
-    add_seed_option(p, "seed of the Gram and surface samples")
-    add_device_option(p)
+    add_model_argument(p, StudyModesConfig)
+    add_config_option(p, "--modes", StudyModesConfig, "modes", metavar="I,J,...")
+    add_config_option(p, "--amplitude", StudyModesConfig, "amplitude", type=float)
+    add_out_folder_option(p, StudyModesConfig)
+    add_head_option(p, StudyModesConfig)
+    add_config_option(p, "--n", StudyModesConfig, "n", type=int)
+    add_config_option(p, "--resolution", StudyModesConfig, "resolution", type=resolution)
+    add_up_option(p, StudyModesConfig)
+    add_seed_option(p, StudyModesConfig)
+    add_device_option(p, StudyModesConfig)
     declare_paths(p, inputs=("model",), folders=("out",), checkpoints=("model",))
 
 

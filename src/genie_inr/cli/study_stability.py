@@ -6,8 +6,10 @@ import argparse
 
 from genie_inr.checkpoint import model_path
 from genie_inr.cli.arguments import (
+    add_config_option,
     add_device_option,
     add_head_option,
+    add_model_argument,
     add_out_folder_option,
     add_scale_option,
     add_seed_option,
@@ -15,6 +17,7 @@ from genie_inr.cli.arguments import (
 )
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.process_group import mark_distributed, study_output_folder
+from genie_inr.configs import StudyStabilityConfig
 from genie_inr.studies import STABILITY_SCALES
 
 HELP = "Gram stability under sampling: band sweep and N sweep (Fig. 4)"
@@ -22,18 +25,15 @@ HELP = "Gram stability under sampling: band sweep and N sweep (Fig. 4)"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     mark_distributed(p)
-    p.add_argument("model", metavar="MODEL", help="checkpoint, or a bundled model name (bunny, double-torus)")
-    add_out_folder_option(p, "study-stability")
-    add_scale_option(
-        p, STABILITY_SCALES, "sample counts: test (seconds), quick (minutes on 2 CPU cores, default) or paper (GPU)"
-    )
-    add_head_option(p, "head whose surface the bands follow")
-    p.add_argument(
-        "--base", metavar="MESH", help="base shape for the bands (default: recorded, else the zero level set)"
-    )
-    p.add_argument("--bias", action=argparse.BooleanOptionalAction, default=True, help="bias column in the Gram")
-    add_seed_option(p, "seed of all draws")
-    add_device_option(p)
+    add_model_argument(p, StudyStabilityConfig)
+    add_out_folder_option(p, StudyStabilityConfig)
+    add_scale_option(p, StudyStabilityConfig, STABILITY_SCALES)
+    add_head_option(p, StudyStabilityConfig)
+    base = "recorded, else the zero level set"
+    add_config_option(p, "--base", StudyStabilityConfig, "base", base, metavar="MESH")
+    add_config_option(p, "--bias", StudyStabilityConfig, "bias", action=argparse.BooleanOptionalAction)
+    add_seed_option(p, StudyStabilityConfig)
+    add_device_option(p, StudyStabilityConfig)
     declare_paths(p, inputs=("model", "base"), folders=("out",), checkpoints=("model",))
 
 

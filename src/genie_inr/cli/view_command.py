@@ -7,10 +7,11 @@ import time
 from pathlib import Path
 
 from genie_inr.cli.arguments import (
-    MODEL_HELP,
+    add_config_option,
     add_device_option,
     add_lift_options,
     add_memory_budget_option,
+    add_model_argument,
     load_checkpoint_head,
     memory_budget_bytes,
     resolution,
@@ -18,6 +19,7 @@ from genie_inr.cli.arguments import (
 from genie_inr.cli.command_paths import declare_paths
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.termination import stop_signal_waiter
+from genie_inr.configs import ViewConfig
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import MARCHING_CUBES_METHODS
 from genie_inr.mesh.grid_memory import grid_bytes
@@ -32,27 +34,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "printed URL, which holds a secret token; connections without it, or from another web site, are refused. "
         "Save, export and target paths must lie inside --root, and existing files are replaced only when asked.",
     )
-    p.add_argument("model", metavar="MODEL", help=MODEL_HELP)
-    p.add_argument("--port", type=int, default=8080, help="port to listen on (default %(default)s; 0 picks a free one)")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind (default %(default)s, this machine only)")
-    p.add_argument("--resolution", type=resolution, default=128, help="grid nodes per axis (default %(default)s)")
-    p.add_argument("--num-modes", type=int, default=10, metavar="K", help="mode sliders (default %(default)s)")
-    p.add_argument(
-        "--marching-cubes",
-        choices=MARCHING_CUBES_METHODS,
-        default="flying-edges",
-        help="how the shown meshes are made: VTK's flying edges (default, fastest) or skimage's Lewiner, as "
-        "genie-inr mesh (they differ only in ambiguous cells; exported meshes are always Lewiner's)",
-    )
-    p.add_argument(
-        "--root",
-        metavar="DIR",
-        default=".",
-        help="folder that save, export and target paths must lie in (default: the working folder)",
-    )
-    add_lift_options(p)
-    add_memory_budget_option(p)
-    add_device_option(p)
+    add_model_argument(p, ViewConfig)
+    add_config_option(p, "--port", ViewConfig, "port", type=int)
+    add_config_option(p, "--host", ViewConfig, "host")
+    add_config_option(p, "--resolution", ViewConfig, "resolution", type=resolution)
+    add_config_option(p, "--num-modes", ViewConfig, "num_modes", type=int, metavar="K")
+    add_config_option(p, "--marching-cubes", ViewConfig, "marching_cubes", choices=MARCHING_CUBES_METHODS)
+    add_config_option(p, "--root", ViewConfig, "root", metavar="DIR")
+    add_lift_options(p, ViewConfig)
+    add_memory_budget_option(p, ViewConfig)
+    add_device_option(p, ViewConfig)
     declare_paths(p, inputs=("model",), checkpoints=("model",))
     p.set_defaults(run=run)
 
