@@ -1,6 +1,6 @@
 """Benchmark: the whole ``genie-inr edit --drag`` command, plain against lifted on the fly (``--lift M``).
 
-    python bench/lifted_edit_command.py [--runs 3] [--cells 4] [--keep-volume] [--threads T]
+    python bench/lifted_edit_command.py [--runs 3] [--cells 4] [--keep-volume] [--threads T] [--equal-n]
         [--out docs/benchmarks/lifted-edit-command.json]
 
 Each run is a fresh process, ``python -m genie_inr edit bunny --frame normalized --drag=P:Q --radius 0.15
@@ -10,7 +10,8 @@ the ear drag of docs/lifted-edits.md: the bundled bunny's handle near its topmos
 Reported per command: the wall time from the parent and the child's CPU time (medians), the steps the command's
 ``--json`` times (sampling, features, Gram, factorization, solve, diagnostics, the command as a whole), its
 handle miss and far-field motion, and the lifted / plain ratio of the medians. The load average is recorded
-before and after every run.
+before and after every run. Each command takes its own default N (the lifted edit's is half the plain one's);
+``--equal-n`` adds a third arm, the lifted command at the plain edit's N.
 """
 
 from __future__ import annotations
@@ -34,8 +35,11 @@ EAR_DRAG = "-0.00789,0.887,-0.2284:0.04211,0.887,-0.2284"
 STEPS = ("features", "gram", "factorization", "solve", "diagnostics")
 
 
-def command(cells: int | None, keep_volume: bool, threads: int | None, out: Path) -> list[str]:
-    """Return the arguments after ``python`` of the edit command, lifted onto ``cells``^3 functions unless None."""
+def command(cells: int | None, keep_volume: bool, threads: int | None, out: Path, n: int | None = None) -> list[str]:
+    """Return the arguments after ``python`` of the edit command, lifted onto ``cells``^3 functions unless None.
+
+    ``n``: the command's ``--n``; None leaves its default (the plain edit's, or the lifted edit's).
+    """
     args = ["-m", "genie_inr", "edit", "bunny", "--frame", "normalized", f"--drag={EAR_DRAG}"]
     args += ["--radius", "0.15", "--keep-beyond", "0.45", "-o", str(out / "edited.safetensors")]
     args += ["--json", str(out / "edit.json")]
@@ -45,6 +49,8 @@ def command(cells: int | None, keep_volume: bool, threads: int | None, out: Path
         args += ["--lift", str(cells)]
     if threads is not None:
         args += ["--threads", str(threads)]
+    if n is not None:
+        args += ["--n", str(n)]
     return args
 
 
@@ -60,12 +66,12 @@ def timed_command(args: list[str], cwd: Path) -> tuple[float, float]:
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def one_run(cells: int | None, keep_volume: bool, threads: int | None) -> dict[str, Any]:
+def one_run(cells: int | None, keep_volume: bool, threads: int | None, n: int | None = None) -> dict[str, Any]:
     """Run the command once in a fresh folder; return its times and what its ``--json`` says of the edit."""
     with tempfile.TemporaryDirectory(prefix="genie-lifted-edit-") as folder:
         out = Path(folder)
         load_before = os.getloadavg()
-        wall, cpu = timed_command(command(cells, keep_volume, threads, out), out)
+        wall, cpu = timed_command(command(cells, keep_volume, threads, out, n), out)
         record = json.loads((out / "edit.json").read_text())
     diagnostics, locality = record["diagnostics"], record["locality"]
     return {
@@ -98,14 +104,25 @@ def main() -> None:
     parser.add_argument("--cells", type=int, default=4, help="--lift M of the lifted command (default %(default)s)")
     parser.add_argument("--keep-volume", action="store_true", help="add --keep-volume to both commands")
     parser.add_argument("--threads", type=int, default=None, help="--threads of both commands (default: the CLI's)")
+    parser.add_argument(
+        "--equal-n",
+        action="store_true",
+        help="also run the lifted command at the plain edit's N (--n 100000), a third arm taking turns",
+    )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="JSON to write (default %(default)s)")
     args = parser.parse_args()
 
-    runs: dict[str, list[dict[str, Any]]] = {"plain": [], "lifted": []}
+    from genie_inr.sampling.defaults import DEFAULT_GRAM_SAMPLES
+
+    arms: dict[str, tuple[int | None, int | None]] = {"plain": (None, None), "lifted": (args.cells, None)}
+    if args.equal_n:
+        arms["lifted at the plain N"] = (args.cells, DEFAULT_GRAM_SAMPLES)
+    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in arms}
     for i in range(args.runs):
-        order = ("plain", "lifted") if i % 2 == 0 else ("lifted", "plain")
+        order = list(arms) if i % 2 == 0 else list(reversed(arms))
         for name in order:
-            run = one_run(args.cells if name == "lifted" else None, args.keep_volume, args.threads)
+            cells, n = arms[name]
+            run = one_run(cells, args.keep_volume, args.threads, n)
             runs[name].append(run)
             print(f"run {i + 1} {name}: {run['wall_seconds']:.1f} s wall, {run['cpu_seconds']:.1f} s CPU", flush=True)
     summary = {name: medians(r) for name, r in runs.items()}
@@ -121,6 +138,10 @@ def main() -> None:
         "lifted_over_plain_wall": ratio,
         "lifted_over_plain_cpu": summary["lifted"]["cpu_seconds"] / summary["plain"]["cpu_seconds"],
     }
+    if args.equal_n:
+        record["lifted_at_the_plain_n_over_plain_wall"] = (
+            summary["lifted at the plain N"]["wall_seconds"] / summary["plain"]["wall_seconds"]
+        )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(record, indent=1) + "\n")
     for name, s in summary.items():

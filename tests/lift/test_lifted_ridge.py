@@ -120,8 +120,8 @@ def test_principal_submatrix_of_every_column_is_the_matrix_itself_when_no_copy_i
     assert principal_submatrix(G, np.arange(6), copy=False) is G
 
 
-def test_a_reused_solver_answers_through_its_inverse_as_through_its_factor():
-    from genie_inr.lift.lifted_ridge import INVERSE_AFTER_SOLVES, INVERSE_MIN_DIM
+def test_an_inverted_solver_answers_as_its_factor_did():
+    from genie_inr.lift.lifted_ridge import INVERSE_MIN_DIM
 
     rng = np.random.default_rng(0)
     n = INVERSE_MIN_DIM + 3
@@ -130,21 +130,21 @@ def test_a_reused_solver_answers_through_its_inverse_as_through_its_factor():
     solver = LiftedRidgeSolver(G, function_dim=1, ridge=1e-6)
     A = G + solver.gamma * np.eye(n)
     B = rng.normal(size=(n, 20))
-    by_factor = [solver.solve(B[:, 0]) for _ in range(INVERSE_AFTER_SOLVES)]
+    by_factor = solver.solve(B[:, 0])
     assert solver.seconds_inverse == 0.0
-    for x in by_factor:
-        np.testing.assert_allclose(A @ x, B[:, 0], rtol=0, atol=1e-9 * np.abs(B[:, 0]).max())
-    one, few, many = solver.solve(B[:, 0]), solver.solve(B[:, :3]), solver.solve(B)
+    solver.invert()
+    solver.invert()  # once only
     assert solver.seconds_inverse > 0.0
-    for x, b in ((one, B[:, 0]), (few, B[:, :3]), (many, B)):
+    one, few, many = solver.solve(B[:, 0]), solver.solve(B[:, :3]), solver.solve(B)
+    for x, b in ((by_factor, B[:, 0]), (one, B[:, 0]), (few, B[:, :3]), (many, B)):
         np.testing.assert_allclose(A @ x, b, rtol=0, atol=1e-8 * np.abs(B).max())
-    np.testing.assert_allclose(one, by_factor[0], rtol=0, atol=1e-10 * np.abs(by_factor[0]).max())
+    np.testing.assert_allclose(one, by_factor, rtol=0, atol=1e-10 * np.abs(by_factor).max())
 
 
-def test_a_small_solver_keeps_its_factor_however_often_it_solves():
+def test_a_small_solver_keeps_its_factor_when_asked_to_invert():
     rng = np.random.default_rng(0)
     H = rng.normal(size=(40, 12))
     solver = LiftedRidgeSolver(H.T @ H, function_dim=3)
-    for _ in range(5):
-        solver.solve(rng.normal(size=12))
-    assert solver.seconds_inverse == 0.0 and solver.method == "cholesky"
+    x = solver.solve(H.T @ np.ones(40))
+    solver.invert()
+    assert solver.seconds_inverse == 0.0 and np.array_equal(solver.solve(H.T @ np.ones(40)), x)

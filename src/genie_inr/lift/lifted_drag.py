@@ -267,6 +267,8 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         ys = y[support]
         b = ball.rmatvec(ys)[cols]
         weighted_b = b if keep is None else ball.rmatvec(keep.weights(support) * ys)[cols]
+        if self._has_units(drags, radius, functions, solver):  # a second drag from these handles: more will come
+            solver.invert()
         solution = bordered_solve(
             solver, weighted_b, local, unconstrained=self._unit_solution(drags, radius, functions, solver, keep)
         )
@@ -330,10 +332,8 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         handle and solver (one multi-column solve), give every later drag's by a product: a drag to a new target
         then solves only for its constraint rows.
         """
-        key = (tuple(d.point for d in drags), float(radius), functions.tobytes(), id(solver))
-        found = self._units.get(key)
-        if found is not None and found[0] is solver:  # the solver itself, not one that reuses its id
-            units = found[1]
+        if self._has_units(drags, radius, functions, solver):
+            units = self._units[self._units_key(drags, radius, functions, solver)][1]
         else:
             X, g = self.session.X, self.gradients
             cols = function_columns(functions, self.function_dim)
@@ -348,8 +348,21 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
             if len(self._units) >= 4:
                 self._units.pop(next(iter(self._units)))
             units = solver.solve(np.stack(columns, axis=1))
-            self._units[key] = (solver, units)
+            self._units[self._units_key(drags, radius, functions, solver)] = (solver, units)
         return units @ np.concatenate([d.move for d in drags])
+
+    @staticmethod
+    def _units_key(
+        drags: Sequence[Drag], radius: float, functions: NDArray[np.int64], solver: LiftedRidgeSolver
+    ) -> tuple[object, ...]:
+        return (tuple(d.point for d in drags), float(radius), functions.tobytes(), id(solver))
+
+    def _has_units(
+        self, drags: Sequence[Drag], radius: float, functions: NDArray[np.int64], solver: LiftedRidgeSolver
+    ) -> bool:
+        """Whether the unit-move solutions of these handles with ``solver`` are cached (an earlier drag made them)."""
+        found = self._units.get(self._units_key(drags, radius, functions, solver))
+        return found is not None and found[0] is solver  # the solver itself, not one that reuses its id
 
     def near_samples(self, centers: ArrayLike, keep_beyond: float) -> NDArray[np.int64]:
         """Return the samples (n,) within ``keep_beyond`` of a centre (k, 3): those outside the keep region."""

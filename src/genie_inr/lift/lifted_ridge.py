@@ -11,9 +11,9 @@ get exactly zero change; that is also what the full system gives, since their ro
 their right-hand side is zero. So they neither cost anything nor spoil the conditioning.
 
 Repeated solves. A back-substitution reads the factor twice, at a fraction of the memory bandwidth; a
-symmetric matrix-vector product with the explicit inverse reads half of it once. So a solver that is
-used again (an editor's drags from one handle, a Lanczos run) forms (G' + gamma I)^-1 from the factor
-in place, once, on its :data:`INVERSE_AFTER_SOLVES`-th solve, and answers few right-hand sides from
+symmetric matrix-vector product with the explicit inverse reads half of it once. So a caller that will
+solve with one solver many times (an editor's drags from one handle) asks it to :meth:`~LiftedRidgeSolver.invert`:
+the solver forms (G' + gamma I)^-1 from its factor in place, once, and answers few right-hand sides from
 then on by ``dsymv``. The inverse costs about twice the factorization, which a one-off edit never pays.
 Its error is of the order of cond(G' + gamma I) times the rounding unit, as for the triangular solves
 of an ill-conditioned system.
@@ -51,11 +51,8 @@ log = logging.getLogger(__name__)
 LANCZOS_TOLERANCE = 1e-6
 """Relative accuracy of the Lanczos estimate of lambda_max(G'), which sets gamma."""
 
-INVERSE_AFTER_SOLVES = 2
-"""Solves through the Cholesky factor before a solver replaces it by the explicit inverse (see the module)."""
-
 INVERSE_MIN_DIM = 1024
-"""Smaller systems keep their factor: their back-substitutions cost little."""
+"""Smaller systems keep their factor when asked to invert: their back-substitutions cost little."""
 
 INVERSE_MAX_COLUMNS = 16
 """Right-hand sides answered one ``dsymv`` each; more go through one product with the whole inverse."""
@@ -152,7 +149,6 @@ class LiftedRidgeSolver:
     _lowest: float | None = field(init=False, default=None, repr=False)
     _lambda_max: float | None = field(init=False, default=None, repr=False)
     _inverse: NDArray[np.float64] | None = field(init=False, default=None, repr=False)
-    _solves: int = field(init=False, default=0, repr=False)
     _seconds_inverse: float = field(init=False, default=0.0, repr=False)
     seconds: float = field(init=False, default=0.0)
     """Time to make the solver: the ridge's reference (unless given) and the factorization."""
@@ -231,10 +227,6 @@ class LiftedRidgeSolver:
 
     def solve_active(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return (G'_s + gamma I)^-1 b on the sampled block G'_s only: b and the result have len(active) rows."""
-        if self._cho is not None and len(self.active) >= INVERSE_MIN_DIM:
-            self._solves += 1
-            if self._solves > INVERSE_AFTER_SOLVES:
-                self._invert()
         if self._inverse is not None:
             return _symmetric_product(self._inverse, b)
         if self._cho is not None:
@@ -249,9 +241,14 @@ class LiftedRidgeSolver:
         """Time the explicit inverse took (0 while the solver still solves through its factor)."""
         return self._seconds_inverse
 
-    def _invert(self) -> None:
-        """Replace the Cholesky factor by the inverse of G'_s + gamma I, in place (its lower triangle)."""
-        assert self._cho is not None
+    def invert(self) -> None:
+        """Replace the Cholesky factor by the inverse of G'_s + gamma I, in place, for many solves to come.
+
+        Does nothing when the inverse is there already, for systems under :data:`INVERSE_MIN_DIM` unknowns,
+        and for a solver that fell back to eigh.
+        """
+        if self._cho is None or len(self.active) < INVERSE_MIN_DIM:
+            return
         t0 = time.perf_counter()
         factor, lower = self._cho
         inverse, info = scipy.linalg.lapack.dpotri(factor, lower=lower, overwrite_c=True)
