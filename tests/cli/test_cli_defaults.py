@@ -37,7 +37,6 @@ def _parameter(function, name):
 
 #: (command, option destination, the library's default)
 PAIRS = [
-    ("edit", "n", DEFAULT_GRAM_SAMPLES),
     ("modes", "n", DEFAULT_GRAM_SAMPLES),
     ("space", "n", DEFAULT_GRAM_SAMPLES),
     ("explore", "n", DEFAULT_GRAM_SAMPLES),
@@ -88,6 +87,14 @@ RESOLVED = [
     ("edit", "radius", DEFAULT_DRAG_RADIUS, _parameter(ConstrainedEditor.drag, "radius")),
     ("view", "memory_budget", None, DEFAULT_MEMORY_BUDGET),
 ]
+
+
+def test_the_edit_sample_count_defers_to_the_plain_and_the_lifted_defaults():
+    from genie_inr.lift import DEFAULT_LIFTED_SAMPLES
+
+    action = next(a for a in COMMANDS["edit"]._actions if a.dest == "n")
+    assert action.default is None
+    assert f"default {DEFAULT_GRAM_SAMPLES}; a lifted model's {DEFAULT_LIFTED_SAMPLES}" in action.help
 
 
 COMMANDS = subcommand_parsers(build_parser())

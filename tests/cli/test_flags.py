@@ -155,8 +155,9 @@ def test_point_values_may_start_with_a_minus_sign(capsys):
 
 def test_the_gram_sample_count_and_the_drag_radius_have_one_default():
     parser = build_parser()
-    for argv in (["modes", "m.safetensors"], ["edit", "m.safetensors", "-o", "e.safetensors"]):
-        assert parser.parse_args(argv).n == DEFAULT_GRAM_SAMPLES  # modes and edit build the same Gram
+    assert parser.parse_args(["modes", "m.safetensors"]).n == DEFAULT_GRAM_SAMPLES
+    # edit resolves None to the same N for a plain model (modes and edit build the same Gram), half for a lifted one
+    assert parser.parse_args(["edit", "m.safetensors", "-o", "e.safetensors"]).n is None
     assert parser.parse_args(["space", "m.safetensors", "-o", "s.safetensors"]).n == DEFAULT_GRAM_SAMPLES
     assert inspect.signature(DesignSpace).parameters["n"].default == DEFAULT_GRAM_SAMPLES
     assert StrokeSettings().radius == ConstrainedStudyConfig().radius == DEFAULT_DRAG_RADIUS

@@ -8,6 +8,7 @@ import math
 
 import pytest
 
+from genie_inr.cli.command_table import COMMANDS
 from genie_inr.cli.main import build_parser
 from genie_inr.cli.validation import (
     OPTION_RANGES,
@@ -27,9 +28,8 @@ def test_no_numeric_option_is_left_without_a_range():
     parser = argparse.ArgumentParser()
     sub = parser.add_subparsers()
     # Build the raw parsers (before apply_option_ranges) to see the plain int/float types.
-    main_module = importlib.import_module("genie_inr.cli.main")  # the module, not the function genie_inr.cli.main
-    for command in main_module._COMMANDS:
-        command.add_parser(sub)
+    for module, _ in COMMANDS.values():
+        importlib.import_module(module).add_parser(sub)
     assert missing_option_ranges(parser) == []
 
 

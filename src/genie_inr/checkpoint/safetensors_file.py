@@ -36,15 +36,7 @@ from genie_inr.checkpoint.safetensors_header import FLOAT_DTYPES, read_safetenso
 from genie_inr.devices import compute_device
 from genie_inr.errors import GenieInputError
 from genie_inr.io import atomic_output_path, file_sha256, json_text, require_regular_file, restore_nonfinite
-from genie_inr.lift.lifted_checkpoint import (
-    LIFT_METADATA_KEY,
-    check_partition_knots,
-    expected_lifted_state_shapes,
-    lift_record,
-    lifted_model_shell,
-    partition_from_record,
-    recorded_architecture_model,
-)
+from genie_inr.lift import lifted_checkpoint
 from genie_inr.model import (
     LastLayerModel,
     architecture_from_dict,
@@ -100,8 +92,8 @@ def save_checkpoint_with_sha256(path: str | os.PathLike[str], checkpoint: Checkp
     out = Path(path)
     if out.suffix.lower() != ".safetensors":
         raise GenieInputError(f"checkpoint path must end in .safetensors, got {out.name}")
-    lifted = lift_record(checkpoint.model)
-    config = getattr(recorded_architecture_model(checkpoint.model), "config", None)
+    lifted = lifted_checkpoint.lift_record(checkpoint.model)
+    config = getattr(lifted_checkpoint.recorded_architecture_model(checkpoint.model), "config", None)
     if config is None or not hasattr(config, "to_dict"):
         raise GenieInputError(
             f"a {type(checkpoint.model).__name__} has no built-in architecture to record: only siren, relu-pe and "
@@ -120,7 +112,7 @@ def save_checkpoint_with_sha256(path: str | os.PathLike[str], checkpoint: Checkp
         "edits": json_text(checkpoint.edits, indent=None),
     }
     if lifted is not None:
-        metadata[LIFT_METADATA_KEY] = json_text(lifted, indent=None)
+        metadata[lifted_checkpoint.LIFT_METADATA_KEY] = json_text(lifted, indent=None)
     with atomic_output_path(out) as tmp:
         save_file(tensors, str(tmp), metadata=metadata)
         digest = file_sha256(tmp)
@@ -164,12 +156,14 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
             f"unsupported checkpoint format version {str(metadata.get('format_version'))[:20]!r}: {p}"
         )
     architecture = _metadata_json(metadata, "architecture", p, dict)
-    lifted = LIFT_METADATA_KEY in metadata
+    lifted = lifted_checkpoint.LIFT_METADATA_KEY in metadata
     try:
         config = architecture_from_dict(architecture)
         if lifted:
-            partition = partition_from_record(_metadata_json(metadata, LIFT_METADATA_KEY, p, dict))
-            expected = expected_lifted_state_shapes(config, partition, header.size_bound)
+            partition = lifted_checkpoint.partition_from_record(
+                _metadata_json(metadata, lifted_checkpoint.LIFT_METADATA_KEY, p, dict)
+            )
+            expected = lifted_checkpoint.expected_lifted_state_shapes(config, partition, header.size_bound)
         else:
             expected = expected_state_shapes(config, header.size_bound)
     except GenieInputError as exc:
@@ -189,13 +183,13 @@ def load_checkpoint(path: str | os.PathLike[str], device: str | torch.device = "
     except (SafetensorError, OSError, ValueError, RuntimeError) as exc:
         raise GenieInputError(f"not a genie-inr checkpoint (unreadable safetensors): {p}") from exc
     check_finite_tensors(tensors, f"checkpoint {p}")
-    model = lifted_model_shell(config, partition) if lifted else build_model(config)
+    model = lifted_checkpoint.lifted_model_shell(config, partition) if lifted else build_model(config)
     try:
         model.load_state_dict(tensors, strict=True)
     except RuntimeError as exc:
         raise GenieInputError(f"corrupt genie-inr checkpoint {p}: {str(exc).splitlines()[0]}") from exc
     if lifted:
-        check_partition_knots(model, f"corrupt genie-inr checkpoint {p}")
+        lifted_checkpoint.check_partition_knots(model, f"corrupt genie-inr checkpoint {p}")
     model.to(device).eval()
     return Checkpoint(model, normalization, head_names, training, metadata.get("package_version", ""), edits)
 

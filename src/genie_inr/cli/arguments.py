@@ -31,7 +31,7 @@ from collections.abc import Callable, Mapping, Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
-from genie_inr.configs.shared_options import AXES
+from genie_inr.configs import shared_options
 from genie_inr.errors import GenieInputError
 from genie_inr.lift.defaults import DEGREES
 from genie_inr.mesh.defaults import MIN_RESOLUTION
@@ -40,18 +40,6 @@ if TYPE_CHECKING:
     import torch
 
     from genie_inr.checkpoint import Checkpoint
-    from genie_inr.configs import (
-        DeviceOption,
-        HeadOption,
-        JsonOption,
-        LiftOptions,
-        MemoryBudgetOption,
-        ModelOption,
-        OutFolderOption,
-        OutputOption,
-        ScaleOption,
-        UpOption,
-    )
 
 
 def resolution(text: str) -> int:
@@ -281,17 +269,19 @@ def add_renamed_option(
     return action
 
 
-def add_model_argument(parser: argparse.ArgumentParser, cls: type[ModelOption]) -> None:
+def add_model_argument(parser: argparse.ArgumentParser, cls: type[shared_options.ModelOption]) -> None:
     """Add the positional MODEL: a checkpoint or a bundled model's name."""
     add_config_argument(parser, cls, "model", metavar="MODEL")
 
 
-def add_output_option(parser: argparse.ArgumentParser, cls: type[OutputOption], metavar: str) -> None:
+def add_output_option(parser: argparse.ArgumentParser, cls: type[shared_options.OutputOption], metavar: str) -> None:
     """Add the required ``-o/--output FILE``, the command's one output file."""
     add_config_option(parser, ("-o", "--output"), cls, "output", required=True, metavar=metavar)
 
 
-def add_scale_option(parser: argparse.ArgumentParser, cls: type[ScaleOption], scales: Mapping[str, object]) -> None:
+def add_scale_option(
+    parser: argparse.ArgumentParser, cls: type[shared_options.ScaleOption], scales: Mapping[str, object]
+) -> None:
     """Add ``--scale`` among the study's named ``scales``; the old name ``cpu`` of quick is deprecated."""
     renamed = {"cpu": "quick"}
     parse = renamed_choice(tuple(scales), renamed, "--scale")
@@ -302,17 +292,17 @@ def add_scale_option(parser: argparse.ArgumentParser, cls: type[ScaleOption], sc
     )
 
 
-def add_json_option(parser: argparse.ArgumentParser, cls: type[JsonOption]) -> None:
+def add_json_option(parser: argparse.ArgumentParser, cls: type[shared_options.JsonOption]) -> None:
     """Add ``--json PATH``."""
     add_config_option(parser, "--json", cls, "json", metavar="PATH")
 
 
-def add_device_option(parser: argparse.ArgumentParser, cls: type[DeviceOption]) -> None:
+def add_device_option(parser: argparse.ArgumentParser, cls: type[shared_options.DeviceOption]) -> None:
     """Add ``--device``; :func:`genie_inr.cli.main.main` resolves it before the command runs."""
     add_config_option(parser, "--device", cls, "device")
 
 
-def add_head_option(parser: argparse.ArgumentParser, cls: type[HeadOption]) -> None:
+def add_head_option(parser: argparse.ArgumentParser, cls: type[shared_options.HeadOption]) -> None:
     """Add ``--head H``."""
     add_config_option(parser, "--head", cls, "head", type=int, metavar="H")
 
@@ -322,19 +312,21 @@ def add_seed_option(parser: argparse.ArgumentParser, cls: type) -> None:
     add_config_option(parser, "--seed", cls, "seed", type=int)
 
 
-def add_memory_budget_option(parser: argparse.ArgumentParser, cls: type[MemoryBudgetOption]) -> None:
+def add_memory_budget_option(parser: argparse.ArgumentParser, cls: type[shared_options.MemoryBudgetOption]) -> None:
     """Add ``--memory-budget GIB``; read it with :func:`memory_budget_bytes`."""
     add_config_option(parser, "--memory-budget", cls, "memory_budget", type=float, metavar="GIB")
 
 
-def add_out_folder_option(parser: argparse.ArgumentParser, cls: type[OutFolderOption], required: bool = False) -> None:
+def add_out_folder_option(
+    parser: argparse.ArgumentParser, cls: type[shared_options.OutFolderOption], required: bool = False
+) -> None:
     """Add ``--out DIR``, the output folder (its default is the command's, or none when ``required``)."""
     add_config_option(parser, "--out", cls, "out", required=required, metavar="DIR")
 
 
-def add_up_option(parser: argparse.ArgumentParser, cls: type[UpOption]) -> None:
+def add_up_option(parser: argparse.ArgumentParser, cls: type[shared_options.UpOption]) -> None:
     """Add ``--up``, the axis a picture draws pointing up."""
-    add_config_option(parser, "--up", cls, "up", choices=AXES)
+    add_config_option(parser, "--up", cls, "up", choices=shared_options.AXES)
 
 
 def memory_budget_bytes(args: argparse.Namespace) -> int:
@@ -367,7 +359,7 @@ def resolve_device(name: str | torch.device) -> torch.device:
         raise GenieInputError(f"--device: {exc}") from None
 
 
-def add_lift_options(parser: argparse.ArgumentParser, cls: type[LiftOptions]) -> None:
+def add_lift_options(parser: argparse.ArgumentParser, cls: type[shared_options.LiftOptions]) -> None:
     """Add --lift M and --lift-degree."""
     add_config_option(parser, "--lift", cls, "lift", type=int, metavar="M")
     add_config_option(parser, "--lift-degree", cls, "lift_degree", type=int, choices=DEGREES)

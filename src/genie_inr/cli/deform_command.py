@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from genie_inr.cli.arguments import add_config_argument, add_config_option, add_out_folder_option
 from genie_inr.cli.brush_options import add_brush_options, parse_brush
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.configs import DeformConfig
 from genie_inr.configs.deform_config import MESH_FORMATS
 from genie_inr.errors import GenieInputError
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "deform",
-        help="deform a mesh with a brush into a sequence of meshes",
+        help=COMMAND_HELP["deform"],
         description=(
             "Deform a mesh with a regularized-Kelvinlet brush (grab, twist, scale) or a hinge bend, and write "
             "STEPS meshes from the input (step 0) to the full deformation (last step), with the input's faces, "

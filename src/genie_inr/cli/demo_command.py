@@ -6,6 +6,7 @@ import argparse
 
 from genie_inr.cli.arguments import add_config_option, add_device_option, add_out_folder_option, resolution
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.edit_command import print_edit_warnings
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.configs import DemoConfig
@@ -15,7 +16,7 @@ from genie_inr.mesh.grid_memory import grid_bytes
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "demo",
-        help="mesh, measure and render the bundled bunny model",
+        help=COMMAND_HELP["demo"],
         description=(
             "Load the bundled bunny checkpoint, extract its mesh, measure it against the closed "
             "bunny (point-to-surface CD/HD), and render a picture."

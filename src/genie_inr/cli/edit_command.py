@@ -7,7 +7,7 @@ import logging
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from genie_inr.cli.arguments import (
     add_config_option,
@@ -20,6 +20,7 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.edit_direct import (
     add_direct_options,
     check_direct_flags,
@@ -36,10 +37,14 @@ from genie_inr.cli.process_group import mark_distributed
 from genie_inr.configs import EditConfig
 from genie_inr.edit import DEFAULT_RIDGE, RIDGE_SCALES, SOLVE_METHODS
 from genie_inr.errors import GenieInputError
-from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
+from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE, DEFAULT_LIFTED_SAMPLES
+from genie_inr.sampling.defaults import DEFAULT_GRAM_SAMPLES
 
 if TYPE_CHECKING:
     import numpy as np
+
+    from genie_inr.checkpoint import Checkpoint
+    from genie_inr.model import LastLayerModel
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +52,7 @@ log = logging.getLogger(__name__)
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "edit",
-        help="one-shot closed-form edit of a head",
+        help=COMMAND_HELP["edit"],
         description=(
             "Edit one head's last layer in closed form, dtheta = (G + gamma I)^-1 H^T y, toward a target given as "
             "mode amplitudes, a mesh, a blend of heads, raw y, drags of surface points or a brush (both as "
@@ -65,7 +70,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_direct_options(p, target)
     add_head_option(p, EditConfig)
     add_point_options(p, target)
-    add_sampling_options(p, EditConfig)
+    add_sampling_options(p, EditConfig, f"{DEFAULT_GRAM_SAMPLES}; a lifted model's {DEFAULT_LIFTED_SAMPLES}")
     add_lift_options(p, EditConfig)
     ridge = f"{DEFAULT_RIDGE:g}; a lifted model's {DEFAULT_LIFTED_RIDGE:g}"
     add_config_option(p, "--ridge", EditConfig, "ridge", ridge, type=float)
@@ -87,14 +92,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> None:
     import numpy as np
 
-    from genie_inr.checkpoint import (
-        checkpoint_base_shape,
-        checkpoint_with_edits,
-        edit_record,
-        edit_report,
-        sampling_surface,
-        save_checkpoint_with_sha256,
-    )
+    from genie_inr.checkpoint import checkpoint_base_shape, edit_record, sampling_surface
     from genie_inr.distributed import current_group
     from genie_inr.edit import (
         EditResult,
@@ -110,7 +108,7 @@ def run(args: argparse.Namespace) -> None:
         shape_target,
     )
     from genie_inr.gram import feature_dim, feature_matrix_bytes
-    from genie_inr.io import check_output_path, output_transaction, write_json
+    from genie_inr.io import check_output_path
     from genie_inr.modes import check_mode_index
     from genie_inr.sampling import sample_points
     from genie_inr.shapes import make_shape
@@ -127,6 +125,8 @@ def run(args: argparse.Namespace) -> None:
     check_direct_flags(args)
     ckpt = load_checkpoint_head(args.model, args.head, args.device)
     lifted = parse_lift_request(args, ckpt)
+    if args.n is None:
+        args.n = DEFAULT_GRAM_SAMPLES if lifted is None else DEFAULT_LIFTED_SAMPLES
     if lifted is not None:
         return run_lifted_edit(args, ckpt, lifted, out, t_start)
     if args.ridge is None:
@@ -200,10 +200,7 @@ def run(args: argparse.Namespace) -> None:
     )
     if not current_group().is_main:
         return  # rank 0 writes the outputs
-    with output_transaction():  # the checkpoint and the --json together, or neither
-        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
-        if args.json:
-            write_json(args.json, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
+    run_edit_outputs(out, args.json, edited, record, ckpt, t_start)
     print(f"edited head {args.head} toward {described} with N = {len(X)} samples ({record['sampling']})")
     print(
         f"eta = {d.eta:.4f} (share of the target realizable in one shot), relative residual = {d.relative_residual:.3e}"
@@ -222,6 +219,23 @@ def run(args: argparse.Namespace) -> None:
     if direct is not None:
         print("\n".join(locality_lines(constrained.locality, constrained.inverse)))
     print_edit_warnings(warnings)
+
+
+def run_edit_outputs(
+    out: Path, json_path: str | None, edited: LastLayerModel, record: dict[str, Any], ckpt: Checkpoint, t_start: float
+) -> None:
+    """Write the edited checkpoint to ``out`` and, given ``json_path``, the edit's report: both files, or neither.
+
+    The checkpoint is ``ckpt`` with the ``edited`` model and ``record`` appended to its edits; the report counts
+    the command's wall time from ``t_start``.
+    """
+    from genie_inr.checkpoint import checkpoint_with_edits, edit_report, save_checkpoint_with_sha256
+    from genie_inr.io import output_transaction, write_json
+
+    with output_transaction():
+        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
+        if json_path:
+            write_json(json_path, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
 
 
 def print_edit_warnings(warnings: list[str], edit: str = "") -> None:

@@ -61,20 +61,12 @@ def parse_lift_request(args: argparse.Namespace, ckpt: Checkpoint) -> LiftedMode
 
 def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedModel, out: Path, t_start: float) -> None:
     """Run the edit of the lifted ``model`` (output paths already checked): solve, write the checkpoint and JSON."""
-    from genie_inr.checkpoint import (
-        checkpoint_base_shape,
-        checkpoint_with_edits,
-        edit_record,
-        edit_report,
-        sampling_surface,
-        save_checkpoint_with_sha256,
-    )
-    from genie_inr.cli.edit_command import parse_raw_y_file, print_edit_warnings
+    from genie_inr.checkpoint import checkpoint_base_shape, edit_record, sampling_surface
+    from genie_inr.cli.edit_command import parse_raw_y_file, print_edit_warnings, run_edit_outputs
     from genie_inr.cli.edit_direct import parse_direct_request, parse_is_direct
     from genie_inr.cli.edit_sampling import parse_sampling
     from genie_inr.cli.memory_estimate import require_memory
     from genie_inr.edit import check_nonzero_target, edited_copy
-    from genie_inr.io import output_transaction, write_json
     from genie_inr.lift import (
         LIFTED_EDIT_BIAS,
         LiftedEditSession,
@@ -127,10 +119,7 @@ def run_lifted_edit(args: argparse.Namespace, ckpt: Checkpoint, model: LiftedMod
 
     if not current_group().is_main:
         return
-    with output_transaction():
-        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
-        if args.json:
-            write_json(args.json, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
+    run_edit_outputs(out, args.json, edited, record, ckpt, t_start)
     p = model.partition
     print(
         f"edited head {args.head} of the model lifted onto {p.functions_per_axis}^3 degree-{p.degree} B-splines "

@@ -33,17 +33,10 @@ def add_point_options(parser: argparse.ArgumentParser, target: argparse._Mutuall
 
 def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_start: float) -> None:
     """Run the point-cloud edit of ``ckpt`` (output paths already checked): solve, write the checkpoint and JSON."""
-    from genie_inr.checkpoint import (
-        checkpoint_base_shape,
-        checkpoint_with_edits,
-        edit_record,
-        edit_report,
-        sampling_surface,
-        save_checkpoint_with_sha256,
-    )
+    from genie_inr.checkpoint import checkpoint_base_shape, edit_record, sampling_surface
+    from genie_inr.cli.edit_command import run_edit_outputs
     from genie_inr.edit import edit_to_points, edited_copy
     from genie_inr.gram import feature_dim, sampled_gram
-    from genie_inr.io import output_transaction, write_json
     from genie_inr.modes import check_mode_count
     from genie_inr.shapes import load_point_cloud
 
@@ -84,10 +77,7 @@ def run_point_edit(args: argparse.Namespace, ckpt: Checkpoint, out: Path, t_star
         normal_rows="scan" if args.normals else ("model" if args.model_normals else "none"),
         smoothness=args.smoothness,
     )
-    with output_transaction():  # the checkpoint and the --json together, or neither
-        _, sha256 = save_checkpoint_with_sha256(out, checkpoint_with_edits(edited, [record], ckpt))
-        if args.json:
-            write_json(args.json, edit_report(record, str(out), sha256, time.perf_counter() - t_start))
+    run_edit_outputs(out, args.json, edited, record, ckpt, t_start)
     r = result
     print(
         f"edited head {args.head} through {r.num_points} points ({r.num_rows} rows) in {unknowns}"

@@ -13,10 +13,15 @@ if TYPE_CHECKING:
     from genie_inr.sampling import Distribution
 
 
-def add_sampling_options(parser: argparse.ArgumentParser, cls: type[SamplingOptions]) -> None:
-    """Add --sampling, --n, --seed, --base and --bias, from the fields of ``cls``."""
+def add_sampling_options(
+    parser: argparse.ArgumentParser, cls: type[SamplingOptions], n_default_text: str | None = None
+) -> None:
+    """Add --sampling, --n, --seed, --base and --bias, from the fields of ``cls``.
+
+    ``n_default_text``: --n defaults to None, which the command resolves, and this says to what.
+    """
     add_config_option(parser, "--sampling", cls, "sampling")
-    add_config_option(parser, "--n", cls, "n", type=int)
+    add_config_option(parser, "--n", cls, "n", n_default_text, type=int)
     add_seed_option(parser, cls)
     add_config_option(
         parser, "--base", cls, "base", "the shape recorded at fit time, if it can be found", metavar="MESH"

@@ -17,13 +17,14 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.configs import ExploreConfig
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "explore",
-        help="random shapes of a design space, a validity table and per-mode sensitivities",
+        help=COMMAND_HELP["explore"],
         description=(
             "Draw random designs c ~ N(0, sigma^2 I) in a head's design space, mesh and check each (one piece, "
             "closed, no self-intersection), render a gallery, and plot volume, area and centroid against each c_j. "

@@ -14,6 +14,7 @@ from genie_inr.cli.arguments import (
     add_seed_option,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
 from genie_inr.configs import FitCommandConfig
@@ -38,7 +39,7 @@ def learning_rates_help() -> str:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "fit",
-        help="fit a neural SDF to a shape",
+        help=COMMAND_HELP["fit"],
         description=(
             "Fit a neural SDF to SHAPE (a mesh file or a name), one extra head per --heads shape. --arch picks the "
             "network: the authors' SIREN (default), a NeRF-style ReLU MLP on positional encodings (relu-pe), or a "

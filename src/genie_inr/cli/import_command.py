@@ -7,6 +7,7 @@ from pathlib import Path
 
 from genie_inr.cli.arguments import add_config_argument, add_config_option, add_output_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.configs import ImportConfig
 from genie_inr.errors import GenieInputError
 
@@ -14,7 +15,7 @@ from genie_inr.errors import GenieInputError
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "import",
-        help="import an authors' GENIE model",
+        help=COMMAND_HELP["import"],
         description=(
             "Read a model released by the GENIE authors, as their JSON export (meta/layers/final) or as a PyTorch "
             "state dict (.pth, loaded with weights_only=True), and write it as a genie-inr checkpoint. Their domain "

@@ -12,6 +12,7 @@ from genie_inr.cli.arguments import (
     add_output_option,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.configs import LiftConfig
 from genie_inr.lift.defaults import DEGREES
 
@@ -19,7 +20,7 @@ from genie_inr.lift.defaults import DEGREES
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "lift",
-        help="lift a model's last layer onto a partition of unity (local, span-rich edits)",
+        help=COMMAND_HELP["lift"],
         description=(
             "Write a lifted copy of MODEL: f(x) = sum_k psi_k(x) w_k^T [h(x); 1] over M^3 clamped B-splines psi_k "
             "that sum to 1, every w_k the trained head's [w; b]. It is the same field (the command measures "

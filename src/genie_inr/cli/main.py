@@ -3,29 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import os
 import sys
 from collections.abc import Sequence
 
-from genie_inr.cli import (
-    deform_command,
-    demo_command,
-    edit_command,
-    explore_command,
-    fit_command,
-    import_command,
-    lift_command,
-    mesh_command,
-    metrics_command,
-    modes_command,
-    render_command,
-    space_command,
-    study_command,
-    view_command,
-)
 from genie_inr.cli.arguments import add_config_option, resolve_device
 from genie_inr.cli.command_paths import checked_command_paths, guarded_run
+from genie_inr.cli.command_table import COMMANDS
 from genie_inr.cli.messages import OneLineErrorParser, one_line
 from genie_inr.cli.process_group import join_process_group
 from genie_inr.cli.standard_output import StandardOutputError, guarded_stdout, silence_stdout
@@ -37,26 +23,14 @@ from genie_inr.distributed.peer_lost import PeerLostError
 from genie_inr.errors import GenieInputError, ResultCheckError
 from genie_inr.threads import THREADS_VARIABLE, parse_thread_count, thread_policy
 
-_COMMANDS = (
-    fit_command,
-    mesh_command,
-    metrics_command,
-    render_command,
-    modes_command,
-    edit_command,
-    space_command,
-    explore_command,
-    import_command,
-    lift_command,
-    deform_command,
-    study_command,
-    demo_command,
-    view_command,
-)
 
+def build_parser(command: str | None = "") -> argparse.ArgumentParser:
+    """Return the argument parser with every subcommand.
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the argument parser with every subcommand."""
+    ``command``: "" builds every subcommand's parser; a command's name builds that one's alone, and None none,
+    each other command being listed with its one-line help only (what ``genie-inr --help`` shows). The CLI
+    builds only the command it is asked for (:func:`command_word`), so it imports that command's module alone.
+    """
     from genie_inr.version import __version__
 
     parser = OneLineErrorParser(
@@ -67,12 +41,28 @@ def build_parser() -> argparse.ArgumentParser:
     add_config_option(parser, ("-v", "--verbose"), GlobalOptions, "verbose", action="store_true")
     _add_threads_option(parser, default=None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for command in _COMMANDS:
-        command.add_parser(sub)
+    for name, (module, summary) in COMMANDS.items():
+        if command == "" or command == name:
+            importlib.import_module(module).add_parser(sub)
+        else:
+            sub.add_parser(name, help=summary)
     for leaf in _leaf_parsers(sub):
         _add_threads_option(leaf, default=argparse.SUPPRESS)
     apply_option_ranges(parser)
     return parser
+
+
+def command_word(argv: Sequence[str]) -> str | None:
+    """Return the subcommand named in ``argv`` (the first word that is one, past the top-level options), or None."""
+    words = iter(argv)
+    for word in words:
+        if word == "--threads":
+            next(words, None)  # its value
+        elif word in COMMANDS:
+            return word
+        elif not word.startswith("-"):
+            return None
+    return None
 
 
 def _add_threads_option(parser: argparse.ArgumentParser, default: object) -> None:
@@ -137,12 +127,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     :mod:`genie_inr.cli.command_paths`); SIGTERM is handled like Ctrl-C. Error messages are one line,
     cut to a bounded length. Set ``GENIE_INR_DEBUG=1`` to see the full traceback of an unexpected failure.
     """
-    parser = build_parser()
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(command_word(words))
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(words)
     except SystemExit as exc:  # a usage error (2, one line printed) or --help/--version (0)
         return exc.code if isinstance(exc.code, int) else 2
-    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the run records of the reports
+    args.argv = words  # for the run records of the reports
     _configure_logging(args.verbose)
     try:
         with guarded_stdout(), terminate_as_interrupt():

@@ -18,6 +18,7 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.configs import MeshConfig
 from genie_inr.configs.mesh_config import MESH_METHODS
@@ -28,7 +29,7 @@ from genie_inr.mesh.grid_memory import grid_bytes
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "mesh",
-        help="extract a mesh from a model",
+        help=COMMAND_HELP["mesh"],
         description="Marching cubes of one head's zero level set on a regular grid over [-1, 1]^3.",
     )
     add_model_argument(p, MeshConfig)

@@ -6,6 +6,7 @@ import argparse
 
 from genie_inr.cli.arguments import add_config_argument, add_config_option, add_json_option, add_seed_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.configs import MetricsConfig
 from genie_inr.metrics.sample_memory import surface_samples_bytes
@@ -14,7 +15,7 @@ from genie_inr.metrics.sample_memory import surface_samples_bytes
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "metrics",
-        help="Chamfer/Hausdorff distance between two meshes",
+        help=COMMAND_HELP["metrics"],
         description=(
             "Point-to-surface Chamfer (CD = mean d(a,B) + mean d(b,A), unsquared; also squared) and "
             "Hausdorff (HD = max of both one-sided maxima) distances. A is the reference: both meshes "

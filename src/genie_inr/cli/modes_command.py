@@ -19,6 +19,7 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.process_group import mark_distributed
@@ -36,7 +37,7 @@ log = logging.getLogger(__name__)
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "modes",
-        help="Gram eigenmodes of a model",
+        help=COMMAND_HELP["modes"],
         description=(
             "Sample N points from a distribution, accumulate the Gram G = H^T H of the penultimate features "
             "in float64, and report its spectrum and each head's explained fraction ||V_k V_k^T w||^2/||w||^2."

@@ -6,6 +6,7 @@ import argparse
 
 from genie_inr.cli.arguments import add_config_argument, add_config_option, add_output_option, add_up_option
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.configs import RenderConfig
 from genie_inr.errors import GenieInputError
 
@@ -13,7 +14,7 @@ from genie_inr.errors import GenieInputError
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "render",
-        help="render meshes to a PNG",
+        help=COMMAND_HELP["render"],
         description="Render one or more meshes (files or shape names) side by side into a PNG, headless.",
     )
     add_config_argument(p, RenderConfig, "meshes", nargs="+", metavar="MESH")

@@ -16,6 +16,7 @@ from genie_inr.cli.arguments import (
     load_checkpoint_head,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.edit_sampling import add_sampling_options, parse_sampling
 from genie_inr.configs import SpaceConfig
 from genie_inr.errors import GenieInputError
@@ -24,7 +25,7 @@ from genie_inr.errors import GenieInputError
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "space",
-        help="design space of a head: its top-k Gram modes in SDF units",
+        help=COMMAND_HELP["space"],
         description=(
             "Compute the design space f(x; c) = f0(x) + [h(x); 1]^T V_k S c of one head (c in SDF units: the rms "
             "change over the Gram's samples) and write its basis, spectrum, sampling, scaling and the trunk's "

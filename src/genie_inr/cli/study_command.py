@@ -19,6 +19,7 @@ from genie_inr.cli import (
     study_modes,
     study_stability,
 )
+from genie_inr.cli.command_table import COMMAND_HELP
 
 STUDIES = {
     "stability": study_stability,
@@ -36,7 +37,7 @@ STUDIES = {
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "study",
-        help="run one of the paper's studies",
+        help=COMMAND_HELP["study"],
         description="Reproduce a study of the paper; each writes report.md, PNG figures and results.json to --out.",
     )
     studies = p.add_subparsers(dest="study", metavar="STUDY", required=True)

@@ -17,6 +17,7 @@ from genie_inr.cli.arguments import (
     resolution,
 )
 from genie_inr.cli.command_paths import declare_paths
+from genie_inr.cli.command_table import COMMAND_HELP
 from genie_inr.cli.memory_estimate import require_memory
 from genie_inr.cli.termination import stop_signal_waiter
 from genie_inr.configs import ViewConfig
@@ -28,7 +29,7 @@ from genie_inr.mesh.grid_memory import grid_bytes
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "view",
-        help="edit a model interactively in the browser",
+        help=COMMAND_HELP["view"],
         description="Start a local web editor (viser): mode sliders, head blends, target-mesh edits with eta, "
         "undo/reset, save and export. It listens on 127.0.0.1 unless --host says otherwise, and opens only at the "
         "printed URL, which holds a secret token; connections without it, or from another web site, are refused. "

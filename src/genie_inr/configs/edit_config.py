@@ -78,6 +78,8 @@ class EditConfig(
     smoothness: float = SMOOTHNESS
     """Weight of the SDF's mean-square change over the --sampling domain."""
 
+    n: int | None = None  # type: ignore[assignment]  # None: the command picks the plain or the lifted default
+    """Number of sample points N."""
     ridge: float | None = None
     """Relative ridge."""
     ridge_scale: str = "lambda_max"

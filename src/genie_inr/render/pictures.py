@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -89,6 +90,7 @@ def render_meshes(
     out = Path(path)
     if out.suffix.lower() != ".png":
         raise GenieInputError(f"picture path must end in .png, got {out.name}")
+    panels = _Panels(meshes, titles, caption, panel_size, up, shared_view, columns, colours)
     with atomic_output_path(out) as tmp:
         if backend in ("auto", "pyvista"):
             try:
@@ -96,13 +98,13 @@ def render_meshes(
                 # interpreter, so an interrupt waits until the picture is drawn, and then removes it
                 with signals_held():
                     pause_point("render")  # where tests send SIGTERM (genie_inr.pause_point)
-                    _render_pyvista(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
+                    _render_pyvista(panels, tmp)
                 return out
             except Exception as exc:  # VTK raises plain RuntimeErrors when no GL context opens
                 if backend == "pyvista":
                     raise
                 log.warning("pyvista rendering failed (%s); falling back to matplotlib", exc)
-        _render_matplotlib(meshes, tmp, titles, caption, panel_size, up, shared_view, columns, colours)
+        _render_matplotlib(panels, tmp)
     return out
 
 
@@ -156,78 +158,88 @@ def _camera(V: NDArray[np.float64], up: str) -> tuple[NDArray[np.float64], NDArr
     return centre, direction / np.linalg.norm(direction), max(radius, 1e-9)
 
 
-def _render_pyvista(
-    meshes: Sequence[MeshArrays],
-    path: Path,
-    titles: Sequence[str] | None,
-    caption: str | None,
-    size: int,
-    up: str,
-    shared: bool,
-    columns: int | None,
-    colours: tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None = None,
-) -> None:
+@dataclass(frozen=True)
+class _Panels:
+    """What either renderer draws: the meshes, one panel each, with their text, framing and colour scale."""
+
+    meshes: Sequence[MeshArrays]
+    titles: Sequence[str] | None
+    caption: str | None
+    size: int
+    up: str
+    shared: bool
+    columns: int | None
+    colours: tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None
+
+    def grid(self) -> tuple[int, int]:
+        """Return the (rows, columns) of the panels."""
+        return _grid_shape(len(self.meshes), self.columns)
+
+    def values(self, i: int) -> NDArray[np.float64] | None:
+        """Return mesh i's vertex values, or None for the plain colour."""
+        return None if self.colours is None else self.colours[0][i]
+
+    def camera(self, i: int) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """Return panel i's camera target, unit direction towards the eye and framed radius."""
+        return _camera(_framing(self.meshes, i, self.shared), self.up)
+
+
+def _render_pyvista(panels: _Panels, path: Path) -> None:
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
 
     pv.OFF_SCREEN = True
-    rows, cols = _grid_shape(len(meshes), columns)
+    size = panels.size
+    rows, cols = panels.grid()
     plotter = pv.Plotter(off_screen=True, shape=(rows, cols), window_size=[size * cols, size * rows], border=False)
     try:
-        for i, (V, F) in enumerate(meshes):
+        for i, (V, F) in enumerate(panels.meshes):
             plotter.subplot(i // cols, i % cols)
             plotter.set_background(BACKGROUND)
             faces = np.hstack([np.full((len(F), 1), 3, dtype=np.int64), np.asarray(F, dtype=np.int64)])
             surface = pv.PolyData(np.asarray(V, dtype=np.float64), faces.ravel())
-            value = None if colours is None else colours[0][i]
+            value = panels.values(i)
             if value is None:
                 plotter.add_mesh(surface, color=MESH_COLOR, smooth_shading=True, specular=0.3, specular_power=20)
             else:
-                assert colours is not None
+                assert panels.colours is not None
                 plotter.add_mesh(
                     surface,
                     scalars=value,
                     cmap=VALUE_COLORMAP,
-                    clim=colours[1],
+                    clim=panels.colours[1],
                     smooth_shading=True,
                     scalar_bar_args={"color": TEXT_COLOR, "title": "", "n_labels": 3, "fmt": "%.3g"},
                 )
-            centre, direction, radius = _camera(_framing(meshes, i, shared), up)
+            centre, direction, radius = panels.camera(i)
             distance = radius / np.tan(np.radians(15.0)) * 1.05  # 30 degree view angle
-            plotter.camera_position = [tuple(centre + direction * distance), tuple(centre), _UP_VECTORS[up]]
+            plotter.camera_position = [tuple(centre + direction * distance), tuple(centre), _UP_VECTORS[panels.up]]
             plotter.camera.view_angle = 30.0
             plotter.reset_camera_clipping_range()
-            if titles is not None:
-                plotter.add_text(titles[i], position="upper_edge", font_size=max(7, size // 45), color=TEXT_COLOR)
-            if caption and i == 0:
-                plotter.add_text(caption, position="lower_left", font_size=9, color=TEXT_COLOR)
+            if panels.titles is not None:
+                plotter.add_text(
+                    panels.titles[i], position="upper_edge", font_size=max(7, size // 45), color=TEXT_COLOR
+                )
+            if panels.caption and i == 0:
+                plotter.add_text(panels.caption, position="lower_left", font_size=9, color=TEXT_COLOR)
         plotter.screenshot(str(path))
     finally:
         plotter.close()
 
 
-def _render_matplotlib(
-    meshes: Sequence[MeshArrays],
-    path: Path,
-    titles: Sequence[str] | None,
-    caption: str | None,
-    size: int,
-    up: str,
-    shared: bool,
-    columns: int | None,
-    colours: tuple[list[NDArray[np.float64] | None], tuple[float, float]] | None = None,
-) -> None:
+def _render_matplotlib(panels: _Panels, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    rows, cols = _grid_shape(len(meshes), columns)
+    size, titles = panels.size, panels.titles
+    rows, cols = panels.grid()
     dpi = 100
     fig = plt.figure(figsize=(size * cols / dpi, size * rows / dpi), dpi=dpi, facecolor=BACKGROUND)
     light = np.array([0.3, 0.5, 1.0]) / np.linalg.norm([0.3, 0.5, 1.0])
-    for i, (V, F) in enumerate(meshes):
+    for i, (V, F) in enumerate(panels.meshes):
         ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         ax.set_facecolor(BACKGROUND)
         V = np.asarray(V)
@@ -235,25 +247,25 @@ def _render_matplotlib(
         normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
         shade = 0.35 + 0.65 * np.clip(np.abs(normals @ light), 0.0, 1.0)
-        value = None if colours is None else colours[0][i]
+        value = panels.values(i)
         if value is None:
             base = np.array(matplotlib.colors.to_rgb(MESH_COLOR))[None, :]
         else:
-            assert colours is not None
-            low, high = colours[1]
+            assert panels.colours is not None
+            low, high = panels.colours[1]
             face_value = np.clip((value[np.asarray(F)].mean(axis=1) - low) / (high - low), 0.0, 1.0)
             base = matplotlib.colormaps[VALUE_COLORMAP](face_value)[:, :3]
         ax.add_collection3d(Poly3DCollection(tri, facecolors=shade[:, None] * base, edgecolors="none"))
-        centre, _, radius = _camera(_framing(meshes, i, shared), up)
+        centre, _, radius = panels.camera(i)
         for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
             setter(c - radius * 0.6, c + radius * 0.6)
         ax.set_box_aspect((1, 1, 1), zoom=1.3)
-        ax.view_init(elev=20, azim=-60, vertical_axis=up)
+        ax.view_init(elev=20, azim=-60, vertical_axis=panels.up)
         ax.set_axis_off()
         if titles is not None:
             ax.set_title(titles[i], color=TEXT_COLOR)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.92 if titles else 1.0, wspace=0.0)
-    if caption:
-        fig.text(0.01, 0.01, caption, fontsize=8, color=TEXT_COLOR)
+    if panels.caption:
+        fig.text(0.01, 0.01, panels.caption, fontsize=8, color=TEXT_COLOR)
     fig.savefig(path, facecolor=BACKGROUND, format="png")
     plt.close(fig)
