@@ -58,8 +58,10 @@ def _address_space_bytes() -> int:
 
 
 @functools.cache
-def _parser() -> argparse.ArgumentParser:
-    return build_parser()  # parse_args keeps no state between calls
+def _parser(command: str | None = "") -> argparse.ArgumentParser:
+    """The CLI's parser for ``command`` (as main asks for it; "" every command), built once: parse_args keeps no
+    state between calls."""
+    return build_parser(command)
 
 
 def _refused_by_the_parser(argv: list[str], cwd: Path) -> bool:
