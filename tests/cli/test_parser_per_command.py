@@ -24,11 +24,13 @@ def test_a_command_parsed_alone_has_the_options_of_the_whole_parser(name):
         assert _actions(alone[key]) == _actions(whole[key])
 
 
-def test_the_top_level_help_lists_every_command_with_its_line():
+def test_the_top_level_help_lists_every_command_with_its_line(monkeypatch):
+    monkeypatch.setenv("COLUMNS", "400")  # one line per command: argparse wraps to the terminal's width
     whole, bare = build_parser().format_help(), build_parser(None).format_help()
     assert bare == whole
+    lines = [" ".join(line.split()) for line in bare.splitlines()]
     for name, (_, summary) in COMMANDS.items():
-        assert name in bare and summary.split()[0] in bare
+        assert f"{name} {summary}" in lines
 
 
 @pytest.mark.parametrize(

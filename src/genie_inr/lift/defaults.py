@@ -9,8 +9,8 @@ DEFAULT_DEGREE = 2
 #: unknowns per head of the authors' network, far past what a dense lifted Gram can hold.
 MAX_FUNCTIONS_PER_AXIS = 16
 #: Sample points N of a lifted edit when none are given, half the plain edit's: the lifted Gram costs N (2 degree
-#: + 1)^3 (D + 1)(D + 2) / 2 multiply-adds, and at m = 4 its 8,256 unknowns get 6 samples each (the acceptance
-#: figures of docs/lifted-edits.md were measured at this N).
+#: + 1)^3 (D + 1)(D + 2) / 2 multiply-adds, and at m = 4 its 8,256 unknowns get 6 samples each (the drag and squeeze
+#: measurements of docs/lifted-edits.md use this N).
 DEFAULT_LIFTED_SAMPLES = 50_000
 #: Relative ridge of a lifted solve: gamma = ridge x lambda_max(G'), the default of every lifted edit.
 DEFAULT_LIFTED_RIDGE = 1e-8

@@ -267,7 +267,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         ys = y[support]
         b = ball.rmatvec(ys)[cols]
         weighted_b = b if keep is None else ball.rmatvec(keep.weights(support) * ys)[cols]
-        if self._has_units(drags, radius, functions, solver):  # a second drag from these handles: more will come
+        if self._cached_units(drags, radius, functions, solver) is not None:  # a second drag from these handles
             solver.invert()
         solution = bordered_solve(
             solver, weighted_b, local, unconstrained=self._unit_solution(drags, radius, functions, solver, keep)
@@ -332,9 +332,8 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         handle and solver (one multi-column solve), give every later drag's by a product: a drag to a new target
         then solves only for its constraint rows.
         """
-        if self._has_units(drags, radius, functions, solver):
-            units = self._units[self._units_key(drags, radius, functions, solver)][1]
-        else:
+        units = self._cached_units(drags, radius, functions, solver)
+        if units is None:
             X, g = self.session.X, self.gradients
             cols = function_columns(functions, self.function_dim)
             columns = []
@@ -357,12 +356,12 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
     ) -> tuple[object, ...]:
         return (tuple(d.point for d in drags), float(radius), functions.tobytes(), id(solver))
 
-    def _has_units(
+    def _cached_units(
         self, drags: Sequence[Drag], radius: float, functions: NDArray[np.int64], solver: LiftedRidgeSolver
-    ) -> bool:
-        """Whether the unit-move solutions of these handles with ``solver`` are cached (an earlier drag made them)."""
+    ) -> NDArray[np.float64] | None:
+        """Return the unit-move solutions of these handles with ``solver`` if an earlier drag made them, else None."""
         found = self._units.get(self._units_key(drags, radius, functions, solver))
-        return found is not None and found[0] is solver  # the solver itself, not one that reuses its id
+        return found[1] if found is not None and found[0] is solver else None  # not a solver that reuses the id
 
     def near_samples(self, centers: ArrayLike, keep_beyond: float) -> NDArray[np.int64]:
         """Return the samples (n,) within ``keep_beyond`` of a centre (k, 3): those outside the keep region."""

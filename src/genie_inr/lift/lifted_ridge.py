@@ -54,9 +54,6 @@ LANCZOS_TOLERANCE = 1e-6
 INVERSE_MIN_DIM = 1024
 """Smaller systems keep their factor when asked to invert: their back-substitutions cost little."""
 
-INVERSE_MAX_COLUMNS = 16
-"""Right-hand sides answered one ``dsymv`` each; more go through one product with the whole inverse."""
-
 CONDITION_TOLERANCE = 1e-3
 """Relative accuracy of the smallest eigenvalue of G' + gamma I behind the condition numbers (diagnostics only:
 the bottom of the spectrum is clustered near gamma, where Lanczos needs many steps for more digits)."""
@@ -251,10 +248,11 @@ class LiftedRidgeSolver:
             return
         t0 = time.perf_counter()
         factor, lower = self._cho
-        inverse, info = scipy.linalg.lapack.dpotri(factor, lower=lower, overwrite_c=True)
+        assert lower, "the solver factorizes with lower=True"
+        inverse, info = scipy.linalg.lapack.dpotri(factor, lower=1, overwrite_c=True)
         if info != 0:  # a factor that potrf accepted has a nonzero diagonal: LAPACK refused its arguments
             raise RuntimeError(f"dpotri failed on a Cholesky factor (LAPACK info {info})")
-        self._inverse = np.asfortranarray(inverse if lower else inverse.T)
+        self._inverse = np.asfortranarray(inverse)
         self._cho = None
         self._seconds_inverse = time.perf_counter() - t0
 
@@ -274,10 +272,11 @@ class LiftedRidgeSolver:
 
 
 def _symmetric_product(inverse: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return S b for the symmetric S whose lower triangle ``inverse`` holds (Fortran order), b (n,) or (n, r)."""
+    """Return S b for the symmetric S whose lower triangle ``inverse`` holds (Fortran order), b (n,) or (n, r).
+
+    One ``dsymv`` a column: it reads the triangle at the memory bandwidth, where a product with few columns
+    does not, and it needs no full copy of S.
+    """
     if b.ndim == 1:
         return scipy.linalg.blas.dsymv(1.0, inverse, b, lower=1)
-    if b.shape[1] <= INVERSE_MAX_COLUMNS:
-        return np.column_stack([scipy.linalg.blas.dsymv(1.0, inverse, b[:, j], lower=1) for j in range(b.shape[1])])
-    full = np.tril(inverse) + np.tril(inverse, -1).T
-    return full @ b
+    return np.column_stack([scipy.linalg.blas.dsymv(1.0, inverse, b[:, j], lower=1) for j in range(b.shape[1])])
