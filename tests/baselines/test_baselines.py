@@ -10,6 +10,7 @@ from genie_inr.baselines import (
     EDIT_METHODS,
     BoundaryTarget,
     MethodSettings,
+    PointValues,
     SurfacePoints,
     boundary_sensitivity_update,
     boundary_target,
@@ -109,7 +110,7 @@ def test_adam_last_layer_and_all_parameters_reduce_their_objectives(tiny_model):
     X = np.random.default_rng(0).uniform(-1, 1, (100, 3))
     z = np.full(100, 0.5)
     before = float(np.mean((tiny_model(torch.from_numpy(X).float())[:, 0].detach().numpy() - z) ** 2))
-    net = fine_tune_all_parameters(tiny_model, X, z, learning_rate=1e-3, head=0, steps=100)
+    net = fine_tune_all_parameters(tiny_model, PointValues(X, z, head=0), learning_rate=1e-3, steps=100)
     assert net.final_loss < 0.1 * before
     assert net.model is not tiny_model
     with pytest.raises(GenieInputError, match="learning rate"):
@@ -120,7 +121,7 @@ def test_last_layer_loop_has_the_iterates_of_the_cached_features(tiny_model):
     X = np.random.default_rng(1).uniform(-1, 1, (300, 3))
     z = 0.1 * np.sin(3 * X[:, 0]) + 0.05
     before = head_parameters(tiny_model, 1)
-    loop = fine_tune_last_layer_loop(tiny_model, X, z, learning_rate=1e-2, head=1, steps=60)
+    loop = fine_tune_last_layer_loop(tiny_model, PointValues(X, z, head=1), learning_rate=1e-2, steps=60)
     H = torch.from_numpy(feature_matrix(tiny_model, X).astype(np.float32))
     theta = torch.from_numpy(head_parameters(tiny_model, 1).astype(np.float32))
     cached = fine_tune_last_layer(H, torch.from_numpy(z.astype(np.float32)) - H @ theta, 1e-2, steps=60)

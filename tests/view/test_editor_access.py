@@ -110,6 +110,7 @@ def test_the_page_is_served_only_under_the_token(server):
         assert page.status == 200 and b"<html" in page.read(4096).lower()
     with pytest.raises(urllib.error.HTTPError) as refused:
         urllib.request.urlopen(f"http://{netloc}/", timeout=20)
+    refused.value.close()  # an HTTPError holds its response open; the server would wait for it when it stops
     assert refused.value.code == 403
 
 

@@ -6,6 +6,7 @@ if TYPE_CHECKING:
     from genie_inr.baselines.adam_fine_tuning import (
         LastLayerFit,
         NetworkFit,
+        PointValues,
         fine_tune_all_parameters,
         fine_tune_last_layer,
         fine_tune_last_layer_loop,
@@ -43,6 +44,7 @@ __all__ = [
     "LastLayerFit",
     "MethodSettings",
     "NetworkFit",
+    "PointValues",
     "SurfacePoints",
     "boundary_sensitivity_update",
     "boundary_target",

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from genie_inr.baselines.defaults import DEFAULT_STEPS
 from genie_inr.errors import GenieInputError
@@ -52,16 +53,33 @@ def _check(steps: int, learning_rate: float) -> None:
         raise GenieInputError(f"the learning rate must be > 0, got {learning_rate}")
 
 
-def _points_and_values(
-    X: ArrayLike, z: ArrayLike, device: torch.device, steps: int, learning_rate: float
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Return points (M, 3) and wanted values (M,) as float32 on ``device``, after checking every argument."""
-    _check(steps, learning_rate)
-    P = np.asarray(X, dtype=np.float32)
-    target = np.asarray(z, dtype=np.float32)
-    if P.ndim != 2 or P.shape[1] != 3 or target.shape != (len(P),):
-        raise GenieInputError(f"points {P.shape} and values {target.shape} do not match")
-    return torch.from_numpy(P).to(device), torch.from_numpy(target).to(device)
+@dataclass(frozen=True)
+class PointValues:
+    """What a fine-tuning fits: the wanted values of one head at fixed points, checked when made.
+
+    Examples
+    --------
+    >>> PointValues(np.zeros((4, 3)), np.zeros(4), head=1).points.dtype
+    dtype('float32')
+    """
+
+    points: NDArray[np.floating[Any]]
+    """(M, 3) fixed points (stored as float32)."""
+    values: NDArray[np.floating[Any]]
+    """(M,) the wanted values of head ``head`` there (stored as float32)."""
+    head: int = 0
+
+    def __post_init__(self) -> None:
+        P = np.asarray(self.points, dtype=np.float32)
+        z = np.asarray(self.values, dtype=np.float32)
+        if P.ndim != 2 or P.shape[1] != 3 or z.shape != (len(P),):
+            raise GenieInputError(f"points {P.shape} and values {z.shape} do not match")
+        object.__setattr__(self, "points", P)
+        object.__setattr__(self, "values", z)
+
+    def tensors(self, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
+        """Return the points (M, 3) and values (M,) as float32 tensors on ``device``."""
+        return torch.from_numpy(self.points).to(device), torch.from_numpy(self.values).to(device)
 
 
 def fine_tune_last_layer(
@@ -98,12 +116,7 @@ def fine_tune_last_layer(
 
 
 def fine_tune_last_layer_loop(
-    model: EditableModel,
-    X: ArrayLike,
-    z: ArrayLike,
-    learning_rate: float,
-    head: int = 0,
-    steps: int = DEFAULT_STEPS,
+    model: EditableModel, target: PointValues, learning_rate: float, steps: int = DEFAULT_STEPS
 ) -> LastLayerFit:
     """Return the change of head ``head``'s [w; b] after ``steps`` Adam steps on mean((f(X) - z)^2), trunk frozen.
 
@@ -115,10 +128,12 @@ def fine_tune_last_layer_loop(
     Parameters
     ----------
     model : a model with ``features(x)`` and a linear ``final`` layer.
-    X : (N, 3) points; z : (N,) the wanted values of head ``head`` there.
-    learning_rate, head, steps : Adam's step size, the fitted head, the number of steps.
+    target : the points and the wanted values of head ``target.head`` there.
+    learning_rate, steps : Adam's step size and the number of steps.
     """
-    x, t = _points_and_values(X, z, model_device(model), steps, learning_rate)
+    _check(steps, learning_rate)
+    x, t = target.tensors(model_device(model))
+    head = target.head
     final = last_layer(model)
     w0 = final.weight[head].detach().clone()
     b0 = final.bias[head].detach().clone()
@@ -139,22 +154,19 @@ def fine_tune_last_layer_loop(
 
 
 def fine_tune_all_parameters(
-    model: EditableModel,
-    X: ArrayLike,
-    z: ArrayLike,
-    learning_rate: float,
-    head: int = 0,
-    steps: int = DEFAULT_STEPS,
+    model: EditableModel, target: PointValues, learning_rate: float, steps: int = DEFAULT_STEPS
 ) -> NetworkFit:
     """Return a copy of ``model`` after ``steps`` Adam steps on every parameter for mean((f(X) - z)^2).
 
     Parameters
     ----------
     model : the SIREN; it is not modified.
-    X : (M, 3) fixed points; z : (M,) the wanted values of head ``head`` there.
-    learning_rate, head, steps : Adam's step size, the head whose values are fitted, the step count.
+    target : the fixed points and the wanted values of head ``target.head`` there.
+    learning_rate, steps : Adam's step size and the step count.
     """
-    x, t = _points_and_values(X, z, model_device(model), steps, learning_rate)
+    _check(steps, learning_rate)
+    x, t = target.tensors(model_device(model))
+    head = target.head
     tuned = copy.deepcopy(model)
     optimizer = torch.optim.Adam(tuned.parameters(), lr=learning_rate)
     for _ in range(steps):

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.baselines.adam_fine_tuning import (
     DEFAULT_STEPS,
+    PointValues,
     fine_tune_all_parameters,
     fine_tune_last_layer,
     fine_tune_last_layer_loop,
@@ -134,7 +135,7 @@ def edit_with_method(
         edit = session.solve(shape_target(values, P, session.head_output(head)), head=head)
         return EditOutcome(method, theta + edit.delta, None, None, None, None)
     if method == "gd-sdf-last":
-        fit = fine_tune_last_layer_loop(model, P, values, lr, head, settings.steps)
+        fit = fine_tune_last_layer_loop(model, PointValues(P, values, head), lr, settings.steps)
         return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, None)
     if method == "gd-sdf-last-cached":
         H = _device_features(model, P)
@@ -148,8 +149,9 @@ def edit_with_method(
         delta = boundary_sensitivity_update(target, settings.tikhonov)
         return EditOutcome(method, theta + delta, None, None, None, M)
     z = target.surface.values + target.sdf_change
+    surface_values = PointValues(target.surface.points, z, head)
     if method == "gd-bs-last":
-        fit = fine_tune_last_layer_loop(model, target.surface.points, z, lr, head, settings.steps)
+        fit = fine_tune_last_layer_loop(model, surface_values, lr, settings.steps)
         return EditOutcome(method, theta + fit.delta, None, fit.final_loss, learning_rate, M)
-    net = fine_tune_all_parameters(model, target.surface.points, z, lr, head, settings.steps)
+    net = fine_tune_all_parameters(model, surface_values, lr, settings.steps)
     return EditOutcome(method, None, net.model, net.final_loss, learning_rate, M)

@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> None:
         log.warning("N = %d < D = %d: the Gram is rank-deficient; its trailing eigenvalues are zero", args.n, D)
     shape = sampling_surface(ckpt, args.head, checkpoint_base_shape(ckpt, args.head, args.base), distribution)
     t0 = time.perf_counter()
-    gram = sampled_gram(model, shape, distribution, args.n, args.seed, args.bias, args.normalize)
+    gram = sampled_gram(model, shape, distribution, args.n, args.seed, args.bias, normalize=args.normalize)
     t1 = time.perf_counter()
     modes = deformation_modes(gram)
     seconds_eigh = time.perf_counter() - t1

@@ -358,7 +358,7 @@ class DesignSpace(nn.Module):
     def mesher(self, resolution: int = 128) -> NarrowBandMesher:
         """Return the space's narrow-band mesher at ``resolution`` (made once, its band cached between calls)."""
         if resolution not in self._meshers:
-            mesher = NarrowBandMesher(self.net, resolution, self.bias)
+            mesher = NarrowBandMesher(self.net, resolution, bias=self.bias)
             mesher.set_basis(np.column_stack([self.theta0.cpu().numpy(), self.spec.basis]))
             self._meshers[resolution] = mesher
         return self._meshers[resolution]

@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from genie_inr.edit.edited_head import EditedHead
     from genie_inr.edit.locality import (
         BaseSurface,
+        LocalEditResult,
         LocalityDiagnostics,
         base_surface,
         base_surface_mesh,
@@ -60,8 +61,11 @@ if TYPE_CHECKING:
         EditDiagnostics,
         EditResult,
         EditSession,
+        FitNorms,
         apply_last_layer_update,
         edited_copy,
+        eta_of,
+        fit_and_residual_sq,
     )
     from genie_inr.edit.stroke_targets import (
         PROJECTION_TOLERANCE,
@@ -132,8 +136,10 @@ __all__ = [
     "EditDiagnostics",
     "EditResult",
     "EditSession",
+    "FitNorms",
     "InversePoints",
     "LinearConstraints",
+    "LocalEditResult",
     "LocalityDiagnostics",
     "PullbackTarget",
     "RegionWeights",
@@ -163,6 +169,8 @@ __all__ = [
     "drag_displacement",
     "drag_falloff",
     "edited_copy",
+    "eta_of",
+    "fit_and_residual_sq",
     "far_field_distance",
     "fixed_point_constraints",
     "handle_constraints",

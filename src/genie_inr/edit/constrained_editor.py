@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,37 +30,67 @@ from genie_inr.edit.defaults import DEFAULT_DRAG_RADIUS, DEFAULT_KEEP_WEIGHT
 from genie_inr.edit.displacement import InversePoints
 from genie_inr.edit.locality import (
     BaseSurface,
+    LocalEditResult,
     LocalityDiagnostics,
     far_field_distance,
 )
-from genie_inr.edit.session import EditDiagnostics, gram_residual_sq
+from genie_inr.edit.session import EditDiagnostics, FitNorms, gram_residual_sq
 from genie_inr.edit.stroke_targets import Drag, RegionWeights, StrokeTargets
 from genie_inr.edit.targets import check_raw_target
 from genie_inr.edit.weighted import WeightedRidge
 from genie_inr.errors import GenieInputError
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+
+class KeepOptions(TypedDict, total=False):
+    """The keywords of a drag or brush that say what else it keeps; :class:`KeepSettings` documents each."""
+
+    keep_beyond: float | None
+    keep_weight: float
+    keep_volume: bool
+    volume_change: float | None
+    fixed_points: ArrayLike | None
+    far_distance: float | None
+
 
 @dataclass(frozen=True)
-class ConstrainedEditResult:
-    """The update of one constrained edit and everything measured about it."""
+class KeepSettings:
+    """What a drag or brush keeps besides its target, and where its far surface begins."""
 
-    delta: NDArray[np.float64]
-    """(D,) dtheta."""
-    diagnostics: EditDiagnostics
-    """eta of the target (the paper's, from the session's unweighted projection: how much of y the span
-    holds), the relative residual of this edit (a drag: over the target's support, the samples with
-    y != 0; a brush: over all samples, as its target is one at every sample; constraints and keep
-    weights trade it away), the weighted factorization's conditioning, the
-    update's size and the timings."""
-    locality: LocalityDiagnostics
-    seconds_target: float
-    """Time to build y, the weights and the constraints of this edit."""
+    keep_beyond: float | None = None
+    """Samples farther than this from every handle (a brush: its centre) weigh ``keep_weight``, with y = 0
+    there; None: no keep region."""
+    keep_weight: float = DEFAULT_KEEP_WEIGHT
+    """The weight of the keep region's samples."""
+    keep_volume: bool = False
+    """Add the constraint that the enclosed volume stays as it is."""
+    volume_change: float | None = None
+    """Add the constraint that the volume changes by this much (first order)."""
+    fixed_points: ArrayLike | None = None
+    """(k, 3) points whose SDF stays as it is."""
+    far_distance: float | None = None
+    """Where far-surface motion is measured from: :func:`~genie_inr.edit.locality.far_field_distance` (this,
+    else ``keep_beyond``, else three radii) from the handles."""
+
+
+@dataclass(frozen=True)
+class ConstrainedEditResult(LocalEditResult):
+    """The update dtheta (D,) of one constrained edit and everything measured about it.
+
+    ``diagnostics`` holds eta of the target (the paper's, from the session's unweighted projection: how much
+    of y the span holds), the relative residual of this edit (a drag: over the target's support, the samples
+    with y != 0; a brush: over all samples, as its target is one at every sample; constraints and keep weights
+    trade it away), the weighted factorization's conditioning, the update's size and the timings.
+    """
+
     inverse: InversePoints | None = None
     """The inverse map phi^-1 at the samples of the pullback and distance targets (None for the others)."""
 
     def warnings(self) -> list[str]:
         """Return the edit's warnings (large update, low eta), the locality's (leakage) and the inverse map's."""
-        out = self.diagnostics.warnings() + self.locality.warnings()
+        out = super().warnings()
         if self.inverse is not None and self.inverse.unconverged:
             out.append(
                 f"the stroke's map x + u(x) has no inverse found at {self.inverse.unconverged} of "
@@ -70,13 +101,8 @@ class ConstrainedEditResult:
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict of every diagnostic."""
-        return {
-            "diagnostics": self.diagnostics.to_dict(),
-            "locality": self.locality.to_dict(),
-            "seconds_target": self.seconds_target,
-            "inverse": None if self.inverse is None else _inverse_record(self.inverse),
-            "warnings": self.warnings(),
-        }
+        inverse = None if self.inverse is None else _inverse_record(self.inverse)
+        return {**super().to_dict(), "inverse": inverse}
 
 
 class ConstrainedEditor(StrokeTargets):
@@ -148,7 +174,7 @@ class ConstrainedEditor(StrokeTargets):
         Hs = session.H[support] if small else session.H
         # eta as in the paper: the share of y in the span, from the session's own (unweighted) projection.
         d0 = session.solver.solve(Hs.T @ ys if small else plain)
-        eta = float(d0 @ g.G @ d0) / yy if yy > 0 else 1.0
+        span_sq = float(d0 @ g.G @ d0)
         if small:
             fit = Hs @ delta
             misfit_sq = float((fit - ys) @ (fit - ys))
@@ -156,17 +182,13 @@ class ConstrainedEditor(StrokeTargets):
                 misfit_sq += max(change_sq - float(fit @ fit), 0.0)
         else:
             misfit_sq = self._support_misfit(yv, yy, plain, delta, change_sq, over_support=not whole_target)
-        residual = float(np.sqrt(misfit_sq / yy)) if yy > 0 else 0.0
         locality = self._locality(ridge, C, delta, handles, handle_rows, far_distance, largest_move)
         t2 = time.perf_counter()
         diagnostics = EditDiagnostics.of_update(
             delta,
             self.theta,
             ridge.solver,
-            eta=eta,
-            relative_residual=residual,
-            change_sq=change_sq,
-            target_rms=float(np.sqrt(yy / session.num_points)),
+            FitNorms(yy, span_sq, misfit_sq, change_sq),
             num_points=session.num_points,
             seconds=(
                 g.seconds_features + self.seconds_gradients,
@@ -248,35 +270,25 @@ class ConstrainedEditor(StrokeTargets):
         return self._far[2]
 
     def drag(
-        self,
-        drags: Sequence[Drag],
-        radius: float = DEFAULT_DRAG_RADIUS,
-        keep_beyond: float | None = None,
-        keep_weight: float = DEFAULT_KEEP_WEIGHT,
-        keep_volume: bool = False,
-        volume_change: float | None = None,
-        fixed_points: ArrayLike | None = None,
-        far_distance: float | None = None,
+        self, drags: Sequence[Drag], radius: float = DEFAULT_DRAG_RADIUS, **keep: Unpack[KeepOptions]
     ) -> ConstrainedEditResult:
         """Return the edit that moves each drag's point p to its target q exactly, the rest by the falloff.
 
         Target y = -grad f . sum_j d_j phi(|x - p_j| / radius); a handle constraint per drag
-        (f'(q_j) = 0); samples farther than ``keep_beyond`` from every p_j weigh ``keep_weight``
-        (with y = 0 there); ``keep_volume`` (or ``volume_change``) adds the volume constraint;
-        ``fixed_points`` (k, 3) keep their SDF. Far-surface motion is measured beyond
-        :func:`~genie_inr.edit.locality.far_field_distance` (``far_distance``, else ``keep_beyond``, else
-        three radii) from the points p_j.
+        (f'(q_j) = 0); ``keep`` says what else the edit keeps (:class:`KeepSettings`: a keep region beyond
+        ``keep_beyond`` from every p_j, the volume, fixed points) and where its far surface begins.
         """
         t0 = time.perf_counter()
         if not drags:
             raise GenieInputError("no drag given")
+        k = KeepSettings(**keep)
         P = domain_points([d.point for d in drags], "handle")
         Q = domain_points([d.target for d in drags], "handle target")
-        geometry = self._geometry(drags, radius, keep_beyond, keep_weight)
+        geometry = self._geometry(drags, radius, k.keep_beyond, k.keep_weight)
         y = self._drag_target(drags, geometry)
         handles = self.handle_constraints(Q)
-        C = self._constraints([handles], keep_volume, volume_change, fixed_points)
-        far = far_field_distance(radius, keep_beyond, far_distance)
+        C = self._constraints([handles], k.keep_volume, k.volume_change, k.fixed_points)
+        far = far_field_distance(radius, k.keep_beyond, k.far_distance)
         largest = float(max(np.linalg.norm(d.move) for d in drags))
         seconds_target = time.perf_counter() - t0
         return self.solve(y, geometry.ridge, C, P, handles, far, largest, seconds_target)
@@ -285,32 +297,27 @@ class ConstrainedEditor(StrokeTargets):
         self,
         deformation: Deformation,
         region_weights: ArrayLike | RegionWeights | None = None,
-        keep_beyond: float | None = None,
-        keep_weight: float = DEFAULT_KEEP_WEIGHT,
-        keep_volume: bool = False,
-        volume_change: float | None = None,
-        fixed_points: ArrayLike | None = None,
-        far_distance: float | None = None,
         order: str = "linear",
+        **keep: Unpack[KeepOptions],
     ) -> ConstrainedEditResult:
         """Return the edit toward a brush's displacement-field target (no target mesh).
 
         ``region_weights`` (N,) restrict the stroke (a selection's falloff at the samples, or a
-        function of points); ``order`` is the target of :meth:`brush_target`. Keep region, volume
-        and fixed points as for :meth:`drag`, measured from the brush centre (the far surface from its
-        radius). With the pullback and
+        function of points); ``order`` is the target of :meth:`brush_target`. ``keep`` as for :meth:`drag`,
+        measured from the brush centre (the far surface from its radius). With the pullback and
         the distance target, samples where the stroke's map has no inverse (a fold) weigh 0, and the
         result says so. A keep region weighs the target as it is: with the distance target that is,
         off the surface, also its correction of the head's small departures from a distance.
         """
         t0 = time.perf_counter()
+        k = KeepSettings(**keep)
         y, u, inverse = self._brush_target(deformation, region_weights, order)
         center = np.asarray(deformation.center, dtype=np.float64)[None]
-        weights = None if keep_beyond is None else self.keep_weights(center, keep_beyond, keep_weight)
+        weights = None if k.keep_beyond is None else self.keep_weights(center, k.keep_beyond, k.keep_weight)
         if inverse is not None and inverse.unconverged:
             weights = np.where(inverse.converged, 1.0 if weights is None else weights, 0.0)
-        C = self._constraints([], keep_volume, volume_change, fixed_points)
-        far = far_field_distance(deformation.radius, keep_beyond, far_distance)
+        C = self._constraints([], k.keep_volume, k.volume_change, k.fixed_points)
+        far = far_field_distance(deformation.radius, k.keep_beyond, k.far_distance)
         largest = float(np.sqrt(np.max(np.einsum("ij,ij->i", u, u))))
         seconds_target = time.perf_counter() - t0
         result = self.solve(y, weights, C, center, None, far, largest, seconds_target, whole_target=True)

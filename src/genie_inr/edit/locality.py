@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.edit.defaults import FAR_RADII
+from genie_inr.edit.session import EditResult
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
 from genie_inr.mesh import enclosed_volume, extract_mesh, vertex_areas
@@ -176,3 +177,30 @@ class LocalityDiagnostics:
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict."""
         return asdict(self)
+
+
+@dataclass(frozen=True)
+class LocalEditResult(EditResult):
+    """An update and its diagnostics, with how local the edit stayed and the time its target took.
+
+    The common part of :class:`~genie_inr.edit.ConstrainedEditResult` and
+    :class:`~genie_inr.lift.LiftedDragResult`, which add what their edits measure besides.
+    """
+
+    locality: LocalityDiagnostics
+    """Handle miss, far-surface motion, volume change and the constraints' residuals."""
+    seconds_target: float
+    """Time to build this edit's target, weights and constraints."""
+
+    def warnings(self) -> list[str]:
+        """Return the edit's warnings (large update, low eta) and the locality's (leakage)."""
+        return self.diagnostics.warnings() + self.locality.warnings()
+
+    def to_dict(self) -> dict[str, object]:
+        """Return a JSON-ready dict of every diagnostic."""
+        return {
+            "diagnostics": self.diagnostics.to_dict(),
+            "locality": self.locality.to_dict(),
+            "seconds_target": self.seconds_target,
+            "warnings": self.warnings(),
+        }

@@ -10,8 +10,9 @@ from __future__ import annotations
 import logging
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Protocol, TypeVar
+from typing import NamedTuple, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +49,19 @@ class SolverNumbers(Protocol):
 
     @property
     def gram_condition_number(self) -> float: ...
+
+
+class FitNorms(NamedTuple):
+    """The squared norms over the samples that an edit's eta and relative residual come from."""
+
+    target_sq: float
+    """||y||^2."""
+    span_sq: float
+    """||y_hat||^2 of the paper's unweighted projection y_hat of y (eta = span_sq / target_sq)."""
+    misfit_sq: float
+    """||H dtheta - y||^2 over the samples the edit's relative residual is measured on."""
+    change_sq: float
+    """||H dtheta||^2 over all samples."""
 
 
 @dataclass(frozen=True)
@@ -97,11 +111,8 @@ class EditDiagnostics:
         delta: NDArray[np.float64],
         theta: NDArray[np.float64],
         solver: SolverNumbers,
+        norms: FitNorms,
         *,
-        eta: float,
-        relative_residual: float,
-        change_sq: float,
-        target_rms: float,
         num_points: int,
         eta_deformation: float | None = None,
         seconds: tuple[float, float, float, float, float],
@@ -109,23 +120,25 @@ class EditDiagnostics:
     ) -> EditDiagnostics:
         """Return the diagnostics of update ``delta`` (D,) of head parameters ``theta`` (D,), solved by ``solver``.
 
-        ``change_sq`` is ||H delta||^2 over the samples and ``target_rms`` the rms of y; ``seconds`` holds
+        ``norms`` give eta and the relative residual; a zero target has eta 1 and residual 0 (nothing asked for:
+        trivially realized). ``seconds`` holds
         (features, Gram, factorization, solve, diagnostics). The norms and the solver's numbers are read here,
         so every kind of edit reports them the same way. Without ``condition_numbers`` both condition numbers are
         NaN: a lifted solver's cost a Lanczos run over its factor (once per factorization), more than a drag.
         """
         norm = float(np.linalg.norm(delta))
+        yy = norms.target_sq
         return cls(
-            eta=eta,
-            relative_residual=relative_residual,
+            eta=eta_of(norms.span_sq, yy),
+            relative_residual=float(np.sqrt(max(norms.misfit_sq, 0.0) / yy)) if yy > 0.0 else 0.0,
             eta_deformation=eta_deformation,
             condition_number=solver.condition_number if condition_numbers else float("nan"),
             gram_condition_number=solver.gram_condition_number if condition_numbers else float("nan"),
             gamma=solver.gamma,
             update_norm=norm,
             update_relative=norm / max(float(np.linalg.norm(theta)), 1e-300),
-            rms_change=float(np.sqrt(max(change_sq, 0.0) / num_points)),
-            target_rms=target_rms,
+            rms_change=float(np.sqrt(max(norms.change_sq, 0.0) / num_points)),
+            target_rms=float(np.sqrt(max(yy, 0.0) / num_points)),
             num_points=num_points,
             dim=int(len(delta)),
             method=solver.method,
@@ -260,47 +273,26 @@ class EditSession:
         b = self.H.T @ y
         delta = self.solver.solve(b)
         t1 = time.perf_counter()
-        eta, residual, yhat_sq = self._eta_and_residual(y, b, delta)
+        yy = float(y @ y)
+        yhat_sq, residual_sq = fit_and_residual_sq(y, b, delta, self.gram.G, self.H.__matmul__)
         seconds_diagnostics = time.perf_counter() - t1
         eta_def = None
         if y_deformation is not None:
             y_def = check_raw_target(y_deformation, self.num_points)
             b_def = self.H.T @ y_def
-            eta_def, _, _ = self._eta_and_residual(y_def, b_def, self.solver.solve(b_def))
+            span_def, _ = fit_and_residual_sq(y_def, b_def, self.solver.solve(b_def), self.gram.G, self.H.__matmul__)
+            eta_def = eta_of(span_def, float(y_def @ y_def))
         g = self.gram
         diagnostics = EditDiagnostics.of_update(
             delta,
             head_parameters(self.model, head, self.bias),
             self.solver,
-            eta=eta,
-            relative_residual=residual,
-            change_sq=yhat_sq,
-            target_rms=float(np.sqrt(np.mean(y**2))),
+            FitNorms(yy, yhat_sq, residual_sq, yhat_sq),
             num_points=self.num_points,
             eta_deformation=eta_def,
             seconds=(g.seconds_features, g.seconds_gram, self.seconds_factorization, t1 - t0, seconds_diagnostics),
         )
         return EditResult(delta, diagnostics)
-
-    def _eta_and_residual(
-        self, y: NDArray[np.float64], b: NDArray[np.float64], delta: NDArray[np.float64]
-    ) -> tuple[float, float, float]:
-        """Return eta, the relative residual and ||y_hat||^2 for y_hat = H delta, with b = H^T y.
-
-        ||y_hat||^2 = delta^T G delta and ||y_hat - y||^2 = ||y||^2 - 2 delta^T b + ||y_hat||^2 cost
-        O(D^2) instead of a pass over H. When the residual is below 1e-4 of ||y||, that difference
-        loses its digits to cancellation, so it is recomputed from H y_hat directly.
-        """
-        yy = float(y @ y)
-        if yy == 0.0:
-            return 1.0, 0.0, 0.0  # nothing asked for: trivially realized
-        yhat_sq = float(delta @ (self.gram.G @ delta))
-        residual_sq = gram_residual_sq(yy, b, delta, yhat_sq)
-        if residual_sq is None:
-            y_hat = self.H @ delta
-            yhat_sq = float(y_hat @ y_hat)
-            residual_sq = float(np.sum((y_hat - y) ** 2))
-        return yhat_sq / yy, float(np.sqrt(max(residual_sq, 0.0) / yy)), yhat_sq
 
 
 #: Below this share of ||y||^2, ||y||^2 - 2 dtheta^T b + dtheta^T G dtheta has lost its digits to cancellation.
@@ -315,6 +307,33 @@ def gram_residual_sq(yy: float, b: NDArray[np.float64], delta: NDArray[np.float6
     """
     residual_sq = yy - 2.0 * float(delta @ b) + fit_sq
     return residual_sq if residual_sq >= CANCELLATION_SHARE * yy else None
+
+
+def fit_and_residual_sq(
+    y: NDArray[np.float64],
+    b: NDArray[np.float64],
+    delta: NDArray[np.float64],
+    G: NDArray[np.float64],
+    matvec: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+) -> tuple[float, float]:
+    """Return ||y_hat||^2 and ||y_hat - y||^2 for y_hat = H delta, given b = H^T y, G = H^T H and delta -> H delta.
+
+    Both come from G in O(D^2) instead of a pass over H, unless the residual has lost its digits to cancellation
+    (:func:`gram_residual_sq`): then from y_hat = ``matvec(delta)``.
+    """
+    yy = float(y @ y)
+    fit_sq = float(delta @ (G @ delta))
+    residual_sq = gram_residual_sq(yy, b, delta, fit_sq)
+    if residual_sq is None:
+        y_hat = matvec(delta)
+        fit_sq = float(y_hat @ y_hat)
+        residual_sq = float(np.sum((y_hat - y) ** 2))
+    return fit_sq, residual_sq
+
+
+def eta_of(span_sq: float, target_sq: float) -> float:
+    """Return the editability ratio eta = ||y_hat||^2 / ||y||^2; 1 for a zero target (trivially realized)."""
+    return span_sq / target_sq if target_sq > 0.0 else 1.0
 
 
 ModelT = TypeVar("ModelT", bound=nn.Module)

@@ -11,6 +11,7 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
 import torch
@@ -90,6 +91,15 @@ def gram_operator(
         progress=False,
         group=group,
     )
+
+
+class GramAccumulation(TypedDict, total=False):
+    """The keywords of :func:`accumulate_gram` after ``bias``, for the functions that pass them on."""
+
+    normalize: bool
+    chunk_size: int
+    progress: bool
+    group: ProcessGroup | None
 
 
 def accumulate_gram(

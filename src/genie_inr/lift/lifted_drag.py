@@ -40,7 +40,9 @@ from genie_inr.edit import (
     Drag,
     EditDiagnostics,
     EditedHead,
+    FitNorms,
     LinearConstraints,
+    LocalEditResult,
     LocalityDiagnostics,
     check_constraints,
     combined_constraints,
@@ -66,24 +68,22 @@ from genie_inr.lift.local_solve import DEFAULT_LOCAL_MARGIN, function_columns, l
 
 
 @dataclass(frozen=True)
-class LiftedDragResult:
-    """The update of one lifted drag and everything measured about it."""
+class LiftedDragResult(LocalEditResult):
+    """The update of one lifted drag and everything measured about it.
 
-    delta: NDArray[np.float64]
-    """(K (D + 1),) dtheta of the head (``bias=False`` order); zero on the held functions."""
-    diagnostics: EditDiagnostics
-    """eta of the target in the span the solve used (a local solve: the free functions'), the relative residual
-    over the drag's ball, gamma, the update's size (over the free columns) and the timings."""
-    locality: LocalityDiagnostics
-    """Handle miss, far-surface motion (first order, on the lifted base surface), volume change, constraints."""
+    ``delta`` is the head's dtheta (K (D + 1),) in ``bias=False`` order, zero on the held functions;
+    ``diagnostics`` holds eta of the target in the span the solve used (a local solve: the free functions'),
+    the relative residual over the drag's ball, gamma, the update's size (over the free columns) and the
+    timings; ``locality`` is measured on the lifted base surface (first order); ``seconds_target`` covers y,
+    the constraint rows and the free functions.
+    """
+
     bounds: FunctionChangeBounds
     """Per function, |dw_k| and the bound |dw_k| max|[h; 1]| of what it can move."""
     functions: NDArray[np.int64]
     """(n,) the free functions (all K for the full solve)."""
     solve: str
     """``"local"`` or ``"full"``."""
-    seconds_target: float
-    """Time for y, the constraint rows and the free functions of this drag."""
 
     def warnings(self) -> list[str]:
         """Return the drag's warnings: a function's update larger than its weights, low eta, leakage."""
@@ -91,15 +91,8 @@ class LiftedDragResult:
 
     def to_dict(self) -> dict[str, object]:
         """Return a JSON-ready dict of every diagnostic."""
-        return {
-            "diagnostics": self.diagnostics.to_dict(),
-            "locality": self.locality.to_dict(),
-            "bounds": self.bounds.to_dict(),
-            "free_functions": self.functions.tolist(),
-            "solve": self.solve,
-            "seconds_target": self.seconds_target,
-            "warnings": self.warnings(),
-        }
+        extra = {"bounds": self.bounds.to_dict(), "free_functions": self.functions.tolist(), "solve": self.solve}
+        return {**super().to_dict(), **extra}
 
 
 class LiftedDragEditor(EditedHead[LiftedModel]):
@@ -279,7 +272,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         yy = float(ys @ ys)
         fit_sq = constrained_fit_sq(solution, weighted_b, local.rows, solver.gamma)  # with the solve's Gram
         fit = ball.matvec(delta)
-        residual = float(np.linalg.norm(fit - ys) / np.sqrt(yy)) if yy > 0.0 else 0.0
+        misfit_sq = float((fit - ys) @ (fit - ys))
         if keep is None:
             x0, change_sq, keep_rms = solution.unconstrained, fit_sq, None
         else:
@@ -290,7 +283,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
             keep_rms = float(np.sqrt(max(change_sq - near_sq, 0.0) / max(kept, 1)))
             x0 = self._unit_solution(drags, radius, functions, plain)
         # eta as in the paper: the share of y in the span, from the unweighted projection x0 (of the same span).
-        eta = (float(x0 @ b) - plain.gamma * float(x0 @ x0)) / yy if yy > 0.0 else 1.0
+        span_sq = float(x0 @ b) - plain.gamma * float(x0 @ x0)
         largest = float(max(np.linalg.norm(dr.move) for dr in drags))
         locality = self._locality(C, delta, handles, P, far, largest, keep, keep_rms)
         bounds = function_change_bounds(delta, self.theta, d, self.feature_bound)
@@ -302,10 +295,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
             solution.delta,
             self.theta[cols],
             solver,
-            eta=eta,
-            relative_residual=residual,
-            change_sq=change_sq,
-            target_rms=float(np.sqrt(yy / session.num_points)),
+            FitNorms(yy, span_sq, misfit_sq, change_sq),
             num_points=session.num_points,
             seconds=(
                 session.seconds_features + self.seconds_gradients,
@@ -316,7 +306,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
             ),
             condition_numbers=self.condition_numbers,
         )
-        return LiftedDragResult(delta, diagnostics, locality, bounds, functions, solve, seconds_target)
+        return LiftedDragResult(delta, diagnostics, locality, seconds_target, bounds, functions, solve)
 
     def _unit_solution(
         self,

@@ -22,7 +22,7 @@ from collections import OrderedDict
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from genie_inr.edit import EditDiagnostics, EditResult, check_raw_target
+from genie_inr.edit import EditDiagnostics, EditResult, FitNorms, check_raw_target, fit_and_residual_sq
 from genie_inr.lift.defaults import DEFAULT_LIFTED_RIDGE
 from genie_inr.lift.function_bounds import FunctionChangeBounds, function_change_bounds
 from genie_inr.lift.keep_region import KeepRegionSolve, keep_region_solve
@@ -35,9 +35,6 @@ from genie_inr.model import head_parameters
 
 #: Keep-region factorizations a session keeps (each handle position has its own).
 KEEP_REGION_CACHE_SIZE = 2
-
-#: Below this share of ||y||^2, ||y||^2 - 2 dtheta^T b + dtheta^T G' dtheta has lost its digits to cancellation.
-CANCELLATION_SHARE = 1e-8
 
 
 class LiftedEditSession:
@@ -194,22 +191,12 @@ class LiftedEditSession:
         delta = solver.solve(b)
         t1 = time.perf_counter()
         yy = float(yv @ yv)
-        fit_sq = float(delta @ (self.gram.G @ delta))
-        residual_sq = yy - 2.0 * float(delta @ b) + fit_sq
-        if yy > 0.0 and residual_sq < CANCELLATION_SHARE * yy:
-            y_hat = self.features.matvec(delta)
-            fit_sq = float(y_hat @ y_hat)
-            residual_sq = float(np.sum((y_hat - yv) ** 2))
-        eta = fit_sq / yy if yy > 0.0 else 1.0
-        residual = float(np.sqrt(max(residual_sq, 0.0) / yy)) if yy > 0.0 else 0.0
+        fit_sq, residual_sq = fit_and_residual_sq(yv, b, delta, self.gram.G, self.features.matvec)
         diagnostics = EditDiagnostics.of_update(
             delta,
             theta,
             solver,
-            eta=eta,
-            relative_residual=residual,
-            change_sq=fit_sq,
-            target_rms=float(np.sqrt(np.mean(yv**2))),
+            FitNorms(yy, fit_sq, residual_sq, fit_sq),
             num_points=self.num_points,
             seconds=(
                 self.seconds_features,

@@ -28,18 +28,20 @@ from numpy.typing import ArrayLike, NDArray
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
 from genie_inr.lift.lifted_model import LiftedModel
+from genie_inr.mesh.band_settings import BandOptions, BandSettings
 from genie_inr.mesh.block_classification import (
     ComputedBlocks,
     activate_crossed_neighbours,
     active_blocks,
     blocks_with_upper_neighbours,
 )
-from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity, check_band_settings
-from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks, crossing_blocks_mesh
-from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET
+from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity
+from genie_inr.mesh.block_marching import crossing_blocks, crossing_blocks_mesh
 from genie_inr.model import EditableModel
 
 if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
     from genie_inr.mesh.narrow_band import NarrowBandMesher
 
 
@@ -88,31 +90,26 @@ class LiftedBandMesher:
         self,
         model: LiftedModel,
         resolution: int = 256,
-        bias: bool = True,
-        block: int = 4,
-        lipschitz: float = 1.0,
-        memory_budget: int = DEFAULT_MEMORY_BUDGET,
-        marching_cubes: str = "lewiner",
+        **options: Unpack[BandOptions],
     ) -> None:
-        check_marching_cubes_method(marching_cubes)
+        settings = BandSettings(resolution, **options)
         if not isinstance(model, LiftedModel):
             raise GenieInputError(f"a LiftedBandMesher meshes lifted models, got {type(model).__name__}")
-        check_band_settings(resolution, block, lipschitz)
         self.model = model
-        self.marching_cubes = marching_cubes
-        self.grid = BlockGrid(resolution, block)
+        self.marching_cubes = settings.marching_cubes
+        self.grid = BlockGrid(settings.resolution, settings.block)
         self.resolution, self.block, self.step = self.grid.resolution, self.grid.block, self.grid.step
         self.num_blocks = self.grid.num_blocks
-        self.bias = bias
-        self.lipschitz = float(lipschitz)
+        self.bias = settings.bias
+        self.lipschitz = settings.lipschitz
         partition = model.partition
         self.num_functions, self.function_dim = partition.num_functions, model.function_dim
-        self.dim = self.num_functions * self.function_dim + int(bias)
+        self.dim = self.num_functions * self.function_dim + int(self.bias)
         """Entries of theta."""
         self._functions = _cell_functions(partition.functions_per_axis, partition.degree)
         self._corners = self._nodes(self.grid.corner_points())
         block_bytes = self.block**3 * ((self.function_dim + partition.support_size) * 4 + 8)
-        self.memory_budget = int(memory_budget)
+        self.memory_budget = settings.memory_budget
         self.capacity = band_block_capacity(
             self.memory_budget, self._corners.nbytes, block_bytes, self.resolution, self.block
         )
@@ -243,20 +240,12 @@ def _cell_functions(m: int, degree: int) -> NDArray[np.int64]:
 
 
 def band_mesher(
-    model: EditableModel,
-    resolution: int = 256,
-    bias: bool = True,
-    block: int = 4,
-    lipschitz: float = 1.0,
-    memory_budget: int = DEFAULT_MEMORY_BUDGET,
-    marching_cubes: str = "lewiner",
+    model: EditableModel, resolution: int = 256, **options: Unpack[BandOptions]
 ) -> NarrowBandMesher | LiftedBandMesher:
     """Return the narrow-band mesher a model needs: :class:`LiftedBandMesher` for a lifted model, else
     :class:`~genie_inr.mesh.NarrowBandMesher`; both mesh theta with ``mesh(theta)``."""
     if isinstance(model, LiftedModel):
-        return LiftedBandMesher(model, resolution, bias, block, lipschitz, memory_budget, marching_cubes)
+        return LiftedBandMesher(model, resolution, **options)
     from genie_inr.mesh.narrow_band import NarrowBandMesher
 
-    return NarrowBandMesher(
-        model, resolution, bias, block, lipschitz, memory_budget=memory_budget, marching_cubes=marching_cubes
-    )
+    return NarrowBandMesher(model, resolution, **options)

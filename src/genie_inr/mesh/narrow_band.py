@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
@@ -32,14 +33,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_dim, feature_tensor, host_features
+from genie_inr.mesh.band_settings import BandOptions, BandSettings
 from genie_inr.mesh.band_store import BandFeatureStore, band_feature_store
 from genie_inr.mesh.block_cache import BlockFeatureCache
 from genie_inr.mesh.block_classification import active_blocks, block_corner_range, near_zero
-from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity, check_band_settings
-from genie_inr.mesh.block_marching import check_marching_cubes_method, crossing_blocks, crossing_blocks_mesh
-from genie_inr.mesh.defaults import DEFAULT_MEMORY_BUDGET
+from genie_inr.mesh.block_grid import BlockGrid, band_block_capacity
+from genie_inr.mesh.block_marching import crossing_blocks, crossing_blocks_mesh
 from genie_inr.mesh.field_pass import BandField, FieldPass
 from genie_inr.model import EditableModel, model_device
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 
 @dataclass(frozen=True)
@@ -82,24 +86,13 @@ class NarrowBandMesher:
         A model with ``features`` and a linear last layer ``final``; only its trunk is used.
     resolution : int
         Grid nodes per axis over [-1, 1]^3, as for :func:`genie_inr.mesh.extract_mesh`.
-    bias : bool
-        Whether theta has the bias entry last (D + 1,) or not (D,).
-    block : int
-        Cells per block edge: the coarse level has a node every ``block`` fine nodes.
-    lipschitz : float
-        Assumed bound of |grad f|, for the coarse test (1 for an exact SDF; larger is safer
-        and slower).
-    memory_budget : int
-        Bytes of cached features allowed; blocks beyond it are evicted least recently used
-        first, and if one mesh alone needs more, the excess is evaluated without caching.
     batch_size : int
         Points per batch of blocks evaluated at once (a store's batch, a network call on CUDA); on the
         host the network runs on :data:`~genie_inr.gram.HOST_CHUNK` points at a time within it
         (:func:`~genie_inr.gram.host_features`).
-    marching_cubes : str
-        ``"lewiner"`` (skimage, the same mesh as :func:`~genie_inr.mesh.extract_mesh`) or
-        ``"flying-edges"`` (VTK, several times faster, differs only in how ambiguous cells are
-        triangulated); see :mod:`genie_inr.mesh.block_marching`.
+    **options
+        ``bias``, ``block``, ``lipschitz``, ``memory_budget`` and ``marching_cubes``: see
+        :class:`~genie_inr.mesh.band_settings.BandSettings`, which holds their defaults and checks them.
 
     Examples
     --------
@@ -119,35 +112,31 @@ class NarrowBandMesher:
         self,
         model: EditableModel,
         resolution: int = 256,
-        bias: bool = True,
-        block: int = 4,
-        lipschitz: float = 1.0,
-        memory_budget: int = DEFAULT_MEMORY_BUDGET,
+        *,
         batch_size: int = 65536,
-        marching_cubes: str = "lewiner",
+        **options: Unpack[BandOptions],
     ) -> None:
-        check_marching_cubes_method(marching_cubes)
-        self.marching_cubes = marching_cubes
+        settings = BandSettings(resolution, **options)
+        self.marching_cubes = settings.marching_cubes
         self.certify_neighbours = True
         """With flying edges, leave certified upper neighbours at their constants
         (:func:`~genie_inr.mesh.block_classification.certified_signs`); False computes every upper neighbour,
         the same triangles at more cost (for comparison)."""
-        check_band_settings(resolution, block, lipschitz)
         self.model = model
-        self.grid = BlockGrid(resolution, block)
+        self.grid = BlockGrid(settings.resolution, settings.block)
         """The grid and the nodes each block owns."""
         self.resolution = R = self.grid.resolution
-        self.bias = bias
+        self.bias = settings.bias
         self.block = b = self.grid.block
-        self.lipschitz = float(lipschitz)
+        self.lipschitz = settings.lipschitz
         self.batch_size = batch_size
-        self.dim = feature_dim(model, bias)
+        self.dim = feature_dim(model, self.bias)
         self.step = self.grid.step
         self.num_blocks = nb = self.grid.num_blocks  # blocks own nodes [k b, k b + b); cells need node k b + b too
         C = self.grid.corner_points()
         self._corner_features = self._host_features(C)
         block_bytes = b**3 * self.dim * 4
-        self.memory_budget = int(memory_budget)
+        self.memory_budget = settings.memory_budget
         self.capacity = band_block_capacity(self.memory_budget, self._corner_features.nbytes, block_bytes, R, b)
         device = model_device(model)
         on_device = device.type == "cuda"  # the band's features stay on the GPU, the mat-vec runs there

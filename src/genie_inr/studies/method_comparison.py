@@ -30,14 +30,8 @@ from typing import TypeVar
 import numpy as np
 import torch
 
-from genie_inr.baselines import (
-    GRADIENT_METHODS,
-    METHOD_LABELS,
-    SAME_ITERATES,
-    EditOutcome,
-    MethodSettings,
-    edit_with_method,
-)
+from genie_inr.baselines import EditOutcome, MethodSettings, edit_with_method
+from genie_inr.baselines.methods import GRADIENT_METHODS, METHOD_LABELS, SAME_ITERATES
 from genie_inr.edit import EditSession, shape_target
 from genie_inr.errors import GenieInputError
 from genie_inr.mesh import GridFeatures, extract_mesh, grid_features, model_surface_shape
