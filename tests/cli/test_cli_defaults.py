@@ -13,7 +13,7 @@ from subcommand_parsers import subcommand_parsers
 
 from genie_inr.cli.main import build_parser
 from genie_inr.deform import Deformation
-from genie_inr.edit import DEFAULT_DRAG_RADIUS, ConstrainedEditor, EditSession, edit_to_points
+from genie_inr.edit import DEFAULT_DRAG_RADIUS, ConstrainedEditor, EditSession, KeepSettings, edit_to_points
 from genie_inr.families import family_training_shapes
 from genie_inr.lift import lift
 from genie_inr.mesh import DEFAULT_MEMORY_BUDGET, clean_mode_meshes, extract_mesh
@@ -42,7 +42,7 @@ PAIRS = [
     ("explore", "n", DEFAULT_GRAM_SAMPLES),
     ("edit", "ridge_scale", _parameter(EditSession, "ridge_scale")),
     ("edit", "solver", _parameter(EditSession, "method")),
-    ("edit", "keep_weight", _parameter(ConstrainedEditor.drag, "keep_weight")),
+    ("edit", "keep_weight", _parameter(KeepSettings, "keep_weight")),
     ("edit", "brush_target", _parameter(ConstrainedEditor.brush, "order")),
     ("edit", "smoothness", _parameter(edit_to_points, "smoothness")),
     ("edit", "tolerance", _parameter(edit_to_points, "tolerance")),

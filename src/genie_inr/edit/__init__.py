@@ -3,7 +3,7 @@
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from genie_inr.edit.constrained_editor import ConstrainedEditor, ConstrainedEditResult
+    from genie_inr.edit.constrained_editor import ConstrainedEditor, ConstrainedEditResult, KeepOptions, KeepSettings
     from genie_inr.edit.constraints import (
         LinearConstraints,
         check_constraints,
@@ -131,6 +131,8 @@ __all__ = [
     "BaseSurface",
     "ConstrainedEditResult",
     "ConstrainedEditor",
+    "KeepOptions",
+    "KeepSettings",
     "EditedHead",
     "Drag",
     "EditDiagnostics",
