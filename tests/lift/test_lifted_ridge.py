@@ -148,3 +148,27 @@ def test_a_small_solver_keeps_its_factor_when_asked_to_invert():
     x = solver.solve(H.T @ np.ones(40))
     solver.invert()
     assert solver.seconds_inverse == 0.0 and np.array_equal(solver.solve(H.T @ np.ones(40)), x)
+
+
+def test_constraint_rows_seen_before_are_answered_from_their_kept_solutions(monkeypatch):
+    from genie_inr.lift import lifted_ridge
+
+    rng = np.random.default_rng(1)
+    H = rng.normal(size=(60, 12))
+    solver = LiftedRidgeSolver(H.T @ H, function_dim=3, ridge=1e-6)
+    volume, first, second = rng.normal(size=(3, 12))
+    Z = solver.solve_rows(np.stack([first, volume]))
+    np.testing.assert_array_equal(Z, solver.solve(np.stack([first, volume]).T))
+    solved = []
+    monkeypatch.setattr(solver, "solve", lambda b: solved.append(b.shape[1]) or LiftedRidgeSolver.solve(solver, b))
+    again = solver.solve_rows(np.stack([second, volume]))  # a new handle row beside the same volume row
+    assert solved == [1]  # only the new row is solved for
+    np.testing.assert_array_equal(again[:, 1], Z[:, 1])
+    np.testing.assert_array_equal(again[:, 0], LiftedRidgeSolver.solve(solver, second[:, None])[:, 0])
+    for _ in range(lifted_ridge.ROW_SOLUTIONS):  # the oldest rows leave first
+        solver.solve_rows(rng.normal(size=(1, 12)))
+    solved.clear()
+    solver.solve_rows(volume[None])
+    assert solved == [1]
+    with pytest.raises(GenieInputError, match="constraint rows have shape"):
+        solver.solve_rows(np.ones((1, 5)))

@@ -51,7 +51,8 @@ def bordered_solve(
     The constraints should pass :func:`~genie_inr.edit.check_constraints` first. A constraint that only
     involves functions without samples (which the solver keeps at zero change) cannot hold and is refused.
     ``unconstrained``: x0 = A^-1 b when the caller has it already (from cached solutions), so that only
-    the constraint rows are solved for.
+    the constraint rows are solved for, and of those only the rows the solver has not seen
+    (:meth:`~genie_inr.lift.LiftedRidgeSolver.solve_rows`).
 
     Examples
     --------
@@ -71,7 +72,7 @@ def bordered_solve(
         x0, Z = X[:, 0], X[:, 1:]
     else:
         x0 = unconstrained
-        Z = solver.solve(C.T) if constraints.count else np.zeros((solver.dim, 0))
+        Z = solver.solve_rows(C) if constraints.count else np.zeros((solver.dim, 0))
     if constraints.count == 0:
         return BorderedSolution(x0, np.zeros(0), x0)
     S = C @ Z

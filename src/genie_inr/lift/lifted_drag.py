@@ -136,6 +136,7 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         self._balls: dict[tuple[tuple[float, float, float], float], NDArray[np.int64]] = {}
         self._far: tuple[tuple[bytes, float], LiftedSurface, LiftedFeatures, NDArray[np.float64]] | None = None
         self._units: dict[tuple[object, ...], tuple[LiftedRidgeSolver, NDArray[np.float64]]] = {}
+        self._near: tuple[tuple[bytes, tuple[int, ...], float], NDArray[np.int64]] | None = None
         self.feature_bound = session.features.largest_feature_norm()
         """A of the bounds: the samples' largest |[h; 1]|."""
 
@@ -357,10 +358,15 @@ class LiftedDragEditor(EditedHead[LiftedModel]):
         """Return the samples (n,) within ``keep_beyond`` of a centre (k, 3): those outside the keep region."""
         if not (np.isfinite(keep_beyond) and keep_beyond > 0.0):
             raise GenieInputError(f"keep-beyond distance must be a positive number, got {keep_beyond}")
-        near = nearest_distance(self.session.X, centers) <= keep_beyond
+        C = np.asarray(centers, dtype=np.float64)
+        key = (C.tobytes(), C.shape, float(keep_beyond))
+        if self._near is not None and self._near[0] == key:  # slider moves of one grab keep their handles
+            return self._near[1]
+        near = nearest_distance(self.session.X, C) <= keep_beyond
         if np.all(near):
             raise GenieInputError(f"no sample point lies farther than {keep_beyond:g} from the handles: no keep region")
-        return np.flatnonzero(near)
+        self._near = (key, np.flatnonzero(near))
+        return self._near[1]
 
     def _locality(
         self,

@@ -30,8 +30,10 @@ held-out samples from the same mixture). Larger m may want a larger ridge.
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,6 +55,9 @@ LANCZOS_TOLERANCE = 1e-6
 
 INVERSE_MIN_DIM = 1024
 """Smaller systems keep their factor when asked to invert: their back-substitutions cost little."""
+
+ROW_SOLUTIONS = 8
+"""Constraint rows whose solutions a solver keeps (:meth:`LiftedRidgeSolver.solve_rows`)."""
 
 CONDITION_TOLERANCE = 1e-3
 """Relative accuracy of the smallest eigenvalue of G' + gamma I behind the condition numbers (diagnostics only:
@@ -147,6 +152,7 @@ class LiftedRidgeSolver:
     _lambda_max: float | None = field(init=False, default=None, repr=False)
     _inverse: NDArray[np.float64] | None = field(init=False, default=None, repr=False)
     _seconds_inverse: float = field(init=False, default=0.0, repr=False)
+    _row_solutions: OrderedDict[bytes, NDArray[np.float64]] = field(init=False, default_factory=OrderedDict, repr=False)
     seconds: float = field(init=False, default=0.0)
     """Time to make the solver: the ridge's reference (unless given) and the factorization."""
 
@@ -233,6 +239,30 @@ class LiftedRidgeSolver:
         c = V.T @ b
         return V @ (c / lam[:, None] if c.ndim == 2 else c / lam)
 
+    def solve_rows(self, C: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return (G' + gamma I)^-1 C^T (n, m) for constraint rows C (m, n), each row's solution kept for later calls.
+
+        A drag's volume and fixed-point rows stay the same from one slider move to the next, while its handle
+        rows change: only rows not seen before (the last :data:`ROW_SOLUTIONS` kept) are solved for.
+        """
+        rows = np.asarray(C, dtype=np.float64)
+        if rows.ndim != 2 or rows.shape[1] != len(self.G):
+            raise GenieInputError(f"constraint rows have shape {rows.shape}, the lifted Gram {len(self.G)} columns")
+        keys = [hashlib.blake2b(np.ascontiguousarray(row).tobytes(), digest_size=16).digest() for row in rows]
+        new = [i for i, key in enumerate(keys) if key not in self._row_solutions]
+        Z = np.empty((len(self.G), len(rows)))
+        if new:
+            Z[:, new] = self.solve(rows[new].T)
+        for i, key in enumerate(keys):
+            if i in new:
+                self._row_solutions[key] = Z[:, i].copy()
+            else:
+                Z[:, i] = self._row_solutions[key]
+            self._row_solutions.move_to_end(key)
+        while len(self._row_solutions) > ROW_SOLUTIONS:
+            self._row_solutions.popitem(last=False)
+        return Z
+
     @property
     def seconds_inverse(self) -> float:
         """Time the explicit inverse took (0 while the solver still solves through its factor)."""
@@ -254,6 +284,7 @@ class LiftedRidgeSolver:
             raise RuntimeError(f"dpotri failed on a Cholesky factor (LAPACK info {info})")
         self._inverse = np.asfortranarray(inverse)
         self._cho = None
+        self._row_solutions.clear()  # later answers come from the inverse: keep every answer from one of the two
         self._seconds_inverse = time.perf_counter() - t0
 
     @property
