@@ -123,7 +123,12 @@ def test_study_lifted_writes_its_tables_and_motion_maps(short_sphere_fit, tmp_pa
     data = json.loads((out / "results.json").read_text())
     methods = ["plain", "lifted m=3"]
     edits = ["ear drag", "ear drag + keep-volume", "squeeze"]
-    assert [(r["method"], r["edit"]) for r in data["rows"]] == [(m, e) for m in methods for e in edits]
+    expected = [(m, e) for m in methods for e in edits]
+    assert [(r["method"], r["edit"]) for r in data["rows"]] == [
+        *expected[:3],
+        ("GD-SDF (last)", "squeeze"),
+        *expected[3:],
+    ]
     assert all(0.0 <= r["eta"] <= 1.0 + 1e-9 for r in data["rows"])
     report = (out / "report.md").read_text()
     assert "| lifted m=3 | ear drag |" in report and "log10" in report

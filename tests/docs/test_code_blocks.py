@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 #: Blocks marked ``<!-- ci: skip: REASON -->`` in README.md and docs/ (GPU, several nodes, benchmarks, long studies,
 #: set-up steps CI does another way). Skipping a block is a decision: change this number with the mark.
-SKIPPED_BLOCKS = 34
+SKIPPED_BLOCKS = 35
 
 
 def all_pages() -> list[Path]:

@@ -33,10 +33,11 @@ def test_the_study_measures_every_method_and_edit(small_sphere_model):
     scale = replace(LIFTED_SCALES["test"], cells=(3, 4))
     sphere = make_shape("sphere")
     result = run_lifted_study(small_sphere_model, sphere, None, scale)
+    every_edit = ("ear drag", "ear drag + keep-volume", "squeeze")
     assert [(r.method, r.edit) for r in result.rows] == [
-        (method, edit)
-        for method in ("plain", "lifted m=3", "lifted m=4")
-        for edit in ("ear drag", "ear drag + keep-volume", "squeeze")
+        *[("plain", edit) for edit in every_edit],
+        ("GD-SDF (last)", "squeeze"),
+        *[(method, edit) for method in ("lifted m=3", "lifted m=4") for edit in every_edit],
     ]
     rows = {(r.method, r.edit): r for r in result.rows}
     for (_, edit), r in rows.items():
@@ -54,6 +55,10 @@ def test_the_study_measures_every_method_and_edit(small_sphere_model):
         rows[("plain", "ear drag")].volume_change_relative
     )
     assert result.drag_target_roughness > 0.0
+    # GD-SDF (last) moves the same 17 head parameters toward the same target: the target's eta is the plain span's.
+    gradient = rows[("GD-SDF (last)", "squeeze")]
+    assert gradient.unknowns == 17 and gradient.eta == rows[("plain", "squeeze")].eta
+    assert gradient.seconds_solve is not None and gradient.seconds_solve > 0.0
     text = lifted_study_markdown(result)
-    assert text.count("| lifted m=4 |") == 3 and "squeeze" in text.lower()
+    assert text.count("| lifted m=4 |") == 3 and text.count("| GD-SDF (last) |") == 1 and "squeeze" in text.lower()
     assert result.to_dict()["rows"][0]["method"] == "plain"

@@ -1,7 +1,10 @@
 """The lifted-edit study: a plain last layer against lifted ones, on the same samples and targets.
 
-Methods: the plain model (:class:`~genie_inr.edit.ConstrainedEditor`, :class:`~genie_inr.edit.EditSession`)
-and its lifts at each m of the scale (:func:`~genie_inr.lift.lift`, degree 2 by default), edited with
+Methods: the plain model (:class:`~genie_inr.edit.ConstrainedEditor`, :class:`~genie_inr.edit.EditSession`),
+the paper's gradient baseline GD-SDF (last) on the squeeze (Adam on the head's [w; b] toward the target's SDF at
+the same samples, :func:`~genie_inr.baselines.fine_tune_last_layer`, ``DEFAULT_STEPS`` steps at each rate of
+:data:`GD_LEARNING_RATES`, the rate with the lowest held-out error kept), and its lifts at each m of the scale
+(:func:`~genie_inr.lift.lift`, degree 2 by default), edited with
 :class:`~genie_inr.lift.LiftedDragEditor` (its default solve and keep weights) and
 :class:`~genie_inr.lift.LiftedEditSession`. Every method sees the same N samples of ``EDIT_SAMPLING``
 around the model's own zero level set; held-out samples of the same mixture (another seed) measure what
@@ -42,8 +45,10 @@ from dataclasses import asdict, dataclass, field
 
 import igl
 import numpy as np
+import torch
 from numpy.typing import NDArray
 
+from genie_inr.baselines import fine_tune_last_layer
 from genie_inr.edit import (
     ConstrainedEditor,
     Drag,
@@ -52,6 +57,7 @@ from genie_inr.edit import (
     drag_displacement,
     shape_target,
 )
+from genie_inr.errors import GenieInputError
 from genie_inr.gram import feature_matrix
 from genie_inr.lift import (
     LIFTED_EDIT_BIAS,
@@ -62,7 +68,7 @@ from genie_inr.lift import (
     lifted_edit_warnings,
     lifted_features,
 )
-from genie_inr.mesh import connected_pieces, enclosed_volume, grid_features
+from genie_inr.mesh import GridFeatures, connected_pieces, enclosed_volume, grid_features
 from genie_inr.metrics import surface_distances
 from genie_inr.model import EditableModel, head_parameters, newton_projection, sdf_and_gradient
 from genie_inr.sampling import EDIT_SAMPLING, parse_distribution, sample_points
@@ -72,6 +78,12 @@ from genie_inr.studies.scales import LiftedStudyScale
 log = logging.getLogger(__name__)
 
 EDITS = ("ear drag", "ear drag + keep-volume", "squeeze")
+
+GD_METHOD = "GD-SDF (last)"
+"""The gradient baseline's name in the rows."""
+
+GD_LEARNING_RATES = (1e-4, 1e-3, 1e-2)
+"""Adam step sizes GD-SDF (last) tries; the held-out samples pick one (a search any user of it would make)."""
 
 Change = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 """The SDF change of an edit at points (n, 3) -> (n,)."""
@@ -173,8 +185,9 @@ class _Base:
 
     def __init__(self, model: EditableModel, scale: LiftedStudyScale) -> None:
         self.scale = scale
-        grid = grid_features(model, scale.resolution)
-        self.V0, self.F0 = grid.mesh(head_parameters(model, 0))
+        self.grid: GridFeatures | None = grid_features(model, scale.resolution)
+        """The plain model's features on the grid, for its edits' meshes (dropped once they are meshed)."""
+        self.V0, self.F0 = self.grid.mesh(head_parameters(model, 0))
         self.volume0 = enclosed_volume(self.V0, self.F0)
         top = self.V0[np.argmax(self.V0[:, 1])]
         self.p = newton_projection(model, top[None])[0][0]
@@ -251,7 +264,9 @@ def run_lifted_study(
     result.far_vertices, result.ball_vertices = int(base.far.sum()), len(base.ball)
     result.drag_target_roughness = base.target_roughness
     result.rows += _plain_rows(model, base, squeeze)
-    log.info("plain: done")
+    result.rows.append(_gradient_descent_row(model, base, squeeze, result.rows[-1].eta))
+    base.grid = None
+    log.info("plain and %s: done", GD_METHOD)
     for m in scale.cells:
         result.rows += _lifted_rows(lift(model, m, scale.degree), f"lifted m={m}", base, squeeze)
         log.info("lifted m=%d: done", m)
@@ -291,9 +306,9 @@ def lifted_change(model: LiftedModel, delta: NDArray[np.float64]) -> Change:
 
 
 def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[LiftedStudyRow]:
-    scale = base.scale
     theta = head_parameters(model, 0)
-    grid = grid_features(model, scale.resolution)
+    grid = base.grid
+    assert grid is not None, "the plain rows come first"
     session = EditSession(model, base.X)
     editor = ConstrainedEditor(session)
     form = session.gram.seconds_features + session.gram.seconds_gram
@@ -314,6 +329,32 @@ def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[Li
     row.roughness = _roughness(plain_change(model, edit.delta), base.rough_all, base.step)
     rows.append(row)
     return rows
+
+
+def _gradient_descent_row(model: EditableModel, base: _Base, squeeze: _Squeeze, eta: float | None) -> LiftedStudyRow:
+    """Return GD-SDF (last) on the squeeze: its best rate's edit, with the target's eta (the plain span's)."""
+    theta = head_parameters(model, 0)
+    t0 = time.perf_counter()
+    H, H_held = feature_matrix(model, base.X), feature_matrix(model, base.X_held)
+    seconds_form = time.perf_counter() - t0
+    features = torch.from_numpy(H.astype(np.float32))
+    y = torch.from_numpy((squeeze.sdf - H @ theta).astype(np.float32))
+    best: tuple[float, NDArray[np.float64], float] | None = None
+    for rate in GD_LEARNING_RATES:
+        t1 = time.perf_counter()
+        delta = fine_tune_last_layer(features, y, rate).delta
+        seconds = time.perf_counter() - t1
+        held = float(np.sqrt(np.mean((H_held @ (theta + delta) - squeeze.sdf_held) ** 2)))
+        if np.isfinite(held) and (best is None or held < best[0]):
+            best = (held, delta, seconds)
+    if best is None:
+        raise GenieInputError(f"{GD_METHOD} diverged at every learning rate of {GD_LEARNING_RATES}")
+    _, delta, seconds = best
+    row = LiftedStudyRow(GD_METHOD, EDITS[2], len(theta), eta=eta, seconds_form=seconds_form, seconds_solve=seconds)
+    assert base.grid is not None, "the plain rows come first"
+    squeeze.measure(row, *base.grid.mesh(theta + delta), H_held @ (theta + delta))
+    row.roughness = _roughness(plain_change(model, delta), base.rough_all, base.step)
+    return row
 
 
 def _lifted_rows(lifted: LiftedModel, name: str, base: _Base, squeeze: _Squeeze) -> list[LiftedStudyRow]:
