@@ -263,8 +263,10 @@ def run_lifted_study(
     result = LiftedStudyResult(scale, handle=base.p.tolist(), base_volume=base.volume0)
     result.far_vertices, result.ball_vertices = int(base.far.sum()), len(base.ball)
     result.drag_target_roughness = base.target_roughness
-    result.rows += _plain_rows(model, base, squeeze)
-    result.rows.append(_gradient_descent_row(model, base, squeeze, result.rows[-1].eta))
+    session = EditSession(model, base.X)  # the plain rows' features, which GD-SDF (last) fine-tunes on
+    H_held = feature_matrix(model, base.X_held)
+    plain = _plain_rows(model, base, squeeze, session, H_held)
+    result.rows += [*plain, _gradient_descent_row(model, base, squeeze, session, H_held, plain[-1].eta)]
     base.grid = None
     log.info("plain and %s: done", GD_METHOD)
     for m in scale.cells:
@@ -292,7 +294,11 @@ class _Squeeze:
         d = surface_distances(*self.reference, V, F, n=scale.metric_samples, seed=scale.seed)
         row.chamfer, row.hausdorff, row.pieces = d.chamfer, d.hausdorff, connected_pieces(V, F)
         row.volume_change_relative = (enclosed_volume(V, F) - self.base.volume0) / self.base.volume0
-        row.held_out_rmse = float(np.sqrt(np.mean((held - self.sdf_held) ** 2)))
+        row.held_out_rmse = self.held_out_rmse(held)
+
+    def held_out_rmse(self, held: NDArray[np.float64]) -> float:
+        """Return the rms over the held-out samples of an edited SDF ``held`` there minus the target's SDF."""
+        return float(np.sqrt(np.mean((held - self.sdf_held) ** 2)))
 
 
 def plain_change(model: EditableModel, delta: NDArray[np.float64]) -> Change:
@@ -305,11 +311,12 @@ def lifted_change(model: LiftedModel, delta: NDArray[np.float64]) -> Change:
     return lambda P: lifted_features(model, P).matvec(delta)
 
 
-def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[LiftedStudyRow]:
+def _plain_rows(
+    model: EditableModel, base: _Base, squeeze: _Squeeze, session: EditSession, H_held: NDArray[np.float64]
+) -> list[LiftedStudyRow]:
     theta = head_parameters(model, 0)
     grid = base.grid
     assert grid is not None, "the plain rows come first"
-    session = EditSession(model, base.X)
     editor = ConstrainedEditor(session)
     form = session.gram.seconds_features + session.gram.seconds_gram
     rows = _drag_rows(
@@ -325,32 +332,40 @@ def _plain_rows(model: EditableModel, base: _Base, squeeze: _Squeeze) -> list[Li
         seconds_solve=edit.diagnostics.seconds_solve,
         warnings=edit.diagnostics.warnings(),
     )
-    squeeze.measure(row, *grid.mesh(theta + edit.delta), feature_matrix(model, base.X_held) @ (theta + edit.delta))
+    squeeze.measure(row, *grid.mesh(theta + edit.delta), H_held @ (theta + edit.delta))
     row.roughness = _roughness(plain_change(model, edit.delta), base.rough_all, base.step)
     rows.append(row)
     return rows
 
 
-def _gradient_descent_row(model: EditableModel, base: _Base, squeeze: _Squeeze, eta: float | None) -> LiftedStudyRow:
-    """Return GD-SDF (last) on the squeeze: its best rate's edit, with the target's eta (the plain span's)."""
+def _gradient_descent_row(
+    model: EditableModel,
+    base: _Base,
+    squeeze: _Squeeze,
+    session: EditSession,
+    H_held: NDArray[np.float64],
+    eta: float | None,
+) -> LiftedStudyRow:
+    """Return GD-SDF (last) on the squeeze: its best rate's edit, with the target's eta (the plain span's).
+
+    It fine-tunes on the plain session's features H, so it forms nothing of its own (form s 0).
+    """
     theta = head_parameters(model, 0)
-    t0 = time.perf_counter()
-    H, H_held = feature_matrix(model, base.X), feature_matrix(model, base.X_held)
-    seconds_form = time.perf_counter() - t0
-    features = torch.from_numpy(H.astype(np.float32))
+    H = session.H
+    features = torch.from_numpy(np.ascontiguousarray(H, dtype=np.float32))
     y = torch.from_numpy((squeeze.sdf - H @ theta).astype(np.float32))
     best: tuple[float, NDArray[np.float64], float] | None = None
     for rate in GD_LEARNING_RATES:
-        t1 = time.perf_counter()
+        t0 = time.perf_counter()
         delta = fine_tune_last_layer(features, y, rate).delta
-        seconds = time.perf_counter() - t1
-        held = float(np.sqrt(np.mean((H_held @ (theta + delta) - squeeze.sdf_held) ** 2)))
+        seconds = time.perf_counter() - t0
+        held = squeeze.held_out_rmse(H_held @ (theta + delta))
         if np.isfinite(held) and (best is None or held < best[0]):
             best = (held, delta, seconds)
     if best is None:
         raise GenieInputError(f"{GD_METHOD} diverged at every learning rate of {GD_LEARNING_RATES}")
     _, delta, seconds = best
-    row = LiftedStudyRow(GD_METHOD, EDITS[2], len(theta), eta=eta, seconds_form=seconds_form, seconds_solve=seconds)
+    row = LiftedStudyRow(GD_METHOD, EDITS[2], len(theta), eta=eta, seconds_form=0.0, seconds_solve=seconds)
     assert base.grid is not None, "the plain rows come first"
     squeeze.measure(row, *base.grid.mesh(theta + delta), H_held @ (theta + delta))
     row.roughness = _roughness(plain_change(model, delta), base.rough_all, base.step)
